@@ -1,0 +1,1 @@
+//! Device fitting (issue 4).

@@ -1,0 +1,1 @@
+//! Gait recordings and cycle analysis (issue 3).

@@ -1,0 +1,16 @@
+//! # kinematics: everything exofit computes, and nothing else
+//!
+//! Pure computation: no HTTP, database, async or file I/O. Inputs are values and byte slices;
+//! outputs are serialisable result types and errors precise enough to become API errors.
+//!
+//! - [`mechanism`]: the seven-link leg exoskeleton of MECHANISM.md: geometry, poses, analytic
+//!   rates, crank sweeps, assembly failures.
+//! - [`gait`]: goniometer recordings (CSV/TXT, OpenSim `.mot`/`.sto`, C3D) parsed from bytes,
+//!   validated, and analysed into gait cycles. It lives here rather than in the server because
+//!   it is pure computation that the fit consumes and the CLI and the service both expose.
+//! - [`fit`]: the device setting and phase that bring the device's hip and knee curves closest
+//!   to a patient's cycle.
+
+pub mod fit;
+pub mod gait;
+pub mod mechanism;

@@ -1,0 +1,283 @@
+//! A full crank turn sampled at N equally spaced angles: the curves, the foot path and the
+//! dyads' margins, or an error naming every dyad that fails and the crank ranges where it does.
+
+use std::f64::consts::TAU;
+use std::fmt;
+
+use serde::Serialize;
+
+use super::dyad::Dyad;
+use super::pose::{DyadChecks, Joints, Pose};
+use super::{Geometry, Point, Side};
+
+/// One sample of a sweep, in the shape `exofit simulate` prints.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Motor crank angle (the left leg's phi1), degrees: 360 k / N for sample k.
+    pub crank_deg: f64,
+    pub hip_flexion_deg: f64,
+    pub knee_flexion_deg: f64,
+    pub hip_rate_deg_s: f64,
+    pub knee_rate_deg_s: f64,
+    pub hip_accel_deg_s2: f64,
+    pub knee_accel_deg_s2: f64,
+    pub joints: Joints,
+    pub foot_velocity_mm_s: Point,
+    pub dyads: DyadChecks,
+    pub min_transmission_deg: f64,
+    pub min_margin_mm: f64,
+}
+
+/// A crank turn of one leg.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    pub side: Side,
+    pub crank_speed_rad_s: f64,
+    pub samples: Vec<Sample>,
+}
+
+impl Sweep {
+    /// The smallest closure margin over the turn, mm.
+    pub fn min_margin_mm(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.min_margin_mm)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The smallest transmission angle over the turn, degrees.
+    pub fn min_transmission_deg(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.min_transmission_deg)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The foot point M over the turn.
+    pub fn foot_path(&self) -> impl Iterator<Item = Point> + '_ {
+        self.samples.iter().map(|s| s.joints.m)
+    }
+}
+
+/// A range of motor crank angles, degrees, `from_deg < to_deg`; `to_deg` may pass 360 when the
+/// range wraps through 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CrankRange {
+    pub from_deg: f64,
+    pub to_deg: f64,
+}
+
+/// One dyad that fails somewhere in the turn.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DyadFailure {
+    pub dyad: Dyad,
+    pub ranges: Vec<CrankRange>,
+}
+
+/// The linkage does not assemble over the whole turn.
+#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+pub struct AssemblyError {
+    pub side: Side,
+    /// Every failing dyad, in chain order. Where an earlier dyad fails, the later ones cannot be
+    /// evaluated, so each angle is charged to the first dyad that fails there.
+    pub failures: Vec<DyadFailure>,
+}
+
+impl fmt::Display for AssemblyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "the {} leg's linkage cannot assemble:", self.side)?;
+        for (n, failure) in self.failures.iter().enumerate() {
+            let sep = if n == 0 { " " } else { "; " };
+            write!(
+                f,
+                "{sep}dyad {} fails for crank angles ",
+                failure.dyad.describe()
+            )?;
+            for (k, r) in failure.ranges.iter().enumerate() {
+                let sep = if k == 0 { "" } else { ", " };
+                write!(f, "{sep}{:.1}..{:.1} deg", r.from_deg, r.to_deg)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a sweep was not attempted.
+#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+pub enum SweepError {
+    #[error("a sweep needs at least 2 samples, got {0}")]
+    TooFewSamples(usize),
+    #[error("crank speed must be a finite number, got {0}")]
+    CrankSpeedNotFinite(f64),
+    #[error(transparent)]
+    Assembly(#[from] AssemblyError),
+}
+
+impl Geometry {
+    /// Sweeps one leg over a full turn of the motor: sample k at motor angle 360 k / N degrees
+    /// (the right leg's own crank is half a turn ahead, MECHANISM.md).
+    pub fn sweep(
+        &self,
+        side: Side,
+        samples: usize,
+        crank_speed_rad_s: f64,
+    ) -> Result<Sweep, SweepError> {
+        if samples < 2 {
+            return Err(SweepError::TooFewSamples(samples));
+        }
+        if !crank_speed_rad_s.is_finite() {
+            return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
+        }
+        let step = TAU / samples as f64;
+        let offset = side.crank_offset_rad();
+        let mut out = Vec::with_capacity(samples);
+        let mut failed = false;
+        for k in 0..samples {
+            let motor = step * k as f64;
+            let (sin, cos) = (motor + offset).sin_cos();
+            match self.positions(cos, sin) {
+                Ok(p) if !failed => {
+                    let m = self.motion(&p, cos, sin, crank_speed_rad_s);
+                    let pose = Pose::from_positions(motor + offset, &p);
+                    out.push(Sample {
+                        crank_deg: motor.to_degrees(),
+                        hip_flexion_deg: pose.hip_flexion_deg,
+                        knee_flexion_deg: pose.knee_flexion_deg,
+                        hip_rate_deg_s: m.hip_rate_deg_s,
+                        knee_rate_deg_s: m.knee_rate_deg_s,
+                        hip_accel_deg_s2: m.hip_accel_deg_s2,
+                        knee_accel_deg_s2: m.knee_accel_deg_s2,
+                        joints: pose.joints,
+                        foot_velocity_mm_s: m.foot_velocity_mm_s,
+                        min_transmission_deg: pose.dyads.min_transmission_deg(),
+                        min_margin_mm: pose.dyads.min_margin_mm(),
+                        dyads: pose.dyads,
+                    });
+                }
+                Ok(_) => {}
+                Err(_) => failed = true,
+            }
+        }
+        if failed {
+            return Err(self.assembly_error(side, samples).into());
+        }
+        Ok(Sweep {
+            side,
+            crank_speed_rad_s,
+            samples: out,
+        })
+    }
+
+    /// Where the linkage fails, found on the sweep's grid and refined by bisection to 0.001
+    /// degree at each boundary. A failure narrower than the grid step can be missed; the grid of
+    /// a 360-sample sweep is 1 degree.
+    pub fn assembly_error(&self, side: Side, samples: usize) -> AssemblyError {
+        let offset = side.crank_offset_rad();
+        let failing = |motor_deg: f64| -> Option<Dyad> {
+            let (sin, cos) = (motor_deg.to_radians() + offset).sin_cos();
+            self.positions(cos, sin).err()
+        };
+        let step = 360.0 / samples as f64;
+        let at: Vec<Option<Dyad>> = (0..samples).map(|k| failing(step * k as f64)).collect();
+
+        let mut failures: Vec<DyadFailure> = Vec::new();
+        for dyad in Dyad::ALL {
+            let hit = |k: usize| at[k % samples] == Some(dyad);
+            if !(0..samples).any(hit) {
+                continue;
+            }
+            let mut ranges = Vec::new();
+            if (0..samples).all(hit) {
+                ranges.push(CrankRange {
+                    from_deg: 0.0,
+                    to_deg: 360.0,
+                });
+            } else {
+                // Start each run at a sample that fails after one that does not, so runs that
+                // wrap through 0 come out whole.
+                for k in 0..samples {
+                    if hit(k) && !hit(k + samples - 1) {
+                        let mut end = k;
+                        while hit(end + 1) {
+                            end += 1;
+                        }
+                        let is_dyad = |deg: f64| failing(deg) == Some(dyad);
+                        let from = bisect(step * (k as f64 - 1.0), step * k as f64, &is_dyad);
+                        let to = bisect(step * (end as f64 + 1.0), step * end as f64, &is_dyad);
+                        let from = from.rem_euclid(360.0);
+                        let to = from + (to - from).rem_euclid(360.0);
+                        ranges.push(CrankRange {
+                            from_deg: from,
+                            to_deg: to,
+                        });
+                    }
+                }
+                ranges.sort_by(|a, b| a.from_deg.total_cmp(&b.from_deg));
+            }
+            failures.push(DyadFailure { dyad, ranges });
+        }
+        AssemblyError { side, failures }
+    }
+}
+
+/// The boundary between `good` (predicate false) and `bad` (true), within 0.001 degree,
+/// returned on the failing side.
+fn bisect(mut good: f64, mut bad: f64, fails: &impl Fn(f64) -> bool) -> f64 {
+    while (bad - good).abs() > 1e-3 {
+        let mid = 0.5 * (good + bad);
+        if fails(mid) {
+            bad = mid;
+        } else {
+            good = mid;
+        }
+    }
+    bad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanism::Dimension;
+
+    #[test]
+    fn samples_are_equally_spaced_from_zero() {
+        let s = Geometry::reference().sweep(Side::Left, 8, -2.0).unwrap();
+        let angles: Vec<f64> = s.samples.iter().map(|s| s.crank_deg).collect();
+        assert_eq!(angles, [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]);
+    }
+
+    #[test]
+    fn a_linkage_that_cannot_close_names_the_dyad_and_its_ranges() {
+        // A femur bar too short to reach the femur over part of the turn.
+        let g = Geometry::reference().with(Dimension::DG, 225.0).unwrap();
+        let err = match g.sweep(Side::Left, 360, -2.0) {
+            Err(SweepError::Assembly(e)) => e,
+            other => panic!("expected an assembly error, got {other:?}"),
+        };
+        assert_eq!(err.failures.len(), 1);
+        assert_eq!(err.failures[0].dyad, Dyad::G);
+        let msg = err.to_string();
+        assert!(msg.contains("dyad G"), "{msg}");
+        // Every angle reported as failing fails, and just outside each range it assembles.
+        for r in &err.failures[0].ranges {
+            let mid = 0.5 * (r.from_deg + r.to_deg);
+            assert!(g.pose(mid.to_radians()).is_err(), "{msg}");
+            assert!(g.pose((r.from_deg - 0.01).to_radians()).is_ok(), "{msg}");
+            assert!(g.pose((r.to_deg + 0.01).to_radians()).is_ok(), "{msg}");
+        }
+    }
+
+    #[test]
+    fn a_linkage_that_never_closes_fails_over_the_whole_turn() {
+        let g = Geometry::reference().with(Dimension::EC, 5.0).unwrap();
+        let err = g.assembly_error(Side::Left, 36);
+        assert_eq!(err.failures[0].dyad, Dyad::C);
+        assert_eq!(
+            err.failures[0].ranges,
+            [CrankRange {
+                from_deg: 0.0,
+                to_deg: 360.0
+            }]
+        );
+    }
+}
