@@ -15,5 +15,18 @@ fn sweep(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, sweep);
+fn pose(c: &mut Criterion) {
+    let g = Geometry::reference();
+    c.bench_function("pose_only_360", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for k in 0..360 {
+                acc += black_box(&g).pose((k as f64).to_radians()).unwrap().hip_flexion_deg;
+            }
+            acc
+        })
+    });
+}
+
+criterion_group!(benches, sweep, pose);
 criterion_main!(benches);

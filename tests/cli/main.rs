@@ -1,1 +1,3 @@
+//! End-to-end tests of the `exofit` command line: each module runs the real binary.
 
+mod simulate;

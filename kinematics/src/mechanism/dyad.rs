@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::Point;
+use super::lanes::{LanePoint, Lanes, Mask};
 
 /// The three dyads of the leg, named by their apex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -33,103 +33,170 @@ impl Dyad {
     }
 }
 
-/// A solved apex with what the constraints need to know about it.
+/// The two link lengths of a dyad and the constants the solver derives from them once per
+/// geometry rather than once per crank angle.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Apex {
-    pub x: Point,
-    /// min(rp + rq - |PQ|, |PQ| - |rp - rq|), mm: how far the dyad is from failing to close.
-    pub margin: f64,
-    /// sin of the angle at X between X->P and X->Q, which is >= 0 and, folded to 0..90 degrees,
-    /// grows with the transmission angle. Kept as a sine so a sweep takes one `asin` per sample.
-    pub transmission_sin: f64,
+pub(crate) struct Links {
+    rp2_minus_rq2: f64,
+    rp2: f64,
+    sum: f64,
+    abs_diff: f64,
+    inv_rp_rq: f64,
+    half_rp2_plus_rq2: f64,
 }
 
-/// Solves the apex, or `None` when the dyad cannot close (margin <= 0).
-#[inline]
-pub(crate) fn solve(p: Point, rp: f64, q: Point, rq: f64) -> Option<Apex> {
+impl Links {
+    pub fn new(rp: f64, rq: f64) -> Self {
+        Links {
+            rp2_minus_rq2: rp * rp - rq * rq,
+            rp2: rp * rp,
+            sum: rp + rq,
+            abs_diff: (rp - rq).abs(),
+            inv_rp_rq: 1.0 / (rp * rq),
+            half_rp2_plus_rq2: 0.5 * (rp * rp + rq * rq),
+        }
+    }
+}
+
+/// The apex of a block of crank angles, with what the constraints need to know about it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Apex {
+    pub x: LanePoint,
+    /// min(rp + rq - |PQ|, |PQ| - |rp - rq|), mm: how far the dyad is from failing to close.
+    pub margin: Lanes,
+    /// Lanes where the dyad closes (margin > 0); elsewhere the other fields are meaningless.
+    pub closes: Mask,
+    /// sin of the angle at X between X->P and X->Q (>= 0).
+    pub transmission_sin: Lanes,
+    /// |cos| of that angle: with the sine it gives the angle folded to 0..90 degrees.
+    pub transmission_abs_cos: Lanes,
+}
+
+impl Apex {
+    /// The transmission angle folded to 0..90 degrees, in radians.
+    #[inline(always)]
+    pub fn transmission_rad(&self) -> Lanes {
+        super::angle::atan2(self.transmission_sin, self.transmission_abs_cos)
+    }
+}
+
+/// Solves the apex for every lane. With a = (rp² - rq² + d²) / 2d along P->Q and
+/// h = sqrt(rp² - a²) across it, X = P + (a/d) PQ + (h/d) perp(PQ); both ratios need only
+/// 1/d², so the square root of d² (for the margin) and the division run side by side.
+#[inline(always)]
+pub(crate) fn solve(p: LanePoint, q: LanePoint, links: &Links) -> Apex {
     let pq = q - p;
     let d2 = pq.norm_squared();
     let d = d2.sqrt();
-    let margin = (rp + rq - d).min(d - (rp - rq).abs());
-    // `!(margin > 0)` also catches NaN from coincident P and Q.
-    if !(margin > 0.0) {
-        return None;
-    }
-    let a = (rp * rp - rq * rq + d2) / (2.0 * d);
-    let h = (rp * rp - a * a).max(0.0).sqrt();
-    let x = p + (a / d) * pq + (h / d) * pq.perp();
-    // |(P - X) x (Q - X)| = |PQ| * h, the doubled triangle area.
-    let transmission_sin = d * h / (rp * rq);
-    Some(Apex {
-        x,
+    let inv_d2 = Lanes::splat(1.0) / d2;
+    let margin = (Lanes::splat(links.sum) - d).min(d - Lanes::splat(links.abs_diff));
+    // NaN margins (coincident P and Q) compare false, so they do not close either.
+    let closes = margin.gt(Lanes::splat(0.0));
+    let along = Lanes::splat(0.5) * (Lanes::splat(links.rp2_minus_rq2) + d2) * inv_d2;
+    let across = (Lanes::splat(links.rp2) * inv_d2 - along * along)
+        .max(Lanes::splat(0.0))
+        .sqrt();
+    // |(P - X) x (Q - X)| = d h, twice the triangle's area; the cosine is the law of cosines.
+    Apex {
+        x: p + pq.scale(along) + pq.perp().scale(across),
         margin,
-        transmission_sin,
-    })
+        closes,
+        transmission_sin: links.inv_rp_rq * (d2 * across),
+        transmission_abs_cos: (links.inv_rp_rq
+            * (Lanes::splat(links.half_rp2_plus_rq2) - Lanes::splat(0.5) * d2))
+            .abs(),
+    }
 }
 
-/// Velocity of the apex from those of P and Q, by differentiating |X - P|² = rp² and
-/// |X - Q|² = rq²: (X - P)·(Ẋ - Ṗ) = 0 and (X - Q)·(Ẋ - Q̇) = 0, a 2x2 linear system.
-#[inline]
-pub(crate) fn velocity(x: Point, p: Point, vp: Point, q: Point, vq: Point) -> Point {
-    let u = x - p;
-    let w = x - q;
-    solve_2x2(u, w, u.dot(vp), w.dot(vq))
+/// A block of points with their velocities and accelerations.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Motion {
+    pub at: LanePoint,
+    pub velocity: LanePoint,
+    pub acceleration: LanePoint,
 }
 
-/// Acceleration of the apex: differentiating the velocity equations once more gives
-/// (X - P)·Ẍ = (X - P)·P̈ - |Ẋ - Ṗ|², and the same for Q.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn acceleration(
-    x: Point,
-    vx: Point,
-    p: Point,
-    vp: Point,
-    ap: Point,
-    q: Point,
-    vq: Point,
-    aq: Point,
-) -> Point {
-    let u = x - p;
-    let w = x - q;
-    solve_2x2(
-        u,
-        w,
-        u.dot(ap) - (vx - vp).norm_squared(),
-        w.dot(aq) - (vx - vq).norm_squared(),
-    )
+impl Motion {
+    pub const FIXED_AT_ORIGIN: Motion = Motion {
+        at: LanePoint::ORIGIN,
+        velocity: LanePoint::ORIGIN,
+        acceleration: LanePoint::ORIGIN,
+    };
 }
 
-/// Solves [u; w] X = [bu; bw] by Cramer's rule. The determinant is u x w, which is non-zero
-/// whenever the dyad's margin is positive (X is then off the line P->Q).
-#[inline]
-fn solve_2x2(u: Point, w: Point, bu: f64, bw: f64) -> Point {
-    let det = u.cross(w);
-    Point::new((bu * w.y - bw * u.y) / det, (u.x * bw - w.x * bu) / det)
+/// Velocity and acceleration of the apex X from those of P and Q. Differentiating
+/// |X - P|² = rp² and |X - Q|² = rq² once gives (X - P)·(Ẋ - Ṗ) = 0 and (X - Q)·(Ẋ - Q̇) = 0;
+/// twice, (X - P)·Ẍ = (X - P)·P̈ - |Ẋ - Ṗ|² and the same for Q. Both are 2x2 systems with the
+/// matrix [X - P; X - Q], whose determinant is non-zero wherever the dyad closes.
+#[inline(always)]
+pub(crate) fn apex_motion(x: LanePoint, p: Motion, q: Motion) -> Motion {
+    let u = x - p.at;
+    let w = x - q.at;
+    let inv_det = Lanes::splat(1.0) / u.cross(w);
+    let solve = |bu: Lanes, bw: Lanes| LanePoint {
+        x: (bu * w.y - bw * u.y) * inv_det,
+        y: (u.x * bw - w.x * bu) * inv_det,
+    };
+    let velocity = solve(u.dot(p.velocity), w.dot(q.velocity));
+    let acceleration = solve(
+        u.dot(p.acceleration) - (velocity - p.velocity).norm_squared(),
+        w.dot(q.acceleration) - (velocity - q.velocity).norm_squared(),
+    );
+    Motion {
+        at: x,
+        velocity,
+        acceleration,
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mechanism::Point;
+
+    fn solve1(p: Point, q: Point, rp: f64, rq: f64) -> Option<(Point, f64, f64, f64)> {
+        let a = solve(
+            LanePoint::splat(p),
+            LanePoint::splat(q),
+            &Links::new(rp, rq),
+        );
+        a.closes.0[0].then(|| {
+            (
+                a.x.lane(0),
+                a.margin.0[0],
+                a.transmission_sin.0[0],
+                a.transmission_rad().0[0].to_degrees(),
+            )
+        })
+    }
 
     #[test]
     fn apex_is_at_both_distances_and_on_the_left() {
         let p = Point::new(0.0, 0.0);
         let q = Point::new(10.0, 0.0);
-        let a = solve(p, 6.0, q, 8.0).unwrap();
-        assert!((a.x.distance(p) - 6.0).abs() < 1e-12);
-        assert!((a.x.distance(q) - 8.0).abs() < 1e-12);
-        assert!((q - p).cross(a.x - p) > 0.0);
+        let (x, margin, sin, deg) = solve1(p, q, 6.0, 8.0).unwrap();
+        assert!((x.distance(p) - 6.0).abs() < 1e-12);
+        assert!((x.distance(q) - 8.0).abs() < 1e-12);
+        assert!((q - p).cross(x - p) > 0.0);
         // 6-8-10 is a right triangle: the angle at X is 90 degrees.
-        assert!((a.transmission_sin - 1.0).abs() < 1e-12);
-        assert!((a.margin - 4.0).abs() < 1e-12);
+        assert!((sin - 1.0).abs() < 1e-12);
+        assert!((deg - 90.0).abs() < 1e-9);
+        assert!((margin - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_obtuse_apex_folds_to_its_supplement() {
+        // Sides 3, 3 and a base of 3 sqrt 3: the apex angle is 120 degrees.
+        let (_, _, _, deg) =
+            solve1(Point::ORIGIN, Point::new(27f64.sqrt(), 0.0), 3.0, 3.0).unwrap();
+        assert!((deg - 60.0).abs() < 1e-9);
     }
 
     #[test]
     fn too_far_apart_or_nested_does_not_close() {
         let p = Point::ORIGIN;
-        assert!(solve(p, 3.0, Point::new(10.0, 0.0), 4.0).is_none());
-        assert!(solve(p, 10.0, Point::new(1.0, 0.0), 2.0).is_none());
-        assert!(solve(p, 3.0, p, 3.0).is_none());
+        assert!(solve1(p, Point::new(10.0, 0.0), 3.0, 4.0).is_none());
+        assert!(solve1(p, Point::new(1.0, 0.0), 10.0, 2.0).is_none());
+        assert!(solve1(p, p, 3.0, 3.0).is_none());
     }
 }

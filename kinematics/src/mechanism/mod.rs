@@ -6,8 +6,11 @@
 //! - [`sweep`]: a full crank turn, or the dyads and crank ranges where it fails.
 //! - [`side`]: left and right legs on one motor shaft.
 
+mod angle;
+mod chain;
 pub mod dyad;
 pub mod geometry;
+mod lanes;
 pub mod point;
 pub mod pose;
 pub mod side;

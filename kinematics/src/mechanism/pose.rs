@@ -3,8 +3,11 @@
 
 use serde::Serialize;
 
-use super::dyad::{self, Apex, Dyad};
-use super::{Geometry, Point};
+use super::Geometry;
+use super::Point;
+use super::chain::Positions;
+use super::dyad::{Apex, Dyad};
+use super::lanes::Lanes;
 
 /// Every moving joint of the leg, in mm, origin at the hip pivot F.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -26,6 +29,20 @@ pub struct Joints {
     pub m: Point,
 }
 
+impl Joints {
+    pub(crate) fn from_lane(p: &Positions, k: usize) -> Joints {
+        Joints {
+            b: p.b.lane(k),
+            c: p.c.x.lane(k),
+            d: p.d.lane(k),
+            g: p.g.x.lane(k),
+            h: p.h.lane(k),
+            i: p.i.x.lane(k),
+            m: p.m.lane(k),
+        }
+    }
+}
+
 /// How far one dyad is from jamming at one crank angle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DyadCheck {
@@ -33,15 +50,6 @@ pub struct DyadCheck {
     pub margin_mm: f64,
     /// Angle at the apex between its two links, folded to 0..90 degrees.
     pub transmission_deg: f64,
-}
-
-impl From<Apex> for DyadCheck {
-    fn from(a: Apex) -> Self {
-        DyadCheck {
-            margin_mm: a.margin,
-            transmission_deg: a.transmission_sin.min(1.0).asin().to_degrees(),
-        }
-    }
 }
 
 /// The three dyads' checks, keyed by apex as in MECHANISM.md.
@@ -56,6 +64,28 @@ pub struct DyadChecks {
 }
 
 impl DyadChecks {
+    /// Lane `k` of a block whose transmission angles (radians) are already computed.
+    pub(crate) fn from_lanes(p: &Positions, transmission: &[Lanes; 3], k: usize) -> DyadChecks {
+        let check = |apex: &Apex, t: &Lanes| DyadCheck {
+            margin_mm: apex.margin.0[k],
+            transmission_deg: t.0[k].to_degrees(),
+        };
+        DyadChecks {
+            c: check(&p.c, &transmission[0]),
+            g: check(&p.g, &transmission[1]),
+            i: check(&p.i, &transmission[2]),
+        }
+    }
+
+    fn from_lane(p: &Positions, k: usize) -> DyadChecks {
+        let t = [
+            p.c.transmission_rad(),
+            p.g.transmission_rad(),
+            p.i.transmission_rad(),
+        ];
+        DyadChecks::from_lanes(p, &t, k)
+    }
+
     pub fn min_margin_mm(&self) -> f64 {
         self.c.margin_mm.min(self.g.margin_mm).min(self.i.margin_mm)
     }
@@ -99,77 +129,17 @@ pub struct PoseError {
     pub crank_deg: f64,
 }
 
-/// Positions of every joint and the three apexes, the part every caller needs.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Positions {
-    pub b: Point,
-    pub c: Apex,
-    pub d: Point,
-    pub g: Apex,
-    pub h: Point,
-    pub i: Apex,
-    pub m: Point,
-}
-
-impl Positions {
-    /// Hip flexion in radians: -atan2(H.x - F.x, -(H.y - F.y)), F at the origin.
-    #[inline]
-    pub fn hip_rad(&self) -> f64 {
-        -self.h.x.atan2(-self.h.y)
-    }
-
-    /// Knee flexion in radians: signed angle from F->H to H->M.
-    #[inline]
-    pub fn knee_rad(&self) -> f64 {
-        let f = self.h;
-        let t = self.m - self.h;
-        f.cross(t).atan2(f.dot(t))
-    }
-
-    pub fn min_margin(&self) -> f64 {
-        self.c.margin.min(self.g.margin).min(self.i.margin)
-    }
-
-    pub fn min_transmission_sin(&self) -> f64 {
-        self.c
-            .transmission_sin
-            .min(self.g.transmission_sin)
-            .min(self.i.transmission_sin)
-    }
-}
-
 impl Geometry {
-    /// Solves every joint from the crank direction (cos phi1, sin phi1), following the order of
-    /// MECHANISM.md. Points on a link (D, H, M) are affine in the dyad apexes because the
-    /// distance they are scaled by is the fixed link length.
-    #[inline]
-    pub(crate) fn positions(&self, cos: f64, sin: f64) -> Result<Positions, Dyad> {
-        let b = self.a() + self.ab() * Point::new(cos, sin);
-        let c = dyad::solve(b, self.bc(), self.e(), self.ec()).ok_or(Dyad::C)?;
-        let d = b + (self.bd() / self.bc()) * (c.x - b);
-        let g = dyad::solve(d, self.dg(), Point::ORIGIN, self.fg()).ok_or(Dyad::G)?;
-        let h = (self.fh() / self.fg()) * g.x;
-        let i = dyad::solve(d, self.di(), h, self.hi()).ok_or(Dyad::I)?;
-        let m = h + (self.hm() / self.hi()) * (i.x - h);
-        Ok(Positions {
-            b,
-            c,
-            d,
-            g,
-            h,
-            i,
-            m,
-        })
-    }
-
     /// The leg's pose at its own crank angle (radians).
     pub fn pose(&self, crank_rad: f64) -> Result<Pose, PoseError> {
-        let (sin, cos) = crank_rad.sin_cos();
-        let p = self.positions(cos, sin).map_err(|dyad| PoseError {
-            dyad,
-            crank_deg: crank_rad.to_degrees(),
-        })?;
-        Ok(Pose::from_positions(crank_rad, &p))
+        let p = self
+            .chain()
+            .positions_at(crank_rad)
+            .map_err(|dyad| PoseError {
+                dyad,
+                crank_deg: crank_rad.to_degrees(),
+            })?;
+        Ok(Pose::from_lane(crank_rad, &p, 0))
     }
 
     /// The pose and its time derivatives when the crank turns at `crank_speed_rad_s`
@@ -179,94 +149,33 @@ impl Geometry {
         crank_rad: f64,
         crank_speed_rad_s: f64,
     ) -> Result<(Pose, Motion), PoseError> {
-        let (sin, cos) = crank_rad.sin_cos();
-        let p = self.positions(cos, sin).map_err(|dyad| PoseError {
+        let chain = self.chain();
+        let p = chain.positions_at(crank_rad).map_err(|dyad| PoseError {
             dyad,
             crank_deg: crank_rad.to_degrees(),
         })?;
-        Ok((
-            Pose::from_positions(crank_rad, &p),
-            self.motion(&p, cos, sin, crank_speed_rad_s),
-        ))
+        let (sin, cos) = crank_rad.sin_cos();
+        let r = chain.rates(&p, Lanes::splat(cos), Lanes::splat(sin), crank_speed_rad_s);
+        let motion = Motion {
+            hip_rate_deg_s: r.hip.0[0].to_degrees(),
+            knee_rate_deg_s: r.knee.0[0].to_degrees(),
+            hip_accel_deg_s2: r.hip_accel.0[0].to_degrees(),
+            knee_accel_deg_s2: r.knee_accel.0[0].to_degrees(),
+            foot_velocity_mm_s: r.foot_velocity.lane(0),
+            foot_acceleration_mm_s2: r.foot_acceleration.lane(0),
+        };
+        Ok((Pose::from_lane(crank_rad, &p, 0), motion))
     }
-
-    /// Velocities and accelerations along the same chain as [`Geometry::positions`]; the fixed
-    /// pivots E and F have zero velocity and acceleration.
-    #[inline]
-    pub(crate) fn motion(&self, p: &Positions, cos: f64, sin: f64, omega: f64) -> Motion {
-        let zero = Point::ORIGIN;
-        let e = self.e();
-        let ab = self.ab();
-        let vb = (ab * omega) * Point::new(-sin, cos);
-        let ab_ = (-ab * omega * omega) * Point::new(cos, sin);
-
-        let vc = dyad::velocity(p.c.x, p.b, vb, e, zero);
-        let ac = dyad::acceleration(p.c.x, vc, p.b, vb, ab_, e, zero, zero);
-
-        let k_d = self.bd() / self.bc();
-        let vd = vb + k_d * (vc - vb);
-        let ad = ab_ + k_d * (ac - ab_);
-
-        let vg = dyad::velocity(p.g.x, p.d, vd, zero, zero);
-        let ag = dyad::acceleration(p.g.x, vg, p.d, vd, ad, zero, zero, zero);
-
-        let k_h = self.fh() / self.fg();
-        let vh = k_h * vg;
-        let ah = k_h * ag;
-
-        let vi = dyad::velocity(p.i.x, p.d, vd, p.h, vh);
-        let ai = dyad::acceleration(p.i.x, vi, p.d, vd, ad, p.h, vh, ah);
-
-        let k_m = self.hm() / self.hi();
-        let vm = vh + k_m * (vi - vh);
-        let am = ah + k_m * (ai - ah);
-
-        // Femur f = H - F and tibia t = M - H directions and their derivatives.
-        let (f, vf, af) = (p.h, vh, ah);
-        let (t, vt, at) = (p.m - p.h, vm - vh, am - ah);
-        let (wf, alpha_f) = angular_rate(f, vf, af);
-        let (wt, alpha_t) = angular_rate(t, vt, at);
-        // hip = -(angle of f) + const, knee = angle of t - angle of f.
-        Motion {
-            hip_rate_deg_s: (-wf).to_degrees(),
-            knee_rate_deg_s: (wt - wf).to_degrees(),
-            hip_accel_deg_s2: (-alpha_f).to_degrees(),
-            knee_accel_deg_s2: (alpha_t - alpha_f).to_degrees(),
-            foot_velocity_mm_s: vm,
-            foot_acceleration_mm_s2: am,
-        }
-    }
-}
-
-/// Rate and acceleration of the direction angle of a vector v: d/dt atan2(v.y, v.x).
-#[inline]
-fn angular_rate(v: Point, dv: Point, ddv: Point) -> (f64, f64) {
-    let r2 = v.norm_squared();
-    let w = v.cross(dv) / r2;
-    let alpha = v.cross(ddv) / r2 - 2.0 * w * v.dot(dv) / r2;
-    (w, alpha)
 }
 
 impl Pose {
-    pub(crate) fn from_positions(crank_rad: f64, p: &Positions) -> Pose {
+    fn from_lane(crank_rad: f64, p: &Positions, k: usize) -> Pose {
         Pose {
             crank_deg: crank_rad.to_degrees(),
-            joints: Joints {
-                b: p.b,
-                c: p.c.x,
-                d: p.d,
-                g: p.g.x,
-                h: p.h,
-                i: p.i.x,
-                m: p.m,
-            },
-            hip_flexion_deg: p.hip_rad().to_degrees(),
-            knee_flexion_deg: p.knee_rad().to_degrees(),
-            dyads: DyadChecks {
-                c: p.c.into(),
-                g: p.g.into(),
-                i: p.i.into(),
-            },
+            joints: Joints::from_lane(p, k),
+            hip_flexion_deg: p.hip_rad().0[k].to_degrees(),
+            knee_flexion_deg: p.knee_rad().0[k].to_degrees(),
+            dyads: DyadChecks::from_lane(p, k),
         }
     }
 }

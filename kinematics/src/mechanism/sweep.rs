@@ -6,8 +6,9 @@ use std::fmt;
 
 use serde::Serialize;
 
+use super::angle::AngleBlocks;
 use super::dyad::Dyad;
-use super::pose::{DyadChecks, Joints, Pose};
+use super::pose::{DyadChecks, Joints};
 use super::{Geometry, Point, Side};
 
 /// One sample of a sweep, in the shape `exofit simulate` prints.
@@ -128,38 +129,39 @@ impl Geometry {
         if !crank_speed_rad_s.is_finite() {
             return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
         }
-        let step = TAU / samples as f64;
+        let chain = self.chain();
         let offset = side.crank_offset_rad();
         let mut out = Vec::with_capacity(samples);
-        let mut failed = false;
-        for k in 0..samples {
-            let motor = step * k as f64;
-            let (sin, cos) = (motor + offset).sin_cos();
-            match self.positions(cos, sin) {
-                Ok(p) if !failed => {
-                    let m = self.motion(&p, cos, sin, crank_speed_rad_s);
-                    let pose = Pose::from_positions(motor + offset, &p);
-                    out.push(Sample {
-                        crank_deg: motor.to_degrees(),
-                        hip_flexion_deg: pose.hip_flexion_deg,
-                        knee_flexion_deg: pose.knee_flexion_deg,
-                        hip_rate_deg_s: m.hip_rate_deg_s,
-                        knee_rate_deg_s: m.knee_rate_deg_s,
-                        hip_accel_deg_s2: m.hip_accel_deg_s2,
-                        knee_accel_deg_s2: m.knee_accel_deg_s2,
-                        joints: pose.joints,
-                        foot_velocity_mm_s: m.foot_velocity_mm_s,
-                        min_transmission_deg: pose.dyads.min_transmission_deg(),
-                        min_margin_mm: pose.dyads.min_margin_mm(),
-                        dyads: pose.dyads,
-                    });
-                }
-                Ok(_) => {}
-                Err(_) => failed = true,
+        for block in AngleBlocks::new(offset, TAU / samples as f64, samples) {
+            let p = chain.positions(block.cos, block.sin);
+            if !p.all_close() {
+                return Err(self.assembly_error(side, samples).into());
             }
-        }
-        if failed {
-            return Err(self.assembly_error(side, samples).into());
+            let r = chain.rates(&p, block.cos, block.sin, crank_speed_rad_s);
+            let (hip, knee) = (p.hip_rad(), p.knee_rad());
+            let transmission = [
+                p.c.transmission_rad(),
+                p.g.transmission_rad(),
+                p.i.transmission_rad(),
+            ];
+            let min_margin = p.min_margin();
+            for k in 0..block.len {
+                let dyads = DyadChecks::from_lanes(&p, &transmission, k);
+                out.push(Sample {
+                    crank_deg: (block.angle[k] - offset).to_degrees(),
+                    hip_flexion_deg: hip.0[k].to_degrees(),
+                    knee_flexion_deg: knee.0[k].to_degrees(),
+                    hip_rate_deg_s: r.hip.0[k].to_degrees(),
+                    knee_rate_deg_s: r.knee.0[k].to_degrees(),
+                    hip_accel_deg_s2: r.hip_accel.0[k].to_degrees(),
+                    knee_accel_deg_s2: r.knee_accel.0[k].to_degrees(),
+                    joints: Joints::from_lane(&p, k),
+                    foot_velocity_mm_s: r.foot_velocity.lane(k),
+                    min_transmission_deg: dyads.min_transmission_deg(),
+                    min_margin_mm: min_margin.0[k],
+                    dyads,
+                });
+            }
         }
         Ok(Sweep {
             side,
@@ -173,9 +175,9 @@ impl Geometry {
     /// a 360-sample sweep is 1 degree.
     pub fn assembly_error(&self, side: Side, samples: usize) -> AssemblyError {
         let offset = side.crank_offset_rad();
+        let chain = self.chain();
         let failing = |motor_deg: f64| -> Option<Dyad> {
-            let (sin, cos) = (motor_deg.to_radians() + offset).sin_cos();
-            self.positions(cos, sin).err()
+            chain.positions_at(motor_deg.to_radians() + offset).err()
         };
         let step = 360.0 / samples as f64;
         let at: Vec<Option<Dyad>> = (0..samples).map(|k| failing(step * k as f64)).collect();
@@ -254,16 +256,47 @@ mod tests {
             Err(SweepError::Assembly(e)) => e,
             other => panic!("expected an assembly error, got {other:?}"),
         };
-        assert_eq!(err.failures.len(), 1);
-        assert_eq!(err.failures[0].dyad, Dyad::G);
         let msg = err.to_string();
+        assert_eq!(err.failures[0].dyad, Dyad::G, "{msg}");
         assert!(msg.contains("dyad G"), "{msg}");
-        // Every angle reported as failing fails, and just outside each range it assembles.
-        for r in &err.failures[0].ranges {
-            let mid = 0.5 * (r.from_deg + r.to_deg);
-            assert!(g.pose(mid.to_radians()).is_err(), "{msg}");
-            assert!(g.pose((r.from_deg - 0.01).to_radians()).is_ok(), "{msg}");
-            assert!(g.pose((r.to_deg + 0.01).to_radians()).is_ok(), "{msg}");
+        // Each reported range fails at that dyad; just outside it, that dyad closes.
+        for failure in &err.failures {
+            for r in &failure.ranges {
+                let at = |deg: f64| g.pose(deg.to_radians()).err().map(|e| e.dyad);
+                assert_eq!(
+                    at(0.5 * (r.from_deg + r.to_deg)),
+                    Some(failure.dyad),
+                    "{msg}"
+                );
+                assert_ne!(at(r.from_deg - 0.01), Some(failure.dyad), "{msg}");
+                assert_ne!(at(r.to_deg + 0.01), Some(failure.dyad), "{msg}");
+            }
+        }
+        // The reported ranges cover exactly the failing part of a fine grid (away from the
+        // boundaries, which are found to 0.001 degree).
+        let near_boundary = |deg: f64| {
+            err.failures.iter().flat_map(|f| &f.ranges).any(|r| {
+                [r.from_deg, r.to_deg.rem_euclid(360.0)]
+                    .iter()
+                    .any(|b| (deg - b).abs() < 0.002)
+            })
+        };
+        let covered = |deg: f64| {
+            err.failures.iter().flat_map(|f| &f.ranges).any(|r| {
+                let d = if deg < r.from_deg { deg + 360.0 } else { deg };
+                d >= r.from_deg && d <= r.to_deg
+            })
+        };
+        for k in 0..3600 {
+            let deg = k as f64 * 0.1;
+            if near_boundary(deg) {
+                continue;
+            }
+            assert_eq!(
+                covered(deg),
+                g.pose(deg.to_radians()).is_err(),
+                "{deg}: {msg}"
+            );
         }
     }
 

@@ -1,0 +1,164 @@
+//! Properties over random valid geometries near the reference design.
+
+use kinematics::mechanism::{
+    Dimension, Geometry, GeometryError, Joints, Point, Side, SweepError,
+};
+use proptest::prelude::*;
+
+/// Every dimension scaled by a factor near 1: lengths up to ±8 %, pivots up to ±3 %.
+fn geometry() -> impl Strategy<Value = Geometry> {
+    prop::collection::vec(-1.0f64..1.0, 14).prop_filter_map("does not assemble", |u| {
+        let reference = Geometry::reference().values();
+        let mut values = reference;
+        for (k, d) in Dimension::ALL.iter().enumerate() {
+            let spread = if d.is_length() { 0.08 } else { 0.03 };
+            values[k] = reference[k] * (1.0 + spread * u[k]);
+        }
+        let g = Geometry::new(values).ok()?;
+        g.sweep(Side::Left, 72, -2.0).ok().map(|_| g)
+    })
+}
+
+fn closure_residuals(g: &Geometry, j: &Joints) -> Vec<(&'static str, f64)> {
+    let d = |dim| g.get(dim);
+    let (a, e, f) = (
+        Point::new(d(Dimension::Ax), d(Dimension::Ay)),
+        Point::new(d(Dimension::Ex), d(Dimension::Ey)),
+        Point::ORIGIN,
+    );
+    let on_line = |p: Point, q: Point, x: Point| (q - p).cross(x - p) / (q - p).norm();
+    vec![
+        ("AB", j.b.distance(a) - d(Dimension::AB)),
+        ("BC", j.c.distance(j.b) - d(Dimension::BC)),
+        ("EC", j.c.distance(e) - d(Dimension::EC)),
+        ("BD", j.d.distance(j.b) - d(Dimension::BD)),
+        ("D on B->C", on_line(j.b, j.c, j.d)),
+        ("DG", j.g.distance(j.d) - d(Dimension::DG)),
+        ("FG", j.g.distance(f) - d(Dimension::FG)),
+        ("FH", j.h.distance(f) - d(Dimension::FH)),
+        ("G on F->H", on_line(f, j.h, j.g)),
+        ("DI", j.i.distance(j.d) - d(Dimension::DI)),
+        ("HI", j.i.distance(j.h) - d(Dimension::HI)),
+        ("HM", j.m.distance(j.h) - d(Dimension::HM)),
+        ("I on H->M", on_line(j.h, j.m, j.i)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn every_closure_equation_holds(g in geometry(), crank in 0.0f64..360.0) {
+        let pose = g.pose(crank.to_radians()).unwrap();
+        for (name, r) in closure_residuals(&g, &pose.joints) {
+            prop_assert!(r.abs() < 1e-9, "{name}: residual {r:e} mm");
+        }
+    }
+
+    #[test]
+    fn analytic_rates_match_finite_differences(
+        g in geometry(),
+        crank in 0.0f64..360.0,
+        omega in prop_oneof![-6.0f64..-0.5, 0.5f64..6.0],
+    ) {
+        let phi = crank.to_radians();
+        let (_, m) = g.pose_with_motion(phi, omega).unwrap();
+        // Angles as functions of time t, with phi(t) = phi + omega t.
+        let at = |t: f64| {
+            let p = g.pose(phi + omega * t).unwrap();
+            (p.hip_flexion_deg, p.knee_flexion_deg, p.joints.m)
+        };
+        let h = 1e-5 / omega.abs();
+        let (hp, kp, mp) = at(h);
+        let (hm, km, mm) = at(-h);
+        let (h0, k0, _) = at(0.0);
+        let rate_tol = |scale: f64| 1e-6 * (1.0 + scale.abs());
+        prop_assert!((m.hip_rate_deg_s - (hp - hm) / (2.0 * h)).abs() < rate_tol(m.hip_rate_deg_s));
+        prop_assert!((m.knee_rate_deg_s - (kp - km) / (2.0 * h)).abs() < rate_tol(m.knee_rate_deg_s));
+        let foot = (1.0 / (2.0 * h)) * (mp - mm);
+        prop_assert!((m.foot_velocity_mm_s - foot).norm() < rate_tol(m.foot_velocity_mm_s.norm()));
+
+        let h = 1e-3 / omega.abs();
+        let (hp, kp, mp) = at(h);
+        let (hm, km, mm) = at(-h);
+        let (_, _, m0) = at(0.0);
+        let acc_tol = |scale: f64| 1e-4 * (1.0 + scale.abs());
+        let hip_fd = (hp - 2.0 * h0 + hm) / (h * h);
+        let knee_fd = (kp - 2.0 * k0 + km) / (h * h);
+        prop_assert!((m.hip_accel_deg_s2 - hip_fd).abs() < acc_tol(m.hip_accel_deg_s2), "{} vs {hip_fd}", m.hip_accel_deg_s2);
+        prop_assert!((m.knee_accel_deg_s2 - knee_fd).abs() < acc_tol(m.knee_accel_deg_s2), "{} vs {knee_fd}", m.knee_accel_deg_s2);
+        let foot_acc = (1.0 / (h * h)) * (mp - 2.0 * m0 + mm);
+        prop_assert!((m.foot_acceleration_mm_s2 - foot_acc).norm() < acc_tol(m.foot_acceleration_mm_s2.norm()));
+    }
+
+    /// Every apex stays on the reference side of its dyad's base line, and no joint moves
+    /// further between consecutive samples than its speed allows: no jump to the other mode.
+    #[test]
+    fn consecutive_samples_never_switch_assembly_mode(g in geometry(), side in prop_oneof![Just(Side::Left), Just(Side::Right)]) {
+        let n = 720;
+        let omega = -2.0;
+        let sweep = g.sweep(side, n, omega).unwrap();
+        let e = Point::new(g.get(Dimension::Ex), g.get(Dimension::Ey));
+        let dt = std::f64::consts::TAU / n as f64 / omega.abs();
+        let mut previous: Option<&kinematics::mechanism::Sample> = None;
+        for s in &sweep.samples {
+            let j = s.joints;
+            prop_assert!((e - j.b).cross(j.c - j.b) > 0.0, "C left of B->E at {}", s.crank_deg);
+            prop_assert!((Point::ORIGIN - j.d).cross(j.g - j.d) > 0.0, "G left of D->F at {}", s.crank_deg);
+            prop_assert!((j.h - j.d).cross(j.i - j.d) > 0.0, "I left of D->H at {}", s.crank_deg);
+            if let Some(p) = previous {
+                let speed = s.foot_velocity_mm_s.norm().max(p.foot_velocity_mm_s.norm());
+                let step = j.m.distance(p.joints.m);
+                prop_assert!(step <= 1.5 * speed * dt + 1e-9, "foot jumps {step} mm at {}", s.crank_deg);
+                let dh = (s.hip_flexion_deg - p.hip_flexion_deg).abs();
+                let rate = s.hip_rate_deg_s.abs().max(p.hip_rate_deg_s.abs());
+                prop_assert!(dh <= 1.5 * rate * dt + 1e-9, "hip jumps {dh} deg at {}", s.crank_deg);
+            }
+            previous = Some(s);
+        }
+    }
+
+    #[test]
+    fn invalid_lengths_are_rejected_naming_the_dimension(
+        k in 0usize..10,
+        bad in prop_oneof![Just(0.0), -1e6f64..0.0, Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
+    ) {
+        let dimension = Dimension::ALL[k];
+        let err = Geometry::reference().with(dimension, bad).unwrap_err();
+        match &err {
+            GeometryError::NotFinite { dimension: d, .. } | GeometryError::NotPositive { dimension: d, .. } => {
+                prop_assert_eq!(*d, dimension)
+            }
+            other => prop_assert!(false, "unexpected {other:?}"),
+        }
+        prop_assert!(err.to_string().contains(dimension.name()));
+    }
+
+    /// Any geometry either sweeps with finite values everywhere or names where it fails; a
+    /// failing angle really fails, and nothing is NaN.
+    #[test]
+    fn a_sweep_is_finite_or_names_where_it_fails(u in prop::collection::vec(-1.0f64..1.0, 4)) {
+        let g = Geometry::reference()
+            .with(Dimension::DG, 250.0 * (1.0 + 0.3 * u[0])).unwrap()
+            .with(Dimension::DI, 312.0 * (1.0 + 0.3 * u[1])).unwrap()
+            .with(Dimension::FG, 90.0 * (1.0 + 0.6 * u[2])).unwrap()
+            .with(Dimension::HI, 150.0 * (1.0 + 0.6 * u[3])).unwrap();
+        match g.sweep(Side::Left, 180, -2.0) {
+            Ok(sweep) => {
+                let json = serde_json::to_string(&sweep).unwrap();
+                prop_assert!(!json.contains("null"));
+            }
+            Err(SweepError::Assembly(e)) => {
+                prop_assert!(!e.failures.is_empty());
+                for f in &e.failures {
+                    for r in &f.ranges {
+                        let mid = 0.5 * (r.from_deg + r.to_deg);
+                        let err = g.pose(mid.to_radians()).unwrap_err();
+                        prop_assert_eq!(err.dyad, f.dyad);
+                    }
+                }
+            }
+            Err(other) => prop_assert!(false, "unexpected {other:?}"),
+        }
+    }
+}
