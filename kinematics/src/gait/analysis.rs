@@ -1,0 +1,390 @@
+//! The gait-cycle analysis of a recording: heel strikes per side (the caller's, the file's,
+//! or detected), cycles, mean and SD curves, cadence, cycle duration, range of motion and
+//! left/right symmetry. The result is what the fit consumes and the service returns.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::channel::{Channel, Joint};
+use super::cycles::{self, Cycle, rms_difference};
+use super::detect;
+use super::error::AnalysisError;
+use super::normalise::CycleCurve;
+use super::recording::{EventKind, Recording};
+use super::warning::{Warning, WarningCode};
+use crate::mechanism::Side;
+
+/// A heel strike the caller knows (from a force plate, a foot switch, video). Without a side
+/// it applies to the only side the recording has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeelStrike {
+    pub side: Option<Side>,
+    pub time_s: f64,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct AnalysisOptions {
+    /// Heel strikes given by the caller; a side with any of them ignores the file's events
+    /// and detection.
+    pub heel_strikes: Vec<HeelStrike>,
+}
+
+/// Where a side's heel strikes came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CycleSource {
+    /// The caller's list.
+    Given,
+    /// The file's foot-strike events (C3D `EVENT` group).
+    FileEvents,
+    /// Detected from the knee curve ([`detect`](super::detect)).
+    Detected,
+}
+
+/// A value per side; serialised as `{"left": ..., "right": ...}`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct BySide<T> {
+    pub left: T,
+    pub right: T,
+}
+
+impl<T> BySide<T> {
+    pub fn get(&self, side: Side) -> &T {
+        match side {
+            Side::Left => &self.left,
+            Side::Right => &self.right,
+        }
+    }
+
+    fn get_mut(&mut self, side: Side) -> &mut T {
+        match side {
+            Side::Left => &mut self.left,
+            Side::Right => &mut self.right,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelSummary {
+    pub name: Channel,
+    pub samples: usize,
+    /// The column or point label it was read from.
+    pub source: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DurationStats {
+    pub mean: f64,
+    pub sd: f64,
+    /// Cycles the figures are computed from (outliers left out).
+    pub count: usize,
+}
+
+/// Left against right for one joint, from the two sides' mean cycles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Symmetry {
+    pub range_of_motion_left_deg: f64,
+    pub range_of_motion_right_deg: f64,
+    /// Robinson's symmetry index on range of motion: 100 (L - R) / ((L + R) / 2); 0 is
+    /// perfect symmetry, positive means the left moves more.
+    pub symmetry_index_pct: f64,
+    /// Root-mean-square difference of the left and right mean cycles, each from its own heel
+    /// strike.
+    pub rms_difference_deg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaitAnalysis {
+    pub channels: Vec<ChannelSummary>,
+    pub sample_rate_hz: f64,
+    pub duration_s: f64,
+    pub cycle_source: BySide<Option<CycleSource>>,
+    /// Every heel strike used, per side, in seconds.
+    pub heel_strikes_s: BySide<Vec<f64>>,
+    pub cycles: BySide<Vec<Cycle>>,
+    /// Steps per minute: two steps per cycle, 120 / mean cycle duration.
+    pub cadence_steps_per_min: f64,
+    /// Both sides' included cycles together.
+    pub cycle_duration_s: DurationStats,
+    pub cycle_duration_by_side_s: BySide<Option<DurationStats>>,
+    /// Per channel, over the included cycles, 101 values (0..100 %).
+    pub mean_cycle: BTreeMap<Channel, CycleCurve>,
+    pub sd_cycle: BTreeMap<Channel, CycleCurve>,
+    /// Per channel, every cycle (included or not), in the order of `cycles` of its side.
+    pub every_cycle: BTreeMap<Channel, Vec<CycleCurve>>,
+    /// Max minus min of the mean cycle.
+    pub range_of_motion_deg: BTreeMap<Channel, f64>,
+    /// Per joint with both sides' mean cycles.
+    pub symmetry: BTreeMap<Joint, Symmetry>,
+    /// The import's warnings, then the analysis's.
+    pub warnings: Vec<Warning>,
+}
+
+impl GaitAnalysis {
+    /// Sides with a mean cycle for both hip and knee: what a fit can use.
+    pub fn sides(&self) -> Vec<Side> {
+        [Side::Left, Side::Right]
+            .into_iter()
+            .filter(|&s| {
+                self.mean_cycle(s, Joint::Hip).is_some() && self.mean_cycle(s, Joint::Knee).is_some()
+            })
+            .collect()
+    }
+
+    pub fn mean_cycle(&self, side: Side, joint: Joint) -> Option<&[f64; 101]> {
+        self.mean_cycle.get(&Channel::new(joint, side)).map(|c| &c.0)
+    }
+
+    pub fn sd_cycle(&self, side: Side, joint: Joint) -> Option<&[f64; 101]> {
+        self.sd_cycle.get(&Channel::new(joint, side)).map(|c| &c.0)
+    }
+
+    pub fn heel_strikes(&self, side: Side) -> &[f64] {
+        self.heel_strikes_s.get(side)
+    }
+
+    pub fn included_cycles(&self, side: Side) -> impl Iterator<Item = &Cycle> {
+        self.cycles.get(side).iter().filter(|c| c.included())
+    }
+}
+
+pub fn analyze(
+    recording: &Recording,
+    options: &AnalysisOptions,
+) -> Result<GaitAnalysis, AnalysisError> {
+    let sides_present: Vec<Side> = [Side::Left, Side::Right]
+        .into_iter()
+        .filter(|&s| recording.channels.keys().any(|c| c.side == s))
+        .collect();
+    let given = given_heel_strikes(recording, options, &sides_present)?;
+    let mut warnings = recording.warnings.clone();
+    let mut analysis = GaitAnalysis {
+        channels: recording
+            .sources
+            .iter()
+            .map(|s| ChannelSummary {
+                name: s.channel,
+                samples: recording.samples(),
+                source: s.column.clone(),
+            })
+            .collect(),
+        sample_rate_hz: recording.sample_rate_hz,
+        duration_s: recording.duration_s(),
+        cycle_source: BySide::default(),
+        heel_strikes_s: BySide::default(),
+        cycles: BySide::default(),
+        cadence_steps_per_min: 0.0,
+        cycle_duration_s: DurationStats {
+            mean: 0.0,
+            sd: 0.0,
+            count: 0,
+        },
+        cycle_duration_by_side_s: BySide::default(),
+        mean_cycle: BTreeMap::new(),
+        sd_cycle: BTreeMap::new(),
+        every_cycle: BTreeMap::new(),
+        range_of_motion_deg: BTreeMap::new(),
+        symmetry: BTreeMap::new(),
+        warnings: Vec::new(),
+    };
+    let mut failures = Vec::new();
+    for &side in &sides_present {
+        let (source, strikes) = match heel_strikes_for(recording, side, given.get(side)) {
+            Ok(found) => found,
+            Err(reason) => {
+                failures.push(format!("{side} side: {reason}"));
+                continue;
+            }
+        };
+        let channels: Vec<(Channel, &[f64])> = recording
+            .channels
+            .iter()
+            .filter(|(c, _)| c.side == side)
+            .map(|(c, v)| (*c, v.as_slice()))
+            .collect();
+        let result = cycles::side_cycles(
+            &strikes,
+            &recording.times_s,
+            recording.sample_rate_hz,
+            &channels,
+        );
+        if result.skipped_pairs > 0 {
+            warnings.push(Warning::new(
+                WarningCode::IgnoredEvents,
+                format!(
+                    "{side} side: {} pairs of consecutive heel strikes are too far apart to be \
+                     one cycle (a heel strike is missing between them)",
+                    result.skipped_pairs
+                ),
+            ));
+        }
+        let included: Vec<f64> = result
+            .cycles
+            .iter()
+            .filter(|c| c.included())
+            .map(|c| c.duration_s)
+            .collect();
+        let excluded = result.cycles.len() - included.len();
+        if excluded > 0 {
+            warnings.push(Warning::new(
+                WarningCode::OutlierCycles,
+                format!("{side} side: {excluded} of {} cycles left out of the mean", result.cycles.len()),
+            ));
+        }
+        match included.len() {
+            0 => failures.push(format!(
+                "{side} side: {} heel strikes give no usable cycle",
+                strikes.len()
+            )),
+            1 => warnings.push(Warning::new(
+                WarningCode::SingleCycle,
+                format!("{side} side: only one complete cycle: its mean has no spread (SD is zero)"),
+            )),
+            _ => {}
+        }
+        if !included.is_empty() {
+            let (mean, sd) = cycles::mean_sd(&included);
+            *analysis.cycle_duration_by_side_s.get_mut(side) = Some(DurationStats {
+                mean,
+                sd,
+                count: included.len(),
+            });
+        }
+        *analysis.cycle_source.get_mut(side) = Some(source);
+        *analysis.heel_strikes_s.get_mut(side) = strikes;
+        *analysis.cycles.get_mut(side) = result.cycles;
+        analysis.every_cycle.extend(result.curves);
+        analysis.mean_cycle.extend(result.mean);
+        analysis.sd_cycle.extend(result.sd);
+    }
+    let durations: Vec<f64> = [Side::Left, Side::Right]
+        .into_iter()
+        .flat_map(|s| analysis.included_cycles(s).map(|c| c.duration_s).collect::<Vec<_>>())
+        .collect();
+    if durations.is_empty() {
+        return Err(AnalysisError::NoCompleteCycle {
+            reason: if failures.is_empty() {
+                "the recording has no channels".into()
+            } else {
+                failures.join("; ")
+            },
+        });
+    }
+    for failure in failures {
+        warnings.push(Warning::new(WarningCode::SideNotAnalysed, failure));
+    }
+    let (mean, sd) = cycles::mean_sd(&durations);
+    analysis.cycle_duration_s = DurationStats {
+        mean,
+        sd,
+        count: durations.len(),
+    };
+    analysis.cadence_steps_per_min = 120.0 / mean;
+    analysis.range_of_motion_deg = analysis
+        .mean_cycle
+        .iter()
+        .map(|(c, curve)| (*c, curve.range()))
+        .collect();
+    analysis.symmetry = symmetry(&analysis.mean_cycle);
+    analysis.warnings = warnings;
+    Ok(analysis)
+}
+
+/// The caller's heel strikes per side, checked: finite, inside the recording, sides clear.
+fn given_heel_strikes(
+    recording: &Recording,
+    options: &AnalysisOptions,
+    sides_present: &[Side],
+) -> Result<BySide<Vec<f64>>, AnalysisError> {
+    let mut given: BySide<Vec<f64>> = BySide::default();
+    let (first, last) = (
+        recording.times_s.first().copied().unwrap_or(0.0),
+        recording.times_s.last().copied().unwrap_or(0.0),
+    );
+    for (index, strike) in options.heel_strikes.iter().enumerate() {
+        let invalid = |reason: String| AnalysisError::InvalidEvent {
+            index,
+            time_s: strike.time_s,
+            reason,
+        };
+        if !strike.time_s.is_finite() || strike.time_s < first || strike.time_s > last {
+            return Err(invalid(format!(
+                "outside the recording, which spans {first:.3} to {last:.3} s"
+            )));
+        }
+        let side = match (strike.side, sides_present) {
+            (Some(side), _) => side,
+            (None, [only]) => *only,
+            (None, _) => {
+                return Err(invalid(
+                    "the recording has both sides: say which foot (L:time or R:time)".into(),
+                ));
+            }
+        };
+        given.get_mut(side).push(strike.time_s);
+    }
+    for side in [Side::Left, Side::Right] {
+        let times = given.get_mut(side);
+        times.sort_by(f64::total_cmp);
+        if let Some(w) = times.windows(2).find(|w| w[0] == w[1]) {
+            return Err(AnalysisError::InvalidEvent {
+                index: 0,
+                time_s: w[0],
+                reason: format!("{side} heel strike given twice"),
+            });
+        }
+    }
+    Ok(given)
+}
+
+fn heel_strikes_for(
+    recording: &Recording,
+    side: Side,
+    given: &[f64],
+) -> Result<(CycleSource, Vec<f64>), String> {
+    if !given.is_empty() {
+        return Ok((CycleSource::Given, given.to_vec()));
+    }
+    let (first, last) = (
+        recording.times_s.first().copied().unwrap_or(0.0),
+        recording.times_s.last().copied().unwrap_or(0.0),
+    );
+    let from_file: Vec<f64> = recording
+        .events
+        .iter()
+        .filter(|e| e.side == side && e.kind == EventKind::FootStrike)
+        .map(|e| e.time_s)
+        .filter(|t| (first..=last).contains(t))
+        .collect();
+    if !from_file.is_empty() {
+        return Ok((CycleSource::FileEvents, from_file));
+    }
+    let knee = recording
+        .channel(side, Joint::Knee)
+        .ok_or("no heel strikes given and no knee flexion to detect them from")?;
+    let detected = detect::heel_strikes(&recording.times_s, knee, recording.sample_rate_hz)?;
+    Ok((CycleSource::Detected, detected))
+}
+
+fn symmetry(mean_cycle: &BTreeMap<Channel, CycleCurve>) -> BTreeMap<Joint, Symmetry> {
+    Joint::ALL
+        .into_iter()
+        .filter_map(|joint| {
+            let left = mean_cycle.get(&Channel::new(joint, Side::Left))?;
+            let right = mean_cycle.get(&Channel::new(joint, Side::Right))?;
+            let (l, r) = (left.range(), right.range());
+            let average = 0.5 * (l + r);
+            let index = if average > 0.0 { 100.0 * (l - r) / average } else { 0.0 };
+            Some((
+                joint,
+                Symmetry {
+                    range_of_motion_left_deg: l,
+                    range_of_motion_right_deg: r,
+                    symmetry_index_pct: index,
+                    rms_difference_deg: rms_difference(left, right),
+                },
+            ))
+        })
+        .collect()
+}

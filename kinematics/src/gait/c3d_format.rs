@@ -1,0 +1,352 @@
+//! The C3D binary layout, read defensively: the 512-byte header, the parameter section (groups
+//! and typed, dimensioned parameters), and 3D point samples in float or scaled-integer form
+//! for the three processor types (Intel, DEC, MIPS).
+//!
+//! Why not `c3dio::C3d::from_bytes`: c3dio 0.8 trusts the header's block numbers and event
+//! counts when slicing (`bytes[512..512 * (data_start - 1)]`, header event slots past 18), so
+//! a malformed upload panics instead of failing, and it reads event times only from the
+//! header's 18 slots, not from the `EVENT:TIMES` parameter that Vicon Nexus writes. Every
+//! offset here is checked; c3dio's writer is used by the tests to produce files.
+
+use super::error::ImportError;
+
+const BLOCK: usize = 512;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Processor {
+    Intel,
+    Dec,
+    Mips,
+}
+
+pub(crate) struct C3dFile<'a> {
+    bytes: &'a [u8],
+    processor: Processor,
+    header: Header,
+    parameters: Vec<Parameter<'a>>,
+}
+
+struct Header {
+    point_count: u16,
+    analog_per_frame: u16,
+    first_frame: u16,
+    last_frame: u16,
+    scale: f32,
+    data_start_block: u16,
+    frame_rate: f32,
+}
+
+struct Parameter<'a> {
+    group: String,
+    name: String,
+    /// -1 char, 1 byte, 2 int16, 4 float.
+    kind: i8,
+    dims: Vec<usize>,
+    data: &'a [u8],
+}
+
+/// Where the point data is and how to decode it.
+pub(crate) struct PointLayout {
+    pub labels: Vec<String>,
+    pub frames: usize,
+    pub first_frame: usize,
+    pub rate_hz: f64,
+    float: bool,
+    scale: f64,
+    data_offset: usize,
+    frame_bytes: usize,
+}
+
+fn invalid(reason: impl Into<String>, offset: usize) -> ImportError {
+    ImportError::InvalidC3d {
+        reason: reason.into(),
+        offset,
+    }
+}
+
+fn take<const N: usize>(bytes: &[u8], at: usize, what: &str) -> Result<[u8; N], ImportError> {
+    at.checked_add(N)
+        .and_then(|end| bytes.get(at..end))
+        .and_then(|s| s.try_into().ok())
+        .ok_or_else(|| invalid(format!("the file ends inside {what}"), at))
+}
+
+impl Processor {
+    fn i16(self, b: [u8; 2]) -> i16 {
+        match self {
+            Processor::Mips => i16::from_be_bytes(b),
+            _ => i16::from_le_bytes(b),
+        }
+    }
+
+    fn u16(self, b: [u8; 2]) -> u16 {
+        self.i16(b) as u16
+    }
+
+    fn f32(self, b: [u8; 4]) -> f32 {
+        match self {
+            Processor::Intel => f32::from_le_bytes(b),
+            Processor::Mips => f32::from_be_bytes(b),
+            // VAX F-float: word-swapped, exponent bias two higher than IEEE (value / 4).
+            Processor::Dec => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
+        }
+    }
+}
+
+impl<'a> C3dFile<'a> {
+    pub(crate) fn parse(bytes: &'a [u8]) -> Result<C3dFile<'a>, ImportError> {
+        let [parameter_block, magic] = take::<2>(bytes, 0, "the header")?;
+        if magic != 0x50 {
+            return Err(invalid("byte 2 of the header is not 0x50", 1));
+        }
+        if parameter_block < 2 {
+            return Err(invalid("the parameter section must start at block 2 or later", 0));
+        }
+        let parameter_start = (parameter_block as usize - 1) * BLOCK;
+        let [_, _, _, processor_byte] = take::<4>(bytes, parameter_start, "the parameter section")?;
+        let processor = match processor_byte {
+            84 => Processor::Intel,
+            85 => Processor::Dec,
+            86 => Processor::Mips,
+            other => {
+                return Err(invalid(
+                    format!("unknown processor type {other} (84, 85 or 86 expected)"),
+                    parameter_start + 3,
+                ));
+            }
+        };
+        take::<BLOCK>(bytes, 0, "the header")?;
+        let word = |n: usize| processor.u16([bytes[2 * (n - 1)], bytes[2 * (n - 1) + 1]]);
+        let float = |n: usize| {
+            let at = 2 * (n - 1);
+            processor.f32([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+        };
+        let header = Header {
+            point_count: word(2),
+            analog_per_frame: word(3),
+            first_frame: word(4),
+            last_frame: word(5),
+            scale: float(7),
+            data_start_block: word(9),
+            frame_rate: float(11),
+        };
+        let parameters = parse_parameters(bytes, parameter_start + 4, processor)?;
+        Ok(C3dFile {
+            bytes,
+            processor,
+            header,
+            parameters,
+        })
+    }
+
+    fn parameter(&self, group: &str, name: &str) -> Option<&Parameter<'a>> {
+        self.parameters
+            .iter()
+            .find(|p| p.group.eq_ignore_ascii_case(group) && p.name.eq_ignore_ascii_case(name))
+    }
+
+    /// Every numeric value of a parameter, as f64 (chars are not numbers: None).
+    pub(crate) fn numbers(&self, group: &str, name: &str) -> Option<Vec<f64>> {
+        let p = self.parameter(group, name)?;
+        let values = match p.kind {
+            1 => p.data.iter().map(|&b| b as f64).collect(),
+            2 => p
+                .data
+                .chunks_exact(2)
+                .map(|c| self.processor.i16([c[0], c[1]]) as f64)
+                .collect(),
+            4 => p
+                .data
+                .chunks_exact(4)
+                .map(|c| self.processor.f32([c[0], c[1], c[2], c[3]]) as f64)
+                .collect(),
+            _ => return None,
+        };
+        Some(values)
+    }
+
+    /// The dimensions of a parameter, e.g. `[2, n]` for `EVENT:TIMES`.
+    pub(crate) fn dims(&self, group: &str, name: &str) -> Option<&[usize]> {
+        self.parameter(group, name).map(|p| p.dims.as_slice())
+    }
+
+    /// A count parameter (`POINT:USED`, `POINT:FRAMES`): int16 read as unsigned, or a float.
+    pub(crate) fn count(&self, group: &str, name: &str) -> Option<usize> {
+        let p = self.parameter(group, name)?;
+        match p.kind {
+            2 => {
+                let c = p.data.get(..2)?;
+                Some(self.processor.u16([c[0], c[1]]) as usize)
+            }
+            4 => {
+                let v = *self.numbers(group, name)?.first()?;
+                (v.is_finite() && v >= 0.0).then_some(v as usize)
+            }
+            _ => None,
+        }
+    }
+
+    /// A character parameter as strings: dims `[length, count]` hold `count` strings.
+    pub(crate) fn strings(&self, group: &str, name: &str) -> Option<Vec<String>> {
+        let p = self.parameter(group, name)?;
+        if p.kind != -1 {
+            return None;
+        }
+        let length = p.dims.first().copied().unwrap_or(p.data.len()).max(1);
+        Some(
+            p.data
+                .chunks(length)
+                .map(|c| String::from_utf8_lossy(c).trim().trim_matches('\0').to_string())
+                .collect(),
+        )
+    }
+
+    pub(crate) fn point_layout(&self) -> Result<PointLayout, ImportError> {
+        let h = &self.header;
+        let point_count = self.count("POINT", "USED").unwrap_or(h.point_count as usize);
+        let mut labels = self.strings("POINT", "LABELS").unwrap_or_default();
+        for n in 2.. {
+            match self.strings("POINT", &format!("LABELS{n}")) {
+                Some(more) => labels.extend(more),
+                None => break,
+            }
+        }
+        labels.resize(point_count.max(labels.len()), String::new());
+        labels.truncate(point_count);
+        let scale = self
+            .numbers("POINT", "SCALE")
+            .and_then(|v| v.first().copied())
+            .unwrap_or(h.scale as f64);
+        let rate_hz = self
+            .numbers("POINT", "RATE")
+            .and_then(|v| v.first().copied())
+            .unwrap_or(h.frame_rate as f64);
+        let data_start = self
+            .count("POINT", "DATA_START")
+            .filter(|&b| b >= 2)
+            .unwrap_or(h.data_start_block as usize);
+        if data_start < 2 {
+            return Err(invalid("the data section must start at block 2 or later", 16));
+        }
+        let header_frames = (h.last_frame as usize + 1).saturating_sub(h.first_frame as usize);
+        let frames = self
+            .count("POINT", "FRAMES")
+            .filter(|&f| f > 0)
+            .unwrap_or(header_frames);
+        let float = scale < 0.0;
+        let width = if float { 4 } else { 2 };
+        let frame_bytes = (point_count * 4 + h.analog_per_frame as usize) * width;
+        let data_offset = (data_start - 1) * BLOCK;
+        let needed = frames
+            .checked_mul(frame_bytes)
+            .and_then(|n| n.checked_add(data_offset))
+            .unwrap_or(usize::MAX);
+        if needed > self.bytes.len() {
+            return Err(invalid(
+                format!("{frames} frames of {frame_bytes} bytes do not fit in the file"),
+                data_offset,
+            ));
+        }
+        Ok(PointLayout {
+            labels,
+            frames,
+            first_frame: h.first_frame.max(1) as usize,
+            rate_hz,
+            float,
+            scale: scale.abs(),
+            data_offset,
+            frame_bytes,
+        })
+    }
+
+    /// The first component of a point at a frame, or None when the file marks it invalid
+    /// (negative residual word). `point_layout` checked that every frame is in the file.
+    pub(crate) fn point_x(&self, layout: &PointLayout, point: usize, frame: usize) -> Option<f64> {
+        let at = layout.data_offset + frame * layout.frame_bytes;
+        let b = self.bytes;
+        if layout.float {
+            let at = at + point * 16;
+            let read = |o: usize| self.processor.f32([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+            let residual = read(at + 12);
+            (residual >= 0.0).then(|| read(at) as f64)
+        } else {
+            let at = at + point * 8;
+            let read = |o: usize| self.processor.i16([b[o], b[o + 1]]);
+            (read(at + 6) >= 0).then(|| read(at) as f64 * layout.scale)
+        }
+    }
+}
+
+fn parse_parameters(
+    bytes: &[u8],
+    start: usize,
+    processor: Processor,
+) -> Result<Vec<Parameter<'_>>, ImportError> {
+    let mut groups: Vec<(i8, String)> = Vec::new();
+    let mut records = Vec::new();
+    let mut at = start;
+    // A parameter section is a few kilobytes; the bound only stops a cycle of offsets.
+    for _ in 0..100_000 {
+        let Ok([name_length, id]) = take::<2>(bytes, at, "a parameter record") else {
+            break;
+        };
+        let (name_length, id) = (name_length as i8, id as i8);
+        if name_length == 0 || id == 0 {
+            break;
+        }
+        let n = name_length.unsigned_abs() as usize;
+        let name_at = at + 2;
+        let name = bytes
+            .get(name_at..name_at + n)
+            .ok_or_else(|| invalid("the file ends inside a parameter name", name_at))?;
+        let name = String::from_utf8_lossy(name).trim().to_string();
+        let offset_at = name_at + n;
+        let next = processor.i16(take::<2>(bytes, offset_at, "a parameter offset")?);
+        if id < 0 {
+            groups.push((-id, name));
+        } else {
+            records.push((id, name, offset_at + 2));
+        }
+        if next <= 0 {
+            break;
+        }
+        at = offset_at + next as usize;
+    }
+    let mut parameters = Vec::with_capacity(records.len());
+    for (id, name, data_at) in records {
+        let Some((_, group)) = groups.iter().find(|(g, _)| *g == id) else {
+            continue;
+        };
+        let [kind, dim_count] = take::<2>(bytes, data_at, "a parameter type")?;
+        let kind = kind as i8;
+        let dims_at = data_at + 2;
+        let dims: Vec<usize> = bytes
+            .get(dims_at..dims_at + dim_count as usize)
+            .ok_or_else(|| invalid("the file ends inside parameter dimensions", dims_at))?
+            .iter()
+            .map(|&d| d as usize)
+            .collect();
+        let element = match kind {
+            -1 | 1 => 1,
+            2 => 2,
+            4 => 4,
+            _ => return Err(invalid(format!("parameter {group}:{name} has type {kind}"), data_at)),
+        };
+        let values_at = dims_at + dims.len();
+        let end = dims
+            .iter()
+            .try_fold(element, |size: usize, &d| size.checked_mul(d))
+            .and_then(|length| values_at.checked_add(length));
+        let data = end
+            .and_then(|end| bytes.get(values_at..end))
+            .ok_or_else(|| invalid(format!("the file ends inside {group}:{name}"), values_at))?;
+        parameters.push(Parameter {
+            group: group.clone(),
+            name,
+            kind,
+            dims,
+            data,
+        });
+    }
+    Ok(parameters)
+}

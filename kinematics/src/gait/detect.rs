@@ -1,0 +1,260 @@
+//! Heel strikes from the knee flexion curve alone, for recordings without events.
+//!
+//! The method, in order:
+//! 1. **Stride period** T: the first strong peak of the autocorrelation of the (detrended,
+//!    decimated to about 50 Hz) knee curve at lags of 0.5 to 3 s: the first lag whose
+//!    correlation is within 80 % of the best, refined by a parabola.
+//! 2. **Smoothing**: a centred moving average of about 4 % of T, applied twice (zero phase).
+//! 3. **Swing peaks**: the largest knee flexion of each stride (about 70 % of the cycle),
+//!    found greedily from the highest local maximum down, at least 0.6 T apart, keeping those
+//!    at least half as prominent as the median.
+//! 4. **Anchors**: after each swing peak the knee extends steeply to its terminal-swing
+//!    minimum. The instant it crosses halfway down (between the peak and the minimum within
+//!    0.38 T) is a landmark that noise and drift barely move, because the curve is steep there.
+//! 5. **Heel-strike phase**: the strides between consecutive anchors are averaged; in that mean
+//!    stride the terminal-swing minimum of the knee is found (parabolic refinement), and heel
+//!    contact is placed [`HEEL_STRIKE_AFTER_EXTENSION`] of a cycle later: the knee reaches its
+//!    terminal-swing extension just before initial contact and flexes in loading response right
+//!    after (Winter 2009's reference stride: minimum at frame 26, heel contact at frame 28 of a
+//!    69-frame stride). Averaging first makes the phase immune to per-stride noise.
+//! 6. Each heel strike is its anchor plus that phase of its own anchor-to-anchor stride (the
+//!    last stride borrows the previous stride's length).
+//!
+//! Measured accuracy is in `docs/gait.md` and asserted by `tests/gait_detection.rs`.
+
+/// Heel contact follows the knee's terminal-swing minimum by this fraction of the cycle.
+pub const HEEL_STRIKE_AFTER_EXTENSION: f64 = 0.03;
+
+const MIN_PERIOD_S: f64 = 0.5;
+const MAX_PERIOD_S: f64 = 3.0;
+const DECIMATED_RATE_HZ: f64 = 50.0;
+const MEAN_STRIDE_POINTS: usize = 200;
+
+/// Heel strikes from knee flexion (degrees) sampled at `times`; Err says why none were found.
+pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<Vec<f64>, String> {
+    let period_s = stride_period(knee, rate_hz)?;
+    let smooth = smooth(knee, ((0.02 * period_s * rate_hz).round() as usize).max(1));
+    let peaks = swing_peaks(times, &smooth, period_s);
+    let anchors: Vec<f64> = peaks
+        .iter()
+        .filter_map(|&p| anchor(times, &smooth, p, period_s))
+        .collect();
+    let strides: Vec<(f64, f64)> = anchors
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .filter(|(a, b)| (0.6 * period_s..=1.5 * period_s).contains(&(b - a)))
+        .collect();
+    if strides.is_empty() {
+        return Err(format!(
+            "the knee curve shows {} swing phases with a stride of about {period_s:.2} s; two \
+             consecutive ones are needed",
+            anchors.len()
+        ));
+    }
+    let phase = heel_strike_phase(times, &smooth, &strides)?;
+    let end = *times.last().unwrap_or(&0.0);
+    let mut heel_strikes = Vec::with_capacity(anchors.len());
+    let mut previous_stride = period_s;
+    for (k, &a) in anchors.iter().enumerate() {
+        let stride = match anchors.get(k + 1) {
+            Some(&b) if (0.6 * period_s..=1.5 * period_s).contains(&(b - a)) => b - a,
+            _ => previous_stride,
+        };
+        previous_stride = stride;
+        let t = a + phase * stride;
+        if t <= end {
+            heel_strikes.push(t);
+        }
+    }
+    Ok(heel_strikes)
+}
+
+/// The stride period from the autocorrelation of the decimated, detrended curve.
+fn stride_period(values: &[f64], rate_hz: f64) -> Result<f64, String> {
+    let factor = ((rate_hz / DECIMATED_RATE_HZ).floor() as usize).max(1);
+    let dt = factor as f64 / rate_hz;
+    let mut x: Vec<f64> = values
+        .chunks(factor)
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect();
+    detrend(&mut x);
+    let n = x.len();
+    let min_lag = (MIN_PERIOD_S / dt).ceil() as usize;
+    let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor() as usize;
+    if max_lag < min_lag + 2 {
+        return Err(format!(
+            "the recording ({:.2} s) is too short to show a stride",
+            n as f64 * dt
+        ));
+    }
+    let r: Vec<f64> = (min_lag - 1..=max_lag + 1)
+        .map(|lag| correlation(&x[..n - lag], &x[lag..]))
+        .collect();
+    let peaks: Vec<usize> = (1..r.len() - 1)
+        .filter(|&i| r[i] > r[i - 1] && r[i] >= r[i + 1])
+        .collect();
+    let best = peaks.iter().map(|&i| r[i]).fold(f64::NEG_INFINITY, f64::max);
+    let Some(&i) = peaks.iter().find(|&&i| r[i] >= 0.8 * best && r[i] > 0.3) else {
+        return Err("the knee curve does not repeat: no gait rhythm was found".into());
+    };
+    let offset = parabola_vertex(r[i - 1], r[i], r[i + 1]);
+    Ok((min_lag - 1 + i) as f64 * dt + offset * dt)
+}
+
+/// Removes the least-squares line, so slow drift does not dominate the correlation.
+fn detrend(x: &mut [f64]) {
+    let n = x.len() as f64;
+    if n < 2.0 {
+        return;
+    }
+    let mean_i = (n - 1.0) / 2.0;
+    let mean_x = x.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let di = i as f64 - mean_i;
+        sxy += di * (v - mean_x);
+        sxx += di * di;
+    }
+    let slope = sxy / sxx;
+    for (i, v) in x.iter_mut().enumerate() {
+        *v -= mean_x + slope * (i as f64 - mean_i);
+    }
+}
+
+/// Pearson correlation of two equally long slices (0 when either is constant).
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (&x, &y) in a.iter().zip(b) {
+        sa += x;
+        sb += y;
+        saa += x * x;
+        sbb += y * y;
+        sab += x * y;
+    }
+    let cov = sab - sa * sb / n;
+    let var = (saa - sa * sa / n) * (sbb - sb * sb / n);
+    if var > 0.0 { cov / var.sqrt() } else { 0.0 }
+}
+
+/// Offset (in samples, within -0.5..0.5) of the vertex of the parabola through three points.
+fn parabola_vertex(left: f64, centre: f64, right: f64) -> f64 {
+    let curvature = left - 2.0 * centre + right;
+    if curvature.abs() < 1e-12 {
+        return 0.0;
+    }
+    (0.5 * (left - right) / curvature).clamp(-0.5, 0.5)
+}
+
+/// Centred moving average over 2h+1 samples, twice (a triangular kernel, zero phase).
+fn smooth(values: &[f64], h: usize) -> Vec<f64> {
+    let once = moving_average(values, h);
+    moving_average(&once, h)
+}
+
+fn moving_average(values: &[f64], h: usize) -> Vec<f64> {
+    let n = values.len();
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push(0.0);
+    let mut sum = 0.0;
+    for v in values {
+        sum += v;
+        prefix.push(sum);
+    }
+    (0..n)
+        .map(|i| {
+            let lo = i.saturating_sub(h);
+            let hi = (i + h + 1).min(n);
+            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
+        })
+        .collect()
+}
+
+/// Indices of the swing-phase knee peaks, in time order.
+fn swing_peaks(times: &[f64], smooth: &[f64], period_s: f64) -> Vec<usize> {
+    let mut candidates: Vec<usize> = (1..smooth.len().saturating_sub(1))
+        .filter(|&i| smooth[i] > smooth[i - 1] && smooth[i] >= smooth[i + 1])
+        .collect();
+    candidates.sort_by(|&a, &b| smooth[b].total_cmp(&smooth[a]));
+    let mut peaks: Vec<usize> = Vec::new();
+    for i in candidates {
+        if peaks
+            .iter()
+            .all(|&p| (times[p] - times[i]).abs() >= 0.6 * period_s)
+        {
+            peaks.push(i);
+        }
+    }
+    peaks.sort_unstable();
+    let prominence = |p: usize| {
+        let lo = times.partition_point(|&t| t < times[p] - 0.5 * period_s);
+        let hi = times.partition_point(|&t| t <= times[p] + 0.5 * period_s);
+        smooth[p] - smooth[lo..hi].iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let prominences: Vec<f64> = peaks.iter().map(|&p| prominence(p)).collect();
+    let median = median(&prominences);
+    peaks
+        .into_iter()
+        .zip(prominences)
+        .filter(|&(_, prom)| prom >= 0.5 * median && prom > 0.0)
+        .map(|(p, _)| p)
+        .collect()
+}
+
+/// The time the knee crosses halfway from the swing peak down to its terminal-swing minimum.
+fn anchor(times: &[f64], smooth: &[f64], peak: usize, period_s: f64) -> Option<f64> {
+    let window_end = times[peak] + 0.38 * period_s;
+    if window_end > *times.last()? {
+        return None;
+    }
+    let hi = times.partition_point(|&t| t <= window_end);
+    let minimum = smooth[peak..hi].iter().copied().fold(f64::INFINITY, f64::min);
+    let level = 0.5 * (smooth[peak] + minimum);
+    let i = (peak + 1..hi).find(|&i| smooth[i] < level)?;
+    let w = (smooth[i - 1] - level) / (smooth[i - 1] - smooth[i]);
+    Some(times[i - 1] + w * (times[i] - times[i - 1]))
+}
+
+/// Heel strike as a fraction of the anchor-to-anchor stride, from the mean stride.
+fn heel_strike_phase(times: &[f64], smooth: &[f64], strides: &[(f64, f64)]) -> Result<f64, String> {
+    let mut mean = vec![0.0; MEAN_STRIDE_POINTS];
+    for &(a, b) in strides {
+        let mut next = times.partition_point(|&t| t <= a);
+        for (k, slot) in mean.iter_mut().enumerate() {
+            let t = a + (b - a) * k as f64 / MEAN_STRIDE_POINTS as f64;
+            while next < times.len() && times[next] <= t {
+                next += 1;
+            }
+            let i = next.clamp(1, times.len() - 1);
+            let w = ((t - times[i - 1]) / (times[i] - times[i - 1])).clamp(0.0, 1.0);
+            *slot += smooth[i - 1] + w * (smooth[i] - smooth[i - 1]);
+        }
+    }
+    for slot in &mut mean {
+        *slot /= strides.len() as f64;
+    }
+    let search = (0.4 * MEAN_STRIDE_POINTS as f64) as usize;
+    let k = (1..search)
+        .min_by(|&a, &b| mean[a].total_cmp(&mean[b]))
+        .ok_or("no terminal-swing extension found")?;
+    let offset = parabola_vertex(mean[k - 1], mean[k], mean[k + 1]);
+    let phase = (k as f64 + offset) / MEAN_STRIDE_POINTS as f64 + HEEL_STRIKE_AFTER_EXTENSION;
+    if phase >= 0.6 {
+        return Err("the knee does not extend after its swing peak".into());
+    }
+    Ok(phase)
+}
+
+pub(crate) fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mid = sorted.len() / 2;
+    if sorted.len() % 2 == 1 {
+        sorted[mid]
+    } else {
+        0.5 * (sorted[mid - 1] + sorted[mid])
+    }
+}

@@ -1,0 +1,152 @@
+//! A recording after import: canonical channels in degrees on one time axis, the file's gait
+//! events, and what the import noticed. The options that steer an import live here too.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use super::channel::{Channel, Joint};
+use super::error::ImportError;
+use super::warning::Warning;
+use crate::mechanism::Side;
+
+/// The file formats an import reads; `Auto` decides from the file name, then the content.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Format {
+    #[default]
+    Auto,
+    /// Goniometer exports: CSV or tab/space-separated text, optional header lines.
+    Csv,
+    /// OpenSim `.mot` / `.sto`.
+    Mot,
+    C3d,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleUnits {
+    Degrees,
+    Radians,
+}
+
+impl AngleUnits {
+    pub(crate) fn to_degrees_factor(self) -> f64 {
+        match self {
+            AngleUnits::Degrees => 1.0,
+            AngleUnits::Radians => 180.0 / std::f64::consts::PI,
+        }
+    }
+}
+
+impl fmt::Display for AngleUnits {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            AngleUnits::Degrees => "degrees",
+            AngleUnits::Radians => "radians",
+        })
+    }
+}
+
+/// How to read a file. Everything the caller states here wins over guessing; where the caller
+/// and the file both state the units and disagree, the import fails instead of choosing.
+#[derive(Debug, Clone, Default)]
+pub struct ImportOptions {
+    pub format: Format,
+    /// Used for auto-detection by extension (`.c3d`, `.mot`, `.sto`, anything else is text).
+    pub file_name: Option<String>,
+    /// For files without a time column (a time column, when present, is used instead).
+    pub sample_rate_hz: Option<f64>,
+    pub units: Option<AngleUnits>,
+    /// Column name (or 1-based column number, or C3D point label) -> channel.
+    pub mapping: Vec<(String, Channel)>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    FootStrike,
+    FootOff,
+}
+
+/// A gait event stored in the file (C3D `EVENT` group).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GaitEvent {
+    pub side: Side,
+    pub kind: EventKind,
+    pub time_s: f64,
+}
+
+/// Where a channel came from, for summaries and error messages.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelSource {
+    pub channel: Channel,
+    /// The column name or point label in the file.
+    pub column: String,
+    pub units_in_file: AngleUnits,
+}
+
+/// An imported recording: every channel has one value per entry of `times_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// The format that was actually read (never `Auto`).
+    pub format: Format,
+    /// Nominal rate: the stated one, or the inverse of the median time step.
+    pub sample_rate_hz: f64,
+    /// Seconds, strictly increasing.
+    pub times_s: Vec<f64>,
+    /// Degrees, flexion (dorsiflexion) positive.
+    pub channels: BTreeMap<Channel, Vec<f64>>,
+    pub sources: Vec<ChannelSource>,
+    pub events: Vec<GaitEvent>,
+    pub warnings: Vec<Warning>,
+}
+
+impl Recording {
+    /// A recording built in code rather than read from a file (a reference cycle, a test, a
+    /// benchmark). The same validation as an import applies.
+    pub fn new(
+        times_s: Vec<f64>,
+        channels: BTreeMap<Channel, Vec<f64>>,
+    ) -> Result<Recording, ImportError> {
+        let columns = channels
+            .into_iter()
+            .map(|(channel, values)| super::assemble::RawColumn {
+                name: channel.name(),
+                number: 0,
+                unit: Some(AngleUnits::Degrees),
+                values,
+            })
+            .collect();
+        let raw = super::assemble::RawTable {
+            format: Format::Csv,
+            columns,
+            time: Some(times_s),
+            time_column: 0,
+            rate_hz: None,
+            file_units: None,
+            row_lines: None,
+            events: Vec::new(),
+            warnings: Vec::new(),
+        };
+        super::assemble::assemble(raw, &ImportOptions::default(), &super::assemble::recognise)
+    }
+
+    pub fn samples(&self) -> usize {
+        self.times_s.len()
+    }
+
+    pub fn duration_s(&self) -> f64 {
+        match (self.times_s.first(), self.times_s.last()) {
+            (Some(first), Some(last)) => last - first,
+            _ => 0.0,
+        }
+    }
+
+    pub fn channel(&self, side: Side, joint: Joint) -> Option<&[f64]> {
+        self.channels
+            .get(&Channel::new(joint, side))
+            .map(Vec::as_slice)
+    }
+}

@@ -1,0 +1,108 @@
+//! Checks on an assembled recording: the hard rule on time (strictly increasing), and the
+//! soft ones that become warnings: gaps, atypical values, radians posing as degrees,
+//! implausible rates.
+
+use super::error::{ImportError, Position};
+use super::recording::Recording;
+use super::warning::{Warning, WarningCode};
+
+/// A step longer than this many nominal steps is a gap (dropped samples, a paused logger).
+const GAP_FACTOR: f64 = 1.5;
+/// Goniometer loggers and motion capture sample at 50 Hz to 2 kHz; hand-digitised film at
+/// 25 to 100. Outside this window the rate is more likely a typo.
+const PLAUSIBLE_RATE_HZ: (f64, f64) = (20.0, 10_000.0);
+
+pub(crate) fn check_times_increase(
+    times: &[f64],
+    position: impl Fn(usize) -> Position,
+) -> Result<(), ImportError> {
+    for (i, pair) in times.windows(2).enumerate() {
+        if pair[1] <= pair[0] || !pair[1].is_finite() {
+            return Err(ImportError::TimeNotIncreasing {
+                at: position(i + 1),
+                previous_s: pair[0],
+                time_s: pair[1],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The inverse of the median time step, or None with fewer than two samples.
+pub(crate) fn median_rate_hz(times: &[f64]) -> Option<f64> {
+    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() {
+        return None;
+    }
+    let mid = steps.len() / 2;
+    let (_, median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
+    (*median > 0.0).then(|| 1.0 / *median)
+}
+
+pub(crate) fn recording_warnings(recording: &Recording, row_lines: Option<&[usize]>) -> Vec<Warning> {
+    let mut warnings = Vec::new();
+    let rate = recording.sample_rate_hz;
+    if !(PLAUSIBLE_RATE_HZ.0..=PLAUSIBLE_RATE_HZ.1).contains(&rate) {
+        warnings.push(Warning::new(
+            WarningCode::ImplausibleSampleRate,
+            format!(
+                "sample rate {rate:.3} Hz is outside the {}..{} Hz that gait instruments use",
+                PLAUSIBLE_RATE_HZ.0, PLAUSIBLE_RATE_HZ.1
+            ),
+        ));
+    }
+    if let Some(w) = gap_warning(&recording.times_s, rate, row_lines) {
+        warnings.push(w);
+    }
+    for (channel, values) in &recording.channels {
+        let (low, high) = channel.joint.typical_range_deg();
+        let (min, max) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let outside = values.iter().filter(|v| !(low..=high).contains(*v)).count();
+        if outside > 0 {
+            warnings.push(Warning::new(
+                WarningCode::OutsideTypicalRange,
+                format!(
+                    "{channel}: {outside} samples outside the typical {low}..{high} degrees \
+                     (range {min:.1}..{max:.1}); check the sensor offset and sign convention"
+                ),
+            ));
+        }
+        if max - min < std::f64::consts::TAU {
+            warnings.push(Warning::new(
+                WarningCode::ProbablyRadians,
+                format!(
+                    "{channel}: the whole range is {:.2} degrees, under 2 pi: if these are \
+                     radians, state the units",
+                    max - min
+                ),
+            ));
+        }
+    }
+    warnings
+}
+
+fn gap_warning(times: &[f64], rate_hz: f64, row_lines: Option<&[usize]>) -> Option<Warning> {
+    let nominal = 1.0 / rate_hz;
+    let mut gaps = times
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[1] - w[0] > GAP_FACTOR * nominal);
+    let (first, w) = gaps.next()?;
+    let count = 1 + gaps.count();
+    let place = match row_lines {
+        Some(lines) => format!("line {}", lines[first + 1]),
+        None => format!("sample {}", first + 1),
+    };
+    Some(Warning::new(
+        WarningCode::TimeGap,
+        format!(
+            "{count} gaps in time longer than {GAP_FACTOR} sample intervals; the first is \
+             {:.4} s long, from {:.4} s to {:.4} s ({place}); cycles spanning a gap are left out",
+            w[1] - w[0],
+            w[0],
+            w[1]
+        ),
+    ))
+}

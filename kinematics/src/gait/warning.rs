@@ -1,0 +1,46 @@
+//! Things worth telling the clinician that do not stop the analysis: a machine-readable code
+//! and a sentence that says what was found and where.
+
+use serde::Serialize;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningCode {
+    /// Neither the file nor the caller stated the units; degrees were assumed.
+    UnitsAssumedDegrees,
+    /// A degree channel whose whole range is under 2 pi: probably radians mislabelled.
+    ProbablyRadians,
+    /// Samples further apart in time than the sample rate implies.
+    TimeGap,
+    /// Values outside the range gait usually covers.
+    OutsideTypicalRange,
+    /// A sample rate no gait instrument normally uses.
+    ImplausibleSampleRate,
+    /// The caller's or the header's rate disagrees with the time column.
+    SampleRateMismatch,
+    /// Columns that are neither time nor a recognised or mapped channel.
+    IgnoredColumns,
+    /// Events of the file or the caller that were not heel strikes, or not usable.
+    IgnoredEvents,
+    /// A side has channels but no cycles could be found for it.
+    SideNotAnalysed,
+    /// Only one complete cycle: its mean has no spread.
+    SingleCycle,
+    /// Cycles left out of the mean.
+    OutlierCycles,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Warning {
+    pub code: WarningCode,
+    pub message: String,
+}
+
+impl Warning {
+    pub fn new(code: WarningCode, message: impl Into<String>) -> Warning {
+        Warning {
+            code,
+            message: message.into(),
+        }
+    }
+}
