@@ -58,13 +58,19 @@ pub(crate) fn strip_unit_suffix(name: &str) -> (&str, Option<AngleUnits>) {
             return (inner[..start].trim_end(), unit);
         }
     }
+    // `knee_flex_deg`: a unit word glued on with an underscore.
+    if let Some((base, word)) = trimmed.rsplit_once('_')
+        && let Some(unit) = angle_units_word(word)
+    {
+        return (base, Some(unit));
+    }
     (trimmed, None)
 }
 
 /// `deg`, `degrees`, `°`, `rad`, `radians` (any case).
 pub(crate) fn angle_units_word(word: &str) -> Option<AngleUnits> {
     match word.trim().to_ascii_lowercase().as_str() {
-        "deg" | "degree" | "degrees" | "°" | "grad" => Some(AngleUnits::Degrees),
+        "deg" | "degree" | "degrees" | "°" => Some(AngleUnits::Degrees),
         "rad" | "radian" | "radians" => Some(AngleUnits::Radians),
         _ => None,
     }

@@ -17,8 +17,8 @@
 //!    terminal-swing extension just before initial contact and flexes in loading response right
 //!    after (Winter 2009's reference stride: minimum at frame 26, heel contact at frame 28 of a
 //!    69-frame stride). Averaging first makes the phase immune to per-stride noise.
-//! 6. Each heel strike is its anchor plus that phase of its own anchor-to-anchor stride (the
-//!    last stride borrows the previous stride's length).
+//! 6. Each heel strike is its anchor plus that phase of the anchor-to-anchor interval ending
+//!    at the anchor (mostly the anchor's own stride; the first anchor uses the next interval).
 //!
 //! Measured accuracy is in `docs/gait.md` and asserted by `tests/gait_detection.rs`.
 
@@ -53,14 +53,15 @@ pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<
     }
     let phase = heel_strike_phase(times, &smooth, &strides)?;
     let end = *times.last().unwrap_or(&0.0);
+    // The anchor sits late in its own stride, so the anchor-to-anchor interval ending at it
+    // is mostly that stride: the best measure of its length. The first anchor has only the
+    // interval after it; an anchor after a missed one, the overall period.
+    let plausible = |d: f64| (0.6 * period_s..=1.5 * period_s).contains(&d);
     let mut heel_strikes = Vec::with_capacity(anchors.len());
-    let mut previous_stride = period_s;
     for (k, &a) in anchors.iter().enumerate() {
-        let stride = match anchors.get(k + 1) {
-            Some(&b) if (0.6 * period_s..=1.5 * period_s).contains(&(b - a)) => b - a,
-            _ => previous_stride,
-        };
-        previous_stride = stride;
+        let before = k.checked_sub(1).map(|j| a - anchors[j]).filter(|&d| plausible(d));
+        let after = anchors.get(k + 1).map(|b| b - a).filter(|&d| plausible(d));
+        let stride = before.or(after).unwrap_or(period_s);
         let t = a + phase * stride;
         if t <= end {
             heel_strikes.push(t);
