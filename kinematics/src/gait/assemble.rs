@@ -352,7 +352,7 @@ fn time_axis(
         }
     }
     if let Some(times) = time {
-        let rate = validate::median_rate_hz(&times).unwrap_or(caller_rate.or(header_rate).unwrap_or(0.0));
+        let rate = validate::stepping_rate_hz(&times).unwrap_or(caller_rate.or(header_rate).unwrap_or(0.0));
         for (who, stated) in [("caller", caller_rate), ("file header", header_rate)] {
             if let Some(stated) = stated
                 && rate > 0.0
@@ -368,7 +368,12 @@ fn time_axis(
             }
         }
         if rate > 0.0 {
-            return Ok((times, rate));
+            // A stated rate the column agrees with is the exact nominal rate.
+            let agreeing = [caller_rate, header_rate]
+                .into_iter()
+                .flatten()
+                .find(|stated| (stated - rate).abs() <= 0.01 * rate);
+            return Ok((times, agreeing.unwrap_or(rate)));
         }
         // A single sample: no step to measure, so a stated rate or nothing.
         return Ok((times, caller_rate.or(header_rate).unwrap_or(1.0)));

@@ -28,15 +28,25 @@ pub(crate) fn check_times_increase(
     Ok(())
 }
 
-/// The inverse of the median time step, or None with fewer than two samples.
-pub(crate) fn median_rate_hz(times: &[f64]) -> Option<f64> {
+/// The sample rate a time column steps at: the inverse of the mean step, leaving out gaps
+/// (steps over 1.5 times the median). The mean rather than the median, because time columns
+/// rounded to the millisecond alternate between two steps (0.014 and 0.015 s at 70 Hz).
+/// None with fewer than two samples.
+pub(crate) fn stepping_rate_hz(times: &[f64]) -> Option<f64> {
     let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
     if steps.is_empty() {
         return None;
     }
     let mid = steps.len() / 2;
-    let (_, median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
-    (*median > 0.0).then(|| 1.0 / *median)
+    let median = *steps.select_nth_unstable_by(mid, f64::total_cmp).1;
+    if median <= 0.0 {
+        return None;
+    }
+    let (sum, count) = steps
+        .iter()
+        .filter(|&&s| s <= GAP_FACTOR * median)
+        .fold((0.0, 0usize), |(sum, n), s| (sum + s, n + 1));
+    Some(count as f64 / sum)
 }
 
 pub(crate) fn recording_warnings(recording: &Recording, row_lines: Option<&[usize]>) -> Vec<Warning> {

@@ -177,7 +177,7 @@ pub fn synthetic(v: Variation, seed: u64) -> Synthetic {
     let times: Vec<f64> = (0..samples).map(|i| i as f64 / v.rate_hz).collect();
     let drift_phase = rng.range(0.0, std::f64::consts::TAU);
     let wobble_phase = rng.range(0.0, std::f64::consts::TAU);
-    let mut series = |strikes: &[f64], curve: &PeriodicCurve, rng: &mut Rng| -> Vec<f64> {
+    let series = |strikes: &[f64], curve: &PeriodicCurve, rng: &mut Rng| -> Vec<f64> {
         let mut k = 0;
         times
             .iter()
