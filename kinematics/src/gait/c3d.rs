@@ -10,7 +10,7 @@
 
 use super::assemble::{self, RawColumn, RawTable, angle_units_word};
 use super::c3d_format::{C3dFile, PointLayout};
-use super::error::{ImportError, MAX_SAMPLES, Position};
+use super::error::{ImportError, Position};
 use super::recording::{EventKind, Format, GaitEvent, ImportOptions, Recording};
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
@@ -18,12 +18,6 @@ use crate::mechanism::Side;
 pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
     let file = C3dFile::parse(bytes)?;
     let layout = file.point_layout()?;
-    if layout.frames > MAX_SAMPLES {
-        return Err(ImportError::TooManySamples {
-            limit: MAX_SAMPLES,
-            found: layout.frames,
-        });
-    }
     let mut warnings = Vec::new();
     let selected = selected_points(&layout, options);
     let (columns, kept) = read_points(&file, &layout, &selected, &mut warnings)?;

@@ -8,7 +8,7 @@
 //! header's 18 slots, not from the `EVENT:TIMES` parameter that Vicon Nexus writes. Every
 //! offset here is checked; c3dio's writer is used by the tests to produce files.
 
-use super::error::ImportError;
+use super::error::{ImportError, MAX_SAMPLES};
 
 const BLOCK: usize = 512;
 
@@ -233,6 +233,12 @@ impl<'a> C3dFile<'a> {
             .count("POINT", "FRAMES")
             .filter(|&f| f > 0)
             .unwrap_or(header_frames);
+        if frames > MAX_SAMPLES {
+            return Err(ImportError::TooManySamples {
+                limit: MAX_SAMPLES,
+                found: frames,
+            });
+        }
         let float = scale < 0.0;
         let width = if float { 4 } else { 2 };
         let frame_bytes = (point_count * 4 + h.analog_per_frame as usize) * width;

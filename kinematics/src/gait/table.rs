@@ -3,7 +3,7 @@
 //! column-name line is the line just above the first run of numeric rows; every cell after it
 //! must be a finite number, or the error names its line and column.
 
-use super::error::{ImportError, MAX_CHANNELS, MAX_SAMPLES, Position};
+use super::error::{ImportError, MAX_SAMPLES, Position};
 
 /// A text table split into what came before the column names, the names, and the numbers.
 pub(crate) struct Table {
@@ -54,13 +54,6 @@ pub(crate) fn read_table(
             reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
         }
     })?;
-    if width > MAX_CHANNELS + 1 {
-        return Err(ImportError::TooManyChannels {
-            limit: MAX_CHANNELS,
-            found: width - 1,
-            line: lines.last().map(|(n, _)| *n).unwrap_or(first_line),
-        });
-    }
     let is_row = |line: &str| {
         let fields = split(line, separator);
         fields.len() == width && numeric_share(&fields, decimal_comma) >= 0.5
