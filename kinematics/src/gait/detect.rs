@@ -155,6 +155,7 @@ fn smooth(values: &[f64], h: usize) -> Vec<f64> {
 
 fn moving_average(values: &[f64], h: usize) -> Vec<f64> {
     let n = values.len();
+    let h = h.min(n);
     let mut prefix = Vec::with_capacity(n + 1);
     prefix.push(0.0);
     let mut sum = 0.0;
@@ -226,7 +227,7 @@ fn heel_strike_phase(times: &[f64], smooth: &[f64], strides: &[(f64, f64)]) -> R
             while next < times.len() && times[next] <= t {
                 next += 1;
             }
-            let i = next.clamp(1, times.len() - 1);
+            let i = next.clamp(1, times.len().max(2) - 1);
             let w = ((t - times[i - 1]) / (times[i] - times[i - 1])).clamp(0.0, 1.0);
             *slot += smooth[i - 1] + w * (smooth[i] - smooth[i - 1]);
         }
