@@ -1,1 +1,33 @@
-//! Device fitting (issue 4).
+//! # Fitting the device to a patient
+//!
+//! Given a patient's mean gait cycle, body measurements and a device profile, [`fit`] finds
+//! the setting of the adjustable dimensions and the crank phase that bring the hip and knee
+//! curves the exoskeleton imposes closest to the cycle, and predicts those curves.
+//!
+//! - [`request`]: what is asked ([`FitRequest`], [`LegTarget`], [`FitOptions`]).
+//! - [`body`]: body measurements, validated, and the femur and tibia lengths they set.
+//! - [`profile`]: which dimensions the device adjusts, over what range, in what step.
+//! - `model`: residuals and constraint violations of a parameter vector (no search in it).
+//! - `de`: differential evolution, the global search; `rng`: its seeded generator.
+//! - `refine`: Levenberg-Marquardt with bound transforms, the local refinement.
+//! - `solve`: the sequence: search, refine, round to the device's steps, re-evaluate.
+//! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
+//! - [`error`]: [`FitError`], each naming the field it is about.
+
+pub mod body;
+mod de;
+pub mod error;
+mod model;
+pub mod profile;
+mod refine;
+pub mod request;
+pub mod result;
+mod rng;
+mod solve;
+
+pub use body::{BodyMeasurements, SegmentLengths};
+pub use error::FitError;
+pub use profile::{Adjustable, DeviceProfile};
+pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
+pub use result::{FitResult, SideFit};
+pub use solve::fit;

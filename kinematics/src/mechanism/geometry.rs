@@ -251,6 +251,18 @@ impl Geometry {
         Geometry::new(values)
     }
 
+    /// A copy with several dimensions changed, validated once.
+    pub fn with_values(
+        &self,
+        changes: impl IntoIterator<Item = (Dimension, f64)>,
+    ) -> Result<Self, GeometryError> {
+        let mut values = self.values;
+        for (dimension, value) in changes {
+            values[dimension as usize] = value;
+        }
+        Geometry::new(values)
+    }
+
     pub fn get(&self, dimension: Dimension) -> f64 {
         self.values[dimension as usize]
     }

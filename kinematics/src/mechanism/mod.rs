@@ -6,11 +6,11 @@
 //! - [`sweep`]: a full crank turn, or the dyads and crank ranges where it fails.
 //! - [`side`]: left and right legs on one motor shaft.
 
-mod angle;
-mod chain;
+pub(crate) mod angle;
+pub(crate) mod chain;
 pub mod dyad;
 pub mod geometry;
-mod lanes;
+pub(crate) mod lanes;
 pub mod point;
 pub mod pose;
 pub mod side;
@@ -21,4 +21,4 @@ pub use geometry::{Dimension, Geometry, GeometryError};
 pub use point::Point;
 pub use pose::{DyadCheck, DyadChecks, Joints, Motion, Pose, PoseError};
 pub use side::Side;
-pub use sweep::{AssemblyError, CrankRange, DyadFailure, Sample, Sweep, SweepError};
+pub use sweep::{AssemblyError, CYCLE_POINTS, CrankRange, DyadFailure, Sample, Sweep, SweepError};

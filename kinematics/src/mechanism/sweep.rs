@@ -11,6 +11,9 @@ use super::dyad::Dyad;
 use super::pose::{DyadChecks, Joints};
 use super::{Geometry, Point, Side};
 
+/// Points of a normalised gait cycle: 0, 1, .., 100 %.
+pub const CYCLE_POINTS: usize = 101;
+
 /// One sample of a sweep, in the shape `exofit simulate` prints.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
@@ -129,13 +132,56 @@ impl Geometry {
         if !crank_speed_rad_s.is_finite() {
             return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
         }
+        let blocks = AngleBlocks::new(side.crank_offset_rad(), TAU / samples as f64, samples);
+        match self.sweep_blocks(side, blocks, samples, crank_speed_rad_s) {
+            Some(samples) => Ok(Sweep {
+                side,
+                crank_speed_rad_s,
+                samples,
+            }),
+            None => Err(self.assembly_error(side, samples).into()),
+        }
+    }
+
+    /// One gait cycle of one leg at 101 points (0, 1, .., 100 % of the cycle): the leg's own
+    /// crank starts at `phase_rad` at heel strike and turns with the crank speed, so clockwise
+    /// (phi1 decreasing) for a negative speed, the walking direction.
+    pub fn cycle(
+        &self,
+        side: Side,
+        phase_rad: f64,
+        crank_speed_rad_s: f64,
+    ) -> Result<Sweep, SweepError> {
+        if !(crank_speed_rad_s.is_finite() && crank_speed_rad_s != 0.0) {
+            return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
+        }
+        let step = TAU / (CYCLE_POINTS - 1) as f64 * crank_speed_rad_s.signum();
+        let blocks = AngleBlocks::new(phase_rad, step, CYCLE_POINTS);
+        match self.sweep_blocks(side, blocks, CYCLE_POINTS, crank_speed_rad_s) {
+            Some(samples) => Ok(Sweep {
+                side,
+                crank_speed_rad_s,
+                samples,
+            }),
+            None => Err(self.assembly_error(side, 360).into()),
+        }
+    }
+
+    /// Samples at the leg crank angles of `blocks`, or `None` if a dyad fails at one.
+    fn sweep_blocks(
+        &self,
+        side: Side,
+        blocks: AngleBlocks,
+        samples: usize,
+        crank_speed_rad_s: f64,
+    ) -> Option<Vec<Sample>> {
         let chain = self.chain();
         let offset = side.crank_offset_rad();
         let mut out = Vec::with_capacity(samples);
-        for block in AngleBlocks::new(offset, TAU / samples as f64, samples) {
+        for block in blocks {
             let p = chain.positions(block.cos, block.sin);
             if !p.all_close() {
-                return Err(self.assembly_error(side, samples).into());
+                return None;
             }
             let r = chain.rates(&p, block.cos, block.sin, crank_speed_rad_s);
             let (hip, knee) = (p.hip_rad(), p.knee_rad());
@@ -148,7 +194,7 @@ impl Geometry {
             for k in 0..block.len {
                 let dyads = DyadChecks::from_lanes(&p, &transmission, k);
                 out.push(Sample {
-                    crank_deg: (block.angle[k] - offset).to_degrees(),
+                    crank_deg: (block.angle[k] - offset).rem_euclid(TAU).to_degrees(),
                     hip_flexion_deg: hip.0[k].to_degrees(),
                     knee_flexion_deg: knee.0[k].to_degrees(),
                     hip_rate_deg_s: r.hip.0[k].to_degrees(),
@@ -163,11 +209,7 @@ impl Geometry {
                 });
             }
         }
-        Ok(Sweep {
-            side,
-            crank_speed_rad_s,
-            samples: out,
-        })
+        Some(out)
     }
 
     /// Where the linkage fails, found on the sweep's grid and refined by bisection to 0.001

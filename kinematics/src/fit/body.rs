@@ -1,0 +1,167 @@
+//! The patient's body measurements and the femur and tibia link lengths they set.
+
+use serde::{Deserialize, Serialize};
+
+use super::FitError;
+
+/// Plausible adult and child ranges; outside them a value is almost certainly in the wrong unit.
+pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);
+pub const SEGMENT_RANGE_MM: (f64, f64) = (150.0, 700.0);
+
+/// Winter's segment ratios (MECHANISM.md): thigh and shank as fractions of height.
+pub const THIGH_PER_HEIGHT: f64 = 0.245;
+pub const SHANK_PER_HEIGHT: f64 = 0.246;
+
+/// What the clinic measured. Thigh is hip to knee joint centre, shank knee to ankle.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct BodyMeasurements {
+    pub height_m: Option<f64>,
+    pub mass_kg: Option<f64>,
+    pub thigh_mm: Option<f64>,
+    pub shank_mm: Option<f64>,
+}
+
+/// The femur (FH) and tibia (HM) link lengths for this patient, and where they came from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SegmentLengths {
+    pub thigh_mm: f64,
+    pub shank_mm: f64,
+    /// True when the thigh length was estimated from height (0.245 x height).
+    pub thigh_estimated: bool,
+    /// True when the shank length was estimated from height (0.246 x height).
+    pub shank_estimated: bool,
+}
+
+impl BodyMeasurements {
+    /// Validates the measurements and resolves the segment lengths, estimating a missing one
+    /// from height.
+    pub fn segments(&self) -> Result<SegmentLengths, FitError> {
+        if let Some(h) = self.height_m {
+            check_height(h)?;
+        }
+        if let Some(m) = self.mass_kg
+            && !(m.is_finite() && (10.0..=300.0).contains(&m))
+        {
+            return Err(FitError::Measurement {
+                field: "mass_kg",
+                message: format!("mass {m} kg is outside 10-300 kg"),
+            });
+        }
+        let (thigh_mm, thigh_estimated) =
+            segment("thigh_mm", self.thigh_mm, self.height_m, THIGH_PER_HEIGHT)?;
+        let (shank_mm, shank_estimated) =
+            segment("shank_mm", self.shank_mm, self.height_m, SHANK_PER_HEIGHT)?;
+        Ok(SegmentLengths {
+            thigh_mm,
+            shank_mm,
+            thigh_estimated,
+            shank_estimated,
+        })
+    }
+}
+
+fn check_height(h: f64) -> Result<(), FitError> {
+    let (lo, hi) = HEIGHT_RANGE_M;
+    if h.is_finite() && (lo..=hi).contains(&h) {
+        return Ok(());
+    }
+    let hint = if h.is_finite() && (50.0..=250.0).contains(&h) {
+        format!(": it looks like centimetres; height is in metres ({h} cm = {} m)", h / 100.0)
+    } else if h.is_finite() && (500.0..=2500.0).contains(&h) {
+        format!(": it looks like millimetres; height is in metres ({h} mm = {} m)", h / 1000.0)
+    } else {
+        String::new()
+    };
+    Err(FitError::Measurement {
+        field: "height_m",
+        message: format!("height {h} m is outside {lo}-{hi} m{hint}"),
+    })
+}
+
+fn segment(
+    field: &'static str,
+    measured: Option<f64>,
+    height_m: Option<f64>,
+    per_height: f64,
+) -> Result<(f64, bool), FitError> {
+    let (lo, hi) = SEGMENT_RANGE_MM;
+    match (measured, height_m) {
+        (Some(v), _) => {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok((v, false))
+            } else {
+                let hint = if v.is_finite() && (0.15..=0.7).contains(&v) {
+                    format!(": it looks like metres; lengths are in mm ({v} m = {} mm)", v * 1000.0)
+                } else if v.is_finite() && (15.0..=70.0).contains(&v) {
+                    format!(": it looks like centimetres; lengths are in mm ({v} cm = {} mm)", v * 10.0)
+                } else {
+                    String::new()
+                };
+                Err(FitError::Measurement {
+                    field,
+                    message: format!("{field} {v} mm is outside {lo}-{hi} mm{hint}"),
+                })
+            }
+        }
+        (None, Some(h)) => {
+            let v = per_height * h * 1000.0;
+            if (lo..=hi).contains(&v) {
+                Ok((v, true))
+            } else {
+                Err(FitError::Measurement {
+                    field,
+                    message: format!(
+                        "{field} estimated from height {h} m is {v:.0} mm, outside {lo}-{hi} mm: measure it"
+                    ),
+                })
+            }
+        }
+        (None, None) => Err(FitError::Measurement {
+            field,
+            message: format!("{field} is required when height_m is not given"),
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn body(height_m: Option<f64>, thigh_mm: Option<f64>, shank_mm: Option<f64>) -> BodyMeasurements {
+        BodyMeasurements {
+            height_m,
+            mass_kg: None,
+            thigh_mm,
+            shank_mm,
+        }
+    }
+
+    #[test]
+    fn measured_lengths_win_and_missing_ones_come_from_height() {
+        let s = body(Some(1.80), Some(430.0), None).segments().unwrap();
+        assert_eq!(s.thigh_mm, 430.0);
+        assert!(!s.thigh_estimated);
+        assert!((s.shank_mm - 442.8).abs() < 1e-9);
+        assert!(s.shank_estimated);
+    }
+
+    #[test]
+    fn height_in_centimetres_is_caught_with_a_hint() {
+        let err = body(Some(180.0), Some(430.0), Some(440.0)).segments().unwrap_err();
+        let FitError::Measurement { field, message } = err else {
+            panic!("{err:?}")
+        };
+        assert_eq!(field, "height_m");
+        assert!(message.contains("centimetres"), "{message}");
+    }
+
+    #[test]
+    fn lengths_in_metres_and_missing_lengths_are_named() {
+        let err = body(None, Some(0.45), Some(440.0)).segments().unwrap_err();
+        assert!(err.to_string().contains("thigh_mm") && err.to_string().contains("metres"));
+        let err = body(None, Some(450.0), None).segments().unwrap_err();
+        assert!(err.to_string().contains("shank_mm"), "{err}");
+        let err = body(None, Some(f64::NAN), Some(440.0)).segments().unwrap_err();
+        assert!(err.to_string().contains("thigh_mm"), "{err}");
+    }
+}

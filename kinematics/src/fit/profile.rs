@@ -1,0 +1,158 @@
+//! A device profile: which dimensions of the linkage the clinic can adjust, over what range and
+//! in what step, on top of a base geometry.
+
+use serde::{Deserialize, Serialize};
+
+use super::FitError;
+use crate::mechanism::{Dimension, Geometry};
+
+/// One adjustable dimension: a slot or a telescopic link with positions every `step_mm`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Adjustable {
+    pub dimension: Dimension,
+    pub min_mm: f64,
+    pub max_mm: f64,
+    pub step_mm: f64,
+}
+
+impl Adjustable {
+    /// The device position nearest `value`, within the range (positions are `min + k step`).
+    pub fn snap(&self, value: f64) -> f64 {
+        let k = ((value - self.min_mm) / self.step_mm).round();
+        (self.min_mm + k * self.step_mm).clamp(self.min_mm, self.last_position())
+    }
+
+    /// The two device positions either side of `value` (equal when it is on one).
+    pub fn neighbours(&self, value: f64) -> [f64; 2] {
+        let k = ((value - self.min_mm) / self.step_mm).floor();
+        let below = (self.min_mm + k * self.step_mm).clamp(self.min_mm, self.last_position());
+        let above = (below + self.step_mm).min(self.last_position());
+        if (value - below).abs() < 1e-9 {
+            [below, below]
+        } else {
+            [below, above]
+        }
+    }
+
+    /// The highest position the step reaches inside the range.
+    pub fn last_position(&self) -> f64 {
+        let k = ((self.max_mm - self.min_mm) / self.step_mm + 1e-9).floor();
+        self.min_mm + k * self.step_mm
+    }
+}
+
+/// The base geometry and its adjustable dimensions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeviceProfile {
+    pub name: String,
+    pub base: Geometry,
+    pub adjustable: Vec<Adjustable>,
+}
+
+impl Default for DeviceProfile {
+    /// The reference design of MECHANISM.md with the four attachment and bar lengths free.
+    fn default() -> Self {
+        let adjustable = |dimension, min_mm, max_mm| Adjustable {
+            dimension,
+            min_mm,
+            max_mm,
+            step_mm: 1.0,
+        };
+        DeviceProfile {
+            name: "reference (Geonea & Rinderu 2019)".into(),
+            base: Geometry::reference(),
+            adjustable: vec![
+                adjustable(Dimension::FG, 60.0, 200.0),
+                adjustable(Dimension::HI, 60.0, 300.0),
+                adjustable(Dimension::DG, 200.0, 320.0),
+                adjustable(Dimension::DI, 250.0, 400.0),
+            ],
+        }
+    }
+}
+
+impl DeviceProfile {
+    /// Checks every range and step; errors name the dimension.
+    pub fn validate(&self) -> Result<(), FitError> {
+        for (k, a) in self.adjustable.iter().enumerate() {
+            let field = format!("profile.adjustable[{k}]");
+            let bad = |message: String| FitError::Profile {
+                field: field.clone(),
+                message: format!("{}: {message}", a.dimension),
+            };
+            if self.adjustable[..k].iter().any(|b| b.dimension == a.dimension) {
+                return Err(bad("listed twice".into()));
+            }
+            for (name, v) in [("min_mm", a.min_mm), ("max_mm", a.max_mm), ("step_mm", a.step_mm)] {
+                if !v.is_finite() {
+                    return Err(bad(format!("{name} must be a finite number, got {v}")));
+                }
+            }
+            if a.step_mm <= 0.0 {
+                return Err(bad(format!("step_mm must be positive, got {}", a.step_mm)));
+            }
+            if a.min_mm >= a.max_mm {
+                return Err(bad(format!(
+                    "min_mm ({}) must be below max_mm ({})",
+                    a.min_mm, a.max_mm
+                )));
+            }
+            if a.dimension.is_length() && a.min_mm <= 0.0 {
+                return Err(bad(format!("a length's min_mm must be positive, got {}", a.min_mm)));
+            }
+            if (a.max_mm - a.min_mm) / a.step_mm > 1e6 {
+                return Err(bad("more than a million positions: check the step".into()));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get(&self, dimension: Dimension) -> Option<&Adjustable> {
+        self.adjustable.iter().find(|a| a.dimension == dimension)
+    }
+
+    /// The adjustable dimensions the optimiser chooses: all but FH and HM, which the patient's
+    /// thigh and shank set.
+    pub fn optimised(&self) -> impl Iterator<Item = &Adjustable> {
+        self.adjustable
+            .iter()
+            .filter(|a| !matches!(a.dimension, Dimension::FH | Dimension::HM))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn snapping_and_neighbours_follow_the_holes() {
+        let a = Adjustable {
+            dimension: Dimension::FG,
+            min_mm: 60.0,
+            max_mm: 202.0,
+            step_mm: 5.0,
+        };
+        assert_eq!(a.last_position(), 200.0);
+        assert_eq!(a.snap(71.0), 70.0);
+        assert_eq!(a.snap(73.0), 75.0);
+        assert_eq!(a.snap(250.0), 200.0);
+        assert_eq!(a.neighbours(71.0), [70.0, 75.0]);
+        assert_eq!(a.neighbours(70.0), [70.0, 70.0]);
+        assert_eq!(a.neighbours(199.0), [195.0, 200.0]);
+    }
+
+    #[test]
+    fn the_default_profile_is_valid_and_bad_ones_name_the_dimension() {
+        DeviceProfile::default().validate().unwrap();
+        let mut p = DeviceProfile::default();
+        p.adjustable[2].min_mm = 400.0;
+        let err = p.validate().unwrap_err().to_string();
+        assert!(err.contains("DG") && err.contains("adjustable[2]"), "{err}");
+        let mut p = DeviceProfile::default();
+        p.adjustable[0].step_mm = 0.0;
+        assert!(p.validate().unwrap_err().to_string().contains("step_mm"));
+        let mut p = DeviceProfile::default();
+        p.adjustable.push(p.adjustable[1]);
+        assert!(p.validate().unwrap_err().to_string().contains("twice"));
+    }
+}

@@ -1,0 +1,141 @@
+//! Local refinement: Levenberg-Marquardt (the `levenberg-marquardt` crate, a MINPACK port)
+//! on the model's residuals, from the global search's best point.
+//!
+//! The crate knows no bounds, so each bounded dimension x in [lo, hi] is searched through
+//! x = lo + (hi - lo)(1 + sin u) / 2, which maps every real u into the box smoothly; the
+//! Jacobian is chain-ruled with dx/du = (hi - lo) cos(u) / 2. The phase is periodic and needs
+//! no bound. The model's Jacobian is by central differences: the residuals are cheap (one
+//! block solve per 8 crank angles) and differences keep it exact to the model's own code.
+
+use std::cell::Cell;
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+
+use super::model::Model;
+
+/// What a refinement found.
+#[derive(Debug, Clone)]
+pub(crate) struct Refinement {
+    /// The full parameter vector (dimensions, then phase).
+    pub params: Vec<f64>,
+    pub evaluations: usize,
+    pub converged: bool,
+    pub termination: String,
+}
+
+/// Refines the entries of `start` whose index is in `free` (the others stay as given);
+/// `bounds` holds the box of every dimension (the phase, last, is unbounded).
+pub(crate) fn refine(
+    model: &Model,
+    bounds: &[(f64, f64)],
+    start: &[f64],
+    free: &[usize],
+) -> Refinement {
+    let mut problem = Problem {
+        model,
+        bounds,
+        full: start.to_vec(),
+        free: free.to_vec(),
+        u: Vec::new(),
+        evaluations: Cell::new(0),
+    };
+    problem.u = free.iter().map(|&i| problem.to_u(i, start[i])).collect();
+    let (problem, report) = LevenbergMarquardt::new()
+        .with_tol(1e-10)
+        .with_patience(60)
+        .minimize(problem);
+    Refinement {
+        params: problem.full.clone(),
+        evaluations: problem.evaluations.get(),
+        converged: report.termination.was_successful(),
+        termination: format!("{:?}", report.termination),
+    }
+}
+
+struct Problem<'a> {
+    model: &'a Model,
+    bounds: &'a [(f64, f64)],
+    /// The physical parameter vector for the current `u`.
+    full: Vec<f64>,
+    free: Vec<usize>,
+    u: Vec<f64>,
+    evaluations: Cell<usize>,
+}
+
+impl Problem<'_> {
+    fn is_bounded(&self, i: usize) -> bool {
+        i < self.bounds.len()
+    }
+
+    fn to_u(&self, i: usize, x: f64) -> f64 {
+        if !self.is_bounded(i) {
+            return x;
+        }
+        let (lo, hi) = self.bounds[i];
+        (2.0 * (x - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0).asin()
+    }
+
+    fn from_u(&self, i: usize, u: f64) -> f64 {
+        if !self.is_bounded(i) {
+            return u;
+        }
+        let (lo, hi) = self.bounds[i];
+        lo + (hi - lo) * 0.5 * (1.0 + u.sin())
+    }
+
+    fn dx_du(&self, i: usize, u: f64) -> f64 {
+        if !self.is_bounded(i) {
+            return 1.0;
+        }
+        let (lo, hi) = self.bounds[i];
+        0.5 * (hi - lo) * u.cos()
+    }
+
+    fn residuals_at(&self, params: &[f64]) -> DVector<f64> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let mut r = Vec::new();
+        self.model.residuals(params, &mut r);
+        DVector::from_vec(r)
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, u: &DVector<f64>) {
+        self.u = u.iter().copied().collect();
+        for (k, &i) in self.free.iter().enumerate() {
+            self.full[i] = self.from_u(i, self.u[k]);
+        }
+    }
+
+    fn params(&self) -> DVector<f64> {
+        DVector::from_vec(self.u.clone())
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(self.residuals_at(&self.full))
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let rows = Model::residuals_per_leg() * self.model.legs.len();
+        let mut j = DMatrix::zeros(rows, self.free.len());
+        let mut x = self.full.clone();
+        for (k, &i) in self.free.iter().enumerate() {
+            // Steps near the cube root of machine epsilon, scaled to the parameter: 1e-5 mm on
+            // a link, 1e-5 rad on the phase.
+            let h = 1e-5 * self.full[i].abs().max(1.0);
+            x[i] = self.full[i] + h;
+            let plus = self.residuals_at(&x);
+            x[i] = self.full[i] - h;
+            let minus = self.residuals_at(&x);
+            x[i] = self.full[i];
+            let scale = self.dx_du(i, self.u[k]) / (2.0 * h);
+            j.set_column(k, &((plus - minus) * scale));
+        }
+        Some(j)
+    }
+}

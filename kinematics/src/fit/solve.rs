@@ -1,0 +1,438 @@
+//! The fit, start to finish: validate, search globally, refine locally, round to the device's
+//! steps, re-evaluate, report.
+
+use std::collections::BTreeMap;
+use std::f64::consts::TAU;
+use std::time::Instant;
+
+use super::de;
+use super::model::{Leg, Limits, Model};
+use super::profile::{Adjustable, DeviceProfile};
+use super::refine::{self, Refinement};
+use super::result::{self, CycleCurves, FitResult, OptimizerReport, Sensitivity, SideFit};
+use super::rng::SplitMix64;
+use super::{FitError, FitRequest};
+use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Side};
+
+/// Crank angles on which the chosen setting's constraints are checked before it is returned
+/// (the search itself sees 100).
+const FINE_GRID: usize = 720;
+
+/// How often the limits are tightened when rounding to the device's steps breaks them.
+const TIGHTENINGS: usize = 3;
+
+/// Fits the device to the request's target cycle(s).
+pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
+    let started = Instant::now();
+    request.validate()?;
+    let segments = request.body.segments()?;
+    let profile = &request.profile;
+    let optimised: Vec<Adjustable> = profile.optimised().copied().collect();
+    let fh = patient_length(profile, Dimension::FH, segments.thigh_mm)?;
+    let hm = patient_length(profile, Dimension::HM, segments.shank_mm)?;
+    let dims: Vec<Dimension> = optimised.iter().map(|a| a.dimension).collect();
+
+    let mut legs = Vec::with_capacity(request.legs.len());
+    for target in &request.legs {
+        let base = profile
+            .base
+            .with_values([(Dimension::FH, fh), (Dimension::HM, hm)])
+            .map_err(|source| FitError::Geometry {
+                side: target.side,
+                source,
+            })?;
+        legs.push(Leg::new(
+            target.side,
+            base,
+            dims.clone(),
+            to_cycle(&target.hip_flexion_deg),
+            to_cycle(&target.knee_flexion_deg),
+            target.heel_strike_offset_cycles,
+        ));
+    }
+    let options = &request.options;
+    let limits = Limits {
+        min_margin_mm: options.min_margin_mm,
+        min_transmission_deg: options.min_transmission_deg,
+    };
+    let model = Model::new(legs, options.weights.hip, options.weights.knee, limits);
+    let bounds: Vec<(f64, f64)> = (0..request.legs.len())
+        .flat_map(|_| optimised.iter().map(|a| (a.min_mm, a.last_position())))
+        .collect();
+
+    // Global search over the dimensions, with the phase found for each candidate.
+    let mut rng = SplitMix64::new(options.seed);
+    let seed_point: Vec<f64> = model
+        .legs
+        .iter()
+        .flat_map(|leg| dims.iter().map(|&d| leg.base.get(d)))
+        .collect();
+    let settings = search_settings(bounds.len(), options.effort);
+    let outcome = de::minimize(&bounds, &[seed_point], &settings, &mut rng, |x| {
+        model.profiled(x).0
+    });
+    let mut evaluations = outcome.evaluations;
+    let (best, best_fitness) = outcome.ranked[0].clone();
+    if !best_fitness.is_feasible() {
+        return Err(no_feasible(&model, &best, &limits));
+    }
+    let (_, phase) = model.profiled(&best);
+
+    // Local refinement of dimensions and phase together, then rounding; if rounding breaks a
+    // constraint, refine again against slightly stricter limits.
+    let mut start = best.clone();
+    start.push(phase);
+    let mut strict = model.clone();
+    let mut tried = 0;
+    let (continuous, refinement, setting, motor_phase) = loop {
+        let refined = refine::refine(&strict, &bounds, &start, &(0..=bounds.len()).collect::<Vec<_>>());
+        evaluations += refined.evaluations;
+        let continuous = pick_continuous(&strict, &start, &refined);
+        if let Some((setting, phase, evals)) = round_to_device(&model, &optimised, &bounds, &continuous) {
+            evaluations += evals;
+            break (continuous, refined, setting, phase);
+        }
+        tried += 1;
+        if tried >= TIGHTENINGS {
+            return Err(no_feasible(&model, &best, &limits));
+        }
+        let tighter = Limits {
+            min_margin_mm: strict.limits.min_margin_mm + 0.5,
+            min_transmission_deg: strict.limits.min_transmission_deg + 1.0,
+        };
+        strict = model.with_limits(tighter);
+        start = continuous;
+    };
+
+    let cycle_time_s = request.cycle_time_s();
+    let crank_speed_rad_s = -TAU / cycle_time_s;
+    let motor_rpm = 60.0 / cycle_time_s;
+    let continuous_rmse_deg = combined_rmse(&model, &continuous);
+    let optimizer = OptimizerReport {
+        seed: options.seed,
+        method: "differential evolution (current-to-pbest/1/bin) with the phase profiled, then Levenberg-Marquardt, then rounding to the device's steps",
+        evaluations,
+        generations: outcome.generations,
+        time_ms: 0.0,
+        converged: outcome.converged && refinement.converged,
+        local_termination: refinement.termination.clone(),
+        at_bound: at_bound(&model, &optimised, &setting),
+        continuous_rmse_deg,
+    };
+    let mut sides = Vec::with_capacity(model.legs.len());
+    for (k, target) in request.legs.iter().enumerate() {
+        let g = model
+            .geometry(k, &setting)
+            .expect("a rounded setting was checked to assemble");
+        let leg = &model.legs[k];
+        let leg_phase = (motor_phase - TAU * leg.offset + leg.side.crank_offset_rad()).rem_euclid(TAU);
+        sides.push(side_fit(
+            leg,
+            &g,
+            leg_phase,
+            crank_speed_rad_s,
+            motor_rpm,
+            target,
+            &optimised,
+            &segments,
+            optimizer.clone(),
+        )?);
+    }
+    let time_ms = started.elapsed().as_secs_f64() * 1e3;
+    let mut optimizer = optimizer;
+    optimizer.time_ms = time_ms;
+    for s in &mut sides {
+        s.optimizer.time_ms = time_ms;
+    }
+    Ok(FitResult {
+        sides,
+        segments,
+        profile: profile.name.clone(),
+        cadence_steps_per_min: request.cadence_steps_per_min,
+        cycle_time_s,
+        crank_speed_rad_s,
+        motor_rpm,
+        optimizer,
+    })
+}
+
+/// Population and generations grow with the number of dimensions and with `effort`.
+fn search_settings(dims: usize, effort: f64) -> de::Settings {
+    let scale = effort.sqrt();
+    de::Settings {
+        population: ((8 * dims).max(20) as f64 * scale).round() as usize,
+        max_generations: (200.0 * scale).round() as usize,
+        tolerance: 1e-7,
+        patience: (25.0 * scale).round() as usize,
+        crossover: 0.9,
+        pbest_fraction: 0.2,
+    }
+}
+
+/// FH or HM from the patient; if the profile lists it as adjustable, the nearest position
+/// the device has, which must lie in its range.
+fn patient_length(profile: &DeviceProfile, dimension: Dimension, value: f64) -> Result<f64, FitError> {
+    match profile.get(dimension) {
+        None => Ok(value),
+        Some(a) if (a.min_mm - a.step_mm / 2.0..=a.last_position() + a.step_mm / 2.0).contains(&value) => {
+            Ok(a.snap(value))
+        }
+        Some(a) => Err(FitError::SegmentOutsideDevice {
+            dimension,
+            value_mm: value,
+            min_mm: a.min_mm,
+            max_mm: a.max_mm,
+        }),
+    }
+}
+
+fn to_cycle(values: &[f64]) -> [f64; CYCLE_POINTS] {
+    let mut out = [0.0; CYCLE_POINTS];
+    out.copy_from_slice(&values[..CYCLE_POINTS]);
+    out
+}
+
+/// The refined point if it assembles, keeps the constraints and is no worse; else the start.
+fn pick_continuous(model: &Model, start: &[f64], refined: &Refinement) -> Vec<f64> {
+    let ok = model.penalty_free(&refined.params);
+    match (ok, model.cost(&refined.params), model.cost(start)) {
+        (true, Some(r), Some(s)) if r <= s => refined.params.clone(),
+        (true, Some(_), None) => refined.params.clone(),
+        _ => start.to_vec(),
+    }
+}
+
+/// Rounds each leg's dimensions to the device's positions: of the positions either side of
+/// each continuous value, the combination with the lowest cost at the continuous phase that
+/// keeps the constraints on the fine grid; then the phase is refined for the rounded setting.
+/// `None` if some leg has no such combination.
+fn round_to_device(
+    model: &Model,
+    optimised: &[Adjustable],
+    bounds: &[(f64, f64)],
+    continuous: &[f64],
+) -> Option<(Vec<f64>, f64, usize)> {
+    let n = optimised.len();
+    let phase = continuous[model.dims()];
+    let mut setting = Vec::with_capacity(model.dims());
+    let mut evaluations = 0;
+    for k in 0..model.legs.len() {
+        let values = &continuous[k * n..(k + 1) * n];
+        let choices: Vec<[f64; 2]> = optimised.iter().zip(values).map(|(a, &v)| a.neighbours(v)).collect();
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let combinations = if n <= 12 { 1usize << n } else { 1 };
+        for mask in 0..combinations {
+            let candidate: Vec<f64> = if n <= 12 {
+                choices.iter().enumerate().map(|(d, c)| c[(mask >> d) & 1]).collect()
+            } else {
+                optimised.iter().zip(values).map(|(a, &v)| a.snap(v)).collect()
+            };
+            if best.as_ref().is_some_and(|(_, b)| *b == candidate) {
+                continue;
+            }
+            let leg = &model.legs[k];
+            let Ok(g) = leg.base.with_values(leg.dims.iter().copied().zip(candidate.iter().copied())) else {
+                continue;
+            };
+            evaluations += 1;
+            if !model.feasible_on(k, &g, FINE_GRID) {
+                continue;
+            }
+            if let Some(cost) = model.leg_cost(k, &g, phase)
+                && best.as_ref().is_none_or(|(c, _)| cost < *c)
+            {
+                best = Some((cost, candidate));
+            }
+        }
+        setting.extend(best?.1);
+    }
+    let mut full = setting.clone();
+    full.push(phase);
+    let refined = refine::refine(model, bounds, &full, &[model.dims()]);
+    evaluations += refined.evaluations;
+    let phase = match (model.cost(&refined.params), model.cost(&full)) {
+        (Some(r), Some(s)) if r <= s => refined.params[model.dims()],
+        _ => phase,
+    };
+    Some((setting, phase, evaluations))
+}
+
+fn combined_rmse(model: &Model, params: &[f64]) -> f64 {
+    let phase = params[model.dims()];
+    let mut sum = 0.0;
+    let mut count = 0;
+    for k in 0..model.legs.len() {
+        if let Some(g) = model.geometry(k, params) {
+            let mut r = Vec::new();
+            // Unweighted: the RMSE a clinician reads is in plain degrees.
+            let plain = Model::new(vec![model.legs[k].clone()], 1.0, 1.0, model.limits);
+            if plain.leg_residuals(0, &g, phase, &mut r) {
+                sum += r[..2 * CYCLE_POINTS].iter().map(|v| v * v).sum::<f64>();
+                count += 2 * CYCLE_POINTS;
+            }
+        }
+    }
+    (sum / count.max(1) as f64).sqrt()
+}
+
+fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<String> {
+    let n = optimised.len();
+    let mut out = Vec::new();
+    for (k, leg) in model.legs.iter().enumerate() {
+        for (a, &v) in optimised.iter().zip(&setting[k * n..(k + 1) * n]) {
+            if v <= a.min_mm + 1e-9 || v >= a.last_position() - 1e-9 {
+                out.push(format!("{} {}", leg.side, a.dimension));
+            }
+        }
+    }
+    out
+}
+
+/// The error for a search that found nothing feasible, naming the leg that cannot be made so.
+fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
+    let side = (0..model.legs.len())
+        .find(|&k| {
+            let single = Model::new(vec![model.legs[k].clone()], 1.0, 1.0, *limits);
+            let n = model.legs[k].dims.len();
+            !single.profiled(&best[k * n..(k + 1) * n]).0.is_feasible()
+        })
+        .map_or(model.legs[0].side, |k| model.legs[k].side);
+    FitError::NoFeasibleSetting {
+        side,
+        min_transmission_deg: limits.min_transmission_deg,
+        min_margin_mm: limits.min_margin_mm,
+    }
+}
+
+/// The report of one leg, computed with the public sweep of the mechanism for the rounded
+/// setting: the figures are those of the setting the clinic will put on the device.
+#[allow(clippy::too_many_arguments)]
+fn side_fit(
+    leg: &Leg,
+    g: &Geometry,
+    phase: f64,
+    crank_speed_rad_s: f64,
+    motor_rpm: f64,
+    target: &super::LegTarget,
+    optimised: &[Adjustable],
+    segments: &super::body::SegmentLengths,
+    optimizer: OptimizerReport,
+) -> Result<SideFit, FitError> {
+    let assembly = |_| FitError::NoFeasibleSetting {
+        side: leg.side,
+        min_transmission_deg: 0.0,
+        min_margin_mm: 0.0,
+    };
+    let cycle = g.cycle(leg.side, phase, crank_speed_rad_s).map_err(assembly)?;
+    let predicted = curves_of(&cycle);
+    let target_curves = CycleCurves {
+        hip_flexion_deg: target.hip_flexion_deg.clone(),
+        knee_flexion_deg: target.knee_flexion_deg.clone(),
+    };
+    let figures = result::figures(&target_curves, &predicted);
+    let turn = g.sweep(leg.side, 3600, crank_speed_rad_s).map_err(assembly)?;
+
+    let mut setting = BTreeMap::new();
+    for a in optimised {
+        setting.insert(a.dimension.name().to_string(), g.get(a.dimension));
+    }
+    setting.insert("FH".into(), g.get(Dimension::FH));
+    setting.insert("HM".into(), g.get(Dimension::HM));
+
+    let sensitivity = optimised
+        .iter()
+        .map(|a| sensitivity(leg, g, phase, crank_speed_rad_s, &target_curves, a.dimension))
+        .collect();
+
+    let notes = notes(leg.side, &figures, segments);
+    Ok(SideFit {
+        side: leg.side,
+        setting,
+        geometry: *g,
+        phase_deg: phase.to_degrees().rem_euclid(360.0),
+        crank_speed_rad_s,
+        motor_rpm,
+        foot_path_mm: cycle.foot_path().collect(),
+        target_cycle: target_curves,
+        predicted_cycle: predicted,
+        rmse_deg: figures.rmse,
+        combined_rmse_deg: figures.combined_rmse,
+        max_error_deg: figures.max_error,
+        correlation: figures.correlation,
+        range_of_motion_deg: figures.range_of_motion,
+        min_transmission_deg: turn.min_transmission_deg(),
+        min_margin_mm: turn.min_margin_mm(),
+        sensitivity,
+        optimizer,
+        notes,
+    })
+}
+
+fn curves_of(cycle: &crate::mechanism::Sweep) -> CycleCurves {
+    CycleCurves {
+        hip_flexion_deg: cycle.samples.iter().map(|s| s.hip_flexion_deg).collect(),
+        knee_flexion_deg: cycle.samples.iter().map(|s| s.knee_flexion_deg).collect(),
+    }
+}
+
+fn sensitivity(
+    leg: &Leg,
+    g: &Geometry,
+    phase: f64,
+    crank_speed_rad_s: f64,
+    target: &CycleCurves,
+    dimension: Dimension,
+) -> Sensitivity {
+    let rmse_at = |delta: f64| {
+        let moved = g.with(dimension, g.get(dimension) + delta).ok()?;
+        let cycle = moved.cycle(leg.side, phase, crank_speed_rad_s).ok()?;
+        let f = result::figures(target, &curves_of(&cycle));
+        Some([f.rmse.hip, f.rmse.knee, f.combined_rmse])
+    };
+    let here = rmse_at(0.0);
+    let slope = |i: usize| match (rmse_at(1.0), rmse_at(-1.0), here) {
+        (Some(p), Some(m), _) => Some(0.5 * (p[i] - m[i])),
+        (Some(p), None, Some(h)) => Some(p[i] - h[i]),
+        (None, Some(m), Some(h)) => Some(h[i] - m[i]),
+        _ => None,
+    };
+    Sensitivity {
+        dimension: dimension.name().to_string(),
+        hip_rmse_deg_per_mm: slope(0),
+        knee_rmse_deg_per_mm: slope(1),
+        combined_rmse_deg_per_mm: slope(2),
+    }
+}
+
+fn notes(side: Side, f: &result::Figures, segments: &super::body::SegmentLengths) -> Vec<String> {
+    let mut notes = Vec::new();
+    let rom = &f.range_of_motion;
+    notes.push(format!(
+        "{side} leg: the device moves the hip through {:.1} deg of the {:.1} deg recorded and the knee through {:.1} deg of {:.1} deg.",
+        rom.hip.predicted, rom.hip.target, rom.knee.predicted, rom.knee.target
+    ));
+    let (joint, peak) = if f.max_error.hip.error_deg.abs() >= f.max_error.knee.error_deg.abs() {
+        ("hip", f.max_error.hip)
+    } else {
+        ("knee", f.max_error.knee)
+    };
+    notes.push(format!(
+        "The largest difference is at the {joint}, {:+.1} deg at {} % of the cycle; RMSE is {:.1} deg at the hip and {:.1} deg at the knee.",
+        peak.error_deg, peak.at_percent, f.rmse.hip, f.rmse.knee
+    ));
+    if f.combined_rmse > 5.0 {
+        notes.push(
+            "This is as close as this device can come: one motor drives a fixed linkage, so the shape of its hip and knee curves is limited whatever the setting."
+                .into(),
+        );
+    }
+    if segments.thigh_estimated || segments.shank_estimated {
+        notes.push(format!(
+            "Segment lengths estimated from height (not measured): thigh {}, shank {}.",
+            if segments.thigh_estimated { "estimated" } else { "measured" },
+            if segments.shank_estimated { "estimated" } else { "measured" },
+        ));
+    }
+    notes
+}
+
