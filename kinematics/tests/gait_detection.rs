@@ -68,8 +68,14 @@ fn detected_heel_strikes_are_within_two_percent_of_the_cycle() {
         let recording = gait::import(to_csv(&s).as_bytes(), &ImportOptions::default()).unwrap();
         let analysis = gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
         let (first, last) = (s.times[0], *s.times.last().unwrap());
-        for (side, truth) in [(Side::Left, &s.strikes_left), (Side::Right, &s.strikes_right)] {
-            assert_eq!(*analysis.cycle_source.get(side), Some(CycleSource::Detected));
+        for (side, truth) in [
+            (Side::Left, &s.strikes_left),
+            (Side::Right, &s.strikes_right),
+        ] {
+            assert_eq!(
+                *analysis.cycle_source.get(side),
+                Some(CycleSource::Detected)
+            );
             let a = accuracy(analysis.heel_strikes(side), truth, first, last);
             assert!(
                 a.worst < 0.02 && a.found == a.expected,
@@ -98,8 +104,14 @@ fn winter_recording_gives_its_one_cycle_from_frame_28() {
     let bytes = gait_support::read_fixture("winter2009/sagittal_angles.csv");
     let options = ImportOptions {
         mapping: vec![
-            ("hip_flex_filt6Hz_deg".into(), "hip_flexion_right".parse().unwrap()),
-            ("knee_flex_filt6Hz_deg".into(), "knee_flexion_right".parse().unwrap()),
+            (
+                "hip_flex_filt6Hz_deg".into(),
+                "hip_flexion_right".parse().unwrap(),
+            ),
+            (
+                "knee_flex_filt6Hz_deg".into(),
+                "knee_flexion_right".parse().unwrap(),
+            ),
         ],
         ..ImportOptions::default()
     };

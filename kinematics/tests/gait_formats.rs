@@ -48,16 +48,29 @@ fn winter_recording_imports_with_explicit_mapping_and_gives_one_cycle() {
         file_name: Some("sagittal_angles.csv".into()),
         mapping: vec![
             ("hip_flex_filt6Hz_deg".into(), channel("hip_flexion_right")),
-            ("knee_flex_filt6Hz_deg".into(), channel("knee_flexion_right")),
+            (
+                "knee_flex_filt6Hz_deg".into(),
+                channel("knee_flexion_right"),
+            ),
         ],
         ..ImportOptions::default()
     };
     let recording = gait::import(&bytes, &options).unwrap();
     assert_eq!(recording.samples(), 106);
-    assert!((recording.sample_rate_hz - 70.0).abs() < 1.0, "{}", recording.sample_rate_hz);
+    assert!(
+        (recording.sample_rate_hz - 70.0).abs() < 1.0,
+        "{}",
+        recording.sample_rate_hz
+    );
     // The `_deg` suffix states the units; the raw and frame columns are reported as unused.
-    assert!(!has_warning(&recording.warnings, WarningCode::UnitsAssumedDegrees));
-    assert!(has_warning(&recording.warnings, WarningCode::IgnoredColumns));
+    assert!(!has_warning(
+        &recording.warnings,
+        WarningCode::UnitsAssumedDegrees
+    ));
+    assert!(has_warning(
+        &recording.warnings,
+        WarningCode::IgnoredColumns
+    ));
     let knee = recording.channel(Side::Right, Joint::Knee).unwrap();
     assert_eq!(knee[0], 43.490);
 
@@ -67,14 +80,29 @@ fn winter_recording_imports_with_explicit_mapping_and_gives_one_cycle() {
     let mean = analysis.mean_cycle(Side::Right, Joint::Knee).unwrap();
     let peak = mean.iter().copied().fold(f64::MIN, f64::max);
     assert!((55.0..62.0).contains(&peak), "swing peak {peak}");
-    assert!(analysis.sd_cycle(Side::Right, Joint::Knee).unwrap().iter().all(|&v| v == 0.0));
+    assert!(
+        analysis
+            .sd_cycle(Side::Right, Joint::Knee)
+            .unwrap()
+            .iter()
+            .all(|&v| v == 0.0)
+    );
     // One cycle of about 0.99 s: 121 steps per minute.
     assert!((analysis.cadence_steps_per_min - 121.6).abs() < 2.5);
     // serde_json writes a NaN as null: the curves and figures must have none (a null is only
     // an absent side).
     let json = serde_json::to_value(&analysis).unwrap();
-    for key in ["mean_cycle", "sd_cycle", "every_cycle", "range_of_motion_deg"] {
-        assert!(!json[key].to_string().contains("null"), "{key}: {}", json[key]);
+    for key in [
+        "mean_cycle",
+        "sd_cycle",
+        "every_cycle",
+        "range_of_motion_deg",
+    ] {
+        assert!(
+            !json[key].to_string().contains("null"),
+            "{key}: {}",
+            json[key]
+        );
     }
     assert!(json["cadence_steps_per_min"].is_f64());
 }
@@ -97,8 +125,15 @@ fn datalog_style_text_with_header_rate_units_and_decimal_commas() {
     assert_eq!(recording.sample_rate_hz, 100.0);
     assert_eq!(recording.samples(), 2000);
     assert_eq!(recording.times_s[150], 1.5);
-    assert!(!has_warning(&recording.warnings, WarningCode::UnitsAssumedDegrees));
-    assert_close(recording.channel(Side::Left, Joint::Knee).unwrap(), &s.knee_left, 6e-4);
+    assert!(!has_warning(
+        &recording.warnings,
+        WarningCode::UnitsAssumedDegrees
+    ));
+    assert_close(
+        recording.channel(Side::Left, Joint::Knee).unwrap(),
+        &s.knee_left,
+        6e-4,
+    );
     let analysis = gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
     assert_eq!(analysis.sides(), vec![Side::Left, Side::Right]);
     assert!((analysis.cycle_duration_s.mean - 1.1).abs() < 0.03);
@@ -122,7 +157,11 @@ fn semicolon_csv_with_time_column_in_radians_is_converted() {
     }
     let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
     assert!((recording.sample_rate_hz - 200.0).abs() < 1e-6);
-    assert_close(recording.channel(Side::Left, Joint::Hip).unwrap(), &s.hip_left, 1e-3);
+    assert_close(
+        recording.channel(Side::Left, Joint::Hip).unwrap(),
+        &s.hip_left,
+        1e-3,
+    );
     // The caller stating degrees against the file's radians is a conflict, not a choice.
     let conflict = ImportOptions {
         units: Some(AngleUnits::Degrees),
@@ -137,7 +176,10 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
     let s = walk(100.0, 6.0);
     let mut text = String::from("time hip_r knee_r\n");
     for i in 0..s.times.len() {
-        text.push_str(&format!("{:.2} {:.3} {:.3}\n", s.times[i], s.hip_right[i], s.knee_right[i]));
+        text.push_str(&format!(
+            "{:.2} {:.3} {:.3}\n",
+            s.times[i], s.hip_right[i], s.knee_right[i]
+        ));
     }
     let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
     let warning = recording
@@ -145,7 +187,11 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
         .iter()
         .find(|w| w.code == WarningCode::UnitsAssumedDegrees)
         .expect("a warning that degrees were assumed");
-    assert!(warning.message.contains("assumed degrees"), "{}", warning.message);
+    assert!(
+        warning.message.contains("assumed degrees"),
+        "{}",
+        warning.message
+    );
     // The caller's --rate disagreeing with the time column is reported; the column wins.
     let stated = ImportOptions {
         sample_rate_hz: Some(120.0),
@@ -153,8 +199,14 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
         ..ImportOptions::default()
     };
     let recording = gait::import(text.as_bytes(), &stated).unwrap();
-    assert!(has_warning(&recording.warnings, WarningCode::SampleRateMismatch));
-    assert!(!has_warning(&recording.warnings, WarningCode::UnitsAssumedDegrees));
+    assert!(has_warning(
+        &recording.warnings,
+        WarningCode::SampleRateMismatch
+    ));
+    assert!(!has_warning(
+        &recording.warnings,
+        WarningCode::UnitsAssumedDegrees
+    ));
     assert!((recording.sample_rate_hz - 100.0).abs() < 1e-6);
 }
 
@@ -163,7 +215,10 @@ fn explicit_mapping_and_caller_rate_for_unnamed_columns() {
     let s = walk(100.0, 8.0);
     let mut text = String::new();
     for i in 0..s.times.len() {
-        text.push_str(&format!("{:.3},{:.3},{:.3}\n", s.hip_left[i], 0.0, s.knee_left[i]));
+        text.push_str(&format!(
+            "{:.3},{:.3},{:.3}\n",
+            s.hip_left[i], 0.0, s.knee_left[i]
+        ));
     }
     let err = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap_err();
     assert!(matches!(err, ImportError::MissingChannels { .. }), "{err}");
@@ -178,11 +233,19 @@ fn explicit_mapping_and_caller_rate_for_unnamed_columns() {
     };
     let recording = gait::import(text.as_bytes(), &options).unwrap();
     assert_eq!(recording.channels.len(), 2);
-    assert_close(recording.channel(Side::Left, Joint::Knee).unwrap(), &s.knee_left, 6e-4);
+    assert_close(
+        recording.channel(Side::Left, Joint::Knee).unwrap(),
+        &s.knee_left,
+        6e-4,
+    );
 }
 
 fn mot_text(s: &Synthetic, in_degrees: bool) -> String {
-    let scale = if in_degrees { 1.0 } else { std::f64::consts::PI / 180.0 };
+    let scale = if in_degrees {
+        1.0
+    } else {
+        std::f64::consts::PI / 180.0
+    };
     let mut text = format!(
         "Coordinates\nversion=1\nnRows={}\nnColumns=6\ninDegrees={}\n\nUnits are S.I. units \
          (second, meters, Newtons, ...)\nendheader\ntime\tpelvis_tilt\thip_flexion_r\t\
@@ -214,12 +277,26 @@ fn opensim_mot_in_degrees_and_radians_with_knee_sign_flipped() {
             ..ImportOptions::default()
         };
         let text = mot_text(&s, in_degrees);
-        assert_eq!(gait::resolve_format(text.as_bytes(), &ImportOptions::default()), Format::Mot);
+        assert_eq!(
+            gait::resolve_format(text.as_bytes(), &ImportOptions::default()),
+            Format::Mot
+        );
         let recording = gait::import(text.as_bytes(), &options).unwrap();
         assert_eq!(recording.format, Format::Mot);
-        assert!(!has_warning(&recording.warnings, WarningCode::UnitsAssumedDegrees));
-        assert_close(recording.channel(Side::Right, Joint::Knee).unwrap(), &s.knee_right, 1e-3);
-        assert_close(recording.channel(Side::Left, Joint::Hip).unwrap(), &s.hip_left, 1e-3);
+        assert!(!has_warning(
+            &recording.warnings,
+            WarningCode::UnitsAssumedDegrees
+        ));
+        assert_close(
+            recording.channel(Side::Right, Joint::Knee).unwrap(),
+            &s.knee_right,
+            1e-3,
+        );
+        assert_close(
+            recording.channel(Side::Left, Joint::Hip).unwrap(),
+            &s.hip_left,
+            1e-3,
+        );
         let analysis = gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
         assert_eq!(analysis.sides().len(), 2);
     }
@@ -229,10 +306,24 @@ fn opensim_mot_in_degrees_and_radians_with_knee_sign_flipped() {
 fn write_c3d(s: &Synthetic, rate_hz: f32, events: &[(Side, EventKind, f64)]) -> Vec<u8> {
     use c3dio::{C3d, Event, MarkerPoint, Parameter};
     let mut c3d = C3d::new();
-    for group in ["POINT", "ANALOG", "EVENT", "EVENT_CONTEXT", "FORCE_PLATFORM", "MANUFACTURER", "SEG"] {
+    for group in [
+        "POINT",
+        "ANALOG",
+        "EVENT",
+        "EVENT_CONTEXT",
+        "FORCE_PLATFORM",
+        "MANUFACTURER",
+        "SEG",
+    ] {
         c3d.parameters.insert_group(group, String::new());
     }
-    let labels = ["LHipAngles", "LKneeAngles", "RHipAngles", "RKneeAngles", "LASI"];
+    let labels = [
+        "LHipAngles",
+        "LKneeAngles",
+        "RHipAngles",
+        "RKneeAngles",
+        "LASI",
+    ];
     c3d.points.labels = labels.iter().map(|l| l.to_string()).collect();
     c3d.points.descriptions = vec![String::new(); labels.len()];
     c3d.points.units = ['m', 'm', ' ', ' '];
@@ -251,7 +342,11 @@ fn write_c3d(s: &Synthetic, rate_hz: f32, events: &[(Side, EventKind, f64)]) -> 
         ];
         c3d.points.push_row(row);
     }
-    c3d.parameters.insert("POINT", "ANGLE_UNITS", Parameter::string("deg".into()).unwrap());
+    c3d.parameters.insert(
+        "POINT",
+        "ANGLE_UNITS",
+        Parameter::string("deg".into()).unwrap(),
+    );
     c3d.events.supports_events_labels = true;
     for (side, kind, time) in events {
         let mut event = Event::new();
@@ -292,23 +387,50 @@ fn c3d_angle_points_rate_and_foot_strike_events() {
         .copied()
         .filter(|&t| (0.0..8.9).contains(&t))
         .collect();
-    let mut events: Vec<(Side, EventKind, f64)> =
-        strikes.iter().map(|&t| (Side::Left, EventKind::FootStrike, t)).collect();
+    let mut events: Vec<(Side, EventKind, f64)> = strikes
+        .iter()
+        .map(|&t| (Side::Left, EventKind::FootStrike, t))
+        .collect();
     events.push((Side::Left, EventKind::FootOff, strikes[0] + 0.66));
     let bytes = write_c3d(&s, 100.0, &events);
-    assert_eq!(gait::resolve_format(&bytes, &ImportOptions::default()), Format::C3d);
+    assert_eq!(
+        gait::resolve_format(&bytes, &ImportOptions::default()),
+        Format::C3d
+    );
     let recording = gait::import(&bytes, &ImportOptions::default()).unwrap();
     assert_eq!(recording.format, Format::C3d);
     assert_eq!(recording.sample_rate_hz, 100.0);
-    assert_eq!(recording.channels.len(), 4, "LASI is a marker, not an angle");
-    assert!(!has_warning(&recording.warnings, WarningCode::UnitsAssumedDegrees));
-    assert_close(recording.channel(Side::Right, Joint::Hip).unwrap(), &s.hip_right, 1e-4);
+    assert_eq!(
+        recording.channels.len(),
+        4,
+        "LASI is a marker, not an angle"
+    );
+    assert!(!has_warning(
+        &recording.warnings,
+        WarningCode::UnitsAssumedDegrees
+    ));
+    assert_close(
+        recording.channel(Side::Right, Joint::Hip).unwrap(),
+        &s.hip_right,
+        1e-4,
+    );
     assert_eq!(recording.events.len(), events.len());
-    assert!(recording.events.iter().any(|e| e.kind == EventKind::FootOff));
+    assert!(
+        recording
+            .events
+            .iter()
+            .any(|e| e.kind == EventKind::FootOff)
+    );
 
     let analysis = gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
-    assert_eq!(*analysis.cycle_source.get(Side::Left), Some(CycleSource::FileEvents));
-    assert_eq!(*analysis.cycle_source.get(Side::Right), Some(CycleSource::Detected));
+    assert_eq!(
+        *analysis.cycle_source.get(Side::Left),
+        Some(CycleSource::FileEvents)
+    );
+    assert_eq!(
+        *analysis.cycle_source.get(Side::Right),
+        Some(CycleSource::Detected)
+    );
     let got = analysis.heel_strikes(Side::Left);
     assert_close(got, &strikes, 1e-5);
     assert_eq!(analysis.cycles.get(Side::Left).len(), strikes.len() - 1);
@@ -331,7 +453,10 @@ fn caller_heel_strikes_override_detection_and_are_checked() {
         heel_strikes: given.clone(),
     };
     let analysis = gait::analyze(&recording, &options).unwrap();
-    assert_eq!(*analysis.cycle_source.get(Side::Left), Some(CycleSource::Given));
+    assert_eq!(
+        *analysis.cycle_source.get(Side::Left),
+        Some(CycleSource::Given)
+    );
     assert_eq!(analysis.cycles.get(Side::Left).len(), given.len() - 1);
 
     let outside = AnalysisOptions {
@@ -364,7 +489,13 @@ fn an_outlier_cycle_is_flagged_and_left_out_of_the_mean() {
         .filter(|&&t| (0.0..=15.99).contains(&t))
         .map(|&time_s| HeelStrike { side: None, time_s })
         .collect();
-    let analysis = gait::analyze(&recording, &AnalysisOptions { heel_strikes: given }).unwrap();
+    let analysis = gait::analyze(
+        &recording,
+        &AnalysisOptions {
+            heel_strikes: given,
+        },
+    )
+    .unwrap();
     let excluded: Vec<_> = analysis
         .cycles
         .get(Side::Left)
@@ -373,7 +504,10 @@ fn an_outlier_cycle_is_flagged_and_left_out_of_the_mean() {
         .collect();
     assert_eq!(excluded.len(), 1, "{excluded:?}");
     let reason = &excluded[0].excluded.as_ref().unwrap().reason;
-    assert!(reason.contains("knee_flexion_left") && (excluded[0].start_s - from).abs() < 1e-9, "{reason}");
+    assert!(
+        reason.contains("knee_flexion_left") && (excluded[0].start_s - from).abs() < 1e-9,
+        "{reason}"
+    );
     assert!(has_warning(&analysis.warnings, WarningCode::OutlierCycles));
     let every = &analysis.every_cycle[&channel("knee_flexion_left")];
     assert_eq!(every.len(), analysis.cycles.get(Side::Left).len());

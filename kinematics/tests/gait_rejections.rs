@@ -4,7 +4,9 @@
 
 mod gait_support;
 
-use kinematics::gait::{self, AnalysisError, AnalysisOptions, ImportError, ImportOptions, Position};
+use kinematics::gait::{
+    self, AnalysisError, AnalysisOptions, ImportError, ImportOptions, Position,
+};
 
 fn import(name: &str) -> Result<gait::Recording, ImportError> {
     let bytes = gait_support::read_fixture(&format!("rejected/{name}"));
@@ -38,7 +40,10 @@ fn non_numeric_cell() {
             text: "12.5x".into()
         }
     );
-    assert_eq!(err.to_string(), r#"line 13, column 3 (L Knee (deg)): "12.5x" is not a number"#);
+    assert_eq!(
+        err.to_string(),
+        r#"line 13, column 3 (L Knee (deg)): "12.5x" is not a number"#
+    );
 }
 
 #[test]
@@ -79,13 +84,22 @@ fn nan_sample_in_c3d_names_channel_and_sample() {
             text: "NaN".into()
         }
     );
-    assert!(err.to_string().starts_with("channel RKneeAngles, sample 17:"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("channel RKneeAngles, sample 17:"),
+        "{err}"
+    );
 }
 
 #[test]
 fn time_not_strictly_increasing() {
     let err = rejected("time_not_increasing.csv");
-    let ImportError::TimeNotIncreasing { at, previous_s, time_s } = &err else {
+    let ImportError::TimeNotIncreasing {
+        at,
+        previous_s,
+        time_s,
+    } = &err
+    else {
         panic!("{err:?}");
     };
     assert_eq!(*at, cell(17, 1));
@@ -113,8 +127,14 @@ fn no_complete_gait_cycle() {
     let AnalysisError::NoCompleteCycle { reason } = &err else {
         panic!("{err:?}");
     };
-    assert!(reason.contains("left side") && reason.contains("right side"), "{reason}");
-    assert!(err.to_string().starts_with("no complete gait cycle:"), "{err}");
+    assert!(
+        reason.contains("left side") && reason.contains("right side"),
+        "{reason}"
+    );
+    assert!(
+        err.to_string().starts_with("no complete gait cycle:"),
+        "{err}"
+    );
 }
 
 #[test]

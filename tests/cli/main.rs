@@ -1,3 +1,4 @@
 //! End-to-end tests of the `exofit` command line: each module runs the real binary.
 
+mod analyze;
 mod simulate;

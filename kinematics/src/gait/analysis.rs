@@ -127,13 +127,16 @@ impl GaitAnalysis {
         [Side::Left, Side::Right]
             .into_iter()
             .filter(|&s| {
-                self.mean_cycle(s, Joint::Hip).is_some() && self.mean_cycle(s, Joint::Knee).is_some()
+                self.mean_cycle(s, Joint::Hip).is_some()
+                    && self.mean_cycle(s, Joint::Knee).is_some()
             })
             .collect()
     }
 
     pub fn mean_cycle(&self, side: Side, joint: Joint) -> Option<&[f64; 101]> {
-        self.mean_cycle.get(&Channel::new(joint, side)).map(|c| &c.0)
+        self.mean_cycle
+            .get(&Channel::new(joint, side))
+            .map(|c| &c.0)
     }
 
     pub fn sd_cycle(&self, side: Side, joint: Joint) -> Option<&[f64; 101]> {
@@ -229,7 +232,10 @@ pub fn analyze(
         if excluded > 0 {
             warnings.push(Warning::new(
                 WarningCode::OutlierCycles,
-                format!("{side} side: {excluded} of {} cycles left out of the mean", result.cycles.len()),
+                format!(
+                    "{side} side: {excluded} of {} cycles left out of the mean",
+                    result.cycles.len()
+                ),
             ));
         }
         match included.len() {
@@ -239,7 +245,9 @@ pub fn analyze(
             )),
             1 => warnings.push(Warning::new(
                 WarningCode::SingleCycle,
-                format!("{side} side: only one complete cycle: its mean has no spread (SD is zero)"),
+                format!(
+                    "{side} side: only one complete cycle: its mean has no spread (SD is zero)"
+                ),
             )),
             _ => {}
         }
@@ -260,7 +268,12 @@ pub fn analyze(
     }
     let durations: Vec<f64> = [Side::Left, Side::Right]
         .into_iter()
-        .flat_map(|s| analysis.included_cycles(s).map(|c| c.duration_s).collect::<Vec<_>>())
+        .flat_map(|s| {
+            analysis
+                .included_cycles(s)
+                .map(|c| c.duration_s)
+                .collect::<Vec<_>>()
+        })
         .collect();
     if durations.is_empty() {
         return Err(AnalysisError::NoCompleteCycle {
@@ -375,7 +388,11 @@ fn symmetry(mean_cycle: &BTreeMap<Channel, CycleCurve>) -> BTreeMap<Joint, Symme
             let right = mean_cycle.get(&Channel::new(joint, Side::Right))?;
             let (l, r) = (left.range(), right.range());
             let average = 0.5 * (l + r);
-            let index = if average > 0.0 { 100.0 * (l - r) / average } else { 0.0 };
+            let index = if average > 0.0 {
+                100.0 * (l - r) / average
+            } else {
+                0.0
+            };
             Some((
                 joint,
                 Symmetry {

@@ -233,10 +233,11 @@ fn assign_channels(
 ) -> Result<Vec<Assignment>, ImportError> {
     let mut assignment: Vec<Assignment> = Vec::new();
     for (key, channel) in &options.mapping {
-        let column = find_column(columns, key).ok_or_else(|| ImportError::MappedColumnNotFound {
-            column: key.clone(),
-            available: columns.iter().map(|c| c.name.clone()).collect(),
-        })?;
+        let column =
+            find_column(columns, key).ok_or_else(|| ImportError::MappedColumnNotFound {
+                column: key.clone(),
+                available: columns.iter().map(|c| c.name.clone()).collect(),
+            })?;
         if let Some(other) = assignment.iter().find(|a| a.channel == *channel) {
             return Err(ImportError::DuplicateChannel {
                 channel: channel.name(),
@@ -293,12 +294,17 @@ fn find_column(columns: &[RawColumn], key: &str) -> Option<usize> {
         })
         .or_else(|| {
             let number: usize = key.parse().ok()?;
-            columns.iter().position(|c| c.number == number && number > 0)
+            columns
+                .iter()
+                .position(|c| c.number == number && number > 0)
         })
 }
 
 /// The fit needs the hip and the knee of at least one leg.
-fn require_a_full_side(assignment: &[Assignment], columns: &[RawColumn]) -> Result<(), ImportError> {
+fn require_a_full_side(
+    assignment: &[Assignment],
+    columns: &[RawColumn],
+) -> Result<(), ImportError> {
     let has = |joint, side| {
         assignment
             .iter()
@@ -352,7 +358,8 @@ fn time_axis(
         }
     }
     if let Some(times) = time {
-        let rate = validate::stepping_rate_hz(&times).unwrap_or(caller_rate.or(header_rate).unwrap_or(0.0));
+        let rate = validate::stepping_rate_hz(&times)
+            .unwrap_or(caller_rate.or(header_rate).unwrap_or(0.0));
         for (who, stated) in [("caller", caller_rate), ("file header", header_rate)] {
             if let Some(stated) = stated
                 && rate > 0.0

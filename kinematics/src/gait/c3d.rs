@@ -78,7 +78,9 @@ fn read_points(
             .iter()
             .all(|&p| file.point_x(layout, p, frame).is_some())
     };
-    let first = (0..layout.frames).find(|&f| valid_at(f)).unwrap_or(layout.frames);
+    let first = (0..layout.frames)
+        .find(|&f| valid_at(f))
+        .unwrap_or(layout.frames);
     let end = (first..layout.frames)
         .rev()
         .find(|&f| valid_at(f))
@@ -138,13 +140,20 @@ fn events(file: &C3dFile<'_>, warnings: &mut Vec<Warning>) -> Vec<GaitEvent> {
     };
     let labels = file.strings("EVENT", "LABELS").unwrap_or_default();
     let contexts = file.strings("EVENT", "CONTEXTS").unwrap_or_default();
-    let used = file.count("EVENT", "USED").unwrap_or(times.len()).min(times.len());
+    let used = file
+        .count("EVENT", "USED")
+        .unwrap_or(times.len())
+        .min(times.len());
     let mut events = Vec::new();
     let mut ignored = Vec::new();
-    for i in 0..used {
+    for (i, &time) in times.iter().enumerate().take(used) {
         let label = labels.get(i).map_or("", String::as_str);
         let context = contexts.get(i).map_or("", String::as_str);
-        let kind = match label.to_ascii_lowercase().replace([' ', '_', '-'], "").as_str() {
+        let kind = match label
+            .to_ascii_lowercase()
+            .replace([' ', '_', '-'], "")
+            .as_str()
+        {
             "footstrike" | "heelstrike" | "footcontact" | "initialcontact" => {
                 Some(EventKind::FootStrike)
             }
@@ -156,13 +165,11 @@ fn events(file: &C3dFile<'_>, warnings: &mut Vec<Warning>) -> Vec<GaitEvent> {
             "right" | "r" => Some(Side::Right),
             _ => None,
         };
-        match (kind, side, times[i]) {
-            (Some(kind), Some(side), time_s) if time_s.is_finite() => events.push(GaitEvent {
-                side,
-                kind,
-                time_s,
-            }),
-            _ => ignored.push(format!("{context} {label} at {} s", times[i])),
+        match (kind, side, time) {
+            (Some(kind), Some(side), time_s) if time_s.is_finite() => {
+                events.push(GaitEvent { side, kind, time_s })
+            }
+            _ => ignored.push(format!("{context} {label} at {time} s")),
         }
     }
     if !ignored.is_empty() {

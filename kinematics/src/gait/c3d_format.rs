@@ -100,7 +100,10 @@ impl<'a> C3dFile<'a> {
             return Err(invalid("byte 2 of the header is not 0x50", 1));
         }
         if parameter_block < 2 {
-            return Err(invalid("the parameter section must start at block 2 or later", 0));
+            return Err(invalid(
+                "the parameter section must start at block 2 or later",
+                0,
+            ));
         }
         let parameter_start = (parameter_block as usize - 1) * BLOCK;
         let [_, _, _, processor_byte] = take::<4>(bytes, parameter_start, "the parameter section")?;
@@ -196,14 +199,21 @@ impl<'a> C3dFile<'a> {
         Some(
             p.data
                 .chunks(length)
-                .map(|c| String::from_utf8_lossy(c).trim().trim_matches('\0').to_string())
+                .map(|c| {
+                    String::from_utf8_lossy(c)
+                        .trim()
+                        .trim_matches('\0')
+                        .to_string()
+                })
                 .collect(),
         )
     }
 
     pub(crate) fn point_layout(&self) -> Result<PointLayout, ImportError> {
         let h = &self.header;
-        let point_count = self.count("POINT", "USED").unwrap_or(h.point_count as usize);
+        let point_count = self
+            .count("POINT", "USED")
+            .unwrap_or(h.point_count as usize);
         let mut labels = self.strings("POINT", "LABELS").unwrap_or_default();
         for n in 2.. {
             match self.strings("POINT", &format!("LABELS{n}")) {
@@ -226,7 +236,10 @@ impl<'a> C3dFile<'a> {
             .filter(|&b| b >= 2)
             .unwrap_or(h.data_start_block as usize);
         if data_start < 2 {
-            return Err(invalid("the data section must start at block 2 or later", 16));
+            return Err(invalid(
+                "the data section must start at block 2 or later",
+                16,
+            ));
         }
         let header_frames = (h.last_frame as usize + 1).saturating_sub(h.first_frame as usize);
         let frames = self
@@ -336,7 +349,12 @@ fn parse_parameters(
             -1 | 1 => 1,
             2 => 2,
             4 => 4,
-            _ => return Err(invalid(format!("parameter {group}:{name} has type {kind}"), data_at)),
+            _ => {
+                return Err(invalid(
+                    format!("parameter {group}:{name} has type {kind}"),
+                    data_at,
+                ));
+            }
         };
         let values_at = dims_at + dims.len();
         let end = dims

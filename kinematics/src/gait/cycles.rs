@@ -135,7 +135,9 @@ fn gap_inside(times: &[f64], rate_hz: f64, start_s: f64, end_s: f64) -> Option<E
 }
 
 fn flag_outliers(cycles: &mut [Cycle], curves: &BTreeMap<Channel, Vec<CycleCurve>>) {
-    let candidates: Vec<usize> = (0..cycles.len()).filter(|&i| cycles[i].included()).collect();
+    let candidates: Vec<usize> = (0..cycles.len())
+        .filter(|&i| cycles[i].included())
+        .collect();
     if candidates.len() < 3 {
         return;
     }

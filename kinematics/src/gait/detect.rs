@@ -59,7 +59,10 @@ pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<
     let plausible = |d: f64| (0.6 * period_s..=1.5 * period_s).contains(&d);
     let mut heel_strikes = Vec::with_capacity(anchors.len());
     for (k, &a) in anchors.iter().enumerate() {
-        let before = k.checked_sub(1).map(|j| a - anchors[j]).filter(|&d| plausible(d));
+        let before = k
+            .checked_sub(1)
+            .map(|j| a - anchors[j])
+            .filter(|&d| plausible(d));
         let after = anchors.get(k + 1).map(|b| b - a).filter(|&d| plausible(d));
         let stride = before.or(after).unwrap_or(period_s);
         let t = a + phase * stride;
@@ -94,7 +97,10 @@ fn stride_period(values: &[f64], rate_hz: f64) -> Result<f64, String> {
     let peaks: Vec<usize> = (1..r.len() - 1)
         .filter(|&i| r[i] > r[i - 1] && r[i] >= r[i + 1])
         .collect();
-    let best = peaks.iter().map(|&i| r[i]).fold(f64::NEG_INFINITY, f64::max);
+    let best = peaks
+        .iter()
+        .map(|&i| r[i])
+        .fold(f64::NEG_INFINITY, f64::max);
     let Some(&i) = peaks.iter().find(|&&i| r[i] >= 0.8 * best && r[i] > 0.3) else {
         return Err("the knee curve does not repeat: no gait rhythm was found".into());
     };
@@ -210,7 +216,10 @@ fn anchor(times: &[f64], smooth: &[f64], peak: usize, period_s: f64) -> Option<f
         return None;
     }
     let hi = times.partition_point(|&t| t <= window_end);
-    let minimum = smooth[peak..hi].iter().copied().fold(f64::INFINITY, f64::min);
+    let minimum = smooth[peak..hi]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     let level = 0.5 * (smooth[peak] + minimum);
     let i = (peak + 1..hi).find(|&i| smooth[i] < level)?;
     let w = (smooth[i - 1] - level) / (smooth[i - 1] - smooth[i]);
@@ -254,7 +263,7 @@ pub(crate) fn median(values: &[f64]) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
     let mid = sorted.len() / 2;
-    if sorted.len() % 2 == 1 {
+    if !sorted.len().is_multiple_of(2) {
         sorted[mid]
     } else {
         0.5 * (sorted[mid - 1] + sorted[mid])

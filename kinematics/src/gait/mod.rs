@@ -42,13 +42,15 @@ mod validate;
 mod warning;
 
 pub use analysis::{
-    AnalysisOptions, BySide, ChannelSummary, CycleSource, DurationStats, GaitAnalysis,
-    HeelStrike, Symmetry, analyze,
+    AnalysisOptions, BySide, ChannelSummary, CycleSource, DurationStats, GaitAnalysis, HeelStrike,
+    Symmetry, analyze,
 };
 pub use channel::{Channel, Joint, UnknownChannel};
 pub use cycles::{Cycle, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
-pub use error::{AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_SAMPLES, Position};
+pub use error::{
+    AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_SAMPLES, Position,
+};
 pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, Recording,
@@ -85,7 +87,10 @@ pub fn resolve_format(bytes: &[u8], options: &ImportOptions) -> Format {
         return Format::C3d;
     }
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(64 * 1024)]);
-    if head.lines().any(|l| l.trim().eq_ignore_ascii_case("endheader")) {
+    if head
+        .lines()
+        .any(|l| l.trim().eq_ignore_ascii_case("endheader"))
+    {
         return Format::Mot;
     }
     Format::Csv

@@ -31,7 +31,9 @@ impl CycleCurve {
     pub fn extremes(&self) -> (f64, f64) {
         self.0
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
     }
 
     pub fn range(&self) -> f64 {
@@ -50,7 +52,11 @@ pub fn normalise_cycle(
     end_s: f64,
 ) -> Option<CycleCurve> {
     let (first, last) = (*times.first()?, *times.last()?);
-    if times.len() != values.len() || !(start_s < end_s) || start_s < first || end_s > last {
+    if times.len() != values.len()
+        || start_s.partial_cmp(&end_s) != Some(std::cmp::Ordering::Less)
+        || start_s < first
+        || end_s > last
+    {
         return None;
     }
     let mut curve = [0.0; CYCLE_POINTS];
@@ -67,7 +73,7 @@ pub fn normalise_cycle(
         }
         *slot = interpolate(times, values, next, t);
     }
-    Some(curve).map(CycleCurve)
+    Some(CycleCurve(curve))
 }
 
 /// The value at `t`, where `next` is the index of the first sample after `t`.

@@ -49,11 +49,10 @@ pub(crate) fn read_table(
         .filter(|(_, l)| !l.is_empty() && !is_comment(l))
         .collect();
     let sample: Vec<&str> = lines.iter().rev().take(10).map(|(_, l)| *l).collect();
-    let (separator, decimal_comma, width) = detect_layout(&sample).ok_or_else(|| {
-        ImportError::NoData {
+    let (separator, decimal_comma, width) =
+        detect_layout(&sample).ok_or_else(|| ImportError::NoData {
             reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
-        }
-    })?;
+        })?;
     let is_row = |line: &str| {
         let fields = split(line, separator);
         fields.len() == width && numeric_share(&fields, decimal_comma) >= 0.5
@@ -63,10 +62,10 @@ pub(crate) fn read_table(
         NamesLine::Detect => {
             let mut start = (0..lines.len())
                 .find(|&k| {
-                    lines[k..]
-                        .iter()
-                        .take(3)
-                        .all(|(_, l)| split(l, separator).len() == width && numeric_share(&split(l, separator), decimal_comma) == 1.0)
+                    lines[k..].iter().take(3).all(|(_, l)| {
+                        split(l, separator).len() == width
+                            && numeric_share(&split(l, separator), decimal_comma) == 1.0
+                    })
                 })
                 .unwrap_or(lines.len());
             // Rows just above that are mostly numbers are data with a bad cell, not names.
@@ -82,7 +81,10 @@ pub(crate) fn read_table(
     };
     let (names, names_line_number, header_end) = if has_names {
         let (number, line) = lines[start - 1];
-        let names: Vec<String> = split(line, separator).iter().map(|s| s.to_string()).collect();
+        let names: Vec<String> = split(line, separator)
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         if names.len() != width {
             return Err(ImportError::WrongFieldCount {
                 line: number,
@@ -108,9 +110,7 @@ pub(crate) fn read_table(
             found: rows,
         });
     }
-    let mut columns: Vec<Vec<f64>> = (0..width)
-        .map(|_| Vec::with_capacity(rows))
-        .collect();
+    let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
     let mut row_lines = Vec::with_capacity(rows);
     for &(number, line) in &lines[start..] {
         let mut count = 0;
@@ -272,7 +272,10 @@ mod tests {
 
     #[test]
     fn decimal_commas_with_semicolons_and_tabs() {
-        for text in ["t;a;b\n0,01;12,5;3\n0,02;13,5;4\n", "t\ta\tb\n0,01\t12,5\t3\n0,02\t13,5\t4\n"] {
+        for text in [
+            "t;a;b\n0,01;12,5;3\n0,02;13,5;4\n",
+            "t\ta\tb\n0,01\t12,5\t3\n0,02\t13,5\t4\n",
+        ] {
             let table = read_table(text, 1, NamesLine::Detect).unwrap();
             assert_eq!(table.names, ["t", "a", "b"]);
             assert_eq!(table.columns[1], [12.5, 13.5]);
@@ -294,6 +297,16 @@ mod tests {
     fn a_bad_cell_in_the_first_row_is_reported_not_taken_for_names() {
         let text = "time,hip,knee\n0.00,1.0,abc\n0.01,2.0,3.0\n0.02,2.0,3.0\n0.03,2.0,3.0\n";
         let err = read_table(text, 1, NamesLine::Detect).err().unwrap();
-        assert!(matches!(err, ImportError::NotANumber { line: 2, column: 3, .. }), "{err:?}");
+        assert!(
+            matches!(
+                err,
+                ImportError::NotANumber {
+                    line: 2,
+                    column: 3,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
     }
 }

@@ -49,7 +49,10 @@ pub(crate) fn stepping_rate_hz(times: &[f64]) -> Option<f64> {
     Some(count as f64 / sum)
 }
 
-pub(crate) fn recording_warnings(recording: &Recording, row_lines: Option<&[usize]>) -> Vec<Warning> {
+pub(crate) fn recording_warnings(
+    recording: &Recording,
+    row_lines: Option<&[usize]>,
+) -> Vec<Warning> {
     let mut warnings = Vec::new();
     let rate = recording.sample_rate_hz;
     if !(PLAUSIBLE_RATE_HZ.0..=PLAUSIBLE_RATE_HZ.1).contains(&rate) {
@@ -68,7 +71,9 @@ pub(crate) fn recording_warnings(recording: &Recording, row_lines: Option<&[usiz
         let (low, high) = channel.joint.typical_range_deg();
         let (min, max) = values
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
         let outside = values.iter().filter(|v| !(low..=high).contains(*v)).count();
         if outside > 0 {
             warnings.push(Warning::new(

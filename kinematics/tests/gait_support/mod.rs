@@ -172,7 +172,10 @@ pub fn synthetic(v: Variation, seed: u64) -> Synthetic {
         let stride = v.stride_s * (1.0 + v.stride_jitter * rng.normal()).clamp(0.7, 1.3);
         strikes_left.push(strikes_left.last().unwrap() + stride);
     }
-    let strikes_right: Vec<f64> = strikes_left.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let strikes_right: Vec<f64> = strikes_left
+        .windows(2)
+        .map(|w| 0.5 * (w[0] + w[1]))
+        .collect();
     let samples = (v.duration_s * v.rate_hz).round() as usize;
     let times: Vec<f64> = (0..samples).map(|i| i as f64 / v.rate_hz).collect();
     let drift_phase = rng.range(0.0, std::f64::consts::TAU);
@@ -195,7 +198,8 @@ pub fn synthetic(v: Variation, seed: u64) -> Synthetic {
                             * (std::f64::consts::TAU * t / 23.0 + wobble_phase).sin());
                 let drift = v.drift_deg * (std::f64::consts::TAU * t / 40.0 + drift_phase).sin()
                     + v.trend_deg_per_min * t / 60.0;
-                curve.mean() + amplitude * (curve.at(phase) - curve.mean())
+                curve.mean()
+                    + amplitude * (curve.at(phase) - curve.mean())
                     + drift
                     + v.noise_deg * rng.normal()
             })

@@ -1,10 +1,91 @@
-//! `exofit analyze`: not built yet (its issue is open).
+//! `exofit analyze`: import a gait recording and print its cycle analysis, as JSON (`--json`,
+//! the same body the service will return) or a short summary for a person.
+
+use std::fmt::Write as _;
+use std::io::Write;
+
+use kinematics::gait::{CycleSource, GaitAnalysis, Recording};
+use kinematics::mechanism::Side;
 
 use super::CliError;
+use super::recording_args::RecordingArgs;
 
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    #[command(flatten)]
+    recording: RecordingArgs,
+    /// Print the whole analysis as JSON (channels, sample_rate_hz, cycles,
+    /// cadence_steps_per_min, cycle_duration_s, mean_cycle, sd_cycle, range_of_motion_deg,
+    /// warnings, ...).
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> Result<(), CliError> {
-    Err(CliError("`exofit analyze` is not built yet".into()))
+pub fn run(args: Args) -> Result<(), CliError> {
+    let (recording, analysis) = args.recording.read()?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    if args.json {
+        serde_json::to_writer(&mut out, &analysis)?;
+        writeln!(out)?;
+    } else {
+        out.write_all(
+            summary(
+                &args.recording.file.display().to_string(),
+                &recording,
+                &analysis,
+            )
+            .as_bytes(),
+        )?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn summary(name: &str, recording: &Recording, analysis: &GaitAnalysis) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{name}: {} channels, {} samples at {:.3} Hz ({:.2} s)",
+        analysis.channels.len(),
+        recording.samples(),
+        analysis.sample_rate_hz,
+        analysis.duration_s
+    );
+    for side in [Side::Left, Side::Right] {
+        let cycles = analysis.cycles.get(side);
+        if let Some(source) = analysis.cycle_source.get(side) {
+            let left_out = cycles.iter().filter(|c| !c.included()).count();
+            let source = match source {
+                CycleSource::Given => "the given",
+                CycleSource::FileEvents => "the file's",
+                CycleSource::Detected => "detected",
+            };
+            let _ = writeln!(
+                s,
+                "{side}: {} cycles from {source} heel strikes, {left_out} left out of the mean",
+                cycles.len()
+            );
+        }
+    }
+    let d = &analysis.cycle_duration_s;
+    let _ = writeln!(
+        s,
+        "cadence {:.1} steps/min; cycle {:.3} s (SD {:.3}, {} cycles)",
+        analysis.cadence_steps_per_min, d.mean, d.sd, d.count
+    );
+    for (channel, rom) in &analysis.range_of_motion_deg {
+        let _ = writeln!(s, "range of motion {channel}: {rom:.1} deg");
+    }
+    for (joint, sym) in &analysis.symmetry {
+        let _ = writeln!(
+            s,
+            "symmetry {joint:?}: index {:.1} %, left-right RMS difference {:.1} deg",
+            sym.symmetry_index_pct, sym.rms_difference_deg
+        );
+    }
+    for w in &analysis.warnings {
+        let _ = writeln!(s, "warning: {}", w.message);
+    }
+    s
 }

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod fit;
+mod recording_args;
 mod simulate;
 
 #[derive(Debug, Parser)]

@@ -1,0 +1,130 @@
+//! The recording-input options shared by `exofit analyze` and `exofit fit`: which file, how to
+//! read it, and which heel strikes to use. Flatten [`RecordingArgs`] into a subcommand's
+//! arguments and call [`RecordingArgs::read`].
+
+use std::path::PathBuf;
+
+use kinematics::gait::{
+    self, AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions,
+    Recording,
+};
+use kinematics::mechanism::Side;
+
+use super::CliError;
+
+#[derive(Debug, clap::Args)]
+pub struct RecordingArgs {
+    /// The recording: a goniometer export (CSV or tab/space-separated text), an OpenSim
+    /// .mot/.sto, or a C3D file.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// The file's format; auto decides from the extension, then the content.
+    #[arg(long, value_enum, default_value_t = FormatArg::Auto)]
+    pub format: FormatArg,
+    /// Sample rate in Hz, for files without a time column.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
+    /// Angle units of the file, when the file does not say (if it says otherwise, the import
+    /// fails rather than choose). Unstated units are taken as degrees, with a warning.
+    #[arg(long, value_enum)]
+    pub units: Option<UnitsArg>,
+    /// Map a column (by name or 1-based number, or a C3D point label) to a channel:
+    /// hip_flexion_left, hip_flexion_right, knee_flexion_left, knee_flexion_right,
+    /// ankle_dorsiflexion_left, ankle_dorsiflexion_right. Values are taken as written
+    /// (flexion positive). Repeatable.
+    #[arg(long = "map", value_name = "COLUMN=CHANNEL", value_parser = parse_mapping)]
+    pub map: Vec<(String, Channel)>,
+    /// Heel-strike times in seconds, comma-separated, each optionally prefixed by its foot
+    /// (L:1.02,R:1.55,...); without a prefix they apply to the recording's only side.
+    #[arg(long, value_name = "S,S,...", value_delimiter = ',', value_parser = parse_heel_strike)]
+    pub events: Vec<HeelStrike>,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum FormatArg {
+    Auto,
+    Csv,
+    Mot,
+    C3d,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum UnitsArg {
+    Deg,
+    Rad,
+}
+
+impl RecordingArgs {
+    pub fn import_options(&self) -> ImportOptions {
+        ImportOptions {
+            format: match self.format {
+                FormatArg::Auto => Format::Auto,
+                FormatArg::Csv => Format::Csv,
+                FormatArg::Mot => Format::Mot,
+                FormatArg::C3d => Format::C3d,
+            },
+            file_name: self
+                .file
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned()),
+            sample_rate_hz: self.rate,
+            units: self.units.map(|u| match u {
+                UnitsArg::Deg => AngleUnits::Degrees,
+                UnitsArg::Rad => AngleUnits::Radians,
+            }),
+            mapping: self.map.clone(),
+        }
+    }
+
+    pub fn analysis_options(&self) -> AnalysisOptions {
+        AnalysisOptions {
+            heel_strikes: self.events.clone(),
+        }
+    }
+
+    /// Reads, imports and analyses the file; errors name the file, then the place in it.
+    pub fn read(&self) -> Result<(Recording, GaitAnalysis), CliError> {
+        let name = self.file.display();
+        let bytes = std::fs::read(&self.file)
+            .map_err(|e| CliError(format!("{name}: cannot read the file: {e}")))?;
+        let recording = gait::import(&bytes, &self.import_options())
+            .map_err(|e| CliError(format!("{name}: {e}")))?;
+        let analysis = gait::analyze(&recording, &self.analysis_options())
+            .map_err(|e| CliError(format!("{name}: {e}")))?;
+        Ok((recording, analysis))
+    }
+}
+
+fn parse_mapping(s: &str) -> Result<(String, Channel), String> {
+    let (column, channel) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("expected COLUMN=CHANNEL, got {s:?}"))?;
+    let channel: Channel = channel.parse().map_err(|e| format!("{e}"))?;
+    if column.trim().is_empty() {
+        return Err(format!("no column before = in {s:?}"));
+    }
+    Ok((column.trim().to_string(), channel))
+}
+
+fn parse_heel_strike(s: &str) -> Result<HeelStrike, String> {
+    let s = s.trim();
+    let (side, time) = match s.split_once(':') {
+        Some((foot, time)) => {
+            let side = match foot.trim().to_ascii_lowercase().as_str() {
+                "l" | "left" => Side::Left,
+                "r" | "right" => Side::Right,
+                other => return Err(format!("{other:?} is not a foot: use L or R")),
+            };
+            (Some(side), time)
+        }
+        None => (None, s),
+    };
+    let time_s: f64 = time
+        .trim()
+        .parse()
+        .map_err(|_| format!("{time:?} is not a time in seconds"))?;
+    if !time_s.is_finite() {
+        return Err(format!("{time:?} is not a finite time"));
+    }
+    Ok(HeelStrike { side, time_s })
+}

@@ -1,0 +1,160 @@
+//! `exofit analyze` end to end: the real binary on the Winter recording and on a rejected
+//! file. JSON has the documented keys; errors exit with status 2 and name the place.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/recordings")
+        .join(name)
+}
+
+fn exofit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(args)
+        .output()
+        .expect("the exofit binary runs")
+}
+
+fn winter_args() -> Vec<String> {
+    vec![
+        "analyze".into(),
+        fixture("winter2009/sagittal_angles.csv")
+            .display()
+            .to_string(),
+        "--map".into(),
+        "hip_flex_filt6Hz_deg=hip_flexion_right".into(),
+        "--map".into(),
+        "knee_flex_filt6Hz_deg=knee_flexion_right".into(),
+        "--units".into(),
+        "deg".into(),
+    ]
+}
+
+#[test]
+fn analyze_json_has_the_documented_keys() {
+    let mut args = winter_args();
+    args.push("--json".into());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = exofit(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "channels",
+        "sample_rate_hz",
+        "cycles",
+        "cadence_steps_per_min",
+        "cycle_duration_s",
+        "mean_cycle",
+        "sd_cycle",
+        "range_of_motion_deg",
+        "warnings",
+    ] {
+        assert!(json.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(json["channels"][0]["name"], "hip_flexion_right");
+    assert_eq!(json["channels"][0]["samples"], 106);
+    assert_eq!(
+        json["mean_cycle"]["knee_flexion_right"]
+            .as_array()
+            .unwrap()
+            .len(),
+        101
+    );
+    assert_eq!(
+        json["sd_cycle"]["hip_flexion_right"]
+            .as_array()
+            .unwrap()
+            .len(),
+        101
+    );
+    let cycle = &json["cycles"]["right"][0];
+    assert!(
+        (cycle["start_s"].as_f64().unwrap() - 0.386).abs() < 0.02,
+        "{cycle}"
+    );
+    assert!(json["cycle_duration_s"]["mean"].as_f64().unwrap() > 0.9);
+    assert_eq!(
+        json["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|w| w["code"] == "single_cycle")
+            .count(),
+        1
+    );
+}
+
+#[test]
+fn analyze_uses_the_given_heel_strikes() {
+    let mut args = winter_args();
+    args.extend(["--events".into(), "0.40,1.37".into(), "--json".into()]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = exofit(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["cycle_source"]["right"], "given");
+    assert_eq!(json["cycles"]["right"][0]["start_s"], 0.40);
+    assert_eq!(json["cycles"]["right"][0]["end_s"], 1.37);
+}
+
+#[test]
+fn analyze_prints_a_summary_without_json() {
+    let args = winter_args();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = exofit(&args);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("right: 1 cycles from detected heel strikes"),
+        "{text}"
+    );
+    assert!(
+        text.contains("range of motion knee_flexion_right"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_rejected_file_exits_with_status_2_and_names_the_cell() {
+    let path = fixture("rejected/nan.csv");
+    let out = exofit(&["analyze", path.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("nan.csv: line 9, column 5: \"NaN\" is not a finite number"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn no_complete_cycle_and_bad_arguments_exit_with_status_2() {
+    let path = fixture("rejected/no_complete_cycle.csv");
+    let out = exofit(&["analyze", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no complete gait cycle"));
+
+    let winter = fixture("winter2009/sagittal_angles.csv");
+    let out = exofit(&[
+        "analyze",
+        winter.to_str().unwrap(),
+        "--map",
+        "frame=elbow_left",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not a channel"));
+
+    let out = exofit(&["analyze", "/nonexistent/walk.csv"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the file"));
+}
