@@ -12,11 +12,13 @@
 //! - `refine`: Levenberg-Marquardt with bound transforms, the local refinement.
 //! - `solve`: the sequence: search, refine, round to the device's steps, re-evaluate.
 //! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
+//! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`].
 //! - [`error`]: [`FitError`], each naming the field it is about.
 
 pub mod body;
 mod de;
 pub mod error;
+pub mod from_gait;
 mod model;
 pub mod profile;
 mod refine;
@@ -27,6 +29,7 @@ mod solve;
 
 pub use body::{BodyMeasurements, SegmentLengths};
 pub use error::FitError;
+pub use from_gait::{GaitTargets, SideChoice, heel_strike_offset, targets_from_analysis};
 pub use profile::{Adjustable, DeviceProfile};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
 pub use result::{FitResult, SideFit};

@@ -423,9 +423,9 @@ mod tests {
             *v = (TAU * j as f64 / 100.0).sin();
         }
         let s = shift_cycle(&c, 0.25);
-        for j in 0..CYCLE_POINTS {
+        for (j, v) in s.iter().enumerate() {
             let expect = (TAU * (j as f64 - 25.0) / 100.0).sin();
-            assert!((s[j] - expect).abs() < 1e-12);
+            assert!((v - expect).abs() < 1e-12);
         }
     }
 

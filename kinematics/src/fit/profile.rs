@@ -8,6 +8,7 @@ use crate::mechanism::{Dimension, Geometry};
 
 /// One adjustable dimension: a slot or a telescopic link with positions every `step_mm`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Adjustable {
     pub dimension: Dimension,
     pub min_mm: f64,
@@ -41,8 +42,10 @@ impl Adjustable {
     }
 }
 
-/// The base geometry and its adjustable dimensions.
+/// The base geometry and its adjustable dimensions. In JSON every field is optional: a missing
+/// one takes the default profile's value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DeviceProfile {
     pub name: String,
     pub base: Geometry,

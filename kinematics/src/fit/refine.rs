@@ -40,10 +40,10 @@ pub(crate) fn refine(
         u: Vec::new(),
         evaluations: Cell::new(0),
     };
-    problem.u = free.iter().map(|&i| problem.to_u(i, start[i])).collect();
+    problem.u = free.iter().map(|&i| problem.unbounded(i, start[i])).collect();
     let (problem, report) = LevenbergMarquardt::new()
-        .with_tol(1e-10)
-        .with_patience(60)
+        .with_tol(1e-8)
+        .with_patience(40)
         .minimize(problem);
     Refinement {
         params: problem.full.clone(),
@@ -68,7 +68,7 @@ impl Problem<'_> {
         i < self.bounds.len()
     }
 
-    fn to_u(&self, i: usize, x: f64) -> f64 {
+    fn unbounded(&self, i: usize, x: f64) -> f64 {
         if !self.is_bounded(i) {
             return x;
         }
@@ -76,7 +76,7 @@ impl Problem<'_> {
         (2.0 * (x - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0).asin()
     }
 
-    fn from_u(&self, i: usize, u: f64) -> f64 {
+    fn bounded(&self, i: usize, u: f64) -> f64 {
         if !self.is_bounded(i) {
             return u;
         }
@@ -108,7 +108,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     fn set_params(&mut self, u: &DVector<f64>) {
         self.u = u.iter().copied().collect();
         for (k, &i) in self.free.iter().enumerate() {
-            self.full[i] = self.from_u(i, self.u[k]);
+            self.full[i] = self.bounded(i, self.u[k]);
         }
     }
 

@@ -156,14 +156,16 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
     })
 }
 
-/// Population and generations grow with the number of dimensions and with `effort`.
+/// Population and generations grow with the number of dimensions and with `effort`; so does
+/// the patience of the stopping rule, so that a search of effort 50 runs about 50 times as many
+/// evaluations as the default instead of stopping where the default does.
 fn search_settings(dims: usize, effort: f64) -> de::Settings {
     let scale = effort.sqrt();
     de::Settings {
         population: ((8 * dims).max(20) as f64 * scale).round() as usize,
         max_generations: (200.0 * scale).round() as usize,
         tolerance: 1e-7,
-        patience: (25.0 * scale).round() as usize,
+        patience: (25.0 * effort).round() as usize,
         crossover: 0.9,
         pbest_fraction: 0.2,
     }

@@ -127,7 +127,7 @@ impl AngleBlocks {
     #[inline(always)]
     fn advance(&mut self) -> f64 {
         let angle = self.start + self.step * self.k as f64;
-        if self.k % RESYNC == 0 {
+        if self.k.is_multiple_of(RESYNC) {
             (self.sin, self.cos) = angle.sin_cos();
         } else {
             let (c, s) = (self.cos, self.sin);

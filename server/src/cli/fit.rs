@@ -1,10 +1,243 @@
-//! `exofit fit`: not built yet (its issue is open).
+//! `exofit fit`: the device setting for a patient's recorded gait, as JSON (`--json`) or a
+//! short summary a clinician can act on.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+
+use kinematics::fit::{
+    self, BodyMeasurements, DeviceProfile, FitOptions, FitRequest, FitResult, SideChoice, SideFit,
+};
+use serde_json::{Map, Value};
 
 use super::CliError;
+use super::recording_args::RecordingArgs;
 
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    #[command(flatten)]
+    recording: RecordingArgs,
+    /// Thigh length, hip to knee joint centre, mm (sets the femur link FH).
+    #[arg(long, value_name = "MM")]
+    thigh_mm: Option<f64>,
+    /// Shank length, knee to ankle joint centre, mm (sets the tibia link HM).
+    #[arg(long, value_name = "MM")]
+    shank_mm: Option<f64>,
+    /// Height in metres: estimates a thigh or shank length that is not given.
+    #[arg(long, value_name = "M")]
+    height_m: Option<f64>,
+    /// Body mass in kg (recorded with the fit; the kinematic fit does not use it).
+    #[arg(long, value_name = "KG")]
+    mass_kg: Option<f64>,
+    /// Which leg to fit; default the left when it is recorded, else the right.
+    #[arg(long, value_enum)]
+    side: Option<SideArg>,
+    /// A device profile (JSON): `name`, `base` (every dimension, mm) and `adjustable`
+    /// (`[{"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5}, ...]`); missing fields
+    /// take the reference design's.
+    #[arg(long, value_name = "PROFILE.json")]
+    profile: Option<PathBuf>,
+    /// Seed of the global search: the same seed gives the same fit.
+    #[arg(long, default_value_t = FitOptions::default().seed)]
+    seed: u64,
+    /// Print the whole fit as JSON.
+    #[arg(long)]
+    json: bool,
+}
 
-pub fn run(_args: Args) -> Result<(), CliError> {
-    Err(CliError("`exofit fit` is not built yet".into()))
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum SideArg {
+    Left,
+    Right,
+    Both,
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let (_, analysis) = args.recording.read()?;
+    let profile = match &args.profile {
+        Some(path) => read_profile(path)?,
+        None => DeviceProfile::default(),
+    };
+    let choice = match args.side {
+        None => SideChoice::Auto,
+        Some(SideArg::Left) => SideChoice::Left,
+        Some(SideArg::Right) => SideChoice::Right,
+        Some(SideArg::Both) => SideChoice::Both,
+    };
+    let targets = fit::targets_from_analysis(&analysis, choice)?;
+    let request = FitRequest {
+        legs: targets.legs,
+        cadence_steps_per_min: targets.cadence_steps_per_min,
+        body: BodyMeasurements {
+            height_m: args.height_m,
+            mass_kg: args.mass_kg,
+            thigh_mm: args.thigh_mm,
+            shank_mm: args.shank_mm,
+        },
+        profile,
+        options: FitOptions {
+            seed: args.seed,
+            ..FitOptions::default()
+        },
+    };
+    let result = fit::fit(&request)?;
+    let recording_warnings: Vec<String> = analysis
+        .warnings
+        .iter()
+        .map(|w| w.message.clone())
+        .collect();
+
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    if args.json {
+        let json = to_json(&result, &recording_warnings)?;
+        serde_json::to_writer_pretty(&mut out, &json)?;
+        writeln!(out)?;
+    } else {
+        out.write_all(
+            summary(
+                &args.recording.file.display().to_string(),
+                &result,
+                &recording_warnings,
+            )
+            .as_bytes(),
+        )?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
+    let name = path.display();
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError(format!("{name}: cannot read the profile: {e}")))?;
+    serde_json::from_slice(&bytes)
+        .map_err(|e| CliError(format!("{name}: not a device profile: {e}")))
+}
+
+/// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
+/// with the patient's segments, cadence, profile and the recording's warnings beside it.
+fn to_json(result: &FitResult, recording_warnings: &[String]) -> Result<Value, CliError> {
+    let mut top = match result.sides.as_slice() {
+        [one] => as_object(serde_json::to_value(one)?),
+        sides => {
+            let mut m = Map::new();
+            for s in sides {
+                m.insert(s.side.to_string(), serde_json::to_value(s)?);
+            }
+            m.insert("optimizer".into(), serde_json::to_value(&result.optimizer)?);
+            m.insert("crank_speed_rad_s".into(), result.crank_speed_rad_s.into());
+            m.insert("motor_rpm".into(), result.motor_rpm.into());
+            m
+        }
+    };
+    top.insert("segments".into(), serde_json::to_value(result.segments)?);
+    top.insert(
+        "cadence_steps_per_min".into(),
+        result.cadence_steps_per_min.into(),
+    );
+    top.insert("cycle_time_s".into(), result.cycle_time_s.into());
+    top.insert("profile".into(), result.profile.clone().into());
+    top.insert(
+        "recording_warnings".into(),
+        serde_json::to_value(recording_warnings)?,
+    );
+    Ok(Value::Object(top))
+}
+
+fn as_object(v: Value) -> Map<String, Value> {
+    match v {
+        Value::Object(m) => m,
+        _ => Map::new(),
+    }
+}
+
+fn summary(file: &str, result: &FitResult, recording_warnings: &[String]) -> String {
+    let mut s = String::new();
+    let legs: Vec<String> = result.sides.iter().map(|x| x.side.to_string()).collect();
+    let _ = writeln!(
+        s,
+        "{file}: fit of the {} leg{} ({})",
+        legs.join(" and "),
+        if legs.len() > 1 { "s" } else { "" },
+        result.profile
+    );
+    let _ = writeln!(
+        s,
+        "Motor: {:.1} rpm, clockwise ({:.3} rad/s), for a cadence of {:.1} steps/min",
+        result.motor_rpm, result.crank_speed_rad_s, result.cadence_steps_per_min
+    );
+    for side in &result.sides {
+        side_summary(&mut s, side);
+    }
+    let segments = &result.segments;
+    let _ = writeln!(
+        s,
+        "Patient: thigh {:.0} mm{}, shank {:.0} mm{}",
+        segments.thigh_mm,
+        if segments.thigh_estimated {
+            " (estimated from height)"
+        } else {
+            ""
+        },
+        segments.shank_mm,
+        if segments.shank_estimated {
+            " (estimated from height)"
+        } else {
+            ""
+        },
+    );
+    let o = &result.optimizer;
+    let _ = writeln!(
+        s,
+        "Fitted in {:.0} ms: {} evaluations, seed {}{}",
+        o.time_ms,
+        o.evaluations,
+        o.seed,
+        if o.converged {
+            ""
+        } else {
+            " (the search stopped on its limit; try another seed)"
+        }
+    );
+    for w in recording_warnings {
+        let _ = writeln!(s, "Recording warning: {w}");
+    }
+    s
+}
+
+fn side_summary(s: &mut String, side: &SideFit) {
+    let _ = writeln!(s, "\n{} leg: set the device to", side.side);
+    let adjustable: Vec<String> = side
+        .setting
+        .iter()
+        .filter(|(name, _)| !matches!(name.as_str(), "FH" | "HM"))
+        .map(|(name, mm)| format!("{name} {mm} mm"))
+        .collect();
+    let _ = writeln!(s, "  {}", adjustable.join(", "));
+    let _ = writeln!(
+        s,
+        "  femur link FH {:.0} mm, tibia link HM {:.0} mm; crank at {:.1} deg at heel strike",
+        side.setting["FH"], side.setting["HM"], side.phase_deg
+    );
+    let r = &side.rmse_deg;
+    let rom = &side.range_of_motion_deg;
+    let _ = writeln!(
+        s,
+        "  match: RMSE hip {:.1} deg, knee {:.1} deg",
+        r.hip, r.knee
+    );
+    let _ = writeln!(
+        s,
+        "  range of motion: hip {:.1} of {:.1} deg recorded, knee {:.1} of {:.1} deg",
+        rom.hip.predicted, rom.hip.target, rom.knee.predicted, rom.knee.target
+    );
+    let _ = writeln!(
+        s,
+        "  linkage: smallest transmission angle {:.1} deg, smallest closure margin {:.1} mm",
+        side.min_transmission_deg, side.min_margin_mm
+    );
+    for note in side.notes.iter().skip(1) {
+        let _ = writeln!(s, "  {note}");
+    }
 }
