@@ -1,21 +1,7 @@
 //! `exofit analyze` end to end: the real binary on the Winter recording and on a rejected
 //! file. JSON has the documented keys; errors exit with status 2 and name the place.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/fixtures/recordings")
-        .join(name)
-}
-
-fn exofit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(args)
-        .output()
-        .expect("the exofit binary runs")
-}
+use crate::support::{exofit, fixture};
 
 fn winter_args() -> Vec<String> {
     vec![

@@ -1,4 +1,6 @@
 //! End-to-end tests of the `exofit` command line: each module runs the real binary.
 
 mod analyze;
+mod fit;
 mod simulate;
+mod support;

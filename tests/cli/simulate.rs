@@ -1,18 +1,15 @@
 //! `exofit simulate`, run as a user would.
 
-use std::process::{Command, Output};
-
-fn exofit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(args)
-        .output()
-        .expect("the exofit binary runs")
-}
+use crate::support::exofit;
 
 #[test]
 fn json_output_has_one_sample_per_crank_angle_with_every_field() {
     let out = exofit(&["simulate", "--samples", "6"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["geometry"]["FG"], 90.0);
     let samples = json["samples"].as_array().unwrap();
@@ -50,8 +47,20 @@ fn set_overrides_a_dimension_and_crank_speed_scales_rates() {
     let rate = json["samples"][0]["hip_rate_deg_s"].as_f64().unwrap();
     assert!((rate - 22.66).abs() < 0.01, "{rate}");
 
-    let out = exofit(&["simulate", "--samples", "4", "--set", "FG=100", "--set", "hi=160"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = exofit(&[
+        "simulate",
+        "--samples",
+        "4",
+        "--set",
+        "FG=100",
+        "--set",
+        "hi=160",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["geometry"]["FG"], 100.0);
     assert_eq!(json["geometry"]["HI"], 160.0);

@@ -1,0 +1,237 @@
+//! `exofit fit` end to end: the real binary on the Winter recording and on a two-sided
+//! recording of the device's own gait.
+
+use std::f64::consts::TAU;
+use std::fmt::Write as _;
+
+use kinematics::mechanism::{Geometry, Side};
+use serde_json::Value;
+
+use crate::support::{exofit, fixture, scratch};
+
+fn winter_fit(extra: &[&str]) -> std::process::Output {
+    let file = fixture("winter2009/sagittal_angles.csv");
+    let mut args = vec![
+        "fit".to_string(),
+        file.display().to_string(),
+        "--map".into(),
+        "hip_flex_filt6Hz_deg=hip_flexion_right".into(),
+        "--map".into(),
+        "knee_flex_filt6Hz_deg=knee_flexion_right".into(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    exofit(&args)
+}
+
+fn json(out: &std::process::Output) -> Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+const ONE_SIDE_KEYS: [&str; 14] = [
+    "setting",
+    "phase_deg",
+    "crank_speed_rad_s",
+    "motor_rpm",
+    "target_cycle",
+    "predicted_cycle",
+    "rmse_deg",
+    "max_error_deg",
+    "correlation",
+    "range_of_motion_deg",
+    "min_transmission_deg",
+    "min_margin_mm",
+    "sensitivity",
+    "optimizer",
+];
+
+#[test]
+fn winter_fit_json_has_every_documented_field() {
+    let v = json(&winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--json",
+    ]));
+    for key in ONE_SIDE_KEYS {
+        assert!(!v[key].is_null(), "{key} missing");
+    }
+    // Only the right leg is recorded, so that is the one fitted.
+    assert_eq!(v["side"], "right");
+    for curve in ["target_cycle", "predicted_cycle"] {
+        for joint in ["hip_flexion_deg", "knee_flexion_deg"] {
+            assert_eq!(
+                v[curve][joint].as_array().unwrap().len(),
+                101,
+                "{curve}.{joint}"
+            );
+        }
+    }
+    for d in ["FG", "HI", "DG", "DI"] {
+        let mm = v["setting"][d].as_f64().unwrap();
+        assert_eq!(mm, mm.round(), "{d} is a whole millimetre");
+    }
+    assert_eq!(v["setting"]["FH"], 314.0);
+    assert!(v["crank_speed_rad_s"].as_f64().unwrap() < 0.0, "clockwise");
+    assert!(v["min_transmission_deg"].as_f64().unwrap() >= 30.0);
+    assert!(v["rmse_deg"]["knee"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["sensitivity"].as_array().unwrap().len(), 4);
+    assert_eq!(v["optimizer"]["seed"], 1);
+    assert!(!serde_json::to_string(&v).unwrap().contains("NaN"));
+}
+
+#[test]
+fn the_summary_says_what_to_set_and_how_close_it_comes() {
+    let out = winter_fit(&["--thigh-mm", "314", "--shank-mm", "417"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "set the device to",
+        "FG ",
+        "rpm",
+        "RMSE hip",
+        "range of motion",
+        "transmission angle",
+    ] {
+        assert!(text.contains(needle), "{needle:?} missing from:\n{text}");
+    }
+}
+
+#[test]
+fn a_height_in_centimetres_is_refused_naming_the_field() {
+    let out = winter_fit(&["--height-m", "180", "--thigh-mm", "314"]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("height_m") && stderr.contains("centimetres"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_missing_leg_or_a_bad_profile_is_refused() {
+    let out = winter_fit(&["--thigh-mm", "314", "--shank-mm", "417", "--side", "left"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no complete left"));
+
+    let profile = scratch(
+        "bad_profile.json",
+        br#"{"adjustable": [{"dimension": "FG", "min_mm": 90, "max_mm": 60, "step_mm": 5}]}"#,
+    );
+    let out = winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--profile",
+        profile.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("FG") && stderr.contains("min_mm"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_profile_with_a_coarser_step_gives_settings_on_its_holes() {
+    let profile = scratch(
+        "slotted_profile.json",
+        br#"{"name": "slotted", "adjustable": [
+            {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5},
+            {"dimension": "HI", "min_mm": 60, "max_mm": 300, "step_mm": 5}]}"#,
+    );
+    let v = json(&winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(v["profile"], "slotted");
+    for d in ["FG", "HI"] {
+        let mm = v["setting"][d].as_f64().unwrap();
+        assert_eq!((mm - 60.0) % 5.0, 0.0, "{d} = {mm}");
+    }
+    // DG and DI are fixed by this profile at the reference design's lengths.
+    assert!(v["setting"]["DG"].is_null());
+    assert_eq!(v["geometry"]["DG"], 250.0);
+}
+
+/// Five cycles of the reference device's own gait, the right leg half a cycle behind.
+fn two_sided_recording() -> (String, String) {
+    let g = Geometry::reference();
+    let cycle_s = 1.2;
+    let (rate, cycles) = (100.0, 5);
+    let mut csv = String::from(
+        "time_s,hip_flexion_left,knee_flexion_left,hip_flexion_right,knee_flexion_right\n",
+    );
+    let phase = 0.7;
+    for k in 0..(cycles as f64 * cycle_s * rate) as usize + 1 {
+        let t = k as f64 / rate;
+        // Motor angle clockwise from `phase`; the right crank is the left's plus pi.
+        let motor = phase - TAU * t / cycle_s;
+        let l = g.pose(motor + Side::Left.crank_offset_rad()).unwrap();
+        let r = g.pose(motor + Side::Right.crank_offset_rad()).unwrap();
+        let _ = writeln!(
+            csv,
+            "{t:.3},{:.4},{:.4},{:.4},{:.4}",
+            l.hip_flexion_deg, l.knee_flexion_deg, r.hip_flexion_deg, r.knee_flexion_deg
+        );
+    }
+    let mut events = Vec::new();
+    for c in 0..cycles {
+        events.push(format!("L:{:.3}", c as f64 * cycle_s));
+        events.push(format!("R:{:.3}", (c as f64 + 0.5) * cycle_s));
+    }
+    (csv, events.join(","))
+}
+
+#[test]
+fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
+    let (csv, events) = two_sided_recording();
+    let file = scratch("two_sided.csv", csv.as_bytes());
+    let v = json(&exofit(&[
+        "fit",
+        file.to_str().unwrap(),
+        "--events",
+        &events,
+        "--side",
+        "both",
+        "--thigh-mm",
+        "450",
+        "--shank-mm",
+        "440",
+        "--json",
+    ]));
+    for side in ["left", "right"] {
+        for key in ONE_SIDE_KEYS {
+            assert!(!v[side][key].is_null(), "{side}.{key} missing");
+        }
+        // The device's own gait with its own FH and HM: the fit matches it closely.
+        let rmse = &v[side]["rmse_deg"];
+        assert!(
+            rmse["hip"].as_f64().unwrap() < 0.5 && rmse["knee"].as_f64().unwrap() < 0.5,
+            "{side}: {rmse}"
+        );
+    }
+    // One shaft: cadence 100 steps/min is 50 motor rpm for both legs.
+    assert!(
+        (v["motor_rpm"].as_f64().unwrap() - 50.0).abs() < 0.1,
+        "{}",
+        v["motor_rpm"]
+    );
+    assert_eq!(v["left"]["motor_rpm"], v["right"]["motor_rpm"]);
+}
