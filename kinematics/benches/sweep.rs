@@ -21,7 +21,10 @@ fn pose(c: &mut Criterion) {
         b.iter(|| {
             let mut acc = 0.0;
             for k in 0..360 {
-                acc += black_box(&g).pose((k as f64).to_radians()).unwrap().hip_flexion_deg;
+                acc += black_box(&g)
+                    .pose((k as f64).to_radians())
+                    .unwrap()
+                    .hip_flexion_deg;
             }
             acc
         })

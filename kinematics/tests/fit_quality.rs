@@ -46,7 +46,9 @@ fn request(legs: Vec<LegTarget>, thigh: f64, shank: f64, seed: u64) -> FitReques
 fn feasible_settings(count: usize) -> Vec<(Geometry, f64)> {
     let mut state = 0x5eed_u64;
     let mut next = |lo: f64, hi: f64| {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
     };
     let mut out = Vec::new();
@@ -72,6 +74,7 @@ fn feasible_settings(count: usize) -> Vec<(Geometry, f64)> {
 
 #[test]
 fn recovers_settings_the_model_produced_from_many_seeds() {
+    let (mut worst, mut exact, mut fits): (f64, usize, usize) = (0.0, 0, 0);
     for (g, phase) in feasible_settings(5) {
         let target = model_target(&g, Side::Left, phase, 0.0);
         for seed in 0..4 {
@@ -86,6 +89,9 @@ fn recovers_settings_the_model_produced_from_many_seeds() {
                     side.setting
                 );
             }
+            worst = worst.max(side.rmse_deg.hip).max(side.rmse_deg.knee);
+            fits += 1;
+            exact += FREE.iter().all(|d| side.setting[d.name()] == g.get(*d)) as usize;
             assert!(
                 side.rmse_deg.hip < 0.05 && side.rmse_deg.knee < 0.05,
                 "seed {seed}: RMSE {:?} for {:?}",
@@ -94,6 +100,9 @@ fn recovers_settings_the_model_produced_from_many_seeds() {
             );
         }
     }
+    eprintln!(
+        "recovery: {exact} of {fits} fits found the exact setting; worst RMSE {worst:.2e} deg"
+    );
 }
 
 fn winter_targets() -> fit::GaitTargets {
@@ -103,8 +112,14 @@ fn winter_targets() -> fit::GaitTargets {
     let options = ImportOptions {
         file_name: Some("sagittal_angles.csv".into()),
         mapping: vec![
-            ("hip_flex_filt6Hz_deg".into(), Channel::recognise("hip_flexion_right").unwrap()),
-            ("knee_flex_filt6Hz_deg".into(), Channel::recognise("knee_flexion_right").unwrap()),
+            (
+                "hip_flex_filt6Hz_deg".into(),
+                Channel::recognise("hip_flexion_right").unwrap(),
+            ),
+            (
+                "knee_flex_filt6Hz_deg".into(),
+                Channel::recognise("knee_flexion_right").unwrap(),
+            ),
         ],
         ..ImportOptions::default()
     };
@@ -137,11 +152,26 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
         default.sides[0].combined_rmse_deg,
         thorough.sides[0].combined_rmse_deg,
     );
-    assert!(d <= 1.02 * t, "default {d:.4} deg vs long search {t:.4} deg");
+    eprintln!(
+        "winter: default search {d:.4} deg in {} evaluations ({:.0} ms), long search {t:.4} deg in {} ({:.0} ms)",
+        default.optimizer.evaluations,
+        default.optimizer.time_ms,
+        thorough.optimizer.evaluations,
+        thorough.optimizer.time_ms
+    );
+    assert!(
+        d <= 1.02 * t,
+        "default {d:.4} deg vs long search {t:.4} deg"
+    );
     // The device cannot follow normal gait closely (MECHANISM.md: about 11 deg at the hip and
     // 16 at the knee against a typical cycle); the fit says so rather than pretending.
     assert!(d > 3.0, "{d}");
-    assert!(default.sides[0].notes.iter().any(|n| n.contains("as close as this device can come")));
+    assert!(
+        default.sides[0]
+            .notes
+            .iter()
+            .any(|n| n.contains("as close as this device can come"))
+    );
 }
 
 #[test]
@@ -195,19 +225,40 @@ fn both_legs_get_their_own_setting_on_one_motor_timing() {
     for (side, truth) in [(Side::Left, left_g), (Side::Right, right_g)] {
         let s = result.side(side).unwrap();
         for d in FREE {
-            assert!((s.setting[d.name()] - truth.get(d)).abs() <= 1.0, "{side} {d}: {:?}", s.setting);
+            assert!(
+                (s.setting[d.name()] - truth.get(d)).abs() <= 1.0,
+                "{side} {d}: {:?}",
+                s.setting
+            );
         }
-        assert!(s.combined_rmse_deg < 0.05, "{side}: {}", s.combined_rmse_deg);
+        assert!(
+            s.combined_rmse_deg < 0.05,
+            "{side}: {}",
+            s.combined_rmse_deg
+        );
     }
-    let (l, r) = (result.side(Side::Left).unwrap(), result.side(Side::Right).unwrap());
+    let (l, r) = (
+        result.side(Side::Left).unwrap(),
+        result.side(Side::Right).unwrap(),
+    );
     let gap = (r.phase_deg - l.phase_deg).rem_euclid(360.0);
-    assert!(gap.min(360.0 - gap) < 0.5, "left {} right {}", l.phase_deg, r.phase_deg);
+    assert!(
+        gap.min(360.0 - gap) < 0.5,
+        "left {} right {}",
+        l.phase_deg,
+        r.phase_deg
+    );
 }
 
 #[test]
 fn the_same_seed_gives_the_same_fit() {
     let (g, phase) = feasible_settings(1)[0];
-    let r = request(vec![model_target(&g, Side::Left, phase, 0.0)], 450.0, 440.0, 11);
+    let r = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        11,
+    );
     let (a, b) = (fit::fit(&r).unwrap(), fit::fit(&r).unwrap());
     assert_eq!(a.sides[0].setting, b.sides[0].setting);
     assert_eq!(a.sides[0].phase_deg, b.sides[0].phase_deg);
@@ -217,10 +268,19 @@ fn the_same_seed_gives_the_same_fit() {
 #[test]
 fn impossible_limits_are_refused_not_returned() {
     let (g, phase) = feasible_settings(1)[0];
-    let mut r = request(vec![model_target(&g, Side::Left, phase, 0.0)], 450.0, 440.0, 1);
+    let mut r = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
+    );
     r.options.min_transmission_deg = 80.0;
     match fit::fit(&r) {
-        Err(FitError::NoFeasibleSetting { side, min_transmission_deg, .. }) => {
+        Err(FitError::NoFeasibleSetting {
+            side,
+            min_transmission_deg,
+            ..
+        }) => {
             assert_eq!(side, Side::Left);
             assert_eq!(min_transmission_deg, 80.0);
         }
@@ -231,24 +291,50 @@ fn impossible_limits_are_refused_not_returned() {
 #[test]
 fn bad_requests_name_the_field() {
     let (g, phase) = feasible_settings(1)[0];
-    let good = request(vec![model_target(&g, Side::Left, phase, 0.0)], 450.0, 440.0, 1);
+    let good = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
+    );
 
     let mut r = good.clone();
     r.legs[0].knee_flexion_deg[37] = f64::NAN;
-    assert!(fit::fit(&r).unwrap_err().to_string().contains("legs[0].knee_flexion_deg[37]"));
+    assert!(
+        fit::fit(&r)
+            .unwrap_err()
+            .to_string()
+            .contains("legs[0].knee_flexion_deg[37]")
+    );
 
     let mut r = good.clone();
     r.legs[0].hip_flexion_deg.pop();
-    assert!(fit::fit(&r).unwrap_err().to_string().contains("expected 101 values"));
+    assert!(
+        fit::fit(&r)
+            .unwrap_err()
+            .to_string()
+            .contains("expected 101 values")
+    );
 
     let mut r = good.clone();
-    r.body = BodyMeasurements { height_m: Some(175.0), ..BodyMeasurements::default() };
+    r.body = BodyMeasurements {
+        height_m: Some(175.0),
+        ..BodyMeasurements::default()
+    };
     let msg = fit::fit(&r).unwrap_err().to_string();
-    assert!(msg.contains("height_m") && msg.contains("centimetres"), "{msg}");
+    assert!(
+        msg.contains("height_m") && msg.contains("centimetres"),
+        "{msg}"
+    );
 
     let mut r = good.clone();
     r.cadence_steps_per_min = 0.0;
-    assert!(fit::fit(&r).unwrap_err().to_string().contains("cadence_steps_per_min"));
+    assert!(
+        fit::fit(&r)
+            .unwrap_err()
+            .to_string()
+            .contains("cadence_steps_per_min")
+    );
 
     let mut r = good.clone();
     r.profile.adjustable[1].max_mm = 10.0;
@@ -256,16 +342,36 @@ fn bad_requests_name_the_field() {
 
     let mut r = good;
     r.options.weights.knee = -1.0;
-    assert!(fit::fit(&r).unwrap_err().to_string().contains("weights.knee"));
+    assert!(
+        fit::fit(&r)
+            .unwrap_err()
+            .to_string()
+            .contains("weights.knee")
+    );
 }
 
 #[test]
 fn a_missing_segment_is_estimated_from_height_and_said_so() {
     let (g, phase) = feasible_settings(1)[0];
-    let mut r = request(vec![model_target(&g, Side::Left, phase, 0.0)], 450.0, 440.0, 1);
-    r.body = BodyMeasurements { height_m: Some(1.8), thigh_mm: None, shank_mm: Some(440.0), mass_kg: None };
+    let mut r = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
+    );
+    r.body = BodyMeasurements {
+        height_m: Some(1.8),
+        thigh_mm: None,
+        shank_mm: Some(440.0),
+        mass_kg: None,
+    };
     let result = fit::fit(&r).unwrap();
     assert!(result.segments.thigh_estimated && !result.segments.shank_estimated);
     assert!((result.sides[0].setting["FH"] - 441.0).abs() < 1e-9);
-    assert!(result.sides[0].notes.iter().any(|n| n.contains("estimated")));
+    assert!(
+        result.sides[0]
+            .notes
+            .iter()
+            .any(|n| n.contains("estimated"))
+    );
 }

@@ -1,8 +1,6 @@
 //! Properties over random valid geometries near the reference design.
 
-use kinematics::mechanism::{
-    Dimension, Geometry, GeometryError, Joints, Point, Side, SweepError,
-};
+use kinematics::mechanism::{Dimension, Geometry, GeometryError, Joints, Point, Side, SweepError};
 use proptest::prelude::*;
 
 /// Every dimension scaled by a factor near 1: lengths up to ±8 %, pivots up to ±3 %.

@@ -66,9 +66,15 @@ fn check_height(h: f64) -> Result<(), FitError> {
         return Ok(());
     }
     let hint = if h.is_finite() && (50.0..=250.0).contains(&h) {
-        format!(": it looks like centimetres; height is in metres ({h} cm = {} m)", h / 100.0)
+        format!(
+            ": it looks like centimetres; height is in metres ({h} cm = {} m)",
+            h / 100.0
+        )
     } else if h.is_finite() && (500.0..=2500.0).contains(&h) {
-        format!(": it looks like millimetres; height is in metres ({h} mm = {} m)", h / 1000.0)
+        format!(
+            ": it looks like millimetres; height is in metres ({h} mm = {} m)",
+            h / 1000.0
+        )
     } else {
         String::new()
     };
@@ -91,9 +97,15 @@ fn segment(
                 Ok((v, false))
             } else {
                 let hint = if v.is_finite() && (0.15..=0.7).contains(&v) {
-                    format!(": it looks like metres; lengths are in mm ({v} m = {} mm)", v * 1000.0)
+                    format!(
+                        ": it looks like metres; lengths are in mm ({v} m = {} mm)",
+                        v * 1000.0
+                    )
                 } else if v.is_finite() && (15.0..=70.0).contains(&v) {
-                    format!(": it looks like centimetres; lengths are in mm ({v} cm = {} mm)", v * 10.0)
+                    format!(
+                        ": it looks like centimetres; lengths are in mm ({v} cm = {} mm)",
+                        v * 10.0
+                    )
                 } else {
                     String::new()
                 };
@@ -127,7 +139,11 @@ fn segment(
 mod tests {
     use super::*;
 
-    fn body(height_m: Option<f64>, thigh_mm: Option<f64>, shank_mm: Option<f64>) -> BodyMeasurements {
+    fn body(
+        height_m: Option<f64>,
+        thigh_mm: Option<f64>,
+        shank_mm: Option<f64>,
+    ) -> BodyMeasurements {
         BodyMeasurements {
             height_m,
             mass_kg: None,
@@ -147,7 +163,9 @@ mod tests {
 
     #[test]
     fn height_in_centimetres_is_caught_with_a_hint() {
-        let err = body(Some(180.0), Some(430.0), Some(440.0)).segments().unwrap_err();
+        let err = body(Some(180.0), Some(430.0), Some(440.0))
+            .segments()
+            .unwrap_err();
         let FitError::Measurement { field, message } = err else {
             panic!("{err:?}")
         };
@@ -161,7 +179,9 @@ mod tests {
         assert!(err.to_string().contains("thigh_mm") && err.to_string().contains("metres"));
         let err = body(None, Some(450.0), None).segments().unwrap_err();
         assert!(err.to_string().contains("shank_mm"), "{err}");
-        let err = body(None, Some(f64::NAN), Some(440.0)).segments().unwrap_err();
+        let err = body(None, Some(f64::NAN), Some(440.0))
+            .segments()
+            .unwrap_err();
         assert!(err.to_string().contains("thigh_mm"), "{err}");
     }
 }

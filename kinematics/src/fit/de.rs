@@ -85,7 +85,12 @@ pub(crate) fn minimize(
         })
         .collect();
     while pop.len() < np {
-        pop.push(bounds.iter().map(|&(lo, hi)| lo + (hi - lo) * rng.unit()).collect());
+        pop.push(
+            bounds
+                .iter()
+                .map(|&(lo, hi)| lo + (hi - lo) * rng.unit())
+                .collect(),
+        );
     }
     let mut fit: Vec<Fitness> = pop.iter().map(|x| eval(x)).collect();
 
@@ -128,7 +133,10 @@ pub(crate) fn minimize(
                 fit[i] = t;
             }
         }
-        let best = fit.iter().copied().fold(fit[0], |a, b| if b.better_than(&a) { b } else { a });
+        let best = fit
+            .iter()
+            .copied()
+            .fold(fit[0], |a, b| if b.better_than(&a) { b } else { a });
         if best.is_feasible() {
             history.push(best.cost);
             if history.len() > settings.patience {
@@ -176,9 +184,11 @@ mod tests {
     #[test]
     fn finds_the_minimum_of_the_rosenbrock_valley() {
         let bounds = [(-2.0, 2.0), (-1.0, 3.0)];
-        let out = minimize(&bounds, &[], &settings(), &mut SplitMix64::new(1), |x| Fitness {
-            violation: 0.0,
-            cost: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
+        let out = minimize(&bounds, &[], &settings(), &mut SplitMix64::new(1), |x| {
+            Fitness {
+                violation: 0.0,
+                cost: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
+            }
         });
         let (best, f) = &out.ranked[0];
         assert!(f.cost < 1e-8, "{f:?} at {best:?}");
@@ -190,9 +200,11 @@ mod tests {
         // Minimise x + y subject to x² + y² >= 1 in the positive quadrant: optimum at the arc.
         let bounds = [(0.0, 2.0), (0.0, 2.0)];
         let run = |seed| {
-            minimize(&bounds, &[], &settings(), &mut SplitMix64::new(seed), |x| Fitness {
-                violation: (1.0 - (x[0] * x[0] + x[1] * x[1])).max(0.0),
-                cost: x[0] + x[1],
+            minimize(&bounds, &[], &settings(), &mut SplitMix64::new(seed), |x| {
+                Fitness {
+                    violation: (1.0 - (x[0] * x[0] + x[1] * x[1])).max(0.0),
+                    cost: x[0] + x[1],
+                }
             })
         };
         let out = run(3);

@@ -8,13 +8,19 @@ use crate::mechanism::{Dimension, GeometryError, Side};
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum FitError {
     #[error("{field}: {message}")]
-    Measurement { field: &'static str, message: String },
+    Measurement {
+        field: &'static str,
+        message: String,
+    },
     #[error("{field}: {message}")]
     Profile { field: String, message: String },
     #[error("{field}: {message}")]
     Target { field: String, message: String },
     #[error("{field}: {message}")]
-    Options { field: &'static str, message: String },
+    Options {
+        field: &'static str,
+        message: String,
+    },
     #[error(
         "the patient's {dimension} of {value_mm:.1} mm is outside the device's range {min_mm}-{max_mm} mm"
     )]

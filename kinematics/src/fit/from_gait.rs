@@ -63,8 +63,14 @@ pub fn targets_from_analysis(
         .enumerate()
         .map(|(k, &side)| LegTarget {
             side,
-            hip_flexion_deg: analysis.mean_cycle(side, Joint::Hip).map(|c| c.to_vec()).unwrap_or_default(),
-            knee_flexion_deg: analysis.mean_cycle(side, Joint::Knee).map(|c| c.to_vec()).unwrap_or_default(),
+            hip_flexion_deg: analysis
+                .mean_cycle(side, Joint::Hip)
+                .map(|c| c.to_vec())
+                .unwrap_or_default(),
+            knee_flexion_deg: analysis
+                .mean_cycle(side, Joint::Knee)
+                .map(|c| c.to_vec())
+                .unwrap_or_default(),
             heel_strike_offset_cycles: if k == 0 { 0.0 } else { offset },
         })
         .collect();

@@ -137,8 +137,15 @@ impl Model {
         let (s, _) = costs
             .iter()
             .enumerate()
-            .fold((0, f64::INFINITY), |best, (s, &c)| if c < best.1 { (s, c) } else { best });
-        let (minus, here, plus) = (costs[(s + TURN - 1) % TURN], costs[s], costs[(s + 1) % TURN]);
+            .fold(
+                (0, f64::INFINITY),
+                |best, (s, &c)| if c < best.1 { (s, c) } else { best },
+            );
+        let (minus, here, plus) = (
+            costs[(s + TURN - 1) % TURN],
+            costs[s],
+            costs[(s + 1) % TURN],
+        );
         let curvature = minus - 2.0 * here + plus;
         let (delta, cost) = if curvature > 0.0 {
             let delta = (0.5 * (minus - plus) / curvature).clamp(-0.5, 0.5);
@@ -262,8 +269,10 @@ impl Model {
                 if j < TURN {
                     for apex in [&p.c, &p.g, &p.i] {
                         let m = (self.limits.min_margin_mm - apex.margin.0[lane]).max(0.0);
-                        let t =
-                            sin_shortfall_deg(self.min_transmission_sin, apex.transmission_sin.0[lane]);
+                        let t = sin_shortfall_deg(
+                            self.min_transmission_sin,
+                            apex.transmission_sin.0[lane],
+                        );
                         penalties.push(PENALTY * m);
                         penalties.push(PENALTY * t);
                     }

@@ -83,10 +83,17 @@ impl DeviceProfile {
                 field: field.clone(),
                 message: format!("{}: {message}", a.dimension),
             };
-            if self.adjustable[..k].iter().any(|b| b.dimension == a.dimension) {
+            if self.adjustable[..k]
+                .iter()
+                .any(|b| b.dimension == a.dimension)
+            {
                 return Err(bad("listed twice".into()));
             }
-            for (name, v) in [("min_mm", a.min_mm), ("max_mm", a.max_mm), ("step_mm", a.step_mm)] {
+            for (name, v) in [
+                ("min_mm", a.min_mm),
+                ("max_mm", a.max_mm),
+                ("step_mm", a.step_mm),
+            ] {
                 if !v.is_finite() {
                     return Err(bad(format!("{name} must be a finite number, got {v}")));
                 }
@@ -101,7 +108,10 @@ impl DeviceProfile {
                 )));
             }
             if a.dimension.is_length() && a.min_mm <= 0.0 {
-                return Err(bad(format!("a length's min_mm must be positive, got {}", a.min_mm)));
+                return Err(bad(format!(
+                    "a length's min_mm must be positive, got {}",
+                    a.min_mm
+                )));
             }
             if (a.max_mm - a.min_mm) / a.step_mm > 1e6 {
                 return Err(bad("more than a million positions: check the step".into()));

@@ -40,7 +40,10 @@ pub(crate) fn refine(
         u: Vec::new(),
         evaluations: Cell::new(0),
     };
-    problem.u = free.iter().map(|&i| problem.unbounded(i, start[i])).collect();
+    problem.u = free
+        .iter()
+        .map(|&i| problem.unbounded(i, start[i]))
+        .collect();
     let (problem, report) = LevenbergMarquardt::new()
         .with_tol(1e-8)
         .with_patience(40)

@@ -78,46 +78,96 @@ impl FitRequest {
         match self.legs.as_slice() {
             [_] => {}
             [a, b] if a.side != b.side => {}
-            [_, _] => return Err(target("legs".into(), "the two legs must be left and right".into())),
-            _ => return Err(target("legs".into(), format!("expected 1 or 2 legs, got {}", self.legs.len()))),
+            [_, _] => {
+                return Err(target(
+                    "legs".into(),
+                    "the two legs must be left and right".into(),
+                ));
+            }
+            _ => {
+                return Err(target(
+                    "legs".into(),
+                    format!("expected 1 or 2 legs, got {}", self.legs.len()),
+                ));
+            }
         }
         for (k, leg) in self.legs.iter().enumerate() {
-            for (name, curve) in [("hip_flexion_deg", &leg.hip_flexion_deg), ("knee_flexion_deg", &leg.knee_flexion_deg)] {
+            for (name, curve) in [
+                ("hip_flexion_deg", &leg.hip_flexion_deg),
+                ("knee_flexion_deg", &leg.knee_flexion_deg),
+            ] {
                 let field = format!("legs[{k}].{name}");
                 if curve.len() != CYCLE_POINTS {
-                    return Err(target(field, format!("expected {CYCLE_POINTS} values (0..100 % of the cycle), got {}", curve.len())));
+                    return Err(target(
+                        field,
+                        format!(
+                            "expected {CYCLE_POINTS} values (0..100 % of the cycle), got {}",
+                            curve.len()
+                        ),
+                    ));
                 }
-                if let Some((j, v)) = curve.iter().enumerate().find(|(_, v)| !(v.is_finite() && v.abs() <= 180.0)) {
-                    return Err(target(format!("{field}[{j}]"), format!("{v} is not an angle in -180..180 degrees")));
+                if let Some((j, v)) = curve
+                    .iter()
+                    .enumerate()
+                    .find(|(_, v)| !(v.is_finite() && v.abs() <= 180.0))
+                {
+                    return Err(target(
+                        format!("{field}[{j}]"),
+                        format!("{v} is not an angle in -180..180 degrees"),
+                    ));
                 }
             }
             let o = leg.heel_strike_offset_cycles;
             if !(o.is_finite() && (0.0..1.0).contains(&o)) {
-                return Err(target(format!("legs[{k}].heel_strike_offset_cycles"), format!("{o} is not in [0, 1)")));
+                return Err(target(
+                    format!("legs[{k}].heel_strike_offset_cycles"),
+                    format!("{o} is not in [0, 1)"),
+                ));
             }
         }
         let c = self.cadence_steps_per_min;
         if !(c.is_finite() && (10.0..=250.0).contains(&c)) {
-            return Err(target("cadence_steps_per_min".into(), format!("{c} steps/min is outside 10-250")));
+            return Err(target(
+                "cadence_steps_per_min".into(),
+                format!("{c} steps/min is outside 10-250"),
+            ));
         }
         let o = &self.options;
         let option = |field, message| FitError::Options { field, message };
-        for (field, w) in [("weights.hip", o.weights.hip), ("weights.knee", o.weights.knee)] {
+        for (field, w) in [
+            ("weights.hip", o.weights.hip),
+            ("weights.knee", o.weights.knee),
+        ] {
             if !(w.is_finite() && w >= 0.0) {
-                return Err(option(field, format!("a weight must be a finite number >= 0, got {w}")));
+                return Err(option(
+                    field,
+                    format!("a weight must be a finite number >= 0, got {w}"),
+                ));
             }
         }
         if o.weights.hip + o.weights.knee <= 0.0 {
-            return Err(option("weights", "at least one joint needs a positive weight".into()));
+            return Err(option(
+                "weights",
+                "at least one joint needs a positive weight".into(),
+            ));
         }
         if !(o.min_transmission_deg.is_finite() && (0.0..90.0).contains(&o.min_transmission_deg)) {
-            return Err(option("min_transmission_deg", format!("{} is not in [0, 90) degrees", o.min_transmission_deg)));
+            return Err(option(
+                "min_transmission_deg",
+                format!("{} is not in [0, 90) degrees", o.min_transmission_deg),
+            ));
         }
         if !(o.min_margin_mm.is_finite() && o.min_margin_mm >= 0.0) {
-            return Err(option("min_margin_mm", format!("{} is not a length >= 0 mm", o.min_margin_mm)));
+            return Err(option(
+                "min_margin_mm",
+                format!("{} is not a length >= 0 mm", o.min_margin_mm),
+            ));
         }
         if !(o.effort.is_finite() && (0.1..=1000.0).contains(&o.effort)) {
-            return Err(option("effort", format!("{} is not in 0.1..1000", o.effort)));
+            return Err(option(
+                "effort",
+                format!("{} is not in 0.1..1000", o.effort),
+            ));
         }
         self.profile.validate()
     }

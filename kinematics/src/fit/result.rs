@@ -156,7 +156,11 @@ pub(crate) fn figures(target: &CycleCurves, predicted: &CycleCurves) -> Figures 
 
 pub(crate) fn rmse(target: &[f64], predicted: &[f64]) -> f64 {
     let n = target.len().min(predicted.len()) as f64;
-    let sum: f64 = target.iter().zip(predicted).map(|(t, p)| (p - t) * (p - t)).sum();
+    let sum: f64 = target
+        .iter()
+        .zip(predicted)
+        .map(|(t, p)| (p - t) * (p - t))
+        .sum();
     (sum / n).sqrt()
 }
 
@@ -166,7 +170,9 @@ fn peak(target: &[f64], predicted: &[f64]) -> PeakError {
         .zip(predicted)
         .map(|(t, p)| p - t)
         .enumerate()
-        .fold((0, 0.0f64), |best, (j, e)| if e.abs() > best.1.abs() { (j, e) } else { best });
+        .fold((0, 0.0f64), |best, (j, e)| {
+            if e.abs() > best.1.abs() { (j, e) } else { best }
+        });
     // Cycle points are whole percents: point j is j % of the cycle.
     debug_assert!(at < CYCLE_POINTS);
     PeakError {
@@ -178,7 +184,9 @@ fn peak(target: &[f64], predicted: &[f64]) -> PeakError {
 fn range(v: &[f64]) -> f64 {
     let (lo, hi) = v
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
     hi - lo
 }
 

@@ -85,10 +85,17 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
     let mut strict = model.clone();
     let mut tried = 0;
     let (continuous, refinement, setting, motor_phase) = loop {
-        let refined = refine::refine(&strict, &bounds, &start, &(0..=bounds.len()).collect::<Vec<_>>());
+        let refined = refine::refine(
+            &strict,
+            &bounds,
+            &start,
+            &(0..=bounds.len()).collect::<Vec<_>>(),
+        );
         evaluations += refined.evaluations;
         let continuous = pick_continuous(&strict, &start, &refined);
-        if let Some((setting, phase, evals)) = round_to_device(&model, &optimised, &bounds, &continuous) {
+        if let Some((setting, phase, evals)) =
+            round_to_device(&model, &optimised, &bounds, &continuous)
+        {
             evaluations += evals;
             break (continuous, refined, setting, phase);
         }
@@ -125,7 +132,8 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
             .geometry(k, &setting)
             .expect("a rounded setting was checked to assemble");
         let leg = &model.legs[k];
-        let leg_phase = (motor_phase - TAU * leg.offset + leg.side.crank_offset_rad()).rem_euclid(TAU);
+        let leg_phase =
+            (motor_phase - TAU * leg.offset + leg.side.crank_offset_rad()).rem_euclid(TAU);
         sides.push(side_fit(
             leg,
             &g,
@@ -173,10 +181,17 @@ fn search_settings(dims: usize, effort: f64) -> de::Settings {
 
 /// FH or HM from the patient; if the profile lists it as adjustable, the nearest position
 /// the device has, which must lie in its range.
-fn patient_length(profile: &DeviceProfile, dimension: Dimension, value: f64) -> Result<f64, FitError> {
+fn patient_length(
+    profile: &DeviceProfile,
+    dimension: Dimension,
+    value: f64,
+) -> Result<f64, FitError> {
     match profile.get(dimension) {
         None => Ok(value),
-        Some(a) if (a.min_mm - a.step_mm / 2.0..=a.last_position() + a.step_mm / 2.0).contains(&value) => {
+        Some(a)
+            if (a.min_mm - a.step_mm / 2.0..=a.last_position() + a.step_mm / 2.0)
+                .contains(&value) =>
+        {
             Ok(a.snap(value))
         }
         Some(a) => Err(FitError::SegmentOutsideDevice {
@@ -220,20 +235,35 @@ fn round_to_device(
     let mut evaluations = 0;
     for k in 0..model.legs.len() {
         let values = &continuous[k * n..(k + 1) * n];
-        let choices: Vec<[f64; 2]> = optimised.iter().zip(values).map(|(a, &v)| a.neighbours(v)).collect();
+        let choices: Vec<[f64; 2]> = optimised
+            .iter()
+            .zip(values)
+            .map(|(a, &v)| a.neighbours(v))
+            .collect();
         let mut best: Option<(f64, Vec<f64>)> = None;
         let combinations = if n <= 12 { 1usize << n } else { 1 };
         for mask in 0..combinations {
             let candidate: Vec<f64> = if n <= 12 {
-                choices.iter().enumerate().map(|(d, c)| c[(mask >> d) & 1]).collect()
+                choices
+                    .iter()
+                    .enumerate()
+                    .map(|(d, c)| c[(mask >> d) & 1])
+                    .collect()
             } else {
-                optimised.iter().zip(values).map(|(a, &v)| a.snap(v)).collect()
+                optimised
+                    .iter()
+                    .zip(values)
+                    .map(|(a, &v)| a.snap(v))
+                    .collect()
             };
             if best.as_ref().is_some_and(|(_, b)| *b == candidate) {
                 continue;
             }
             let leg = &model.legs[k];
-            let Ok(g) = leg.base.with_values(leg.dims.iter().copied().zip(candidate.iter().copied())) else {
+            let Ok(g) = leg
+                .base
+                .with_values(leg.dims.iter().copied().zip(candidate.iter().copied()))
+            else {
                 continue;
             };
             evaluations += 1;
@@ -325,14 +355,18 @@ fn side_fit(
         min_transmission_deg: 0.0,
         min_margin_mm: 0.0,
     };
-    let cycle = g.cycle(leg.side, phase, crank_speed_rad_s).map_err(assembly)?;
+    let cycle = g
+        .cycle(leg.side, phase, crank_speed_rad_s)
+        .map_err(assembly)?;
     let predicted = curves_of(&cycle);
     let target_curves = CycleCurves {
         hip_flexion_deg: target.hip_flexion_deg.clone(),
         knee_flexion_deg: target.knee_flexion_deg.clone(),
     };
     let figures = result::figures(&target_curves, &predicted);
-    let turn = g.sweep(leg.side, 3600, crank_speed_rad_s).map_err(assembly)?;
+    let turn = g
+        .sweep(leg.side, 3600, crank_speed_rad_s)
+        .map_err(assembly)?;
 
     let mut setting = BTreeMap::new();
     for a in optimised {
@@ -343,10 +377,29 @@ fn side_fit(
 
     let sensitivity = optimised
         .iter()
-        .map(|a| sensitivity(leg, g, phase, crank_speed_rad_s, &target_curves, a.dimension))
+        .map(|a| {
+            sensitivity(
+                leg,
+                g,
+                phase,
+                crank_speed_rad_s,
+                &target_curves,
+                a.dimension,
+            )
+        })
         .collect();
 
-    let notes = notes(leg.side, &figures, segments);
+    let mut notes = notes(leg.side, &figures, segments);
+    let prefix = format!("{} ", leg.side);
+    for bound in optimizer
+        .at_bound
+        .iter()
+        .filter_map(|b| b.strip_prefix(&prefix))
+    {
+        notes.push(format!(
+            "{bound} is at the end of its range (the search pressed against it): a device with a longer range there might match better."
+        ));
+    }
     Ok(SideFit {
         side: leg.side,
         setting,
@@ -431,10 +484,17 @@ fn notes(side: Side, f: &result::Figures, segments: &super::body::SegmentLengths
     if segments.thigh_estimated || segments.shank_estimated {
         notes.push(format!(
             "Segment lengths estimated from height (not measured): thigh {}, shank {}.",
-            if segments.thigh_estimated { "estimated" } else { "measured" },
-            if segments.shank_estimated { "estimated" } else { "measured" },
+            if segments.thigh_estimated {
+                "estimated"
+            } else {
+                "measured"
+            },
+            if segments.shank_estimated {
+                "estimated"
+            } else {
+                "measured"
+            },
         ));
     }
     notes
 }
-

@@ -2,8 +2,12 @@
 //!
 //! - [`geometry`]: the validated dimensions ([`Geometry`], [`Dimension`]).
 //! - [`dyad`]: circle-circle apex with its analytic velocity and acceleration.
-//! - [`pose`]: the chain B, C, D, G, H, I, M at one crank angle; hip and knee flexion.
-//! - [`sweep`]: a full crank turn, or the dyads and crank ranges where it fails.
+//! - `chain`: the solver, MECHANISM.md's order B, C, D, G, H, I, M, for a block of crank angles.
+//! - `lanes`: the block (eight crank angles side by side, so the compiler vectorises).
+//! - `angle`: a vectorisable `atan2` and blocks of equally spaced crank angles.
+//! - [`pose`]: one crank angle: every joint, hip and knee flexion, margins, analytic rates.
+//! - [`sweep`]: a full crank turn or one gait cycle, or the dyads and crank ranges where the
+//!   linkage fails.
 //! - [`side`]: left and right legs on one motor shaft.
 
 pub(crate) mod angle;
