@@ -235,3 +235,53 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
     );
     assert_eq!(v["left"]["motor_rpm"], v["right"]["motor_rpm"]);
 }
+
+#[test]
+fn weights_and_limits_reach_the_fit() {
+    let base = json(&winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--json",
+    ]));
+    let knee_only = json(&winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--hip-weight",
+        "0",
+        "--json",
+    ]));
+    // Ignoring the hip, the knee can only match better (or as well).
+    let knee = |v: &Value| v["rmse_deg"]["knee"].as_f64().unwrap();
+    assert!(
+        knee(&knee_only) <= knee(&base) + 1e-9,
+        "{} vs {}",
+        knee(&knee_only),
+        knee(&base)
+    );
+
+    let strict = json(&winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--min-transmission-deg",
+        "40",
+        "--json",
+    ]));
+    assert!(strict["min_transmission_deg"].as_f64().unwrap() >= 40.0);
+
+    let out = winter_fit(&[
+        "--thigh-mm",
+        "314",
+        "--shank-mm",
+        "417",
+        "--knee-weight",
+        "-1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("weights.knee"));
+}

@@ -6,7 +6,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitOptions, FitRequest, FitResult, SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitOptions, FitRequest, FitResult, JointWeights,
+    SideChoice, SideFit,
 };
 use serde_json::{Map, Value};
 
@@ -37,6 +38,28 @@ pub struct Args {
     /// take the reference design's.
     #[arg(long, value_name = "PROFILE.json")]
     profile: Option<PathBuf>,
+    /// Weight of the hip's squared error in the objective (the knee's is --knee-weight).
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    hip_weight: f64,
+    /// Weight of the knee's squared error in the objective.
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    knee_weight: f64,
+    /// Smallest transmission angle every dyad must keep over the whole turn, degrees.
+    #[arg(long, value_name = "DEG", default_value_t = FitOptions::default().min_transmission_deg)]
+    min_transmission_deg: f64,
+    /// Smallest closure margin every dyad must keep over the whole turn, mm.
+    #[arg(long, value_name = "MM", default_value_t = FitOptions::default().min_margin_mm)]
+    min_margin_mm: f64,
     /// Seed of the global search: the same seed gives the same fit.
     #[arg(long, default_value_t = FitOptions::default().seed)]
     seed: u64,
@@ -77,6 +100,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         profile,
         options: FitOptions {
             seed: args.seed,
+            weights: JointWeights {
+                hip: args.hip_weight,
+                knee: args.knee_weight,
+            },
+            min_transmission_deg: args.min_transmission_deg,
+            min_margin_mm: args.min_margin_mm,
             ..FitOptions::default()
         },
     };
