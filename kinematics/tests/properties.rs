@@ -119,12 +119,14 @@ proptest! {
     #[test]
     fn invalid_lengths_are_rejected_naming_the_dimension(
         k in 0usize..10,
-        bad in prop_oneof![Just(0.0), -1e6f64..0.0, Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
+        bad in prop_oneof![Just(0.0), -1e6f64..0.0, 1.01e4f64..1e300, Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)],
     ) {
         let dimension = Dimension::ALL[k];
         let err = Geometry::reference().with(dimension, bad).unwrap_err();
         match &err {
-            GeometryError::NotFinite { dimension: d, .. } | GeometryError::NotPositive { dimension: d, .. } => {
+            GeometryError::NotFinite { dimension: d, .. }
+            | GeometryError::NotPositive { dimension: d, .. }
+            | GeometryError::TooLarge { dimension: d, .. } => {
                 prop_assert_eq!(*d, dimension)
             }
             other => prop_assert!(false, "unexpected {other:?}"),

@@ -97,10 +97,21 @@ fn bad_settings_exit_2_with_the_dimension_named() {
         ("HM=abc", "HM"),
         ("XY=3", "unknown dimension"),
         ("FG", "NAME=VALUE"),
+        ("HM=1e300", "HM"),
     ] {
         let out = exofit(&["simulate", "--set", arg]);
         assert_eq!(out.status.code(), Some(2), "{arg}");
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(needle), "{arg}: {stderr}");
+    }
+}
+
+#[test]
+fn crank_speeds_beyond_any_gait_are_refused_not_turned_into_nan() {
+    for speed in ["1e200", "nan", "inf", "-2000"] {
+        let out = exofit(&["simulate", "--crank-speed", speed]);
+        assert_eq!(out.status.code(), Some(2), "{speed}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("crank speed"), "{speed}: {stderr}");
     }
 }

@@ -97,8 +97,14 @@ impl FromStr for Dimension {
 pub enum GeometryError {
     #[error("dimension {dimension} must be a finite number, got {value}")]
     NotFinite { dimension: Dimension, value: f64 },
-    #[error("dimension {dimension} must be a positive length in mm, got {value}")]
+    #[error("dimension {dimension} must be a length of at least {MIN_LENGTH_MM} mm, got {value}")]
     NotPositive { dimension: Dimension, value: f64 },
+    #[error("dimension {dimension} must be within {max_mm} mm in size, got {value}")]
+    TooLarge {
+        dimension: Dimension,
+        value: f64,
+        max_mm: f64,
+    },
     #[error(
         "dimension BD ({bd} mm) must be longer than BC ({bc} mm): D lies on the coupler beyond C"
     )]
@@ -187,6 +193,13 @@ impl<'de> Deserialize<'de> for Geometry {
     }
 }
 
+/// No dimension of a leg exoskeleton comes near 10 m; beyond it the arithmetic of the solver
+/// (squares of lengths, products of speeds) could overflow into infinities.
+pub const MAX_DIMENSION_MM: f64 = 10_000.0;
+
+/// Ratios of lengths scale points along a link; a link under 0.1 mm is no link.
+pub const MIN_LENGTH_MM: f64 = 0.1;
+
 /// The reference design of MECHANISM.md (FG = 90, HI = 150).
 const REFERENCE: [f64; 14] = [
     12.5, 45.0, 82.0, 69.0, 250.0, 312.0, 90.0, 450.0, 150.0, 440.0, 182.27, -247.36, 108.97,
@@ -214,10 +227,17 @@ impl Geometry {
                     value,
                 });
             }
-            if dimension.is_length() && value <= 0.0 {
+            if dimension.is_length() && value < MIN_LENGTH_MM {
                 return Err(GeometryError::NotPositive {
                     dimension: *dimension,
                     value,
+                });
+            }
+            if value.abs() > MAX_DIMENSION_MM {
+                return Err(GeometryError::TooLarge {
+                    dimension: *dimension,
+                    value,
+                    max_mm: MAX_DIMENSION_MM,
                 });
             }
         }

@@ -111,8 +111,12 @@ impl fmt::Display for AssemblyError {
 pub enum SweepError {
     #[error("a sweep needs at least 2 samples, got {0}")]
     TooFewSamples(usize),
-    #[error("crank speed must be a finite number, got {0}")]
-    CrankSpeedNotFinite(f64),
+    #[error(
+        "crank speed must be a finite number within {MAX_CRANK_SPEED_RAD_S} rad/s in size, got {0}"
+    )]
+    CrankSpeedOutOfRange(f64),
+    #[error("a gait cycle needs a turning crank: crank speed 0")]
+    CrankAtRest,
     #[error(transparent)]
     Assembly(#[from] AssemblyError),
 }
@@ -129,9 +133,7 @@ impl Geometry {
         if samples < 2 {
             return Err(SweepError::TooFewSamples(samples));
         }
-        if !crank_speed_rad_s.is_finite() {
-            return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
-        }
+        check_crank_speed(crank_speed_rad_s)?;
         let blocks = AngleBlocks::new(side.crank_offset_rad(), TAU / samples as f64, samples);
         match self.sweep_blocks(side, blocks, samples, crank_speed_rad_s) {
             Some(samples) => Ok(Sweep {
@@ -152,8 +154,9 @@ impl Geometry {
         phase_rad: f64,
         crank_speed_rad_s: f64,
     ) -> Result<Sweep, SweepError> {
-        if !(crank_speed_rad_s.is_finite() && crank_speed_rad_s != 0.0) {
-            return Err(SweepError::CrankSpeedNotFinite(crank_speed_rad_s));
+        check_crank_speed(crank_speed_rad_s)?;
+        if crank_speed_rad_s == 0.0 {
+            return Err(SweepError::CrankAtRest);
         }
         let step = TAU / (CYCLE_POINTS - 1) as f64 * crank_speed_rad_s.signum();
         let blocks = AngleBlocks::new(phase_rad, step, CYCLE_POINTS);
@@ -261,6 +264,18 @@ impl Geometry {
             failures.push(DyadFailure { dyad, ranges });
         }
         AssemblyError { side, failures }
+    }
+}
+
+/// About 9,500 rpm: far beyond any gait, and low enough that accelerations (omega squared
+/// times a length) stay finite.
+pub const MAX_CRANK_SPEED_RAD_S: f64 = 1_000.0;
+
+fn check_crank_speed(omega: f64) -> Result<(), SweepError> {
+    if omega.is_finite() && omega.abs() <= MAX_CRANK_SPEED_RAD_S {
+        Ok(())
+    } else {
+        Err(SweepError::CrankSpeedOutOfRange(omega))
     }
 }
 
