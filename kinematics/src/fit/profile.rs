@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::FitError;
+use crate::mechanism::geometry::{MAX_DIMENSION_MM, MIN_LENGTH_MM};
 use crate::mechanism::{Dimension, Geometry};
 
 /// One adjustable dimension: a slot or a telescopic link with positions every `step_mm`.
@@ -107,10 +108,21 @@ impl DeviceProfile {
                     a.min_mm, a.max_mm
                 )));
             }
-            if a.dimension.is_length() && a.min_mm <= 0.0 {
+            if a.dimension.is_length() && a.min_mm < MIN_LENGTH_MM {
                 return Err(bad(format!(
-                    "a length's min_mm must be positive, got {}",
+                    "a length's min_mm must be at least {MIN_LENGTH_MM} mm, got {}",
                     a.min_mm
+                )));
+            }
+            if a.max_mm.abs().max(a.min_mm.abs()) > MAX_DIMENSION_MM {
+                return Err(bad(format!(
+                    "the range must stay within {MAX_DIMENSION_MM} mm"
+                )));
+            }
+            if a.step_mm > a.max_mm - a.min_mm {
+                return Err(bad(format!(
+                    "step_mm ({}) is larger than the range {}..{}: the device would have one position; leave the dimension out of `adjustable` instead",
+                    a.step_mm, a.min_mm, a.max_mm
                 )));
             }
             if (a.max_mm - a.min_mm) / a.step_mm > 1e6 {
@@ -167,5 +179,16 @@ mod tests {
         let mut p = DeviceProfile::default();
         p.adjustable.push(p.adjustable[1]);
         assert!(p.validate().unwrap_err().to_string().contains("twice"));
+        let mut p = DeviceProfile::default();
+        p.adjustable[3].step_mm = 500.0;
+        assert!(
+            p.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("one position")
+        );
+        let mut p = DeviceProfile::default();
+        p.adjustable[0].max_mm = 100_000.0;
+        assert!(p.validate().unwrap_err().to_string().contains("within"));
     }
 }

@@ -98,6 +98,8 @@ pub(crate) struct AngleBlocks {
 
 /// One block of angles.
 pub(crate) struct AngleBlock {
+    /// Index of lane 0's angle in the whole sequence.
+    pub first: usize,
     pub len: usize,
     pub angle: [f64; LANES],
     pub cos: Lanes,
@@ -147,6 +149,7 @@ impl Iterator for AngleBlocks {
         if self.k >= self.count {
             return None;
         }
+        let first = self.k;
         let len = (self.count - self.k).min(LANES);
         let mut angle = [0.0; LANES];
         let mut cos = [0.0; LANES];
@@ -166,6 +169,7 @@ impl Iterator for AngleBlocks {
             sin[lane] = s;
         }
         Some(AngleBlock {
+            first,
             len,
             angle,
             cos: Lanes(cos),

@@ -133,8 +133,10 @@ pub struct Geometry {
     values: [f64; 14],
 }
 
-/// Serialised form: dimension name to value, the same names the CLI and API accept.
+/// Serialised form: dimension name to value, the same names the CLI and API accept. When read,
+/// a missing dimension takes the reference design's value and an unknown name is an error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[allow(non_snake_case)]
 pub struct GeometryValues {
     pub AB: f64,
@@ -173,6 +175,12 @@ impl From<Geometry> for GeometryValues {
             Ex,
             Ey,
         }
+    }
+}
+
+impl Default for GeometryValues {
+    fn default() -> Self {
+        Geometry::reference().into()
     }
 }
 
@@ -386,5 +394,10 @@ mod tests {
         let mut bad = json;
         bad["AB"] = serde_json::json!(-3.0);
         assert!(serde_json::from_value::<Geometry>(bad).is_err());
+        // A partial geometry is the reference design with those dimensions changed.
+        let partial: Geometry = serde_json::from_str(r#"{"FG": 100}"#).unwrap();
+        assert_eq!(partial, Geometry::reference().with(Dimension::FG, 100.0).unwrap());
+        let typo = serde_json::from_str::<Geometry>(r#"{"FQ": 100}"#).unwrap_err();
+        assert!(typo.to_string().contains("FQ"), "{typo}");
     }
 }

@@ -135,7 +135,9 @@ impl Geometry {
         }
         check_crank_speed(crank_speed_rad_s)?;
         let blocks = AngleBlocks::new(side.crank_offset_rad(), TAU / samples as f64, samples);
-        match self.sweep_blocks(side, blocks, samples, crank_speed_rad_s) {
+        // Sample k is at exactly 360 k / N degrees of the motor, whatever the rounding of radians.
+        let motor_deg = |k: usize, _| 360.0 * k as f64 / samples as f64;
+        match self.sweep_blocks(blocks, samples, crank_speed_rad_s, motor_deg) {
             Some(samples) => Ok(Sweep {
                 side,
                 crank_speed_rad_s,
@@ -160,7 +162,9 @@ impl Geometry {
         }
         let step = TAU / (CYCLE_POINTS - 1) as f64 * crank_speed_rad_s.signum();
         let blocks = AngleBlocks::new(phase_rad, step, CYCLE_POINTS);
-        match self.sweep_blocks(side, blocks, CYCLE_POINTS, crank_speed_rad_s) {
+        let offset = side.crank_offset_rad();
+        let motor_deg = |_, leg_rad: f64| (leg_rad - offset).to_degrees().rem_euclid(360.0);
+        match self.sweep_blocks(blocks, CYCLE_POINTS, crank_speed_rad_s, motor_deg) {
             Some(samples) => Ok(Sweep {
                 side,
                 crank_speed_rad_s,
@@ -173,13 +177,12 @@ impl Geometry {
     /// Samples at the leg crank angles of `blocks`, or `None` if a dyad fails at one.
     fn sweep_blocks(
         &self,
-        side: Side,
         blocks: AngleBlocks,
         samples: usize,
         crank_speed_rad_s: f64,
+        motor_deg: impl Fn(usize, f64) -> f64,
     ) -> Option<Vec<Sample>> {
         let chain = self.chain();
-        let offset = side.crank_offset_rad();
         let mut out = Vec::with_capacity(samples);
         for block in blocks {
             let p = chain.positions(block.cos, block.sin);
@@ -197,7 +200,7 @@ impl Geometry {
             for k in 0..block.len {
                 let dyads = DyadChecks::from_lanes(&p, &transmission, k);
                 out.push(Sample {
-                    crank_deg: (block.angle[k] - offset).rem_euclid(TAU).to_degrees(),
+                    crank_deg: motor_deg(block.first + k, block.angle[k]),
                     hip_flexion_deg: hip.0[k].to_degrees(),
                     knee_flexion_deg: knee.0[k].to_degrees(),
                     hip_rate_deg_s: r.hip.0[k].to_degrees(),
