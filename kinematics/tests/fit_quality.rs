@@ -1,5 +1,6 @@
 //! The fit finds the optimum, is honest about what it predicts, and refuses what it cannot do.
 
+use std::f64::consts::{PI, TAU};
 use std::path::Path;
 
 use kinematics::fit::{
@@ -66,7 +67,7 @@ fn feasible_settings(count: usize) -> Vec<(Geometry, f64)> {
             && turn.min_transmission_deg() > 33.0
             && turn.min_margin_mm() > 4.0
         {
-            out.push((g, next(0.0, std::f64::consts::TAU)));
+            out.push((g, next(0.0, TAU)));
         }
     }
     out
@@ -187,7 +188,7 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     }
     // Each cycle point, recomputed one pose at a time: the crank turns clockwise from the phase.
     for j in 0..101 {
-        let crank = side.phase_deg.to_radians() - std::f64::consts::TAU * j as f64 / 100.0;
+        let crank = side.phase_deg.to_radians() - TAU * j as f64 / 100.0;
         let pose = g.pose(crank).unwrap();
         assert!((pose.hip_flexion_deg - side.predicted_cycle.hip_flexion_deg[j]).abs() < 1e-9);
         assert!((pose.knee_flexion_deg - side.predicted_cycle.knee_flexion_deg[j]).abs() < 1e-9);
@@ -206,7 +207,7 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     // Cadence sets the motor: a cycle is two steps.
     let cycle_s = 120.0 / targets.cadence_steps_per_min;
     assert!((result.motor_rpm - 60.0 / cycle_s).abs() < 1e-9);
-    assert!((result.crank_speed_rad_s + std::f64::consts::TAU / cycle_s).abs() < 1e-9);
+    assert!((result.crank_speed_rad_s + TAU / cycle_s).abs() < 1e-9);
 }
 
 #[test]
@@ -214,12 +215,15 @@ fn both_legs_get_their_own_setting_on_one_motor_timing() {
     let settings = feasible_settings(2);
     let (left_g, phase) = settings[0];
     let (right_g, _) = settings[1];
-    // The right heel strike comes 0.5 cycles after the left; the right crank is half a turn
-    // ahead of the left on the shaft, so its phase is the left's + pi - 2 pi 0.5.
-    let right_phase = phase + std::f64::consts::PI - std::f64::consts::PI;
+    // The right heel strike comes 0.47 cycles after the left (not 0.5, where the half turn
+    // between the cranks and the half cycle between the heel strikes would cancel and hide a
+    // timing error). The crank turns clockwise, so by the right heel strike the motor has
+    // turned back 2 pi 0.47, and the right crank is half a turn from the left.
+    let offset = 0.47;
+    let right_phase = phase - TAU * offset + PI;
     let legs = vec![
         model_target(&left_g, Side::Left, phase, 0.0),
-        model_target(&right_g, Side::Right, right_phase, 0.5),
+        model_target(&right_g, Side::Right, right_phase, offset),
     ];
     let result = fit::fit(&request(legs, 450.0, 440.0, 5)).unwrap();
     for (side, truth) in [(Side::Left, left_g), (Side::Right, right_g)] {
@@ -241,11 +245,18 @@ fn both_legs_get_their_own_setting_on_one_motor_timing() {
         result.side(Side::Left).unwrap(),
         result.side(Side::Right).unwrap(),
     );
-    let gap = (r.phase_deg - l.phase_deg).rem_euclid(360.0);
+    let expected = (l.phase_deg + (PI - TAU * offset).to_degrees()).rem_euclid(360.0);
+    let gap = (r.phase_deg - expected).rem_euclid(360.0);
     assert!(
-        gap.min(360.0 - gap) < 0.5,
+        gap.min(360.0 - gap) < 1e-6,
         "left {} right {}",
         l.phase_deg,
+        r.phase_deg
+    );
+    let truth = right_phase.to_degrees().rem_euclid(360.0);
+    assert!(
+        (r.phase_deg - truth).abs() < 0.5,
+        "{} vs {truth}",
         r.phase_deg
     );
 }

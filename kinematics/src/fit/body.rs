@@ -116,7 +116,8 @@ fn segment(
             }
         }
         (None, Some(h)) => {
-            let v = per_height * h * 1000.0;
+            // An estimate is good to centimetres; 0.1 mm keeps it readable.
+            let v = (per_height * h * 10_000.0).round() / 10.0;
             if (lo..=hi).contains(&v) {
                 Ok((v, true))
             } else {

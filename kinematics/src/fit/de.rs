@@ -3,7 +3,7 @@
 //! The variant is "current-to-pbest/1/bin" (Zhang and Sanderson's JADE without its archive or
 //! parameter adaptation): each trial moves from its parent toward one of the best 20 % and
 //! along the difference of two random members. It is robust on the few, coupled dimensions of
-//! a linkage fit and converges in a few hundred generations. Constraints follow Deb's rules: a
+//! a linkage fit. Constraints follow Deb's rules: a
 //! feasible point beats an infeasible one, two infeasible points compare by violation.
 //!
 //! This module knows nothing of linkages: it minimises any [`Fitness`]-valued function over a
@@ -40,10 +40,12 @@ impl Fitness {
 pub(crate) struct Settings {
     pub population: usize,
     pub max_generations: usize,
-    /// Stop once the best feasible cost has improved by less than this (relative) over
-    /// `patience` generations.
+    /// Stop once every member is feasible, the best cost has improved by less than
+    /// `tolerance` (relative) over `patience` generations, and the worst member's cost is
+    /// within `spread` (relative) of the best.
     pub tolerance: f64,
     pub patience: usize,
+    pub spread: f64,
     pub crossover: f64,
     pub pbest_fraction: f64,
 }
@@ -137,15 +139,25 @@ pub(crate) fn minimize(
             .iter()
             .copied()
             .fold(fit[0], |a, b| if b.better_than(&a) { b } else { a });
-        if best.is_feasible() {
+        // Converged once the whole population is feasible and has gathered: the best has
+        // stopped improving and the worst is close behind it. A best that merely stops
+        // improving while the rest of the population is still infeasible or scattered is a
+        // search that has not found its way yet, not one that has finished.
+        if fit.iter().all(Fitness::is_feasible) {
             history.push(best.cost);
-            if history.len() > settings.patience {
+            let worst = fit.iter().map(|f| f.cost).fold(best.cost, f64::max);
+            let scale = best.cost.abs().max(1e-12);
+            let gathered = worst - best.cost <= settings.spread * scale;
+            let stalled = history.len() > settings.patience && {
                 let then = history[history.len() - 1 - settings.patience];
-                if then - best.cost <= settings.tolerance * then.abs().max(1e-12) {
-                    converged = true;
-                    break;
-                }
+                then - best.cost <= settings.tolerance * scale
+            };
+            if gathered && stalled {
+                converged = true;
+                break;
             }
+        } else {
+            history.clear();
         }
     }
     order.sort_by(|&a, &b| fit[a].compare(&fit[b]));
@@ -176,6 +188,7 @@ mod tests {
             max_generations: 400,
             tolerance: 1e-10,
             patience: 30,
+            spread: 1e-6,
             crossover: 0.9,
             pbest_fraction: 0.2,
         }

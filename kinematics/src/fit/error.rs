@@ -37,11 +37,20 @@ pub enum FitError {
         source: GeometryError,
     },
     #[error(
-        "no setting of the device keeps the {side} leg's linkage assembled with every dyad above {min_transmission_deg} deg transmission and {min_margin_mm} mm margin over the whole turn"
+        "no setting of the device keeps the {side} leg's linkage assembled with every dyad above {min_transmission_deg} deg transmission and {min_margin_mm} mm margin over the whole turn; {closest}"
     )]
     NoFeasibleSetting {
         side: Side,
         min_transmission_deg: f64,
         min_margin_mm: f64,
+        /// What the best setting found does instead, for the person who must change a limit
+        /// or the profile.
+        closest: String,
     },
+    #[error(
+        "the best setting for the {side} leg keeps the limits, but none of the device positions around it does (steps: {steps}): a finer step or looser limits would let the device take it"
+    )]
+    NoDevicePosition { side: Side, steps: String },
+    #[error("the {side} leg's linkage fails for the fitted setting: {message}")]
+    Assembly { side: Side, message: String },
 }

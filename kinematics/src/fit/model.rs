@@ -82,7 +82,7 @@ pub(crate) struct Model {
     min_transmission_sin: f64,
 }
 
-/// A leg's hip and knee (degrees) at the motor angles 2 pi k / 100, with its worst margins.
+/// A leg's hip and knee (degrees) at the motor angles 2 pi k / 100.
 struct TurnCurve {
     hip: [f64; TURN],
     knee: [f64; TURN],
@@ -119,8 +119,10 @@ impl Model {
         let mut curves = Vec::with_capacity(self.legs.len());
         let mut violation = 0.0;
         for k in 0..self.legs.len() {
+            // An invalid geometry (FG past FH, say) ranks with one that fails everywhere.
             let Some(g) = self.geometry(k, x) else {
-                return (infeasible(DOES_NOT_ASSEMBLE * 2.0), 0.0);
+                violation += DOES_NOT_ASSEMBLE + TURN as f64;
+                continue;
             };
             match self.turn_curve(&g, self.legs[k].side) {
                 Ok(c) => curves.push(c),
@@ -206,8 +208,9 @@ impl Model {
     fn add_shift_costs(&self, leg: &Leg, curve: &TurnCurve, costs: &mut [f64; TURN]) {
         // Cycle point j at shift s is turn sample (s - j) mod 100. Laying the curve out
         // reversed and repeated makes that a contiguous run: q[(j - s) mod 100 + ..].
-        let mut q_hip = [0.0; 2 * TURN + 1];
-        let mut q_knee = [0.0; 2 * TURN + 1];
+        // Indices o + j reach 99 + 100: two turns of samples.
+        let mut q_hip = [0.0; 2 * TURN];
+        let mut q_knee = [0.0; 2 * TURN];
         for k in 0..q_hip.len() {
             let src = (TURN - k % TURN) % TURN;
             q_hip[k] = curve.hip[src];
@@ -309,12 +312,13 @@ impl Model {
             .sum()
     }
 
-    /// Whether the penalties are all zero: the constraints hold at the model's 100 angles.
-    pub fn penalty_free(&self, params: &[f64]) -> bool {
-        let mut r = Vec::new();
-        self.residuals(params, &mut r)
-            && r.chunks(Self::residuals_per_leg())
-                .all(|leg| leg[2 * CYCLE_POINTS..].iter().all(|&v| v == 0.0))
+    /// Whether every leg of the full parameter vector keeps the constraints on `samples` crank
+    /// angles.
+    pub fn feasible(&self, params: &[f64], samples: usize) -> bool {
+        (0..self.legs.len()).all(|k| {
+            self.geometry(k, params)
+                .is_some_and(|g| self.feasible_on(k, &g, samples))
+        })
     }
 
     /// Whether the constraints hold on a fine grid over the turn (the search sees 100 crank

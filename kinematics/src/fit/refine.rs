@@ -40,10 +40,15 @@ pub(crate) fn refine(
         u: Vec::new(),
         evaluations: Cell::new(0),
     };
+    // A start on a bound maps to u = +-pi/2, where dx/du = 0 and the solver cannot move that
+    // parameter at all; starting a thousandth of the range inside lets it move either way.
     problem.u = free
         .iter()
-        .map(|&i| problem.unbounded(i, start[i]))
+        .map(|&i| problem.unbounded(i, problem.inside(i, start[i])))
         .collect();
+    for (k, &i) in free.iter().enumerate() {
+        problem.full[i] = problem.bounded(i, problem.u[k]);
+    }
     let (problem, report) = LevenbergMarquardt::new()
         .with_tol(1e-8)
         .with_patience(40)
@@ -69,6 +74,15 @@ struct Problem<'a> {
 impl Problem<'_> {
     fn is_bounded(&self, i: usize) -> bool {
         i < self.bounds.len()
+    }
+
+    fn inside(&self, i: usize, x: f64) -> f64 {
+        if !self.is_bounded(i) {
+            return x;
+        }
+        let (lo, hi) = self.bounds[i];
+        let margin = 1e-3 * (hi - lo);
+        x.clamp(lo + margin, hi - margin)
     }
 
     fn unbounded(&self, i: usize, x: f64) -> f64 {

@@ -8,15 +8,15 @@ use std::time::Instant;
 use super::de;
 use super::model::{Leg, Limits, Model};
 use super::profile::{Adjustable, DeviceProfile};
-use super::refine::{self, Refinement};
+use super::refine;
 use super::result::{self, CycleCurves, FitResult, OptimizerReport, Sensitivity, SideFit};
 use super::rng::SplitMix64;
 use super::{FitError, FitRequest};
 use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Side};
 
-/// Crank angles on which the chosen setting's constraints are checked before it is returned
-/// (the search itself sees 100).
-const FINE_GRID: usize = 720;
+/// Crank angles on which the chosen setting's constraints are checked before it is returned,
+/// and on which the reported margins are found (the search itself sees 100).
+const FINE_GRID: usize = 3600;
 
 /// How often the limits are tightened when rounding to the device's steps breaks them.
 const TIGHTENINGS: usize = 3;
@@ -78,37 +78,47 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
     }
     let (_, phase) = model.profiled(&best);
 
-    // Local refinement of dimensions and phase together, then rounding; if rounding breaks a
-    // constraint, refine again against slightly stricter limits.
+    // Local refinement of dimensions and phase together. Its constraint penalties are soft, so
+    // it runs against limits a little stricter than asked and its answer is judged by the
+    // limits asked, on the fine grid. Then rounding; if no device position near the optimum
+    // keeps the limits, refine again against stricter ones.
     let mut start = best.clone();
     start.push(phase);
-    let mut strict = model.clone();
-    let mut tried = 0;
+    let start_cost = model.cost(&start).unwrap_or(f64::INFINITY);
+    let free: Vec<usize> = (0..=bounds.len()).collect();
+    let mut attempt = 0;
     let (continuous, refinement, setting, motor_phase) = loop {
-        let refined = refine::refine(
-            &strict,
-            &bounds,
-            &start,
-            &(0..=bounds.len()).collect::<Vec<_>>(),
-        );
+        let strict = model.with_limits(Limits {
+            min_margin_mm: limits.min_margin_mm + 0.1 + 0.5 * attempt as f64,
+            min_transmission_deg: limits.min_transmission_deg + 0.2 + attempt as f64,
+        });
+        let refined = refine::refine(&strict, &bounds, &start, &free);
         evaluations += refined.evaluations;
-        let continuous = pick_continuous(&strict, &start, &refined);
-        if let Some((setting, phase, evals)) =
-            round_to_device(&model, &optimised, &bounds, &continuous)
-        {
-            evaluations += evals;
-            break (continuous, refined, setting, phase);
-        }
-        tried += 1;
-        if tried >= TIGHTENINGS {
-            return Err(no_feasible(&model, &best, &limits));
-        }
-        let tighter = Limits {
-            min_margin_mm: strict.limits.min_margin_mm + 0.5,
-            min_transmission_deg: strict.limits.min_transmission_deg + 1.0,
+        let improves = model.cost(&refined.params).is_some_and(|c| c <= start_cost);
+        let continuous = if improves && model.feasible(&refined.params, FINE_GRID) {
+            refined.params.clone()
+        } else {
+            start.clone()
         };
-        strict = model.with_limits(tighter);
-        start = continuous;
+        match round_to_device(&model, &optimised, &bounds, &continuous) {
+            Ok((setting, phase, evals)) => {
+                evaluations += evals;
+                break (continuous, refined, setting, phase);
+            }
+            Err(leg) => {
+                attempt += 1;
+                if attempt == TIGHTENINGS {
+                    return Err(FitError::NoDevicePosition {
+                        side: model.legs[leg].side,
+                        steps: optimised
+                            .iter()
+                            .map(|a| format!("{} {} mm", a.dimension, a.step_mm))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    });
+                }
+            }
+        }
     };
 
     let cycle_time_s = request.cycle_time_s();
@@ -174,6 +184,7 @@ fn search_settings(dims: usize, effort: f64) -> de::Settings {
         max_generations: (200.0 * scale).round() as usize,
         tolerance: 1e-7,
         patience: (25.0 * effort).round() as usize,
+        spread: 1e-2,
         crossover: 0.9,
         pbest_fraction: 0.2,
     }
@@ -198,7 +209,7 @@ fn patient_length(
             dimension,
             value_mm: value,
             min_mm: a.min_mm,
-            max_mm: a.max_mm,
+            max_mm: a.last_position(),
         }),
     }
 }
@@ -209,26 +220,16 @@ fn to_cycle(values: &[f64]) -> [f64; CYCLE_POINTS] {
     out
 }
 
-/// The refined point if it assembles, keeps the constraints and is no worse; else the start.
-fn pick_continuous(model: &Model, start: &[f64], refined: &Refinement) -> Vec<f64> {
-    let ok = model.penalty_free(&refined.params);
-    match (ok, model.cost(&refined.params), model.cost(start)) {
-        (true, Some(r), Some(s)) if r <= s => refined.params.clone(),
-        (true, Some(_), None) => refined.params.clone(),
-        _ => start.to_vec(),
-    }
-}
-
 /// Rounds each leg's dimensions to the device's positions: of the positions either side of
 /// each continuous value, the combination with the lowest cost at the continuous phase that
 /// keeps the constraints on the fine grid; then the phase is refined for the rounded setting.
-/// `None` if some leg has no such combination.
+/// Fails with the index of a leg that has no such combination.
 fn round_to_device(
     model: &Model,
     optimised: &[Adjustable],
     bounds: &[(f64, f64)],
     continuous: &[f64],
-) -> Option<(Vec<f64>, f64, usize)> {
+) -> Result<(Vec<f64>, f64, usize), usize> {
     let n = optimised.len();
     let phase = continuous[model.dims()];
     let mut setting = Vec::with_capacity(model.dims());
@@ -241,21 +242,13 @@ fn round_to_device(
             .map(|(a, &v)| a.neighbours(v))
             .collect();
         let mut best: Option<(f64, Vec<f64>)> = None;
-        let combinations = if n <= 12 { 1usize << n } else { 1 };
-        for mask in 0..combinations {
-            let candidate: Vec<f64> = if n <= 12 {
-                choices
-                    .iter()
-                    .enumerate()
-                    .map(|(d, c)| c[(mask >> d) & 1])
-                    .collect()
-            } else {
-                optimised
-                    .iter()
-                    .zip(values)
-                    .map(|(a, &v)| a.snap(v))
-                    .collect()
-            };
+        // At most 12 dimensions are optimised (14 less FH and HM), so at most 4,096 candidates.
+        for mask in 0..1usize << n {
+            let candidate: Vec<f64> = choices
+                .iter()
+                .enumerate()
+                .map(|(d, c)| c[(mask >> d) & 1])
+                .collect();
             if best.as_ref().is_some_and(|(_, b)| *b == candidate) {
                 continue;
             }
@@ -276,7 +269,7 @@ fn round_to_device(
                 best = Some((cost, candidate));
             }
         }
-        setting.extend(best?.1);
+        setting.extend(best.ok_or(k)?.1);
     }
     let mut full = setting.clone();
     full.push(phase);
@@ -286,7 +279,7 @@ fn round_to_device(
         (Some(r), Some(s)) if r <= s => refined.params[model.dims()],
         _ => phase,
     };
-    Some((setting, phase, evaluations))
+    Ok((setting, phase, evaluations))
 }
 
 fn combined_rmse(model: &Model, params: &[f64]) -> f64 {
@@ -322,17 +315,32 @@ fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<Str
 
 /// The error for a search that found nothing feasible, naming the leg that cannot be made so.
 fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
-    let side = (0..model.legs.len())
+    let leg = (0..model.legs.len())
         .find(|&k| {
-            let single = Model::new(vec![model.legs[k].clone()], 1.0, 1.0, *limits);
-            let n = model.legs[k].dims.len();
-            !single.profiled(&best[k * n..(k + 1) * n]).0.is_feasible()
+            model
+                .geometry(k, best)
+                .is_none_or(|g| !model.feasible_on(k, &g, 100))
         })
-        .map_or(model.legs[0].side, |k| model.legs[k].side);
+        .unwrap_or(0);
+    let side = model.legs[leg].side;
+    let closest = match model.geometry(leg, best) {
+        None => "the profile's ranges give no valid linkage for this patient's FH and HM".into(),
+        Some(g) => match g.sweep(side, FINE_GRID, -1.0) {
+            Ok(turn) => format!(
+                "the closest setting found reaches {:.1} deg transmission and {:.1} mm margin",
+                turn.min_transmission_deg(),
+                turn.min_margin_mm()
+            ),
+            Err(e) => {
+                format!("the closest setting found does not assemble over the whole turn ({e})")
+            }
+        },
+    };
     FitError::NoFeasibleSetting {
         side,
         min_transmission_deg: limits.min_transmission_deg,
         min_margin_mm: limits.min_margin_mm,
+        closest,
     }
 }
 
@@ -350,10 +358,10 @@ fn side_fit(
     segments: &super::body::SegmentLengths,
     optimizer: OptimizerReport,
 ) -> Result<SideFit, FitError> {
-    let assembly = |_| FitError::NoFeasibleSetting {
+    // Unreachable for a setting checked on the fine grid, but never a panic.
+    let assembly = |e: crate::mechanism::SweepError| FitError::Assembly {
         side: leg.side,
-        min_transmission_deg: 0.0,
-        min_margin_mm: 0.0,
+        message: e.to_string(),
     };
     let cycle = g
         .cycle(leg.side, phase, crank_speed_rad_s)
@@ -365,7 +373,7 @@ fn side_fit(
     };
     let figures = result::figures(&target_curves, &predicted);
     let turn = g
-        .sweep(leg.side, 3600, crank_speed_rad_s)
+        .sweep(leg.side, FINE_GRID, crank_speed_rad_s)
         .map_err(assembly)?;
 
     let mut setting = BTreeMap::new();
@@ -444,8 +452,8 @@ fn sensitivity(
         let f = result::figures(target, &curves_of(&cycle));
         Some([f.rmse.hip, f.rmse.knee, f.combined_rmse])
     };
-    let here = rmse_at(0.0);
-    let slope = |i: usize| match (rmse_at(1.0), rmse_at(-1.0), here) {
+    let (plus, minus, here) = (rmse_at(1.0), rmse_at(-1.0), rmse_at(0.0));
+    let slope = |i: usize| match (plus, minus, here) {
         (Some(p), Some(m), _) => Some(0.5 * (p[i] - m[i])),
         (Some(p), None, Some(h)) => Some(p[i] - h[i]),
         (None, Some(m), Some(h)) => Some(h[i] - m[i]),

@@ -90,7 +90,7 @@ pub(crate) fn solve(p: LanePoint, q: LanePoint, links: &Links) -> Apex {
     let d = d2.sqrt();
     let inv_d2 = Lanes::splat(1.0) / d2;
     let margin = (Lanes::splat(links.sum) - d).min(d - Lanes::splat(links.abs_diff));
-    // NaN margins (coincident P and Q) compare false, so they do not close either.
+    // P = Q with rp = rq gives a NaN margin; it compares false, so it does not close either.
     let closes = margin.gt(Lanes::splat(0.0));
     let along = Lanes::splat(0.5) * (Lanes::splat(links.rp2_minus_rq2) + d2) * inv_d2;
     let across = (Lanes::splat(links.rp2) * inv_d2 - along * along)

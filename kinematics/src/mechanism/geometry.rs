@@ -396,7 +396,10 @@ mod tests {
         assert!(serde_json::from_value::<Geometry>(bad).is_err());
         // A partial geometry is the reference design with those dimensions changed.
         let partial: Geometry = serde_json::from_str(r#"{"FG": 100}"#).unwrap();
-        assert_eq!(partial, Geometry::reference().with(Dimension::FG, 100.0).unwrap());
+        assert_eq!(
+            partial,
+            Geometry::reference().with(Dimension::FG, 100.0).unwrap()
+        );
         let typo = serde_json::from_str::<Geometry>(r#"{"FQ": 100}"#).unwrap_err();
         assert!(typo.to_string().contains("FQ"), "{typo}");
     }

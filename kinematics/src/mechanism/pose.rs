@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::Geometry;
 use super::Point;
-use super::chain::Positions;
+use super::chain::{Chain, Positions};
 use super::dyad::{Apex, Dyad};
 use super::lanes::Lanes;
 
@@ -132,13 +132,7 @@ pub struct PoseError {
 impl Geometry {
     /// The leg's pose at its own crank angle (radians).
     pub fn pose(&self, crank_rad: f64) -> Result<Pose, PoseError> {
-        let p = self
-            .chain()
-            .positions_at(crank_rad)
-            .map_err(|dyad| PoseError {
-                dyad,
-                crank_deg: crank_rad.to_degrees(),
-            })?;
+        let p = self.positions_or_error(&self.chain(), crank_rad)?;
         Ok(Pose::from_lane(crank_rad, &p, 0))
     }
 
@@ -150,10 +144,7 @@ impl Geometry {
         crank_speed_rad_s: f64,
     ) -> Result<(Pose, Motion), PoseError> {
         let chain = self.chain();
-        let p = chain.positions_at(crank_rad).map_err(|dyad| PoseError {
-            dyad,
-            crank_deg: crank_rad.to_degrees(),
-        })?;
+        let p = self.positions_or_error(&chain, crank_rad)?;
         let (sin, cos) = crank_rad.sin_cos();
         let r = chain.rates(&p, Lanes::splat(cos), Lanes::splat(sin), crank_speed_rad_s);
         let motion = Motion {
@@ -165,6 +156,13 @@ impl Geometry {
             foot_acceleration_mm_s2: r.foot_acceleration.lane(0),
         };
         Ok((Pose::from_lane(crank_rad, &p, 0), motion))
+    }
+
+    fn positions_or_error(&self, chain: &Chain, crank_rad: f64) -> Result<Positions, PoseError> {
+        chain.positions_at(crank_rad).map_err(|dyad| PoseError {
+            dyad,
+            crank_deg: crank_rad.to_degrees(),
+        })
     }
 }
 

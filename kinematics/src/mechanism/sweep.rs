@@ -17,7 +17,8 @@ pub const CYCLE_POINTS: usize = 101;
 /// One sample of a sweep, in the shape `exofit simulate` prints.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
-    /// Motor crank angle (the left leg's phi1), degrees: 360 k / N for sample k.
+    /// Motor crank angle (the left leg's phi1), degrees in [0, 360): 360 k / N for sample k of
+    /// a sweep; for a cycle, the motor angle of that cycle point.
     pub crank_deg: f64,
     pub hip_flexion_deg: f64,
     pub knee_flexion_deg: f64,
@@ -170,7 +171,12 @@ impl Geometry {
                 crank_speed_rad_s,
                 samples,
             }),
-            None => Err(self.assembly_error(side, 360).into()),
+            None => {
+                // The cycle's 100 distinct angles, as motor angles from the smallest.
+                let step_deg = 360.0 / (CYCLE_POINTS - 1) as f64;
+                let first = (phase_rad - offset).to_degrees().rem_euclid(step_deg);
+                Err(self.assembly_error_on(side, first, CYCLE_POINTS - 1).into())
+            }
         }
     }
 
@@ -222,13 +228,20 @@ impl Geometry {
     /// degree at each boundary. A failure narrower than the grid step can be missed; the grid of
     /// a 360-sample sweep is 1 degree.
     pub fn assembly_error(&self, side: Side, samples: usize) -> AssemblyError {
+        self.assembly_error_on(side, 0.0, samples)
+    }
+
+    /// The same on the grid of motor angles `first_deg + 360 k / samples`, so that a failure
+    /// seen at one of a cycle's angles is found again however narrow it is.
+    fn assembly_error_on(&self, side: Side, first_deg: f64, samples: usize) -> AssemblyError {
         let offset = side.crank_offset_rad();
         let chain = self.chain();
         let failing = |motor_deg: f64| -> Option<Dyad> {
             chain.positions_at(motor_deg.to_radians() + offset).err()
         };
         let step = 360.0 / samples as f64;
-        let at: Vec<Option<Dyad>> = (0..samples).map(|k| failing(step * k as f64)).collect();
+        let angle = |k: f64| first_deg + step * k;
+        let at: Vec<Option<Dyad>> = (0..samples).map(|k| failing(angle(k as f64))).collect();
 
         let mut failures: Vec<DyadFailure> = Vec::new();
         for dyad in Dyad::ALL {
@@ -252,8 +265,8 @@ impl Geometry {
                             end += 1;
                         }
                         let is_dyad = |deg: f64| failing(deg) == Some(dyad);
-                        let from = bisect(step * (k as f64 - 1.0), step * k as f64, &is_dyad);
-                        let to = bisect(step * (end as f64 + 1.0), step * end as f64, &is_dyad);
+                        let from = bisect(angle(k as f64 - 1.0), angle(k as f64), &is_dyad);
+                        let to = bisect(angle(end as f64 + 1.0), angle(end as f64), &is_dyad);
                         let from = from.rem_euclid(360.0);
                         let to = from + (to - from).rem_euclid(360.0);
                         ranges.push(CrankRange {
@@ -358,6 +371,21 @@ mod tests {
                 "{deg}: {msg}"
             );
         }
+    }
+
+    #[test]
+    fn a_narrow_failure_hit_by_a_cycle_is_named() {
+        // Fails only over about 0.06 degree near 138.1 (found by the code review).
+        let g = Geometry::reference()
+            .with(Dimension::DG, 244.541_153_6)
+            .unwrap();
+        let err = match g.cycle(Side::Left, 138.12f64.to_radians(), -2.0) {
+            Err(SweepError::Assembly(e)) => e,
+            other => panic!("expected an assembly error, got {other:?}"),
+        };
+        assert!(!err.failures.is_empty(), "{err}");
+        let r = err.failures[0].ranges[0];
+        assert!(r.from_deg <= 138.12 && 138.12 <= r.to_deg, "{err}");
     }
 
     #[test]
