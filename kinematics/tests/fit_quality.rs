@@ -339,6 +339,18 @@ fn bad_requests_name_the_field() {
     );
 
     let mut r = good.clone();
+    let leg = &mut r.legs[0];
+    for v in leg
+        .hip_flexion_deg
+        .iter_mut()
+        .chain(leg.knee_flexion_deg.iter_mut())
+    {
+        *v = v.to_radians();
+    }
+    let msg = fit::fit(&r).unwrap_err().to_string();
+    assert!(msg.contains("legs[0]") && msg.contains("radians"), "{msg}");
+
+    let mut r = good.clone();
     r.cadence_steps_per_min = 0.0;
     assert!(
         fit::fit(&r)

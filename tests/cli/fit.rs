@@ -112,7 +112,7 @@ fn a_height_in_centimetres_is_refused_naming_the_field() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("height_m") && stderr.contains("centimetres"),
+        stderr.contains("--height-m") && stderr.contains("centimetres"),
         "{stderr}"
     );
 }
@@ -283,5 +283,5 @@ fn weights_and_limits_reach_the_fit() {
         "-1",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("weights.knee"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--knee-weight"));
 }

@@ -115,3 +115,25 @@ fn crank_speeds_beyond_any_gait_are_refused_not_turned_into_nan() {
         assert!(stderr.contains("crank speed"), "{speed}: {stderr}");
     }
 }
+
+#[test]
+fn a_reader_that_stops_early_is_not_an_input_error() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["simulate", "--samples", "200000"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 64];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The pipe's read end is dropped here, like `exofit simulate | head -c 64`.
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

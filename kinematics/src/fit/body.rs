@@ -44,7 +44,13 @@ impl BodyMeasurements {
         {
             return Err(FitError::Measurement {
                 field: "mass_kg",
-                message: format!("mass {m} kg is outside 10-300 kg"),
+                message: format!("{m} kg is outside 10-300 kg"),
+            });
+        }
+        if self.height_m.is_none() && self.thigh_mm.is_none() && self.shank_mm.is_none() {
+            return Err(FitError::Measurement {
+                field: "thigh_mm",
+                message: "thigh_mm and shank_mm are required (or height_m to estimate them)".into(),
             });
         }
         let (thigh_mm, thigh_estimated) =
@@ -80,7 +86,7 @@ fn check_height(h: f64) -> Result<(), FitError> {
     };
     Err(FitError::Measurement {
         field: "height_m",
-        message: format!("height {h} m is outside {lo}-{hi} m{hint}"),
+        message: format!("{h} m is outside {lo}-{hi} m{hint}"),
     })
 }
 
@@ -111,7 +117,7 @@ fn segment(
                 };
                 Err(FitError::Measurement {
                     field,
-                    message: format!("{field} {v} mm is outside {lo}-{hi} mm{hint}"),
+                    message: format!("{v} mm is outside {lo}-{hi} mm{hint}"),
                 })
             }
         }
@@ -124,14 +130,14 @@ fn segment(
                 Err(FitError::Measurement {
                     field,
                     message: format!(
-                        "{field} estimated from height {h} m is {v:.0} mm, outside {lo}-{hi} mm: measure it"
+                        "estimated from height {h} m it would be {v:.0} mm, outside {lo}-{hi} mm: measure it"
                     ),
                 })
             }
         }
         (None, None) => Err(FitError::Measurement {
             field,
-            message: format!("{field} is required when height_m is not given"),
+            message: "required when height_m is not given".into(),
         }),
     }
 }

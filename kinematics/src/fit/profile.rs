@@ -63,7 +63,7 @@ impl Default for DeviceProfile {
             step_mm: 1.0,
         };
         DeviceProfile {
-            name: "reference (Geonea & Rinderu 2019)".into(),
+            name: "reference design of Geonea & Rinderu 2019".into(),
             base: Geometry::reference(),
             adjustable: vec![
                 adjustable(Dimension::FG, 60.0, 200.0),

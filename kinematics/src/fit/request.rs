@@ -7,6 +7,10 @@ use super::body::BodyMeasurements;
 use super::profile::DeviceProfile;
 use crate::mechanism::{CYCLE_POINTS, Side};
 
+/// Below this range of motion at both joints (2 pi, in degrees) a cycle in degrees is almost
+/// certainly a cycle in radians: walking moves the knee through 40 degrees or more.
+const RADIANS_SUSPECT_DEG: f64 = std::f64::consts::TAU;
+
 /// A leg's target: its mean cycle at 101 points (0..100 %), degrees, flexion positive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LegTarget {
@@ -116,6 +120,19 @@ impl FitRequest {
                         format!("{v} is not an angle in -180..180 degrees"),
                     ));
                 }
+            }
+            let range = |c: &[f64]| {
+                c.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - c.iter().copied().fold(f64::INFINITY, f64::min)
+            };
+            let (hip, knee) = (range(&leg.hip_flexion_deg), range(&leg.knee_flexion_deg));
+            if hip < RADIANS_SUSPECT_DEG && knee < RADIANS_SUSPECT_DEG {
+                return Err(target(
+                    format!("legs[{k}]"),
+                    format!(
+                        "the hip moves {hip:.2} deg and the knee {knee:.2} deg over the cycle: that is no gait in degrees; if the recording is in radians, state its units as radians"
+                    ),
+                ));
             }
             let o = leg.heel_strike_offset_cycles;
             if !(o.is_finite() && (0.0..1.0).contains(&o)) {

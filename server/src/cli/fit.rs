@@ -109,7 +109,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..FitOptions::default()
         },
     };
-    let result = fit::fit(&request)?;
+    let result =
+        fit::fit(&request).map_err(|e| CliError::input(with_flag_names(&e.to_string())))?;
     let recording_warnings: Vec<String> = analysis
         .warnings
         .iter()
@@ -136,12 +137,30 @@ pub fn run(args: Args) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The library names request fields (`thigh_mm`); on the command line they are flags.
+fn with_flag_names(message: &str) -> String {
+    [
+        ("height_m", "--height-m"),
+        ("thigh_mm", "--thigh-mm"),
+        ("shank_mm", "--shank-mm"),
+        ("mass_kg", "--mass-kg"),
+        ("weights.hip", "--hip-weight"),
+        ("weights.knee", "--knee-weight"),
+        ("min_transmission_deg:", "--min-transmission-deg:"),
+        ("min_margin_mm:", "--min-margin-mm:"),
+    ]
+    .iter()
+    .fold(message.to_string(), |m, (field, flag)| {
+        m.replace(field, flag)
+    })
+}
+
 fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
     let name = path.display();
     let bytes = std::fs::read(path)
-        .map_err(|e| CliError(format!("{name}: cannot read the profile: {e}")))?;
+        .map_err(|e| CliError::input(format!("{name}: cannot read the profile: {e}")))?;
     serde_json::from_slice(&bytes)
-        .map_err(|e| CliError(format!("{name}: not a device profile: {e}")))
+        .map_err(|e| CliError::input(format!("{name}: not a device profile: {e}")))
 }
 
 /// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
@@ -186,7 +205,7 @@ fn summary(file: &str, result: &FitResult, recording_warnings: &[String]) -> Str
     let legs: Vec<String> = result.sides.iter().map(|x| x.side.to_string()).collect();
     let _ = writeln!(
         s,
-        "{file}: fit of the {} leg{} ({})",
+        "{file}: fit of the {} leg{}, device profile \"{}\"",
         legs.join(" and "),
         if legs.len() > 1 { "s" } else { "" },
         result.profile
@@ -226,7 +245,7 @@ fn summary(file: &str, result: &FitResult, recording_warnings: &[String]) -> Str
         if o.converged {
             ""
         } else {
-            " (the search stopped on its limit; try another seed)"
+            " (the search reached its generation limit before settling: another --seed can confirm the setting)"
         }
     );
     for w in recording_warnings {

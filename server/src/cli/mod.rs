@@ -34,13 +34,58 @@ enum Command {
     Fit(fit::Args),
 }
 
-/// A failure the user can act on: printed as one line, exit status 2.
+/// Why a subcommand stopped.
 #[derive(Debug)]
-pub struct CliError(pub String);
+pub enum CliError {
+    /// Input the model rejects: printed as one line, exit status 2.
+    Input(String),
+    /// Whoever reads our output stopped reading (`exofit simulate | head`): not an error of
+    /// the input, so nothing is printed and the exit status is 0.
+    OutputClosed,
+}
 
-impl<E: std::error::Error> From<E> for CliError {
-    fn from(e: E) -> Self {
-        CliError(e.to_string())
+impl CliError {
+    pub fn input(message: impl Into<String>) -> Self {
+        CliError::Input(message.into())
+    }
+}
+
+/// Errors of the model and the parsers become `Input` with their own message.
+macro_rules! input_errors {
+    ($($error:ty),* $(,)?) => {
+        $(impl From<$error> for CliError {
+            fn from(e: $error) -> Self {
+                CliError::Input(e.to_string())
+            }
+        })*
+    };
+}
+
+input_errors!(
+    kinematics::mechanism::GeometryError,
+    kinematics::mechanism::SweepError,
+    kinematics::fit::FitError,
+    kinematics::gait::ImportError,
+    kinematics::gait::AnalysisError,
+);
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            CliError::OutputClosed
+        } else {
+            CliError::Input(e.to_string())
+        }
+    }
+}
+
+impl From<serde_json::Error> for CliError {
+    fn from(e: serde_json::Error) -> Self {
+        if e.io_error_kind() == Some(std::io::ErrorKind::BrokenPipe) {
+            CliError::OutputClosed
+        } else {
+            CliError::Input(e.to_string())
+        }
     }
 }
 
@@ -52,8 +97,8 @@ pub fn run() -> ExitCode {
         Command::Fit(args) => fit::run(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(CliError(message)) => {
+        Ok(()) | Err(CliError::OutputClosed) => ExitCode::SUCCESS,
+        Err(CliError::Input(message)) => {
             eprintln!("exofit: {message}");
             ExitCode::from(2)
         }

@@ -86,11 +86,11 @@ impl RecordingArgs {
     pub fn read(&self) -> Result<(Recording, GaitAnalysis), CliError> {
         let name = self.file.display();
         let bytes = std::fs::read(&self.file)
-            .map_err(|e| CliError(format!("{name}: cannot read the file: {e}")))?;
+            .map_err(|e| CliError::input(format!("{name}: cannot read the file: {e}")))?;
         let recording = gait::import(&bytes, &self.import_options())
-            .map_err(|e| CliError(format!("{name}: {e}")))?;
+            .map_err(|e| CliError::input(format!("{name}: {e}")))?;
         let analysis = gait::analyze(&recording, &self.analysis_options())
-            .map_err(|e| CliError(format!("{name}: {e}")))?;
+            .map_err(|e| CliError::input(format!("{name}: {e}")))?;
         Ok((recording, analysis))
     }
 }

@@ -22,6 +22,8 @@ pub struct Args {
     /// Which leg: the right crank is half a turn from the left.
     #[arg(long, value_enum, default_value_t = SideArg::Left)]
     side: SideArg,
+    /// json: the geometry and every sample with its joints and dyads; csv: one row of scalars
+    /// per sample.
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
 }
@@ -83,7 +85,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 crank_speed_rad_s: sweep.crank_speed_rad_s,
                 samples: &sweep.samples,
             };
-            serde_json::to_writer_pretty(&mut out, &output).map_err(|e| CliError(e.to_string()))?;
+            serde_json::to_writer_pretty(&mut out, &output)?;
             writeln!(out)?;
         }
         Format::Csv => write_csv(&mut out, &sweep)?,
