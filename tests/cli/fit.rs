@@ -23,6 +23,13 @@ fn winter_fit(extra: &[&str]) -> std::process::Output {
     exofit(&args)
 }
 
+/// Winter's segment lengths: the marker distances of Table A.1.
+const PATIENT: [&str; 4] = ["--thigh-mm", "314", "--shank-mm", "417"];
+
+fn patient_fit(extra: &[&str]) -> std::process::Output {
+    winter_fit(&[&PATIENT[..], extra].concat())
+}
+
 fn json(out: &std::process::Output) -> Value {
     assert!(
         out.status.success(),
@@ -51,13 +58,7 @@ const ONE_SIDE_KEYS: [&str; 14] = [
 
 #[test]
 fn winter_fit_json_has_every_documented_field() {
-    let v = json(&winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--json",
-    ]));
+    let v = json(&patient_fit(&["--json"]));
     for key in ONE_SIDE_KEYS {
         assert!(!v[key].is_null(), "{key} missing");
     }
@@ -87,7 +88,7 @@ fn winter_fit_json_has_every_documented_field() {
 
 #[test]
 fn the_summary_says_what_to_set_and_how_close_it_comes() {
-    let out = winter_fit(&["--thigh-mm", "314", "--shank-mm", "417"]);
+    let out = patient_fit(&[]);
     assert!(
         out.status.success(),
         "{}",
@@ -119,7 +120,7 @@ fn a_height_in_centimetres_is_refused_naming_the_field() {
 
 #[test]
 fn a_missing_leg_or_a_bad_profile_is_refused() {
-    let out = winter_fit(&["--thigh-mm", "314", "--shank-mm", "417", "--side", "left"]);
+    let out = patient_fit(&["--side", "left"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no complete left"));
 
@@ -127,14 +128,7 @@ fn a_missing_leg_or_a_bad_profile_is_refused() {
         "bad_profile.json",
         br#"{"adjustable": [{"dimension": "FG", "min_mm": 90, "max_mm": 60, "step_mm": 5}]}"#,
     );
-    let out = winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--profile",
-        profile.to_str().unwrap(),
-    ]);
+    let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -151,11 +145,7 @@ fn a_profile_with_a_coarser_step_gives_settings_on_its_holes() {
             {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5},
             {"dimension": "HI", "min_mm": 60, "max_mm": 300, "step_mm": 5}]}"#,
     );
-    let v = json(&winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
+    let v = json(&patient_fit(&[
         "--profile",
         profile.to_str().unwrap(),
         "--json",
@@ -238,22 +228,8 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
 
 #[test]
 fn weights_and_limits_reach_the_fit() {
-    let base = json(&winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--json",
-    ]));
-    let knee_only = json(&winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--hip-weight",
-        "0",
-        "--json",
-    ]));
+    let base = json(&patient_fit(&["--json"]));
+    let knee_only = json(&patient_fit(&["--hip-weight", "0", "--json"]));
     // Ignoring the hip, the knee can only match better (or as well).
     let knee = |v: &Value| v["rmse_deg"]["knee"].as_f64().unwrap();
     assert!(
@@ -263,25 +239,10 @@ fn weights_and_limits_reach_the_fit() {
         knee(&base)
     );
 
-    let strict = json(&winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--min-transmission-deg",
-        "40",
-        "--json",
-    ]));
+    let strict = json(&patient_fit(&["--min-transmission-deg", "40", "--json"]));
     assert!(strict["min_transmission_deg"].as_f64().unwrap() >= 40.0);
 
-    let out = winter_fit(&[
-        "--thigh-mm",
-        "314",
-        "--shank-mm",
-        "417",
-        "--knee-weight",
-        "-1",
-    ]);
+    let out = patient_fit(&["--knee-weight", "-1"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--knee-weight"));
 }
