@@ -129,3 +129,41 @@ fn winter_recording_gives_its_one_cycle_from_frame_28() {
         );
     }
 }
+
+/// Below 20 Hz the method used to return wrong strides without a sign of failure (at 5 Hz a
+/// 0.9 s stride came out as about 1.8 s); now it refuses and says why.
+#[test]
+fn below_twenty_hertz_detection_refuses_rather_than_guesses() {
+    let analyse = |rate_hz: f64| {
+        let variation = Variation {
+            rate_hz,
+            duration_s: 30.0,
+            stride_s: 0.9,
+            stride_jitter: 0.02,
+            amplitude: 1.0,
+            amplitude_wobble: 0.05,
+            noise_deg: 0.5,
+            drift_deg: 1.0,
+            trend_deg_per_min: 0.0,
+            stance_fraction: 0.6,
+        };
+        let s = synthetic(variation, 3);
+        let recording = gait::import(to_csv(&s).as_bytes(), &ImportOptions::default()).unwrap();
+        gait::analyze(&recording, &AnalysisOptions::default())
+    };
+    for rate_hz in [5.0, 10.0, 19.0] {
+        let err = analyse(rate_hz).unwrap_err().to_string();
+        assert!(
+            err.contains(
+                "too coarse to follow a stride of 0.5 to 3 s (detection needs at least 20 Hz"
+            ),
+            "{rate_hz} Hz: {err}"
+        );
+    }
+    let analysis = analyse(20.0).unwrap();
+    assert!(
+        (analysis.cycle_duration_s.mean - 0.9).abs() < 0.02,
+        "{:?}",
+        analysis.cycle_duration_s
+    );
+}

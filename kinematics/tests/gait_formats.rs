@@ -5,8 +5,8 @@ mod gait_support;
 
 use gait_support::{Synthetic, Variation, synthetic};
 use kinematics::gait::{
-    self, AnalysisOptions, AngleUnits, Channel, CycleSource, EventKind, Format, HeelStrike,
-    ImportError, ImportOptions, Joint, Recording, WarningCode,
+    self, AnalysisError, AnalysisOptions, AngleUnits, Channel, CycleSource, EventKind, Format,
+    HeelStrike, ImportError, ImportOptions, Joint, Recording, WarningCode,
 };
 use kinematics::mechanism::Side;
 
@@ -466,7 +466,145 @@ fn caller_heel_strikes_override_detection_and_are_checked() {
         }],
     };
     let err = gait::analyze(&recording, &outside).unwrap_err();
-    assert!(err.to_string().contains("outside the recording"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("heel-strike event 1 (42 s): outside the recording"),
+        "{err}"
+    );
+}
+
+/// Winter-like walking of the left leg only, 10 s at 100 Hz.
+fn left_only() -> (Synthetic, Recording) {
+    let s = walk(100.0, 10.0);
+    let mut map = std::collections::BTreeMap::new();
+    map.insert(channel("hip_flexion_left"), s.hip_left.clone());
+    map.insert(channel("knee_flexion_left"), s.knee_left.clone());
+    let recording = Recording::new(s.times.clone(), map).unwrap();
+    (s, recording)
+}
+
+fn strikes(list: &[(Option<Side>, f64)]) -> AnalysisOptions {
+    AnalysisOptions {
+        heel_strikes: list
+            .iter()
+            .map(|&(side, time_s)| HeelStrike { side, time_s })
+            .collect(),
+    }
+}
+
+#[test]
+fn heel_strikes_for_a_missing_side_are_named_when_left_out() {
+    let (s, recording) = left_only();
+    let mut given: Vec<(Option<Side>, f64)> = s
+        .strikes_left
+        .iter()
+        .filter(|&&t| (0.0..=9.99).contains(&t))
+        .map(|&t| (Some(Side::Left), t))
+        .collect();
+    let left = given.len();
+    given.push((Some(Side::Right), 0.5));
+    given.push((Some(Side::Right), 1.6));
+    let analysis = gait::analyze(&recording, &strikes(&given)).unwrap();
+    assert_eq!(
+        *analysis.cycle_source.get(Side::Left),
+        Some(CycleSource::Given)
+    );
+    let warning = analysis
+        .warnings
+        .iter()
+        .find(|w| w.code == WarningCode::IgnoredEvents)
+        .expect("a warning about the right heel strikes");
+    assert_eq!(
+        warning.message,
+        format!(
+            "given heel strikes left out: event {} (right 0.5 s), event {} (right 1.6 s) for a \
+             side without channels: the recording has only the left side (hip_flexion_left, \
+             knee_flexion_left)",
+            left + 1,
+            left + 2
+        )
+    );
+}
+
+#[test]
+fn heel_strikes_of_which_none_applies_are_refused_not_replaced_by_detection() {
+    let (_, recording) = left_only();
+    let err = gait::analyze(
+        &recording,
+        &strikes(&[(Some(Side::Right), 0.5), (Some(Side::Right), 1.6)]),
+    )
+    .unwrap_err();
+    let AnalysisError::NoApplicableEvent { events, .. } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!(events, &[1, 2]);
+    assert_eq!(
+        err.to_string(),
+        "none of the given heel strikes applies: event 1 (right 0.5 s), event 2 (right 1.6 s) \
+         for a side without channels: the recording has only the left side (hip_flexion_left, \
+         knee_flexion_left); give heel strikes of that side, or none to detect them"
+    );
+}
+
+#[test]
+fn implausible_cycle_durations_are_named() {
+    let (_, recording) = left_only();
+    // 20 ms apart: a cadence of 6000 steps per minute.
+    let analysis = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 0.52)])).unwrap();
+    let warning = analysis
+        .warnings
+        .iter()
+        .find(|w| w.code == WarningCode::ImplausibleCycleDuration)
+        .expect("a warning about the 20 ms cycle");
+    assert_eq!(
+        warning.message,
+        "left side: cycle 1 (0.500 to 0.520 s) lasts 0.020 s, outside the 0.4 to 4 s a walking \
+         cycle takes (cadence 30 to 300 steps/min): check the given heel strikes"
+    );
+    // Too long, as well; a plausible cycle gets no such warning.
+    let slow = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 5.0)])).unwrap();
+    assert!(has_warning(
+        &slow.warnings,
+        WarningCode::ImplausibleCycleDuration
+    ));
+    let fine = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 1.6)])).unwrap();
+    assert!(!has_warning(
+        &fine.warnings,
+        WarningCode::ImplausibleCycleDuration
+    ));
+}
+
+#[test]
+fn a_heel_strike_given_twice_is_named_by_its_second_place_counting_from_one() {
+    let (_, recording) = left_only();
+    let err = gait::analyze(
+        &recording,
+        &strikes(&[(None, 0.5), (None, 0.5), (None, 1.6)]),
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        AnalysisError::InvalidEvent {
+            event: 2,
+            time_s: 0.5,
+            reason: "the same left heel strike as event 1 (given twice)".into()
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "heel-strike event 2 (0.5 s): the same left heel strike as event 1 (given twice)"
+    );
+    // Out of order in the list: still the later place.
+    let err = gait::analyze(
+        &recording,
+        &strikes(&[(None, 1.6), (None, 0.5), (None, 1.6)]),
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("heel-strike event 3 (1.6 s)")
+            && err.to_string().contains("as event 1"),
+        "{err}"
+    );
 }
 
 #[test]

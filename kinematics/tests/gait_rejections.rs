@@ -24,8 +24,12 @@ fn rejected(name: &str) -> ImportError {
     }
 }
 
-fn cell(line: usize, column: usize) -> Position {
-    Position::Cell { line, column }
+fn cell(line: usize, column: usize, column_name: &str) -> Position {
+    Position::Cell {
+        line,
+        column,
+        column_name: column_name.into(),
+    }
 }
 
 #[test]
@@ -52,11 +56,16 @@ fn nan_cell() {
     assert_eq!(
         err,
         ImportError::NotFinite {
-            at: cell(9, 5),
+            at: cell(9, 5, "R Knee (deg)"),
             text: "NaN".into()
         }
     );
-    assert!(err.to_string().starts_with("line 9, column 5:"), "{err}");
+    // The column's name, as for a non-numeric cell.
+    assert!(
+        err.to_string()
+            .starts_with(r#"line 9, column 5 (R Knee (deg)): "NaN" is not a finite number"#),
+        "{err}"
+    );
 }
 
 #[test]
@@ -65,9 +74,14 @@ fn infinite_cell() {
     assert_eq!(
         err,
         ImportError::NotFinite {
-            at: cell(22, 2),
+            at: cell(22, 2, "L Hip (deg)"),
             text: "inf".into()
         }
+    );
+    assert!(
+        err.to_string()
+            .starts_with("line 22, column 2 (L Hip (deg)):"),
+        "{err}"
     );
 }
 
@@ -102,8 +116,13 @@ fn time_not_strictly_increasing() {
     else {
         panic!("{err:?}");
     };
-    assert_eq!(*at, cell(17, 1));
+    assert_eq!(*at, cell(17, 1, "time"));
     assert_eq!(previous_s, time_s);
+    assert!(
+        err.to_string()
+            .starts_with("line 17, column 1 (time): time 0.14 s"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -117,7 +136,170 @@ fn missing_required_channels() {
             unrecognised_columns: vec!["L Hip Abduction (deg)".into(), "Force (N)".into()],
         }
     );
-    assert!(err.to_string().contains("COLUMN=CHANNEL"), "{err}");
+    // One side's pair is enough: the message asks for the missing partner, not for all four.
+    let message = err.to_string();
+    assert!(
+        message.starts_with(
+            "the analysis needs hip and knee flexion of at least one side; found \
+             hip_flexion_left; add knee_flexion_left; columns not recognised: L Hip Abduction \
+             (deg), Force (N); map a column to a channel explicitly (map COLUMN=CHANNEL, --map on \
+             the command line)"
+        ),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_file_with_no_recognised_channel_is_not_told_it_needs_all_four() {
+    let bytes = gait_support::read_fixture("winter2009/sagittal_angles.csv");
+    let err = gait::import(&bytes, &ImportOptions::default()).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.starts_with(
+            "the analysis needs hip and knee flexion of at least one side; found none of \
+             hip_flexion_left, knee_flexion_left, hip_flexion_right, knee_flexion_right; columns \
+             not recognised: frame, hip_flex_raw_deg,"
+        ),
+        "{message}"
+    );
+    assert!(!message.contains("missing required"), "{message}");
+}
+
+#[test]
+fn a_time_column_in_milliseconds_is_named_as_the_likely_cause() {
+    let recording = import("time_in_milliseconds.csv").unwrap();
+    let err = gait::analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+    let AnalysisError::NoCompleteCycle { reason } = &err else {
+        panic!("{err:?}");
+    };
+    // The real duration and reason (the old message called 7990 s "too short")...
+    assert!(!reason.contains("too short"), "{reason}");
+    assert!(
+        reason.contains(
+            "left side: 800 samples over 7990 s: one every 10 s, too coarse to follow a stride \
+             of 0.5 to 3 s (detection needs at least 20 Hz; this is 0.1 Hz)"
+        ),
+        "{reason}"
+    );
+    // ...and the fix.
+    assert!(
+        reason.ends_with(
+            "the sample rate, 0.1 Hz, is outside the 20 to 10000 Hz that gait instruments use: \
+             the time column \"time\" steps by 10 per sample over 7990, more like milliseconds \
+             than seconds: if it is in milliseconds, say so in its name (`time (ms)` or \
+             `time_ms`)"
+        ),
+        "{reason}"
+    );
+    // The import already warned, with the same fix.
+    assert!(
+        recording
+            .warnings
+            .iter()
+            .any(|w| w.code == gait::WarningCode::ImplausibleSampleRate
+                && w.message.contains("`time (ms)`")),
+        "{:?}",
+        recording.warnings
+    );
+}
+
+#[test]
+fn a_wrong_rate_is_named_with_the_option_that_states_it() {
+    // No time column: the caller's rate makes the time axis.
+    let text: String = std::iter::once("L Hip,L Knee\n".to_string())
+        .chain((0..600).map(|i| {
+            let p = std::f64::consts::TAU * i as f64 / 110.0;
+            format!(
+                "{:.3},{:.3}\n",
+                10.0 + 20.0 * p.cos(),
+                30.0 - 28.0 * (2.0 * p).cos()
+            )
+        }))
+        .collect();
+    let analyse = |rate_hz: f64| {
+        let options = ImportOptions {
+            sample_rate_hz: Some(rate_hz),
+            ..ImportOptions::default()
+        };
+        let recording = gait::import(text.as_bytes(), &options).unwrap();
+        gait::analyze(&recording, &AnalysisOptions::default())
+            .unwrap_err()
+            .to_string()
+    };
+    let slow = analyse(0.5);
+    assert!(
+        slow.contains("600 samples over 1198 s: one every 2 s, too coarse"),
+        "{slow}"
+    );
+    assert!(
+        slow.ends_with(
+            "check the sample rate the caller stated (rate, --rate HZ on the command line)"
+        ),
+        "{slow}"
+    );
+    // The duration is the recording's, not one decimated sample's (0.02 s).
+    let fast = analyse(1e5);
+    assert!(
+        fast.contains("the recording lasts 0.00599 s, too short to show a stride of 0.5 to 3 s"),
+        "{fast}"
+    );
+    assert!(
+        fast.contains("the sample rate, 100000 Hz, is outside"),
+        "{fast}"
+    );
+    let faster = analyse(1e9);
+    assert!(
+        faster.contains("the recording lasts 5.99e-7 s, too short"),
+        "{faster}"
+    );
+    let absurd = analyse(1e-30);
+    assert!(absurd.contains("600 samples over 5.99e32 s"), "{absurd}");
+}
+
+#[test]
+fn mapping_the_time_column_says_it_is_the_time_column() {
+    let bytes = gait_support::read_fixture("rejected/missing_channels.csv");
+    let map = |key: &str| ImportOptions {
+        mapping: vec![(key.into(), "hip_flexion_right".parse().unwrap())],
+        ..ImportOptions::default()
+    };
+    let err = gait::import(&bytes, &map("time")).unwrap_err();
+    assert_eq!(
+        err,
+        ImportError::MappedTimeColumn {
+            column: "time".into(),
+            time_column: "time".into()
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        r#"mapped column "time" is the file's time column, not an angle; map an angle column to the channel"#
+    );
+    let err = gait::import(&bytes, &map("1")).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with(r#"mapped column "1" is the file's time column, "time", not an angle"#),
+        "{err}"
+    );
+    // A column that is not there: every column is listed, the time column too.
+    let err = gait::import(&bytes, &map("R Hip")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        r#"mapped column "R Hip" is not in the file (columns: time, L Hip (deg), L Hip Abduction (deg), Force (N))"#
+    );
+}
+
+#[test]
+fn a_file_that_is_not_c3d_says_so_plainly() {
+    let err = rejected("not_c3d.c3d");
+    // The CSV's "time,..." puts 'i' (0x69) where C3D has its signature.
+    assert_eq!(err, ImportError::NotC3d { found: 0x69 });
+    assert!(
+        err.to_string()
+            .starts_with("not a C3D file: byte 2 must be 0x50 (the C3D signature), found 0x69;"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("--format"), "{err}");
 }
 
 #[test]
@@ -168,10 +350,15 @@ fn angle_beyond_180_degrees() {
     assert_eq!(
         err,
         ImportError::AngleOutOfRange {
-            at: cell(7, 4),
+            at: cell(7, 4, "R Hip (deg)"),
             channel: "hip_flexion_right".into(),
             value_deg: 181.0
         }
+    );
+    assert_eq!(
+        err.to_string(),
+        "line 7, column 4 (R Hip (deg)): 181.0 degrees of hip_flexion_right is beyond plus or \
+         minus 180 degrees"
     );
 }
 
@@ -181,4 +368,5 @@ fn errors_serialise_with_a_code_and_their_position() {
     assert_eq!(json["code"], "not_finite");
     assert_eq!(json["at"]["line"], 9);
     assert_eq!(json["at"]["column"], 5);
+    assert_eq!(json["at"]["column_name"], "R Knee (deg)");
 }

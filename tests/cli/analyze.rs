@@ -1,7 +1,7 @@
 //! `exofit analyze` end to end: the real binary on the Winter recording and on a rejected
 //! file. JSON has the documented keys; errors exit with status 2 and name the place.
 
-use crate::support::{exofit, fixture};
+use crate::support::{exofit, fixture, scratch};
 
 fn winter_args() -> Vec<String> {
     vec![
@@ -101,9 +101,11 @@ fn analyze_prints_a_summary_without_json() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
-        text.contains("right: 1 cycles from detected heel strikes"),
+        text.contains("right: 1 cycle from detected heel strikes"),
         "{text}"
     );
+    assert!(text.contains("(SD 0.000, 1 cycle)\n"), "{text}");
+    assert!(!text.contains("1 cycles"), "{text}");
     assert!(
         text.contains("range of motion knee_flexion_right"),
         "{text}"
@@ -118,7 +120,7 @@ fn a_rejected_file_exits_with_status_2_and_names_the_cell() {
     assert!(out.stdout.is_empty());
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(
-        stderr.contains("nan.csv: line 9, column 5: \"NaN\" is not a finite number"),
+        stderr.contains("nan.csv: line 9, column 5 (R Knee (deg)): \"NaN\" is not a finite number"),
         "{stderr}"
     );
 }
@@ -143,4 +145,98 @@ fn no_complete_cycle_and_bad_arguments_exit_with_status_2() {
     let out = exofit(&["analyze", "/nonexistent/walk.csv"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the file"));
+}
+
+/// Left leg only, 10 s at 100 Hz, with a time column: a smooth gait-like pattern.
+fn left_only_csv(name: &str) -> std::path::PathBuf {
+    let mut text = String::from("time,L Hip,L Knee\n");
+    for i in 0..1000 {
+        let t = i as f64 / 100.0;
+        let p = std::f64::consts::TAU * t / 1.1;
+        let knee = 30.0 - 28.0 * (2.0 * p + 0.5).cos() * (0.5 + 0.5 * (p - 1.0).sin());
+        text.push_str(&format!("{t:.2},{:.3},{knee:.3}\n", 10.0 + 20.0 * p.cos()));
+    }
+    scratch(name, text.as_bytes())
+}
+
+fn stderr_of(args: &[&str]) -> String {
+    let out = exofit(args);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+#[test]
+fn heel_strikes_that_do_not_apply_or_repeat_are_refused_with_their_number() {
+    let path = left_only_csv("left_only_events.csv");
+    let file = path.to_str().unwrap();
+    let stderr = stderr_of(&["analyze", file, "--units", "deg", "--events", "R:0.5,R:1.6"]);
+    assert!(
+        stderr.contains(
+            "none of the given heel strikes applies: event 1 (right 0.5 s), event 2 (right 1.6 s)"
+        ),
+        "{stderr}"
+    );
+    let stderr = stderr_of(&["analyze", file, "--units", "deg", "--events", "0.5,0.5,1.6"]);
+    assert!(
+        stderr.contains("heel-strike event 2 (0.5 s): the same left heel strike as event 1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn dropped_and_implausible_heel_strikes_are_warned_about() {
+    let path = left_only_csv("left_only_warnings.csv");
+    let file = path.to_str().unwrap();
+    let out = exofit(&[
+        "analyze",
+        file,
+        "--units",
+        "deg",
+        "--events",
+        "0.5,0.52,R:3",
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("warning: given heel strikes left out: event 3 (right 3 s)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("warning: left side: cycle 1 (0.500 to 0.520 s) lasts 0.020 s, outside"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_millisecond_time_column_is_named_as_the_cause() {
+    let path = fixture("rejected/time_in_milliseconds.csv");
+    let stderr = stderr_of(&["analyze", path.to_str().unwrap()]);
+    assert!(!stderr.contains("too short"), "{stderr}");
+    assert!(stderr.contains("800 samples over 7990 s"), "{stderr}");
+    assert!(
+        stderr.contains("say so in its name (`time (ms)` or `time_ms`)"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn unmapped_winter_and_a_mapped_time_column_get_clear_messages() {
+    let winter = fixture("winter2009/sagittal_angles.csv");
+    let stderr = stderr_of(&["analyze", winter.to_str().unwrap()]);
+    assert!(
+        stderr.contains("needs hip and knee flexion of at least one side; found none of"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--map"), "{stderr}");
+    let path = left_only_csv("left_only_map_time.csv");
+    let stderr = stderr_of(&[
+        "analyze",
+        path.to_str().unwrap(),
+        "--map",
+        "time=hip_flexion_left",
+    ]);
+    assert!(
+        stderr.contains("mapped column \"time\" is the file's time column, not an angle"),
+        "{stderr}"
+    );
 }

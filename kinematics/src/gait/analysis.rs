@@ -12,6 +12,7 @@ use super::detect;
 use super::error::AnalysisError;
 use super::normalise::CycleCurve;
 use super::recording::{EventKind, Recording};
+use super::validate;
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 
@@ -26,7 +27,9 @@ pub struct HeelStrike {
 #[derive(Debug, Clone, Default)]
 pub struct AnalysisOptions {
     /// Heel strikes given by the caller; a side with any of them ignores the file's events
-    /// and detection.
+    /// and detection. Those for a side the recording does not have are left out with an
+    /// `ignored_events` warning; when none applies, the analysis fails (`no_applicable_event`)
+    /// rather than fall back to detection.
     pub heel_strikes: Vec<HeelStrike>,
 }
 
@@ -160,8 +163,8 @@ pub fn analyze(
         .into_iter()
         .filter(|&s| recording.channels.keys().any(|c| c.side == s))
         .collect();
-    let given = given_heel_strikes(recording, options, &sides_present)?;
     let mut warnings = recording.warnings.clone();
+    let given = given_heel_strikes(recording, options, &sides_present, &mut warnings)?;
     let mut analysis = GaitAnalysis {
         channels: recording
             .sources
@@ -222,6 +225,7 @@ pub fn analyze(
                 ),
             ));
         }
+        warnings.extend(implausible_cycles(side, source, &result.cycles));
         let included: Vec<f64> = result
             .cycles
             .iter()
@@ -276,13 +280,18 @@ pub fn analyze(
         })
         .collect();
     if durations.is_empty() {
-        return Err(AnalysisError::NoCompleteCycle {
-            reason: if failures.is_empty() {
-                "the recording has no channels".into()
-            } else {
-                failures.join("; ")
-            },
-        });
+        let mut reason = if failures.is_empty() {
+            "the recording has no channels".to_string()
+        } else {
+            failures.join("; ")
+        };
+        // A time axis no gait instrument has (a millisecond column read as seconds, a rate
+        // off by a factor) is the likeliest cause: say so and name the fix.
+        if let Some(hint) = validate::implausible_rate(recording) {
+            reason.push_str("; ");
+            reason.push_str(&hint);
+        }
+        return Err(AnalysisError::NoCompleteCycle { reason });
     }
     for failure in failures {
         warnings.push(Warning::new(WarningCode::SideNotAnalysed, failure));
@@ -304,51 +313,138 @@ pub fn analyze(
     Ok(analysis)
 }
 
-/// The caller's heel strikes per side, checked: finite, inside the recording, sides clear.
+/// The caller's heel strikes per side, checked: finite, inside the recording, sides clear,
+/// none given twice. Heel strikes for a side the recording does not have are left out with a
+/// warning naming them; when that leaves none at all, the caller's list is refused rather than
+/// replaced by detection. Events are numbered from 1 in the caller's order.
 fn given_heel_strikes(
     recording: &Recording,
     options: &AnalysisOptions,
     sides_present: &[Side],
+    warnings: &mut Vec<Warning>,
 ) -> Result<BySide<Vec<f64>>, AnalysisError> {
-    let mut given: BySide<Vec<f64>> = BySide::default();
+    let mut given: BySide<Vec<(f64, usize)>> = BySide::default();
+    let mut dropped: Vec<(usize, Side, f64)> = Vec::new();
     let (first, last) = (
         recording.times_s.first().copied().unwrap_or(0.0),
         recording.times_s.last().copied().unwrap_or(0.0),
     );
     for (index, strike) in options.heel_strikes.iter().enumerate() {
+        let event = index + 1;
         let invalid = |reason: String| AnalysisError::InvalidEvent {
-            index,
+            event,
             time_s: strike.time_s,
             reason,
         };
-        if !strike.time_s.is_finite() || strike.time_s < first || strike.time_s > last {
-            return Err(invalid(format!(
-                "outside the recording, which spans {first:.3} to {last:.3} s"
-            )));
-        }
         let side = match (strike.side, sides_present) {
             (Some(side), _) => side,
             (None, [only]) => *only,
             (None, _) => {
                 return Err(invalid(
-                    "the recording has both sides: say which foot (L:time or R:time)".into(),
+                    "the recording has both sides: say which foot it is (a side; L:TIME or \
+                     R:TIME on the command line)"
+                        .into(),
                 ));
             }
         };
-        given.get_mut(side).push(strike.time_s);
+        if !sides_present.contains(&side) {
+            dropped.push((event, side, strike.time_s));
+            continue;
+        }
+        if !strike.time_s.is_finite() || strike.time_s < first || strike.time_s > last {
+            return Err(invalid(format!(
+                "outside the recording, which spans {first:.3} to {last:.3} s"
+            )));
+        }
+        given.get_mut(side).push((strike.time_s, event));
     }
-    for side in [Side::Left, Side::Right] {
-        let times = given.get_mut(side);
-        times.sort_by(f64::total_cmp);
-        if let Some(w) = times.windows(2).find(|w| w[0] == w[1]) {
-            return Err(AnalysisError::InvalidEvent {
-                index: 0,
-                time_s: w[0],
-                reason: format!("{side} heel strike given twice"),
+    if !dropped.is_empty() {
+        let present: Vec<String> = sides_present.iter().map(|s| s.to_string()).collect();
+        let channels: Vec<String> = recording.channels.keys().map(|c| c.name()).collect();
+        let list: Vec<String> = dropped
+            .iter()
+            .map(|(event, side, time)| format!("event {event} ({side} {time} s)"))
+            .collect();
+        let reason = format!(
+            "{} for a side without channels: the recording has only the {} side ({})",
+            list.join(", "),
+            present.join(" and "),
+            channels.join(", ")
+        );
+        if given.left.is_empty() && given.right.is_empty() {
+            return Err(AnalysisError::NoApplicableEvent {
+                events: dropped.iter().map(|d| d.0).collect(),
+                reason: format!("{reason}; give heel strikes of that side, or none to detect them"),
             });
         }
+        warnings.push(Warning::new(
+            WarningCode::IgnoredEvents,
+            format!("given heel strikes left out: {reason}"),
+        ));
     }
-    Ok(given)
+    let mut times: BySide<Vec<f64>> = BySide::default();
+    for side in [Side::Left, Side::Right] {
+        let strikes = given.get_mut(side);
+        strikes.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        if let Some(w) = strikes.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(AnalysisError::InvalidEvent {
+                event: w[1].1,
+                time_s: w[1].0,
+                reason: format!(
+                    "the same {side} heel strike as event {} (given twice)",
+                    w[0].1
+                ),
+            });
+        }
+        *times.get_mut(side) = strikes.iter().map(|s| s.0).collect();
+    }
+    Ok(times)
+}
+
+/// Cycles of a walk last 0.4 to 4 s (cadence 30 to 300 steps per minute); outside that, the
+/// heel strikes are most likely wrong (a typo, a second strike of the same step).
+const PLAUSIBLE_CYCLE_S: (f64, f64) = (0.4, 4.0);
+
+/// A warning naming a side's cycles that no walk has (numbered from 1 in time order).
+fn implausible_cycles(side: Side, source: CycleSource, cycles: &[Cycle]) -> Option<Warning> {
+    let odd: Vec<String> = cycles
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !(PLAUSIBLE_CYCLE_S.0..=PLAUSIBLE_CYCLE_S.1).contains(&c.duration_s))
+        .map(|(k, c)| {
+            format!(
+                "cycle {} ({:.3} to {:.3} s) lasts {:.3} s",
+                k + 1,
+                c.start_s,
+                c.end_s,
+                c.duration_s
+            )
+        })
+        .collect();
+    if odd.is_empty() {
+        return None;
+    }
+    const SHOWN: usize = 3;
+    let mut list = odd[..odd.len().min(SHOWN)].join(", ");
+    if odd.len() > SHOWN {
+        list.push_str(&format!(" and {} more", odd.len() - SHOWN));
+    }
+    let source = match source {
+        CycleSource::Given => "the given heel strikes",
+        CycleSource::FileEvents => "the file's foot-strike events",
+        CycleSource::Detected => "the detected heel strikes",
+    };
+    Some(Warning::new(
+        WarningCode::ImplausibleCycleDuration,
+        format!(
+            "{side} side: {list}, outside the {} to {} s a walking cycle takes (cadence {} to \
+             {} steps/min): check {source}",
+            PLAUSIBLE_CYCLE_S.0,
+            PLAUSIBLE_CYCLE_S.1,
+            120.0 / PLAUSIBLE_CYCLE_S.1,
+            120.0 / PLAUSIBLE_CYCLE_S.0
+        ),
+    ))
 }
 
 fn heel_strikes_for(

@@ -6,7 +6,9 @@ use std::collections::BTreeMap;
 
 use super::channel::{Channel, Joint};
 use super::error::{ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLES, Position};
-use super::recording::{AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, Recording};
+use super::recording::{
+    AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, Recording, TimeSource,
+};
 use super::validate;
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
@@ -29,6 +31,8 @@ pub(crate) struct RawTable {
     pub time: Option<Vec<f64>>,
     /// 1-based field number of the time column, for error positions.
     pub time_column: usize,
+    /// Where `time` came from (Some whenever `time` is).
+    pub time_source: Option<TimeSource>,
     /// Rate stated by the file's header.
     pub rate_hz: Option<f64>,
     /// Units the file states for all its angles.
@@ -86,6 +90,7 @@ pub(crate) fn assemble(
         columns,
         time,
         time_column,
+        time_source,
         rate_hz,
         file_units,
         row_lines,
@@ -108,7 +113,11 @@ pub(crate) fn assemble(
             reason: "the file has no samples".into(),
         });
     }
-    let assignment = assign_channels(&columns, options, naming)?;
+    let time_name = match &time_source {
+        Some(TimeSource::Column { name, .. }) => Some((name.as_str(), time_column)),
+        _ => None,
+    };
+    let assignment = assign_channels(&columns, time_name, options, naming)?;
     let ignored: Vec<&str> = columns
         .iter()
         .enumerate()
@@ -130,6 +139,7 @@ pub(crate) fn assemble(
         Some(lines) => Position::Cell {
             line: lines[sample],
             column: column.number,
+            column_name: column.name.clone(),
         },
         None => Position::Sample {
             channel: column.name.clone(),
@@ -188,8 +198,8 @@ pub(crate) fn assemble(
         ));
     }
 
-    let (times_s, sample_rate_hz) = time_axis(
-        time,
+    let (times_s, sample_rate_hz, time_source) = time_axis(
+        time.map(|t| (t, time_source.unwrap_or(TimeSource::Given))),
         samples,
         rate_hz,
         options.sample_rate_hz,
@@ -199,6 +209,10 @@ pub(crate) fn assemble(
         Some(lines) => Position::Cell {
             line: lines[sample],
             column: time_column,
+            column_name: match &time_source {
+                TimeSource::Column { name, .. } => name.clone(),
+                _ => "time".into(),
+            },
         },
         None => Position::Sample {
             channel: "time".into(),
@@ -209,6 +223,7 @@ pub(crate) fn assemble(
         format,
         sample_rate_hz,
         times_s,
+        time_source,
         channels,
         sources,
         events,
@@ -226,18 +241,35 @@ struct Assignment {
 }
 
 /// Explicit mappings first; then names the format recognises, for channels still free.
+/// `time`: the name and 1-based number of the file's time column, which cannot be mapped.
 fn assign_channels(
     columns: &[RawColumn],
+    time: Option<(&str, usize)>,
     options: &ImportOptions,
     naming: &Naming,
 ) -> Result<Vec<Assignment>, ImportError> {
     let mut assignment: Vec<Assignment> = Vec::new();
     for (key, channel) in &options.mapping {
-        let column =
-            find_column(columns, key).ok_or_else(|| ImportError::MappedColumnNotFound {
+        let Some(column) = find_column(columns, key) else {
+            if let Some((name, number)) = time
+                && names_column(name, number, key)
+            {
+                return Err(ImportError::MappedTimeColumn {
+                    column: key.clone(),
+                    time_column: name.to_string(),
+                });
+            }
+            let mut available: Vec<(usize, String)> =
+                columns.iter().map(|c| (c.number, c.name.clone())).collect();
+            if let Some((name, number)) = time {
+                available.push((number, name.to_string()));
+                available.sort_by_key(|(number, _)| *number);
+            }
+            return Err(ImportError::MappedColumnNotFound {
                 column: key.clone(),
-                available: columns.iter().map(|c| c.name.clone()).collect(),
-            })?;
+                available: available.into_iter().map(|(_, name)| name).collect(),
+            });
+        };
         if let Some(other) = assignment.iter().find(|a| a.channel == *channel) {
             return Err(ImportError::DuplicateChannel {
                 channel: channel.name(),
@@ -285,19 +317,20 @@ fn assign_channels(
 
 /// A column by name (case-insensitive, with or without its unit suffix) or 1-based number.
 fn find_column(columns: &[RawColumn], key: &str) -> Option<usize> {
-    let key = key.trim();
     columns
         .iter()
-        .position(|c| {
-            c.name.trim().eq_ignore_ascii_case(key)
-                || strip_unit_suffix(&c.name).0.eq_ignore_ascii_case(key)
-        })
-        .or_else(|| {
-            let number: usize = key.parse().ok()?;
-            columns
-                .iter()
-                .position(|c| c.number == number && number > 0)
-        })
+        .position(|c| names_column(&c.name, 0, key))
+        .or_else(|| columns.iter().position(|c| names_column("", c.number, key)))
+}
+
+/// Whether a mapping key names a column: its name (case-insensitive, with or without its unit
+/// suffix) or its 1-based number (0: none).
+fn names_column(name: &str, number: usize, key: &str) -> bool {
+    let key = key.trim();
+    (!name.is_empty()
+        && (name.trim().eq_ignore_ascii_case(key)
+            || strip_unit_suffix(name).0.eq_ignore_ascii_case(key)))
+        || (number > 0 && key.parse() == Ok(number))
 }
 
 /// The fit needs the hip and the knee of at least one leg.
@@ -346,18 +379,18 @@ fn require_a_full_side(
 /// Sample times: the file's time column when it has one, otherwise the caller's rate, otherwise
 /// the header's. A stated rate that disagrees with the time column is reported, not obeyed.
 fn time_axis(
-    time: Option<Vec<f64>>,
+    time: Option<(Vec<f64>, TimeSource)>,
     samples: usize,
     header_rate: Option<f64>,
     caller_rate: Option<f64>,
     warnings: &mut Vec<Warning>,
-) -> Result<(Vec<f64>, f64), ImportError> {
+) -> Result<(Vec<f64>, f64, TimeSource), ImportError> {
     for rate_hz in [header_rate, caller_rate].into_iter().flatten() {
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(ImportError::InvalidSampleRate { rate_hz });
         }
     }
-    if let Some(times) = time {
+    if let Some((times, source)) = time {
         let rate = validate::stepping_rate_hz(&times)
             .unwrap_or(caller_rate.or(header_rate).unwrap_or(0.0));
         for (who, stated) in [("caller", caller_rate), ("file header", header_rate)] {
@@ -380,12 +413,12 @@ fn time_axis(
                 .into_iter()
                 .flatten()
                 .find(|stated| (stated - rate).abs() <= 0.01 * rate);
-            return Ok((times, agreeing.unwrap_or(rate)));
+            return Ok((times, agreeing.unwrap_or(rate), source));
         }
         // A single sample: no step to measure, so a stated rate or nothing.
-        return Ok((times, caller_rate.or(header_rate).unwrap_or(1.0)));
+        return Ok((times, caller_rate.or(header_rate).unwrap_or(1.0), source));
     }
-    let rate = match (caller_rate, header_rate) {
+    let (rate, source) = match (caller_rate, header_rate) {
         (Some(caller), Some(header)) => {
             if (caller - header).abs() > 1e-9 * header {
                 warnings.push(Warning::new(
@@ -393,11 +426,12 @@ fn time_axis(
                     format!("the file header states {header} Hz; the caller's {caller} Hz is used"),
                 ));
             }
-            caller
+            (caller, TimeSource::CallerRate)
         }
-        (Some(rate), None) | (None, Some(rate)) => rate,
+        (Some(rate), None) => (rate, TimeSource::CallerRate),
+        (None, Some(rate)) => (rate, TimeSource::FileRate),
         (None, None) => return Err(ImportError::MissingSampleRate),
     };
     let times = (0..samples).map(|i| i as f64 / rate).collect();
-    Ok((times, rate))
+    Ok((times, rate, source))
 }

@@ -11,7 +11,7 @@
 use super::assemble::{self, RawColumn, RawTable, angle_units_word};
 use super::c3d_format::{C3dFile, PointLayout};
 use super::error::{ImportError, Position};
-use super::recording::{EventKind, Format, GaitEvent, ImportOptions, Recording};
+use super::recording::{EventKind, Format, GaitEvent, ImportOptions, Recording, TimeSource};
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 
@@ -37,6 +37,11 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
         columns,
         time: Some(time),
         time_column: 0,
+        time_source: Some(if file_rate.is_some() {
+            TimeSource::FileRate
+        } else {
+            TimeSource::CallerRate
+        }),
         rate_hz: file_rate,
         file_units,
         row_lines: None,

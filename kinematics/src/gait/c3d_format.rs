@@ -97,7 +97,7 @@ impl<'a> C3dFile<'a> {
     pub(crate) fn parse(bytes: &'a [u8]) -> Result<C3dFile<'a>, ImportError> {
         let [parameter_block, magic] = take::<2>(bytes, 0, "the header")?;
         if magic != 0x50 {
-            return Err(invalid("byte 2 of the header is not 0x50", 1));
+            return Err(ImportError::NotC3d { found: magic });
         }
         if parameter_block < 2 {
             return Err(invalid(

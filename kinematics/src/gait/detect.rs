@@ -21,9 +21,20 @@
 //!    at the anchor (mostly the anchor's own stride; the first anchor uses the next interval).
 //!
 //! Measured accuracy is in `docs/gait.md` and asserted by `tests/gait_detection.rs`.
+//!
+//! Below [`MIN_DETECTION_RATE_HZ`] the swing peak and the steep extension after it are a few
+//! samples wide and the method is refused: at 10 Hz heel strikes came out up to 22 % of the
+//! cycle wrong, at 3 to 5 Hz the strides themselves were wrong (2.6 s for 0.9 s), with no sign
+//! of failure.
+
+use super::error::{seconds, significant};
 
 /// Heel contact follows the knee's terminal-swing minimum by this fraction of the cycle.
 pub const HEEL_STRIKE_AFTER_EXTENSION: f64 = 0.03;
+
+/// Detection refuses recordings sampled more slowly (the low end of the rates gait
+/// instruments use; see the module notes).
+pub(crate) const MIN_DETECTION_RATE_HZ: f64 = 20.0;
 
 const MIN_PERIOD_S: f64 = 0.5;
 const MAX_PERIOD_S: f64 = 3.0;
@@ -32,7 +43,11 @@ const MEAN_STRIDE_POINTS: usize = 200;
 
 /// Heel strikes from knee flexion (degrees) sampled at `times`; Err says why none were found.
 pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<Vec<f64>, String> {
-    let period_s = stride_period(knee, rate_hz)?;
+    let duration_s = match (times.first(), times.last()) {
+        (Some(first), Some(last)) => last - first,
+        _ => 0.0,
+    };
+    let period_s = stride_period(knee, rate_hz, duration_s)?;
     let smooth = smooth(knee, ((0.02 * period_s * rate_hz).round() as usize).max(1));
     let peaks = swing_peaks(times, &smooth, period_s);
     let anchors: Vec<f64> = peaks
@@ -73,8 +88,20 @@ pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<
     Ok(heel_strikes)
 }
 
-/// The stride period from the autocorrelation of the decimated, detrended curve.
-fn stride_period(values: &[f64], rate_hz: f64) -> Result<f64, String> {
+/// The stride period from the autocorrelation of the decimated, detrended curve. `duration_s`
+/// is the recording's, for the messages.
+fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, String> {
+    if rate_hz.is_nan() || rate_hz < MIN_DETECTION_RATE_HZ {
+        return Err(format!(
+            "{} samples over {}: one every {}, too coarse to follow a stride of \
+             {MIN_PERIOD_S} to {MAX_PERIOD_S} s (detection needs at least {MIN_DETECTION_RATE_HZ} \
+             Hz; this is {} Hz)",
+            values.len(),
+            seconds(duration_s),
+            seconds(1.0 / rate_hz),
+            significant(rate_hz)
+        ));
+    }
     let factor = ((rate_hz / DECIMATED_RATE_HZ).floor() as usize).max(1);
     let dt = factor as f64 / rate_hz;
     let mut x: Vec<f64> = values
@@ -87,8 +114,9 @@ fn stride_period(values: &[f64], rate_hz: f64) -> Result<f64, String> {
     let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor() as usize;
     if max_lag < min_lag + 2 {
         return Err(format!(
-            "the recording ({:.2} s) is too short to show a stride",
-            n as f64 * dt
+            "the recording lasts {}, too short to show a stride of {MIN_PERIOD_S} to \
+             {MAX_PERIOD_S} s",
+            seconds(duration_s)
         ));
     }
     let r: Vec<f64> = (min_lag - 1..=max_lag + 1)
@@ -102,7 +130,11 @@ fn stride_period(values: &[f64], rate_hz: f64) -> Result<f64, String> {
         .map(|&i| r[i])
         .fold(f64::NEG_INFINITY, f64::max);
     let Some(&i) = peaks.iter().find(|&&i| r[i] >= 0.8 * best && r[i] > 0.3) else {
-        return Err("the knee curve does not repeat: no gait rhythm was found".into());
+        return Err(format!(
+            "the knee curve does not repeat with a stride of {MIN_PERIOD_S} to {MAX_PERIOD_S} s \
+             over the recording's {}: no gait rhythm was found",
+            seconds(duration_s)
+        ));
     };
     let offset = parabola_vertex(r[i - 1], r[i], r[i + 1]);
     Ok((min_lag - 1 + i) as f64 * dt + offset * dt)
@@ -267,5 +299,71 @@ pub(crate) fn median(values: &[f64]) -> f64 {
         sorted[mid]
     } else {
         0.5 * (sorted[mid - 1] + sorted[mid])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A knee-like periodic curve: `stride_s` per cycle, `samples` at `rate_hz`.
+    fn walk(rate_hz: f64, samples: usize, stride_s: f64) -> (Vec<f64>, Vec<f64>) {
+        let times: Vec<f64> = (0..samples).map(|i| i as f64 / rate_hz).collect();
+        let knee = times
+            .iter()
+            .map(|t| {
+                let phase = (t / stride_s).fract();
+                30.0 + 25.0 * (std::f64::consts::TAU * phase).sin()
+            })
+            .collect();
+        (times, knee)
+    }
+
+    fn failure(rate_hz: f64, samples: usize, stride_s: f64) -> String {
+        let (times, knee) = walk(rate_hz, samples, stride_s);
+        heel_strikes(&times, &knee, rate_hz).unwrap_err()
+    }
+
+    #[test]
+    fn a_long_coarse_recording_is_not_called_short() {
+        // A millisecond time column read as seconds: 661 samples, 10 "s" apart.
+        let reason = failure(0.1, 661, 1100.0);
+        assert!(!reason.contains("too short"), "{reason}");
+        assert!(
+            reason.contains("661 samples over 6600 s: one every 10 s, too coarse"),
+            "{reason}"
+        );
+        assert!(failure(0.5, 600, 2.2).contains("over 1198 s: one every 2 s, too coarse"));
+        let absurd = failure(1e-30, 600, 1.1e30);
+        assert!(absurd.contains("over 5.99e32 s"), "{absurd}");
+    }
+
+    #[test]
+    fn a_short_recording_states_its_real_duration() {
+        // 600 samples at 100 kHz last 0.00599 s (not one decimated sample's 0.02 s).
+        let reason = failure(1e5, 600, 1.1);
+        assert_eq!(
+            reason,
+            "the recording lasts 0.00599 s, too short to show a stride of 0.5 to 3 s"
+        );
+        let reason = failure(1e9, 600, 1.1);
+        assert!(reason.contains("lasts 5.99e-7 s, too short"), "{reason}");
+    }
+
+    #[test]
+    fn no_rhythm_in_strides_of_half_a_second_to_three() {
+        // A 6 s stride: periodic, but slower than any walk.
+        let reason = failure(100.0, 3000, 6.0);
+        assert!(
+            reason
+                .contains("does not repeat with a stride of 0.5 to 3 s over the recording's 30 s"),
+            "{reason}"
+        );
+    }
+
+    #[test]
+    fn a_walk_at_the_lowest_rate_is_still_detected() {
+        let (times, knee) = walk(MIN_DETECTION_RATE_HZ, 400, 1.1);
+        assert!(heel_strikes(&times, &knee, MIN_DETECTION_RATE_HZ).is_ok());
     }
 }

@@ -18,8 +18,13 @@ pub const MAX_ABS_ANGLE_DEG: f64 = 180.0;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Position {
-    /// 1-based line and column (field) of a text file.
-    Cell { line: usize, column: usize },
+    /// 1-based line and column (field) of a text file, and the column's name (its number
+    /// as text when the file has no column-name line).
+    Cell {
+        line: usize,
+        column: usize,
+        column_name: String,
+    },
     /// A channel as the file labels it, and the 0-based sample index.
     Sample { channel: String, sample: usize },
 }
@@ -27,7 +32,17 @@ pub enum Position {
 impl fmt::Display for Position {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Position::Cell { line, column } => write!(f, "line {line}, column {column}"),
+            Position::Cell {
+                line,
+                column,
+                column_name,
+            } => {
+                write!(f, "line {line}, column {column}")?;
+                if *column_name != column.to_string() {
+                    write!(f, " ({column_name})")?;
+                }
+                Ok(())
+            }
             Position::Sample { channel, sample } => {
                 write!(f, "channel {channel}, sample {sample}")
             }
@@ -64,11 +79,15 @@ pub enum ImportError {
         time_s: f64,
     },
     #[error(
-        "missing required channels: {} (found: {}; unrecognised columns: {}); map a column \
-         explicitly with COLUMN=CHANNEL",
-        missing.join(", "), list_or_none(found), list_or_none(unrecognised_columns)
+        "the analysis needs hip and knee flexion of at least one side; {}; columns not \
+         recognised: {}; map a column to a channel explicitly (map COLUMN=CHANNEL, --map on \
+         the command line)",
+        missing_channels_found(missing, found),
+        list_or_none(unrecognised_columns)
     )]
     MissingChannels {
+        /// Channels that would complete a side: the partner of each one found, or all four
+        /// when none was found (either side's pair is enough).
         missing: Vec<String>,
         found: Vec<String>,
         unrecognised_columns: Vec<String>,
@@ -81,15 +100,15 @@ pub enum ImportError {
         found: usize,
         line: usize,
     },
-    #[error("{at} ({channel}): {value_deg:.1} degrees is beyond plus or minus 180 degrees")]
+    #[error("{at}: {value_deg:.1} degrees of {channel} is beyond plus or minus 180 degrees")]
     AngleOutOfRange {
         at: Position,
         channel: String,
         value_deg: f64,
     },
     #[error(
-        "no sample rate: the file has no time column and no rate in its header; give the rate \
-         (in Hz)"
+        "no sample rate: the file has no time column and no rate in its header; state the \
+         sample rate in Hz (rate, --rate HZ on the command line)"
     )]
     MissingSampleRate,
     #[error("sample rate {rate_hz} Hz is not a positive finite number")]
@@ -103,8 +122,18 @@ pub enum ImportError {
     #[error("mapped column {column:?} is not in the file (columns: {})", available.join(", "))]
     MappedColumnNotFound {
         column: String,
+        /// Every column of the file, the time column included.
         available: Vec<String>,
     },
+    #[error(
+        "mapped column {column:?} is {}, not an angle; map an angle column to the channel",
+        if column.trim().eq_ignore_ascii_case(time_column) {
+            "the file's time column".to_string()
+        } else {
+            format!("the file's time column, {time_column:?}")
+        }
+    )]
+    MappedTimeColumn { column: String, time_column: String },
     #[error("channel {channel} comes from two columns: {} and {}", columns[0], columns[1])]
     DuplicateChannel {
         channel: String,
@@ -112,8 +141,24 @@ pub enum ImportError {
     },
     #[error("line {line}: {reason}")]
     InvalidHeader { line: usize, reason: String },
-    #[error("not a readable C3D file: {reason} (byte {offset})")]
+    #[error(
+        "not a C3D file: byte 2 must be 0x50 (the C3D signature), found 0x{found:02X}; if it is \
+         a text or OpenSim file, state its format (format csv or mot, --format on the command \
+         line)"
+    )]
+    NotC3d { found: u8 },
+    /// `offset`: where in the file, in bytes from its start (0-based).
+    #[error("not a readable C3D file: {reason} (at byte offset {offset})")]
     InvalidC3d { reason: String, offset: usize },
+}
+
+/// `found hip_flexion_left; add knee_flexion_left`, `found none of hip_flexion_left, ...`.
+fn missing_channels_found(missing: &[String], found: &[String]) -> String {
+    if found.is_empty() {
+        format!("found none of {}", missing.join(", "))
+    } else {
+        format!("found {}; add {}", found.join(", "), missing.join(" or "))
+    }
 }
 
 fn list_or_none(items: &[String]) -> String {
@@ -129,10 +174,66 @@ fn list_or_none(items: &[String]) -> String {
 pub enum AnalysisError {
     #[error("no complete gait cycle: {reason}")]
     NoCompleteCycle { reason: String },
-    #[error("heel-strike event {index} ({time_s} s): {reason}")]
+    /// `event`: the heel strike's 1-based place in the caller's list.
+    #[error("heel-strike event {event} ({time_s} s): {reason}")]
     InvalidEvent {
-        index: usize,
+        event: usize,
         time_s: f64,
         reason: String,
     },
+    /// Every given heel strike is for a side the recording does not have. `events`: their
+    /// 1-based places in the caller's list.
+    #[error("none of the given heel strikes applies: {reason}")]
+    NoApplicableEvent { events: Vec<usize>, reason: String },
+}
+
+/// A duration for a message: three significant digits, in exponent form when far from the
+/// seconds-to-hours scale (`0.00599 s`, `6610 s`, `5.99e-7 s`, `6e32 s`).
+pub(crate) fn seconds(s: f64) -> String {
+    format!("{} s", significant(s))
+}
+
+/// A number to three significant digits, in exponent form below 0.001 or from 1e6.
+pub(crate) fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let magnitude = x.abs().log10().floor();
+    if !(-3.0..6.0).contains(&magnitude) {
+        let text = format!("{x:.2e}");
+        // 6.00e32 -> 6e32, 5.90e-7 -> 5.9e-7.
+        return match text.split_once('e') {
+            Some((mantissa, exponent)) if mantissa.contains('.') => format!(
+                "{}e{exponent}",
+                mantissa.trim_end_matches('0').trim_end_matches('.')
+            ),
+            _ => text,
+        };
+    }
+    let decimals = (2.0 - magnitude).max(0.0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_at_their_scale() {
+        assert_eq!(seconds(0.00599), "0.00599 s");
+        assert_eq!(seconds(5.99e-7), "5.99e-7 s");
+        assert_eq!(seconds(6610.0), "6610 s");
+        assert_eq!(seconds(11.99), "12 s");
+        assert_eq!(seconds(1.1), "1.1 s");
+        assert_eq!(seconds(5.99e32), "5.99e32 s");
+        assert_eq!(seconds(6.0e32), "6e32 s");
+        assert_eq!(significant(0.5), "0.5");
+        assert_eq!(significant(100000.0), "100000");
+        assert_eq!(significant(1e9), "1e9");
+    }
 }

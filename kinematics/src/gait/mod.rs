@@ -53,7 +53,7 @@ pub use error::{
 };
 pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{
-    AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, Recording,
+    AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, Recording, TimeSource,
 };
 pub use warning::{Warning, WarningCode};
 

@@ -78,6 +78,21 @@ pub struct GaitEvent {
     pub time_s: f64,
 }
 
+/// Where the sample times came from, so a message about them can name what to fix.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TimeSource {
+    /// The file's time column, by name; `milliseconds` when its name says so (`time (ms)`,
+    /// `time_ms`) and it was scaled to seconds.
+    Column { name: String, milliseconds: bool },
+    /// The rate the caller stated (`rate`, `--rate`).
+    CallerRate,
+    /// The rate the file states: a header line, OpenSim `DataRate`, C3D `POINT:RATE`.
+    FileRate,
+    /// Times given with a recording built in code ([`Recording::new`]).
+    Given,
+}
+
 /// Where a channel came from, for summaries and error messages.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChannelSource {
@@ -96,6 +111,7 @@ pub struct Recording {
     pub sample_rate_hz: f64,
     /// Seconds, strictly increasing.
     pub times_s: Vec<f64>,
+    pub time_source: TimeSource,
     /// Degrees, flexion (dorsiflexion) positive.
     pub channels: BTreeMap<Channel, Vec<f64>>,
     pub sources: Vec<ChannelSource>,
@@ -124,6 +140,7 @@ impl Recording {
             columns,
             time: Some(times_s),
             time_column: 0,
+            time_source: Some(TimeSource::Given),
             rate_hz: None,
             file_units: None,
             row_lines: None,

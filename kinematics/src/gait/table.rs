@@ -156,6 +156,7 @@ fn parse_cell(
             at: Position::Cell {
                 line,
                 column: column + 1,
+                column_name: names[column].clone(),
             },
             text: field.to_string(),
         }),

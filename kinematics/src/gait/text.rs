@@ -4,7 +4,7 @@
 
 use super::assemble::{self, RawColumn, RawTable, angle_units_word, strip_unit_suffix};
 use super::error::{ImportError, MAX_CHANNELS};
-use super::recording::{AngleUnits, Format, ImportOptions, Recording};
+use super::recording::{AngleUnits, Format, ImportOptions, Recording, TimeSource};
 use super::table::{self, NamesLine, Table};
 
 pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
@@ -54,6 +54,7 @@ pub(crate) fn raw_table(
         });
     }
     let mut time = None;
+    let mut time_source = None;
     let mut raw_columns = Vec::with_capacity(channel_count);
     for (index, (name, mut values)) in names.into_iter().zip(columns).enumerate() {
         if Some(index) == time_index {
@@ -62,6 +63,10 @@ pub(crate) fn raw_table(
                 values.iter_mut().for_each(|t| *t *= scale);
             }
             time = Some(values);
+            time_source = Some(TimeSource::Column {
+                name,
+                milliseconds: scale != 1.0,
+            });
             continue;
         }
         let unit = strip_unit_suffix(&name).1;
@@ -77,6 +82,7 @@ pub(crate) fn raw_table(
         columns: raw_columns,
         time,
         time_column: time_index.map_or(0, |i| i + 1),
+        time_source,
         rate_hz,
         file_units,
         row_lines: Some(row_lines),

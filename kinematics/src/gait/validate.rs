@@ -2,8 +2,8 @@
 //! soft ones that become warnings: gaps, atypical values, radians posing as degrees,
 //! implausible rates.
 
-use super::error::{ImportError, Position};
-use super::recording::Recording;
+use super::error::{ImportError, Position, seconds, significant};
+use super::recording::{Format, Recording, TimeSource};
 use super::warning::{Warning, WarningCode};
 
 /// A step longer than this many nominal steps is a gap (dropped samples, a paused logger).
@@ -55,14 +55,8 @@ pub(crate) fn recording_warnings(
 ) -> Vec<Warning> {
     let mut warnings = Vec::new();
     let rate = recording.sample_rate_hz;
-    if !(PLAUSIBLE_RATE_HZ.0..=PLAUSIBLE_RATE_HZ.1).contains(&rate) {
-        warnings.push(Warning::new(
-            WarningCode::ImplausibleSampleRate,
-            format!(
-                "sample rate {rate:.3} Hz is outside the {}..{} Hz that gait instruments use",
-                PLAUSIBLE_RATE_HZ.0, PLAUSIBLE_RATE_HZ.1
-            ),
-        ));
+    if let Some(message) = implausible_rate(recording) {
+        warnings.push(Warning::new(WarningCode::ImplausibleSampleRate, message));
     }
     if let Some(w) = gap_warning(&recording.times_s, rate, row_lines) {
         warnings.push(w);
@@ -96,6 +90,58 @@ pub(crate) fn recording_warnings(
         }
     }
     warnings
+}
+
+/// When the sample rate is outside what gait instruments use, a sentence saying so, where the
+/// rate came from and what to fix: a time column in milliseconds named as if in seconds (steps
+/// of about 1 to 10 units), a rate stated wrongly. None for a plausible rate.
+pub(crate) fn implausible_rate(recording: &Recording) -> Option<String> {
+    let rate = recording.sample_rate_hz;
+    let (low, high) = PLAUSIBLE_RATE_HZ;
+    if (low..=high).contains(&rate) {
+        return None;
+    }
+    let step = 1.0 / rate;
+    let remedy = match &recording.time_source {
+        TimeSource::Column {
+            name,
+            milliseconds: false,
+        } if rate < low && (1000.0 / high..=1000.0 / low).contains(&step) => format!(
+            "the time column {name:?} steps by {} per sample over {}, more like milliseconds \
+             than seconds: if it is in milliseconds, say so in its name (`time (ms)` or \
+             `time_ms`)",
+            significant(step),
+            significant(recording.duration_s())
+        ),
+        TimeSource::Column {
+            name,
+            milliseconds: true,
+        } if rate > high && (low..=high).contains(&(rate / 1000.0)) => format!(
+            "the time column {name:?} is read as milliseconds (its name says so) and steps by \
+             {} ms: if it is in seconds, name it `time` or `time (s)`",
+            significant(1000.0 * step)
+        ),
+        TimeSource::Column { name, .. } => format!(
+            "the time column {name:?} steps by {} per sample: check its unit (`time (s)` or \
+             `time (ms)` states it)",
+            seconds(step)
+        ),
+        TimeSource::CallerRate => {
+            "check the sample rate the caller stated (rate, --rate HZ on the command line)".into()
+        }
+        TimeSource::FileRate if recording.format == Format::C3d => {
+            "the rate is the file's own (POINT:RATE): check how the file was exported".into()
+        }
+        TimeSource::FileRate => "the rate is the one the file states: if it is wrong, state the \
+             sample rate (rate, --rate HZ on the command line)"
+            .into(),
+        TimeSource::Given => "check the sample times the recording was built with".into(),
+    };
+    Some(format!(
+        "the sample rate, {} Hz, is outside the {low} to {high} Hz that gait instruments use: \
+         {remedy}",
+        significant(rate)
+    ))
 }
 
 fn gap_warning(times: &[f64], rate_hz: f64, row_lines: Option<&[usize]>) -> Option<Warning> {

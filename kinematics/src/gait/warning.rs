@@ -22,6 +22,8 @@ pub enum WarningCode {
     IgnoredColumns,
     /// Events of the file or the caller that were not heel strikes, or not usable.
     IgnoredEvents,
+    /// Cycles shorter or longer than a walk's (0.4 to 4 s): the heel strikes are likely wrong.
+    ImplausibleCycleDuration,
     /// A side has channels but no cycles could be found for it.
     SideNotAnalysed,
     /// Only one complete cycle: its mean has no spread.

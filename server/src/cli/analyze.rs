@@ -46,9 +46,9 @@ fn summary(name: &str, recording: &Recording, analysis: &GaitAnalysis) -> String
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{name}: {} channels, {} samples at {:.3} Hz ({:.2} s)",
-        analysis.channels.len(),
-        recording.samples(),
+        "{name}: {}, {} at {:.3} Hz ({:.2} s)",
+        count(analysis.channels.len(), "channel"),
+        count(recording.samples(), "sample"),
         analysis.sample_rate_hz,
         analysis.duration_s
     );
@@ -63,16 +63,19 @@ fn summary(name: &str, recording: &Recording, analysis: &GaitAnalysis) -> String
             };
             let _ = writeln!(
                 s,
-                "{side}: {} cycles from {source} heel strikes, {left_out} left out of the mean",
-                cycles.len()
+                "{side}: {} from {source} heel strikes, {left_out} left out of the mean",
+                count(cycles.len(), "cycle")
             );
         }
     }
     let d = &analysis.cycle_duration_s;
     let _ = writeln!(
         s,
-        "cadence {:.1} steps/min; cycle {:.3} s (SD {:.3}, {} cycles)",
-        analysis.cadence_steps_per_min, d.mean, d.sd, d.count
+        "cadence {:.1} steps/min; cycle {:.3} s (SD {:.3}, {})",
+        analysis.cadence_steps_per_min,
+        d.mean,
+        d.sd,
+        count(d.count, "cycle")
     );
     for (channel, rom) in &analysis.range_of_motion_deg {
         let _ = writeln!(s, "range of motion {channel}: {rom:.1} deg");
@@ -88,4 +91,13 @@ fn summary(name: &str, recording: &Recording, analysis: &GaitAnalysis) -> String
         let _ = writeln!(s, "warning: {}", w.message);
     }
     s
+}
+
+/// `1 cycle`, `2 cycles`.
+fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
 }
