@@ -3,7 +3,11 @@
 use kinematics::mechanism::{Dimension, Geometry, GeometryError, Joints, Point, Side, SweepError};
 use proptest::prelude::*;
 
-/// Every dimension scaled by a factor near 1: lengths up to ±8 %, pivots up to ±3 %.
+/// Every dimension scaled by a factor near 1 (lengths up to ±8 %, pivots up to ±3 %), kept
+/// when it assembles over the whole turn with some room: every dyad above 15 degrees of
+/// transmission and 1 mm of margin on a 0.5-degree grid. Closer to a dead point the linkage
+/// is still valid, but finite differences stop being a fair check of the analytic rates
+/// (their truncation error grows with the higher derivatives there).
 fn geometry() -> impl Strategy<Value = Geometry> {
     prop::collection::vec(-1.0f64..1.0, 14).prop_filter_map("does not assemble", |u| {
         let reference = Geometry::reference().values();
@@ -13,7 +17,8 @@ fn geometry() -> impl Strategy<Value = Geometry> {
             values[k] = reference[k] * (1.0 + spread * u[k]);
         }
         let g = Geometry::new(values).ok()?;
-        g.sweep(Side::Left, 72, -2.0).ok().map(|_| g)
+        let turn = g.sweep(Side::Left, 720, -2.0).ok()?;
+        (turn.min_transmission_deg() > 15.0 && turn.min_margin_mm() > 1.0).then_some(g)
     })
 }
 
@@ -61,32 +66,40 @@ proptest! {
     ) {
         let phi = crank.to_radians();
         let (_, m) = g.pose_with_motion(phi, omega).unwrap();
-        // Angles as functions of time t, with phi(t) = phi + omega t.
+        // Hip, knee and foot as functions of time t, with phi(t) = phi + omega t.
         let at = |t: f64| {
             let p = g.pose(phi + omega * t).unwrap();
-            (p.hip_flexion_deg, p.knee_flexion_deg, p.joints.m)
+            [p.hip_flexion_deg, p.knee_flexion_deg, p.joints.m.x, p.joints.m.y]
         };
-        let h = 1e-5 / omega.abs();
-        let (hp, kp, mp) = at(h);
-        let (hm, km, mm) = at(-h);
-        let (h0, k0, _) = at(0.0);
-        let rate_tol = |scale: f64| 1e-6 * (1.0 + scale.abs());
-        prop_assert!((m.hip_rate_deg_s - (hp - hm) / (2.0 * h)).abs() < rate_tol(m.hip_rate_deg_s));
-        prop_assert!((m.knee_rate_deg_s - (kp - km) / (2.0 * h)).abs() < rate_tol(m.knee_rate_deg_s));
-        let foot = (1.0 / (2.0 * h)) * (mp - mm);
-        prop_assert!((m.foot_velocity_mm_s - foot).norm() < rate_tol(m.foot_velocity_mm_s.norm()));
-
-        let h = 1e-3 / omega.abs();
-        let (hp, kp, mp) = at(h);
-        let (hm, km, mm) = at(-h);
-        let (_, _, m0) = at(0.0);
-        let acc_tol = |scale: f64| 1e-4 * (1.0 + scale.abs());
-        let hip_fd = (hp - 2.0 * h0 + hm) / (h * h);
-        let knee_fd = (kp - 2.0 * k0 + km) / (h * h);
-        prop_assert!((m.hip_accel_deg_s2 - hip_fd).abs() < acc_tol(m.hip_accel_deg_s2), "{} vs {hip_fd}", m.hip_accel_deg_s2);
-        prop_assert!((m.knee_accel_deg_s2 - knee_fd).abs() < acc_tol(m.knee_accel_deg_s2), "{} vs {knee_fd}", m.knee_accel_deg_s2);
-        let foot_acc = (1.0 / (h * h)) * (mp - 2.0 * m0 + mm);
-        prop_assert!((m.foot_acceleration_mm_s2 - foot_acc).norm() < acc_tol(m.foot_acceleration_mm_s2.norm()));
+        let zero = at(0.0);
+        // Central differences with Richardson extrapolation ((4 D(h/2) - D(h)) / 3): an error
+        // of order h^4, so the comparison is not dominated by the differences' own error.
+        let first = |h: f64| {
+            let (p, m) = (at(h), at(-h));
+            [0, 1, 2, 3].map(|i| (p[i] - m[i]) / (2.0 * h))
+        };
+        let second = |h: f64| {
+            let (p, m) = (at(h), at(-h));
+            [0, 1, 2, 3].map(|i| (p[i] - 2.0 * zero[i] + m[i]) / (h * h))
+        };
+        let richardson = |d: &dyn Fn(f64) -> [f64; 4], h: f64| {
+            let (coarse, fine) = (d(h), d(h / 2.0));
+            [0, 1, 2, 3].map(|i| (4.0 * fine[i] - coarse[i]) / 3.0)
+        };
+        let rate = richardson(&first, 1e-4 / omega.abs());
+        let accel = richardson(&second, 2e-3 / omega.abs());
+        let close = |analytic: f64, fd: f64, scale: f64| (analytic - fd).abs() <= 1e-6 * (1.0 + scale);
+        // Scales: a rate is about omega x (degrees or mm per radian of crank), an acceleration
+        // omega squared x that.
+        let (w1, w2) = (omega.abs(), omega * omega);
+        prop_assert!(close(m.hip_rate_deg_s, rate[0], w1 * 100.0), "hip rate {} vs {}", m.hip_rate_deg_s, rate[0]);
+        prop_assert!(close(m.knee_rate_deg_s, rate[1], w1 * 100.0), "knee rate {} vs {}", m.knee_rate_deg_s, rate[1]);
+        prop_assert!(close(m.foot_velocity_mm_s.x, rate[2], w1 * 500.0));
+        prop_assert!(close(m.foot_velocity_mm_s.y, rate[3], w1 * 500.0));
+        prop_assert!(close(m.hip_accel_deg_s2, accel[0], w2 * 1000.0), "hip accel {} vs {}", m.hip_accel_deg_s2, accel[0]);
+        prop_assert!(close(m.knee_accel_deg_s2, accel[1], w2 * 1000.0), "knee accel {} vs {}", m.knee_accel_deg_s2, accel[1]);
+        prop_assert!(close(m.foot_acceleration_mm_s2.x, accel[2], w2 * 5000.0));
+        prop_assert!(close(m.foot_acceleration_mm_s2.y, accel[3], w2 * 5000.0));
     }
 
     /// Every apex stays on the reference side of its dyad's base line, and no joint moves
