@@ -398,3 +398,43 @@ fn a_missing_segment_is_estimated_from_height_and_said_so() {
             .any(|n| n.contains("estimated"))
     );
 }
+
+/// A profile whose box is mostly linkages that do not assemble: every seed still ends in the
+/// same valley (the settings along it differ; the match does not).
+#[test]
+fn a_wide_profile_gives_the_same_match_from_every_seed() {
+    let targets = winter_targets();
+    let mut profile = DeviceProfile::default();
+    for a in &mut profile.adjustable {
+        (a.min_mm, a.max_mm) = (1.0, 10_000.0);
+    }
+    let fits: Vec<_> = (0..8)
+        .map(|seed| {
+            let mut r = request(targets.legs.clone(), 450.0, 440.0, seed);
+            r.cadence_steps_per_min = targets.cadence_steps_per_min;
+            r.profile = profile.clone();
+            fit::fit(&r).unwrap()
+        })
+        .collect();
+    let rmse: Vec<f64> = fits.iter().map(|f| f.sides[0].combined_rmse_deg).collect();
+    let (lo, hi) = rmse.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    });
+    let evaluations: Vec<usize> = fits.iter().map(|f| f.optimizer.evaluations).collect();
+    let mut settings: Vec<String> = fits
+        .iter()
+        .map(|f| format!("{:?}", f.sides[0].setting))
+        .collect();
+    settings.dedup();
+    eprintln!(
+        "wide profile: combined RMSE {lo:.3}..{hi:.3} deg over 8 seeds, {} distinct setting(s) (first {}), evaluations {:?}",
+        settings.len(),
+        settings[0],
+        evaluations
+    );
+    assert!(hi <= 1.01 * lo, "{rmse:?}");
+    // Better than the default profile can do on the same cycle (the box contains it).
+    let mut r = request(targets.legs, 450.0, 440.0, 1);
+    r.cadence_steps_per_min = targets.cadence_steps_per_min;
+    assert!(hi <= fit::fit(&r).unwrap().sides[0].combined_rmse_deg + 1e-9);
+}
