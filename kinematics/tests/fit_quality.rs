@@ -425,6 +425,7 @@ fn a_wide_profile_gives_the_same_match_from_every_seed() {
         .iter()
         .map(|f| format!("{:?}", f.sides[0].setting))
         .collect();
+    settings.sort();
     settings.dedup();
     eprintln!(
         "wide profile: combined RMSE {lo:.3}..{hi:.3} deg over 8 seeds, {} distinct setting(s) (first {}), evaluations {:?}",
