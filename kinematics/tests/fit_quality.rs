@@ -253,6 +253,16 @@ fn both_legs_get_their_own_setting_on_one_motor_timing() {
         l.phase_deg,
         r.phase_deg
     );
+    // 0.47 is not the device's half cycle: the report says the right leg runs out of step.
+    assert_eq!(r.heel_strike_offset_cycles, offset);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("always half a cycle apart")),
+        "{:?}",
+        r.notes
+    );
+    assert!(!l.notes.iter().any(|n| n.contains("half a cycle apart")));
     let truth = right_phase.to_degrees().rem_euclid(360.0);
     assert!(
         (r.phase_deg - truth).abs() < 0.5,

@@ -184,7 +184,9 @@ fn two_sided_recording() -> (String, String) {
     let mut events = Vec::new();
     for c in 0..cycles {
         events.push(format!("L:{:.3}", c as f64 * cycle_s));
-        events.push(format!("R:{:.3}", (c as f64 + 0.5) * cycle_s));
+        // 0.47, not 0.5: at exactly half a cycle a timing error between the legs would cancel
+        // the half turn between their cranks and go unnoticed.
+        events.push(format!("R:{:.3}", (c as f64 + 0.47) * cycle_s));
     }
     (csv, events.join(","))
 }
@@ -217,6 +219,10 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
             "{side}: {rmse}"
         );
     }
+    // The recorded timing is reported, and how it was found.
+    let after = v["timing"]["right_after_left_cycles"].as_f64().unwrap();
+    assert!((after - 0.47).abs() < 1e-3, "{after}");
+    assert_eq!(v["timing"]["source"]["kind"], "within_left_cycles");
     // One shaft: cadence 100 steps/min is 50 motor rpm for both legs.
     assert!(
         (v["motor_rpm"].as_f64().unwrap() - 50.0).abs() < 0.1,
@@ -245,4 +251,64 @@ fn weights_and_limits_reach_the_fit() {
     let out = patient_fit(&["--knee-weight", "-1"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--knee-weight"));
+}
+
+#[test]
+fn a_femur_link_in_steps_is_snapped_and_the_offset_is_said() {
+    let profile = scratch(
+        "femur_in_steps.json",
+        br#"{"name": "telescopic femur", "adjustable": [
+            {"dimension": "FH", "min_mm": 300, "max_mm": 500, "step_mm": 10},
+            {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 1},
+            {"dimension": "HI", "min_mm": 60, "max_mm": 300, "step_mm": 1},
+            {"dimension": "DG", "min_mm": 200, "max_mm": 320, "step_mm": 1},
+            {"dimension": "DI", "min_mm": 250, "max_mm": 400, "step_mm": 1}]}"#,
+    );
+    let v = json(&winter_fit(&[
+        "--thigh-mm",
+        "316",
+        "--shank-mm",
+        "417",
+        "--mass-kg",
+        "70",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(v["setting"]["FH"], 320.0);
+    let notes = v["notes"].as_array().unwrap();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("4.0 mm off")),
+        "{notes:?}"
+    );
+    assert_eq!(v["body"]["mass_kg"], 70.0);
+    assert_eq!(v["segments"]["thigh_mm"], 316.0);
+}
+
+#[test]
+fn a_profile_that_fixes_everything_only_chooses_the_phase() {
+    let profile = scratch("fixed.json", br#"{"name": "fixed", "adjustable": []}"#);
+    let out = exofit(&[
+        "fit",
+        fixture("winter2009/sagittal_angles.csv").to_str().unwrap(),
+        "--map",
+        "hip_flex_filt6Hz_deg=hip_flexion_right",
+        "--map",
+        "knee_flex_filt6Hz_deg=knee_flexion_right",
+        "--thigh-mm",
+        "450",
+        "--shank-mm",
+        "440",
+        "--profile",
+        profile.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("nothing to adjust"), "{text}");
 }

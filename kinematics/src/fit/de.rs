@@ -76,6 +76,16 @@ pub(crate) fn minimize(
         fitness(x)
     };
 
+    if dim == 0 {
+        // Nothing to search: the one point there is.
+        let only = eval(&[]);
+        return Outcome {
+            ranked: vec![(Vec::new(), only)],
+            evaluations,
+            generations: 0,
+            converged: true,
+        };
+    }
     let mut pop: Vec<Vec<f64>> = seeds
         .iter()
         .take(np)

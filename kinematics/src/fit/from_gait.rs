@@ -1,6 +1,8 @@
 //! From a gait analysis to the fit's targets: which legs, their mean cycles, the cadence and
 //! the timing of the second leg against the first.
 
+use std::f64::consts::TAU;
+
 use serde::{Deserialize, Serialize};
 
 use super::{FitError, LegTarget};
@@ -24,6 +26,44 @@ pub enum SideChoice {
 pub struct GaitTargets {
     pub legs: Vec<LegTarget>,
     pub cadence_steps_per_min: f64,
+    /// For two legs: how the second leg's timing was found.
+    pub timing: Option<LegTiming>,
+}
+
+/// When the right heel strikes, in cycles after the left, and how that was found.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LegTiming {
+    pub right_after_left_cycles: f64,
+    pub source: TimingSource,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum TimingSource {
+    /// Right heel strikes inside the left cycles the analysis kept.
+    WithinLeftCycles { pairs: usize },
+    /// No right heel strike falls inside a kept left cycle (the sides were recorded apart):
+    /// each right strike's time after the nearest earlier left one, modulo the mean cycle.
+    AcrossCycles { strikes: usize },
+    /// Nothing to relate the sides by: half a cycle, symmetric walking, is assumed.
+    Assumed,
+}
+
+impl LegTiming {
+    /// A sentence for the clinician, when the timing is not simply measured.
+    pub fn note(&self) -> Option<String> {
+        match self.source {
+            TimingSource::WithinLeftCycles { .. } => None,
+            TimingSource::AcrossCycles { strikes } => Some(format!(
+                "No right heel strike falls inside a left cycle; the right leg's timing ({:.2} of a cycle after the left) comes from {strikes} right heel strikes taken modulo the mean cycle.",
+                self.right_after_left_cycles
+            )),
+            TimingSource::Assumed => Some(
+                "The recording does not relate the two sides in time; the right heel strike is assumed half a cycle after the left."
+                    .into(),
+            ),
+        }
+    }
 }
 
 /// Builds the fit's targets from the analysis' mean cycles.
@@ -53,11 +93,7 @@ pub fn targets_from_analysis(
     if let Some(&side) = sides.iter().find(|&&s| !recorded(s)) {
         return Err(missing(side));
     }
-    let offset = if sides.len() == 2 {
-        heel_strike_offset(analysis).unwrap_or(0.5)
-    } else {
-        0.0
-    };
+    let timing = (sides.len() == 2).then(|| leg_timing(analysis));
     let legs = sides
         .iter()
         .enumerate()
@@ -71,33 +107,84 @@ pub fn targets_from_analysis(
                 .mean_cycle(side, Joint::Knee)
                 .map(|c| c.to_vec())
                 .unwrap_or_default(),
-            heel_strike_offset_cycles: if k == 0 { 0.0 } else { offset },
+            heel_strike_offset_cycles: match (k, timing) {
+                (1, Some(t)) => t.right_after_left_cycles,
+                _ => 0.0,
+            },
         })
         .collect();
     Ok(GaitTargets {
         legs,
         cadence_steps_per_min: analysis.cadence_steps_per_min,
+        timing,
     })
 }
 
-/// Mean fraction of a left cycle from each left heel strike to the next right one (a
-/// circular mean, so 0.98 and 0.02 average to 0, not 0.5); `None` without such pairs.
-pub fn heel_strike_offset(analysis: &GaitAnalysis) -> Option<f64> {
-    let left = analysis.heel_strikes(Side::Left);
+/// When the right heel strikes relative to the left. Only the left cycles the analysis kept
+/// count (a pair of heel strikes spanning a gap or a missed strike is not a cycle); the mean is
+/// circular, so 0.98 and 0.02 average to 0, not 0.5.
+pub fn leg_timing(analysis: &GaitAnalysis) -> LegTiming {
     let right = analysis.heel_strikes(Side::Right);
-    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0);
-    for pair in left.windows(2) {
-        let (start, end) = (pair[0], pair[1]);
-        if let Some(&r) = right.iter().find(|&&r| r >= start && r < end) {
-            let angle = std::f64::consts::TAU * (r - start) / (end - start);
-            sx += angle.cos();
-            sy += angle.sin();
-            n += 1;
+    let cycles: Vec<_> = analysis.included_cycles(Side::Left).collect();
+    let within: Vec<f64> = cycles
+        .iter()
+        .filter_map(|c| {
+            right
+                .iter()
+                .find(|&&r| r >= c.start_s && r < c.end_s)
+                .map(|&r| (r - c.start_s) / c.duration_s)
+        })
+        .collect();
+    if !within.is_empty() {
+        return LegTiming {
+            right_after_left_cycles: circular_mean(&within),
+            source: TimingSource::WithinLeftCycles {
+                pairs: within.len(),
+            },
+        };
+    }
+    let left = analysis.heel_strikes(Side::Left);
+    let mean_cycle = cycles.iter().map(|c| c.duration_s).sum::<f64>() / cycles.len().max(1) as f64;
+    let across: Vec<f64> = right
+        .iter()
+        .filter_map(|&r| {
+            let before = left
+                .iter()
+                .copied()
+                .filter(|&l| l <= r)
+                .fold(f64::NAN, f64::max);
+            let start = if before.is_nan() {
+                *left.first()?
+            } else {
+                before
+            };
+            (mean_cycle > 0.0).then(|| ((r - start) / mean_cycle).rem_euclid(1.0))
+        })
+        .collect();
+    if across.is_empty() {
+        LegTiming {
+            right_after_left_cycles: 0.5,
+            source: TimingSource::Assumed,
+        }
+    } else {
+        LegTiming {
+            right_after_left_cycles: circular_mean(&across),
+            source: TimingSource::AcrossCycles {
+                strikes: across.len(),
+            },
         }
     }
+}
+
+/// Mean of fractions of a cycle on the circle, in [0, 1).
+fn circular_mean(fractions: &[f64]) -> f64 {
+    let (sx, sy) = fractions.iter().fold((0.0, 0.0), |(x, y), f| {
+        let a = TAU * f;
+        (x + a.cos(), y + a.sin())
+    });
     // rem_euclid can round a tiny negative up to exactly 1.0, which is 0 a cycle later.
-    let fraction = (sy.atan2(sx) / std::f64::consts::TAU).rem_euclid(1.0);
-    (n > 0).then_some(if fraction >= 1.0 { 0.0 } else { fraction })
+    let fraction = (sy.atan2(sx) / TAU).rem_euclid(1.0);
+    if fraction >= 1.0 { 0.0 } else { fraction }
 }
 
 fn describe(analysis: &GaitAnalysis) -> String {

@@ -10,7 +10,9 @@
 //! - `model`: residuals and constraint violations of a parameter vector (no search in it).
 //! - `de`: differential evolution, the global search; `rng`: its seeded generator.
 //! - `refine`: Levenberg-Marquardt with bound transforms, the local refinement.
-//! - `solve`: the sequence: search, refine, round to the device's steps, re-evaluate.
+//! - `solve`: the sequence: search, refine, round to the device's steps.
+//! - `report`: each leg's answer, recomputed for the rounded setting, with notes for the
+//!   clinician.
 //! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
 //! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`].
 //! - [`error`]: [`FitError`], each naming the field it is about.
@@ -22,6 +24,7 @@ pub mod from_gait;
 mod model;
 pub mod profile;
 mod refine;
+mod report;
 pub mod request;
 pub mod result;
 mod rng;
@@ -29,7 +32,9 @@ mod solve;
 
 pub use body::{BodyMeasurements, SegmentLengths};
 pub use error::FitError;
-pub use from_gait::{GaitTargets, SideChoice, heel_strike_offset, targets_from_analysis};
+pub use from_gait::{
+    GaitTargets, LegTiming, SideChoice, TimingSource, leg_timing, targets_from_analysis,
+};
 pub use profile::{Adjustable, DeviceProfile};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
 pub use result::{FitResult, SideFit};

@@ -48,9 +48,15 @@ impl Adjustable {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DeviceProfile {
+    /// Read without a name, a profile is not the reference design whatever else it omits.
+    #[serde(default = "unnamed")]
     pub name: String,
     pub base: Geometry,
     pub adjustable: Vec<Adjustable>,
+}
+
+fn unnamed() -> String {
+    "unnamed device profile".into()
 }
 
 impl Default for DeviceProfile {
@@ -148,6 +154,15 @@ impl DeviceProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_profile_read_without_a_name_is_not_called_the_reference() {
+        let p: DeviceProfile = serde_json::from_str(r#"{"base": {"BC": 50}}"#).unwrap();
+        assert_eq!(p.name, "unnamed device profile");
+        assert_eq!(p.base.get(Dimension::BC), 50.0);
+        assert_eq!(p.adjustable, DeviceProfile::default().adjustable);
+        assert!(serde_json::from_str::<DeviceProfile>(r#"{"adjustible": []}"#).is_err());
+    }
 
     #[test]
     fn snapping_and_neighbours_follow_the_holes() {

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::body::SegmentLengths;
+use super::body::{BodyMeasurements, SegmentLengths};
 use crate::mechanism::{CYCLE_POINTS, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.
@@ -76,6 +76,8 @@ pub struct SideFit {
     pub geometry: Geometry,
     /// The leg's crank angle phi1 at its heel strike (0 % of its cycle), degrees in [0, 360).
     pub phase_deg: f64,
+    /// Cycles from the first leg's heel strike to this leg's, as recorded (0 for the first).
+    pub heel_strike_offset_cycles: f64,
     /// Negative: clockwise, the walking direction (MECHANISM.md).
     pub crank_speed_rad_s: f64,
     pub motor_rpm: f64,
@@ -102,6 +104,8 @@ pub struct SideFit {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitResult {
     pub sides: Vec<SideFit>,
+    /// The body measurements as given (mass is recorded, not used by the kinematic fit).
+    pub body: BodyMeasurements,
     pub segments: SegmentLengths,
     pub profile: String,
     pub cadence_steps_per_min: f64,

@@ -1,7 +1,6 @@
 //! The fit, start to finish: validate, search globally, refine locally, round to the device's
 //! steps, re-evaluate, report.
 
-use std::collections::BTreeMap;
 use std::f64::consts::TAU;
 use std::time::Instant;
 
@@ -9,10 +8,11 @@ use super::de;
 use super::model::{Leg, Limits, Model};
 use super::profile::{Adjustable, DeviceProfile};
 use super::refine;
-use super::result::{self, CycleCurves, FitResult, OptimizerReport, Sensitivity, SideFit};
+use super::report;
+use super::result::{FitResult, OptimizerReport};
 use super::rng::SplitMix64;
 use super::{FitError, FitRequest};
-use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Side};
+use crate::mechanism::{CYCLE_POINTS, Dimension, Dyad, DyadCheck, DyadChecks, Sweep};
 
 /// Crank angles on which the chosen setting's constraints are checked before it is returned,
 /// and on which the reported margins are found (the search itself sees 100).
@@ -136,6 +136,14 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
         at_bound: at_bound(&model, &optimised, &setting),
         continuous_rmse_deg,
     };
+    let context = report::Context {
+        crank_speed_rad_s,
+        motor_rpm,
+        optimised: &optimised,
+        segments: &segments,
+        optimizer: &optimizer,
+        fine_grid: FINE_GRID,
+    };
     let mut sides = Vec::with_capacity(model.legs.len());
     for (k, target) in request.legs.iter().enumerate() {
         let g = model
@@ -144,17 +152,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
         let leg = &model.legs[k];
         let leg_phase =
             (motor_phase - TAU * leg.offset + leg.side.crank_offset_rad()).rem_euclid(TAU);
-        sides.push(side_fit(
-            leg,
-            &g,
-            leg_phase,
-            crank_speed_rad_s,
-            motor_rpm,
-            target,
-            &optimised,
-            &segments,
-            optimizer.clone(),
-        )?);
+        sides.push(report::leg_report(&context, leg, &g, leg_phase, target)?);
     }
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     let mut optimizer = optimizer;
@@ -164,6 +162,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
     }
     Ok(FitResult {
         sides,
+        body: request.body,
         segments,
         profile: profile.name.clone(),
         cadence_steps_per_min: request.cadence_steps_per_min,
@@ -175,13 +174,14 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
 }
 
 /// Population and generations grow with the number of dimensions and with `effort`; so does
-/// the patience of the stopping rule, so that a search of effort 50 runs about 50 times as many
-/// evaluations as the default instead of stopping where the default does.
+/// the patience of the stopping rule, so that a search of effort 50 runs far longer than the
+/// default instead of stopping where the default does (64 times the evaluations on Winter's
+/// cycle: docs/fit.md).
 fn search_settings(dims: usize, effort: f64) -> de::Settings {
     let scale = effort.sqrt();
     de::Settings {
         population: ((8 * dims).max(20) as f64 * scale).round() as usize,
-        max_generations: (200.0 * scale).round() as usize,
+        max_generations: ((50 * dims).max(200) as f64 * scale).round() as usize,
         tolerance: 1e-7,
         patience: (25.0 * effort).round() as usize,
         spread: 1e-2,
@@ -314,6 +314,31 @@ fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<Str
 }
 
 /// The error for a search that found nothing feasible, naming the leg that cannot be made so.
+/// The dyad furthest below the limits over the turn.
+fn tightest_dyad(turn: &Sweep, limits: &Limits) -> Dyad {
+    let shortfall = |check: fn(&DyadChecks) -> DyadCheck| {
+        turn.samples
+            .iter()
+            .map(|s| {
+                let c = check(&s.dyads);
+                (limits.min_margin_mm - c.margin_mm).max(0.0)
+                    + (limits.min_transmission_deg - c.transmission_deg).max(0.0)
+            })
+            .fold(0.0, f64::max)
+    };
+    [
+        (Dyad::C, shortfall(|d| d.c)),
+        (Dyad::G, shortfall(|d| d.g)),
+        (Dyad::I, shortfall(|d| d.i)),
+    ]
+    .into_iter()
+    .fold(
+        (Dyad::C, -1.0),
+        |best, (d, v)| if v > best.1 { (d, v) } else { best },
+    )
+    .0
+}
+
 fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
     let leg = (0..model.legs.len())
         .find(|&k| {
@@ -326,11 +351,15 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
     let closest = match model.geometry(leg, best) {
         None => "the profile's ranges give no valid linkage for this patient's FH and HM".into(),
         Some(g) => match g.sweep(side, FINE_GRID, -1.0) {
-            Ok(turn) => format!(
-                "the closest setting found reaches {:.1} deg transmission and {:.1} mm margin",
-                turn.min_transmission_deg(),
-                turn.min_margin_mm()
-            ),
+            Ok(turn) => {
+                let tightest = tightest_dyad(&turn, limits);
+                format!(
+                    "the closest setting found reaches {:.1} deg transmission and {:.1} mm margin, tightest at dyad {}",
+                    turn.min_transmission_deg(),
+                    turn.min_margin_mm(),
+                    tightest.describe()
+                )
+            }
             Err(e) => {
                 format!("the closest setting found does not assemble over the whole turn ({e})")
             }
@@ -342,167 +371,4 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
         min_margin_mm: limits.min_margin_mm,
         closest,
     }
-}
-
-/// The report of one leg, computed with the public sweep of the mechanism for the rounded
-/// setting: the figures are those of the setting the clinic will put on the device.
-#[allow(clippy::too_many_arguments)]
-fn side_fit(
-    leg: &Leg,
-    g: &Geometry,
-    phase: f64,
-    crank_speed_rad_s: f64,
-    motor_rpm: f64,
-    target: &super::LegTarget,
-    optimised: &[Adjustable],
-    segments: &super::body::SegmentLengths,
-    optimizer: OptimizerReport,
-) -> Result<SideFit, FitError> {
-    // Unreachable for a setting checked on the fine grid, but never a panic.
-    let assembly = |e: crate::mechanism::SweepError| FitError::Assembly {
-        side: leg.side,
-        message: e.to_string(),
-    };
-    let cycle = g
-        .cycle(leg.side, phase, crank_speed_rad_s)
-        .map_err(assembly)?;
-    let predicted = curves_of(&cycle);
-    let target_curves = CycleCurves {
-        hip_flexion_deg: target.hip_flexion_deg.clone(),
-        knee_flexion_deg: target.knee_flexion_deg.clone(),
-    };
-    let figures = result::figures(&target_curves, &predicted);
-    let turn = g
-        .sweep(leg.side, FINE_GRID, crank_speed_rad_s)
-        .map_err(assembly)?;
-
-    let mut setting = BTreeMap::new();
-    for a in optimised {
-        setting.insert(a.dimension.name().to_string(), g.get(a.dimension));
-    }
-    setting.insert("FH".into(), g.get(Dimension::FH));
-    setting.insert("HM".into(), g.get(Dimension::HM));
-
-    let sensitivity = optimised
-        .iter()
-        .map(|a| {
-            sensitivity(
-                leg,
-                g,
-                phase,
-                crank_speed_rad_s,
-                &target_curves,
-                a.dimension,
-            )
-        })
-        .collect();
-
-    let mut notes = notes(leg.side, &figures, segments);
-    let prefix = format!("{} ", leg.side);
-    for bound in optimizer
-        .at_bound
-        .iter()
-        .filter_map(|b| b.strip_prefix(&prefix))
-    {
-        notes.push(format!(
-            "{bound} is at the end of its range (the search pressed against it): a device with a longer range there might match better."
-        ));
-    }
-    Ok(SideFit {
-        side: leg.side,
-        setting,
-        geometry: *g,
-        phase_deg: phase.to_degrees().rem_euclid(360.0),
-        crank_speed_rad_s,
-        motor_rpm,
-        foot_path_mm: cycle.foot_path().collect(),
-        target_cycle: target_curves,
-        predicted_cycle: predicted,
-        rmse_deg: figures.rmse,
-        combined_rmse_deg: figures.combined_rmse,
-        max_error_deg: figures.max_error,
-        correlation: figures.correlation,
-        range_of_motion_deg: figures.range_of_motion,
-        min_transmission_deg: turn.min_transmission_deg(),
-        min_margin_mm: turn.min_margin_mm(),
-        sensitivity,
-        optimizer,
-        notes,
-    })
-}
-
-fn curves_of(cycle: &crate::mechanism::Sweep) -> CycleCurves {
-    CycleCurves {
-        hip_flexion_deg: cycle.samples.iter().map(|s| s.hip_flexion_deg).collect(),
-        knee_flexion_deg: cycle.samples.iter().map(|s| s.knee_flexion_deg).collect(),
-    }
-}
-
-fn sensitivity(
-    leg: &Leg,
-    g: &Geometry,
-    phase: f64,
-    crank_speed_rad_s: f64,
-    target: &CycleCurves,
-    dimension: Dimension,
-) -> Sensitivity {
-    let rmse_at = |delta: f64| {
-        let moved = g.with(dimension, g.get(dimension) + delta).ok()?;
-        let cycle = moved.cycle(leg.side, phase, crank_speed_rad_s).ok()?;
-        let f = result::figures(target, &curves_of(&cycle));
-        Some([f.rmse.hip, f.rmse.knee, f.combined_rmse])
-    };
-    let (plus, minus, here) = (rmse_at(1.0), rmse_at(-1.0), rmse_at(0.0));
-    let slope = |i: usize| match (plus, minus, here) {
-        (Some(p), Some(m), _) => Some(0.5 * (p[i] - m[i])),
-        (Some(p), None, Some(h)) => Some(p[i] - h[i]),
-        (None, Some(m), Some(h)) => Some(h[i] - m[i]),
-        _ => None,
-    };
-    Sensitivity {
-        dimension: dimension.name().to_string(),
-        hip_rmse_deg_per_mm: slope(0),
-        knee_rmse_deg_per_mm: slope(1),
-        combined_rmse_deg_per_mm: slope(2),
-    }
-}
-
-fn notes(side: Side, f: &result::Figures, segments: &super::body::SegmentLengths) -> Vec<String> {
-    let mut notes = Vec::new();
-    let rom = &f.range_of_motion;
-    notes.push(format!(
-        "{side} leg: the device moves the hip through {:.1} deg of the {:.1} deg recorded and the knee through {:.1} deg of {:.1} deg.",
-        rom.hip.predicted, rom.hip.target, rom.knee.predicted, rom.knee.target
-    ));
-    let (joint, peak) = if f.max_error.hip.error_deg.abs() >= f.max_error.knee.error_deg.abs() {
-        ("hip", f.max_error.hip)
-    } else {
-        ("knee", f.max_error.knee)
-    };
-    notes.push(format!(
-        "The largest difference is at the {joint}, {:+.1} deg at {} % of the cycle; RMSE is {:.1} deg at the hip and {:.1} deg at the knee.",
-        peak.error_deg, peak.at_percent, f.rmse.hip, f.rmse.knee
-    ));
-    if f.combined_rmse > 5.0 {
-        notes.push(
-            "This is as close as this device can come: one motor drives a fixed linkage, so the shape of its hip and knee curves is limited whatever the setting."
-                .into(),
-        );
-    }
-    if segments.thigh_estimated || segments.shank_estimated {
-        notes.push(format!(
-            "Segment lengths estimated from height (not measured): thigh {}, shank {}.",
-            if segments.thigh_estimated {
-                "estimated"
-            } else {
-                "measured"
-            },
-            if segments.shank_estimated {
-                "estimated"
-            } else {
-                "measured"
-            },
-        ));
-    }
-    notes
 }

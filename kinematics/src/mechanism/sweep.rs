@@ -113,7 +113,7 @@ pub enum SweepError {
     #[error("a sweep needs at least 2 samples, got {0}")]
     TooFewSamples(usize),
     #[error(
-        "crank speed must be a finite number within {MAX_CRANK_SPEED_RAD_S} rad/s in size, got {0}"
+        "crank speed must be a finite number within {MAX_CRANK_SPEED_RAD_S} rad/s in size, got {0:e} rad/s"
     )]
     CrankSpeedOutOfRange(f64),
     #[error("a gait cycle needs a turning crank: crank speed 0")]

@@ -6,8 +6,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitOptions, FitRequest, FitResult, JointWeights,
-    SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitError, FitOptions, FitRequest, FitResult,
+    JointWeights, LegTiming, SideChoice, SideFit,
 };
 use serde_json::{Map, Value};
 
@@ -19,16 +19,16 @@ pub struct Args {
     #[command(flatten)]
     recording: RecordingArgs,
     /// Thigh length, hip to knee joint centre, mm (sets the femur link FH).
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
     thigh_mm: Option<f64>,
     /// Shank length, knee to ankle joint centre, mm (sets the tibia link HM).
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
     shank_mm: Option<f64>,
     /// Height in metres: estimates a thigh or shank length that is not given.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     height_m: Option<f64>,
     /// Body mass in kg (recorded with the fit; the kinematic fit does not use it).
-    #[arg(long, value_name = "KG")]
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     mass_kg: Option<f64>,
     /// Which leg to fit; default the left when it is recorded, else the right.
     #[arg(long, value_enum)]
@@ -55,10 +55,10 @@ pub struct Args {
     )]
     knee_weight: f64,
     /// Smallest transmission angle every dyad must keep over the whole turn, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = FitOptions::default().min_transmission_deg)]
+    #[arg(long, value_name = "DEG", default_value_t = FitOptions::default().min_transmission_deg, allow_negative_numbers = true)]
     min_transmission_deg: f64,
     /// Smallest closure margin every dyad must keep over the whole turn, mm.
-    #[arg(long, value_name = "MM", default_value_t = FitOptions::default().min_margin_mm)]
+    #[arg(long, value_name = "MM", default_value_t = FitOptions::default().min_margin_mm, allow_negative_numbers = true)]
     min_margin_mm: f64,
     /// Seed of the global search: the same seed gives the same fit.
     #[arg(long, default_value_t = FitOptions::default().seed)]
@@ -87,7 +87,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(SideArg::Right) => SideChoice::Right,
         Some(SideArg::Both) => SideChoice::Both,
     };
-    let targets = fit::targets_from_analysis(&analysis, choice)?;
+    let targets = fit::targets_from_analysis(&analysis, choice)
+        .map_err(|e| CliError::input(cli_message(&e)))?;
     let request = FitRequest {
         legs: targets.legs,
         cadence_steps_per_min: targets.cadence_steps_per_min,
@@ -109,18 +110,20 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..FitOptions::default()
         },
     };
-    let result =
-        fit::fit(&request).map_err(|e| CliError::input(with_flag_names(&e.to_string())))?;
-    let recording_warnings: Vec<String> = analysis
-        .warnings
-        .iter()
-        .map(|w| w.message.clone())
-        .collect();
+    let result = fit::fit(&request).map_err(|e| CliError::input(cli_message(&e)))?;
+    let context = Context {
+        recording_warnings: analysis
+            .warnings
+            .iter()
+            .map(|w| w.message.clone())
+            .collect(),
+        timing: targets.timing,
+    };
 
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.json {
-        let json = to_json(&result, &recording_warnings)?;
+        let json = to_json(&result, &context)?;
         serde_json::to_writer_pretty(&mut out, &json)?;
         writeln!(out)?;
     } else {
@@ -128,7 +131,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             summary(
                 &args.recording.file.display().to_string(),
                 &result,
-                &recording_warnings,
+                &context,
             )
             .as_bytes(),
         )?;
@@ -138,21 +141,37 @@ pub fn run(args: Args) -> Result<(), CliError> {
 }
 
 /// The library names request fields (`thigh_mm`); on the command line they are flags.
-fn with_flag_names(message: &str) -> String {
-    [
-        ("height_m", "--height-m"),
-        ("thigh_mm", "--thigh-mm"),
-        ("shank_mm", "--shank-mm"),
-        ("mass_kg", "--mass-kg"),
-        ("weights.hip", "--hip-weight"),
-        ("weights.knee", "--knee-weight"),
-        ("min_transmission_deg:", "--min-transmission-deg:"),
-        ("min_margin_mm:", "--min-margin-mm:"),
-    ]
-    .iter()
-    .fold(message.to_string(), |m, (field, flag)| {
-        m.replace(field, flag)
-    })
+fn cli_message(e: &FitError) -> String {
+    let flag = |field: &str| -> String {
+        match field {
+            "height_m" => "--height-m",
+            "thigh_mm" => "--thigh-mm",
+            "shank_mm" => "--shank-mm",
+            "mass_kg" => "--mass-kg",
+            "weights.hip" => "--hip-weight",
+            "weights.knee" => "--knee-weight",
+            "weights" => "--hip-weight, --knee-weight",
+            "min_transmission_deg" => "--min-transmission-deg",
+            "min_margin_mm" => "--min-margin-mm",
+            "side" => "--side",
+            other => other,
+        }
+        .to_string()
+    };
+    // Field names inside a sentence ("required when height_m is not given") too.
+    let in_sentence = |m: &str| {
+        ["height_m", "thigh_mm", "shank_mm"]
+            .iter()
+            .fold(m.to_string(), |m, f| m.replace(f, &flag(f)))
+    };
+    match e {
+        FitError::Measurement { field, message } | FitError::Options { field, message } => {
+            format!("{}: {}", flag(field), in_sentence(message))
+        }
+        FitError::Target { field, message } => format!("{}: {message}", flag(field)),
+        FitError::Profile { field, message } => format!("--profile, {field}: {message}"),
+        other => other.to_string(),
+    }
 }
 
 fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
@@ -165,7 +184,13 @@ fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
 
 /// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
 /// with the patient's segments, cadence, profile and the recording's warnings beside it.
-fn to_json(result: &FitResult, recording_warnings: &[String]) -> Result<Value, CliError> {
+/// What the recording adds to the fit's own result.
+struct Context {
+    recording_warnings: Vec<String>,
+    timing: Option<LegTiming>,
+}
+
+fn to_json(result: &FitResult, context: &Context) -> Result<Value, CliError> {
     let mut top = match result.sides.as_slice() {
         [one] => as_object(serde_json::to_value(one)?),
         sides => {
@@ -180,6 +205,10 @@ fn to_json(result: &FitResult, recording_warnings: &[String]) -> Result<Value, C
         }
     };
     top.insert("segments".into(), serde_json::to_value(result.segments)?);
+    top.insert("body".into(), serde_json::to_value(result.body)?);
+    if let Some(timing) = &context.timing {
+        top.insert("timing".into(), serde_json::to_value(timing)?);
+    }
     top.insert(
         "cadence_steps_per_min".into(),
         result.cadence_steps_per_min.into(),
@@ -188,7 +217,7 @@ fn to_json(result: &FitResult, recording_warnings: &[String]) -> Result<Value, C
     top.insert("profile".into(), result.profile.clone().into());
     top.insert(
         "recording_warnings".into(),
-        serde_json::to_value(recording_warnings)?,
+        serde_json::to_value(&context.recording_warnings)?,
     );
     Ok(Value::Object(top))
 }
@@ -200,7 +229,7 @@ fn as_object(v: Value) -> Map<String, Value> {
     }
 }
 
-fn summary(file: &str, result: &FitResult, recording_warnings: &[String]) -> String {
+fn summary(file: &str, result: &FitResult, context: &Context) -> String {
     let mut s = String::new();
     let legs: Vec<String> = result.sides.iter().map(|x| x.side.to_string()).collect();
     let _ = writeln!(
@@ -248,7 +277,10 @@ fn summary(file: &str, result: &FitResult, recording_warnings: &[String]) -> Str
             " (the search reached its generation limit before settling: another --seed can confirm the setting)"
         }
     );
-    for w in recording_warnings {
+    if let Some(note) = context.timing.as_ref().and_then(LegTiming::note) {
+        let _ = writeln!(s, "Timing: {note}");
+    }
+    for w in &context.recording_warnings {
         let _ = writeln!(s, "Recording warning: {w}");
     }
     s
@@ -262,7 +294,14 @@ fn side_summary(s: &mut String, side: &SideFit) {
         .filter(|(name, _)| !matches!(name.as_str(), "FH" | "HM"))
         .map(|(name, mm)| format!("{name} {mm} mm"))
         .collect();
-    let _ = writeln!(s, "  {}", adjustable.join(", "));
+    if adjustable.is_empty() {
+        let _ = writeln!(
+            s,
+            "  (nothing to adjust: the profile fixes every dimension)"
+        );
+    } else {
+        let _ = writeln!(s, "  {}", adjustable.join(", "));
+    }
     let _ = writeln!(
         s,
         "  femur link FH {:.0} mm, tibia link HM {:.0} mm; crank at {:.1} deg at heel strike",

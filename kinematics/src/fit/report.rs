@@ -1,0 +1,203 @@
+//! The answer for one leg, built for the rounded setting with the mechanism's public
+//! `Geometry::cycle` and `Geometry::sweep`: every figure is that of the setting the clinic will
+//! put on the device, not of the optimiser's continuous point.
+
+use std::collections::BTreeMap;
+
+use super::body::SegmentLengths;
+use super::model::Leg;
+use super::profile::Adjustable;
+use super::result::{self, CycleCurves, OptimizerReport, Sensitivity, SideFit};
+use super::{FitError, LegTarget};
+use crate::mechanism::{Dimension, Geometry, Side, Sweep, SweepError};
+
+/// What every leg's report shares.
+pub(crate) struct Context<'a> {
+    pub crank_speed_rad_s: f64,
+    pub motor_rpm: f64,
+    pub optimised: &'a [Adjustable],
+    pub segments: &'a SegmentLengths,
+    pub optimizer: &'a OptimizerReport,
+    /// Crank angles of the sweep whose margins are reported.
+    pub fine_grid: usize,
+}
+
+/// One leg's report at leg crank angle `phase` (radians) at its heel strike.
+pub(crate) fn leg_report(
+    ctx: &Context,
+    leg: &Leg,
+    g: &Geometry,
+    phase: f64,
+    target: &LegTarget,
+) -> Result<SideFit, FitError> {
+    // Unreachable for a setting checked on the fine grid, but never a panic.
+    let assembly = |e: SweepError| FitError::Assembly {
+        side: leg.side,
+        message: e.to_string(),
+    };
+    let speed = ctx.crank_speed_rad_s;
+    let cycle = g.cycle(leg.side, phase, speed).map_err(assembly)?;
+    let predicted = curves_of(&cycle);
+    let target_curves = CycleCurves {
+        hip_flexion_deg: target.hip_flexion_deg.clone(),
+        knee_flexion_deg: target.knee_flexion_deg.clone(),
+    };
+    let figures = result::figures(&target_curves, &predicted);
+    let turn = g.sweep(leg.side, ctx.fine_grid, speed).map_err(assembly)?;
+
+    let mut setting = BTreeMap::new();
+    for a in ctx.optimised {
+        setting.insert(a.dimension.name().to_string(), g.get(a.dimension));
+    }
+    setting.insert("FH".into(), g.get(Dimension::FH));
+    setting.insert("HM".into(), g.get(Dimension::HM));
+
+    let sensitivity = ctx
+        .optimised
+        .iter()
+        .map(|a| sensitivity(leg, g, phase, speed, &target_curves, a.dimension))
+        .collect();
+
+    let mut notes = notes(leg.side, &figures, ctx.segments);
+    notes.extend(device_notes(ctx, leg, g));
+    Ok(SideFit {
+        side: leg.side,
+        setting,
+        geometry: *g,
+        phase_deg: phase.to_degrees().rem_euclid(360.0),
+        heel_strike_offset_cycles: leg.offset,
+        crank_speed_rad_s: speed,
+        motor_rpm: ctx.motor_rpm,
+        foot_path_mm: cycle.foot_path().collect(),
+        target_cycle: target_curves,
+        predicted_cycle: predicted,
+        rmse_deg: figures.rmse,
+        combined_rmse_deg: figures.combined_rmse,
+        max_error_deg: figures.max_error,
+        correlation: figures.correlation,
+        range_of_motion_deg: figures.range_of_motion,
+        min_transmission_deg: turn.min_transmission_deg(),
+        min_margin_mm: turn.min_margin_mm(),
+        sensitivity,
+        optimizer: ctx.optimizer.clone(),
+        notes,
+    })
+}
+
+/// Where the device, not the optimiser, sets the limit: dimensions at the end of their range,
+/// a femur or tibia link that could not match the patient exactly, a patient whose legs are
+/// not half a cycle apart as the device's are.
+fn device_notes(ctx: &Context, leg: &Leg, g: &Geometry) -> Vec<String> {
+    let mut notes = Vec::new();
+    let prefix = format!("{} ", leg.side);
+    for bound in ctx
+        .optimizer
+        .at_bound
+        .iter()
+        .filter_map(|b| b.strip_prefix(&prefix))
+    {
+        notes.push(format!(
+            "{bound} is at the end of its range (the search pressed against it): a device with a longer range there might match better."
+        ));
+    }
+    for (dimension, patient, segment) in [
+        (Dimension::FH, ctx.segments.thigh_mm, "thigh"),
+        (Dimension::HM, ctx.segments.shank_mm, "shank"),
+    ] {
+        let set = g.get(dimension);
+        if (set - patient).abs() > 1e-9 {
+            notes.push(format!(
+                "{dimension} is set to {set} mm, the device position nearest the patient's {patient} mm {segment}: the joint sits {:.1} mm off the patient's.",
+                (set - patient).abs()
+            ));
+        }
+    }
+    // The device's legs are half a cycle apart (one shaft, cranks half a turn apart).
+    let out_of_step = leg.offset - 0.5;
+    if leg.offset != 0.0 && out_of_step.abs() > 0.02 {
+        notes.push(format!(
+            "This patient's {} heel strike comes {:.2} of a cycle after the other side's; the device's legs are always half a cycle apart, so this leg moves {:.2} of a cycle {} its recording and the setting absorbs what it can.",
+            leg.side,
+            leg.offset,
+            out_of_step.abs(),
+            if out_of_step > 0.0 { "ahead of" } else { "behind" }
+        ));
+    }
+    notes
+}
+
+fn curves_of(cycle: &Sweep) -> CycleCurves {
+    CycleCurves {
+        hip_flexion_deg: cycle.samples.iter().map(|s| s.hip_flexion_deg).collect(),
+        knee_flexion_deg: cycle.samples.iter().map(|s| s.knee_flexion_deg).collect(),
+    }
+}
+
+fn sensitivity(
+    leg: &Leg,
+    g: &Geometry,
+    phase: f64,
+    crank_speed_rad_s: f64,
+    target: &CycleCurves,
+    dimension: Dimension,
+) -> Sensitivity {
+    let rmse_at = |delta: f64| {
+        let moved = g.with(dimension, g.get(dimension) + delta).ok()?;
+        let cycle = moved.cycle(leg.side, phase, crank_speed_rad_s).ok()?;
+        let f = result::figures(target, &curves_of(&cycle));
+        Some([f.rmse.hip, f.rmse.knee, f.combined_rmse])
+    };
+    let (plus, minus, here) = (rmse_at(1.0), rmse_at(-1.0), rmse_at(0.0));
+    let slope = |i: usize| match (plus, minus, here) {
+        (Some(p), Some(m), _) => Some(0.5 * (p[i] - m[i])),
+        (Some(p), None, Some(h)) => Some(p[i] - h[i]),
+        (None, Some(m), Some(h)) => Some(h[i] - m[i]),
+        _ => None,
+    };
+    Sensitivity {
+        dimension: dimension.name().to_string(),
+        hip_rmse_deg_per_mm: slope(0),
+        knee_rmse_deg_per_mm: slope(1),
+        combined_rmse_deg_per_mm: slope(2),
+    }
+}
+
+fn notes(side: Side, f: &result::Figures, segments: &SegmentLengths) -> Vec<String> {
+    let mut notes = Vec::new();
+    let rom = &f.range_of_motion;
+    notes.push(format!(
+        "{side} leg: the device moves the hip through {:.1} deg of the {:.1} deg recorded and the knee through {:.1} deg of {:.1} deg.",
+        rom.hip.predicted, rom.hip.target, rom.knee.predicted, rom.knee.target
+    ));
+    let (joint, peak) = if f.max_error.hip.error_deg.abs() >= f.max_error.knee.error_deg.abs() {
+        ("hip", f.max_error.hip)
+    } else {
+        ("knee", f.max_error.knee)
+    };
+    notes.push(format!(
+        "The largest difference is at the {joint}, {:+.1} deg at {} % of the cycle; RMSE is {:.1} deg at the hip and {:.1} deg at the knee.",
+        peak.error_deg, peak.at_percent, f.rmse.hip, f.rmse.knee
+    ));
+    if f.combined_rmse > 5.0 {
+        notes.push(
+            "This is as close as this device can come: one motor drives a fixed linkage, so the shape of its hip and knee curves is limited whatever the setting."
+                .into(),
+        );
+    }
+    if segments.thigh_estimated || segments.shank_estimated {
+        notes.push(format!(
+            "Segment lengths estimated from height (not measured): thigh {}, shank {}.",
+            if segments.thigh_estimated {
+                "estimated"
+            } else {
+                "measured"
+            },
+            if segments.shank_estimated {
+                "estimated"
+            } else {
+                "measured"
+            },
+        ));
+    }
+    notes
+}
