@@ -219,9 +219,9 @@ pub fn analyze(
             warnings.push(Warning::new(
                 WarningCode::IgnoredEvents,
                 format!(
-                    "{side} side: {} pairs of consecutive heel strikes are too far apart to be \
-                     one cycle (a heel strike is missing between them)",
-                    result.skipped_pairs
+                    "{side} side: {} of consecutive heel strikes too far apart to be one cycle \
+                     (a heel strike is missing between them)",
+                    super::warning::counted(result.skipped_pairs, "pair", "pairs")
                 ),
             ));
         }

@@ -61,9 +61,10 @@ pub(crate) fn heel_strikes(times: &[f64], knee: &[f64], rate_hz: f64) -> Result<
         .collect();
     if strides.is_empty() {
         return Err(format!(
-            "the knee curve shows {} swing phases with a stride of about {period_s:.2} s; two \
-             consecutive ones are needed",
-            anchors.len()
+            "the knee curve shows {} with a stride of about {period_s:.2} s (a swing counts \
+             when its descent back to extension lies inside the recording); two consecutive \
+             ones are needed",
+            super::warning::counted(anchors.len(), "usable swing phase", "usable swing phases")
         ));
     }
     let phase = heel_strike_phase(times, &smooth, &strides)?;

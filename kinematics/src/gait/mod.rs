@@ -21,6 +21,9 @@
 //! - `cycles`: a side's cycles, outliers with their reason, mean and SD.
 //! - `analysis`: cadence, durations, range of motion, symmetry: the [`GaitAnalysis`].
 //!
+//! Shared: `recording` (the [`Recording`] and the import options), `error` (the errors and
+//! the limits they enforce), `warning` (warning codes and sentences).
+//!
 //! Errors ([`ImportError`], [`AnalysisError`]) name the line and column or the channel and
 //! sample; warnings ([`Warning`]) carry a code and a sentence. All results serialise without
 //! NaN.

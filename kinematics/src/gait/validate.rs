@@ -159,8 +159,9 @@ fn gap_warning(times: &[f64], rate_hz: f64, row_lines: Option<&[usize]>) -> Opti
     Some(Warning::new(
         WarningCode::TimeGap,
         format!(
-            "{count} gaps in time longer than {GAP_FACTOR} sample intervals; the first is \
+            "{} in time longer than {GAP_FACTOR} sample intervals; the first is \
              {:.4} s long, from {:.4} s to {:.4} s ({place}); cycles spanning a gap are left out",
+            super::warning::counted(count, "gap", "gaps"),
             w[1] - w[0],
             w[0],
             w[1]

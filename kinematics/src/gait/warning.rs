@@ -46,3 +46,18 @@ impl Warning {
         }
     }
 }
+
+/// "1 gap", "3 gaps": a count with its noun in the right number.
+pub(crate) fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn counts_take_the_right_number() {
+        assert_eq!(super::counted(1, "gap", "gaps"), "1 gap");
+        assert_eq!(super::counted(3, "gap", "gaps"), "3 gaps");
+        assert_eq!(super::counted(0, "gap", "gaps"), "0 gaps");
+    }
+}

@@ -1,6 +1,7 @@
 //! The seven-link leg exoskeleton of MECHANISM.md.
 //!
 //! - [`geometry`]: the validated dimensions ([`Geometry`], [`Dimension`]).
+//! - [`point`]: a point of the sagittal plane, serialised as `[x, y]`.
 //! - [`dyad`]: circle-circle apex with its analytic velocity and acceleration.
 //! - `chain`: the solver, MECHANISM.md's order B, C, D, G, H, I, M, for a block of crank angles.
 //! - `lanes`: the block (eight crank angles side by side, so the compiler vectorises).
