@@ -312,3 +312,11 @@ fn a_profile_that_fixes_everything_only_chooses_the_phase() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("nothing to adjust"), "{text}");
 }
+
+#[test]
+fn a_profile_must_be_a_json_object() {
+    let profile = scratch("list_profile.json", b"[]");
+    let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a device profile"));
+}

@@ -178,8 +178,15 @@ fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
     let name = path.display();
     let bytes = std::fs::read(path)
         .map_err(|e| CliError::input(format!("{name}: cannot read the profile: {e}")))?;
-    serde_json::from_slice(&bytes)
-        .map_err(|e| CliError::input(format!("{name}: not a device profile: {e}")))
+    let not_profile = |e: String| CliError::input(format!("{name}: not a device profile: {e}"));
+    // An object, not a list: serde would otherwise read `[]` as a profile of defaults.
+    let value: Value = serde_json::from_slice(&bytes).map_err(|e| not_profile(e.to_string()))?;
+    if !value.is_object() {
+        return Err(not_profile(
+            "expected a JSON object with name, base and adjustable".into(),
+        ));
+    }
+    serde_json::from_value(value).map_err(|e| not_profile(e.to_string()))
 }
 
 /// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
