@@ -129,6 +129,14 @@ fn winter_targets() -> fit::GaitTargets {
     fit::targets_from_analysis(&analysis, SideChoice::Auto).unwrap()
 }
 
+/// A fit of Winter's right-leg cycle at its own cadence.
+fn winter_request(thigh: f64, shank: f64, seed: u64) -> FitRequest {
+    let targets = winter_targets();
+    let mut r = request(targets.legs, thigh, shank, seed);
+    r.cadence_steps_per_min = targets.cadence_steps_per_min;
+    r
+}
+
 /// On real normal gait, the default search's combined RMSE is within 2 % of what a search
 /// with at least 50 times the evaluations finds.
 #[test]
@@ -136,8 +144,7 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
     let targets = winter_targets();
     assert_eq!(targets.legs[0].side, Side::Right);
     // Marker distances of Winter's Table A.1: trochanter-condyle 314 mm, condyle-malleolus 417 mm.
-    let mut base = request(targets.legs.clone(), 314.0, 417.0, 1);
-    base.cadence_steps_per_min = targets.cadence_steps_per_min;
+    let base = winter_request(314.0, 417.0, 1);
     let default = fit::fit(&base).unwrap();
     let mut long = base.clone();
     long.options.effort = 50.0;
@@ -178,8 +185,7 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
 #[test]
 fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     let targets = winter_targets();
-    let mut r = request(targets.legs, 314.0, 417.0, 3);
-    r.cadence_steps_per_min = targets.cadence_steps_per_min;
+    let r = winter_request(314.0, 417.0, 3);
     let result = fit::fit(&r).unwrap();
     let side = &result.sides[0];
     let g = side.geometry;
@@ -409,19 +415,17 @@ fn a_missing_segment_is_estimated_from_height_and_said_so() {
     );
 }
 
-/// A profile whose box is mostly linkages that do not assemble: every seed still ends in the
-/// same valley (the settings along it differ; the match does not).
+/// A profile whose box is mostly linkages that do not assemble: every seed still finds the
+/// same match.
 #[test]
 fn a_wide_profile_gives_the_same_match_from_every_seed() {
-    let targets = winter_targets();
     let mut profile = DeviceProfile::default();
     for a in &mut profile.adjustable {
         (a.min_mm, a.max_mm) = (1.0, 10_000.0);
     }
     let fits: Vec<_> = (0..8)
         .map(|seed| {
-            let mut r = request(targets.legs.clone(), 450.0, 440.0, seed);
-            r.cadence_steps_per_min = targets.cadence_steps_per_min;
+            let mut r = winter_request(450.0, 440.0, seed);
             r.profile = profile.clone();
             fit::fit(&r).unwrap()
         })
@@ -445,7 +449,6 @@ fn a_wide_profile_gives_the_same_match_from_every_seed() {
     );
     assert!(hi <= 1.01 * lo, "{rmse:?}");
     // Better than the default profile can do on the same cycle (the box contains it).
-    let mut r = request(targets.legs, 450.0, 440.0, 1);
-    r.cadence_steps_per_min = targets.cadence_steps_per_min;
+    let r = winter_request(450.0, 440.0, 1);
     assert!(hi <= fit::fit(&r).unwrap().sides[0].combined_rmse_deg + 1e-9);
 }
