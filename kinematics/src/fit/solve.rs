@@ -282,21 +282,16 @@ fn round_to_device(
     Ok((setting, phase, evaluations))
 }
 
+/// Combined RMSE of the full parameter vector in plain degrees (unweighted: what a clinician
+/// reads), before rounding.
 fn combined_rmse(model: &Model, params: &[f64]) -> f64 {
-    let phase = params[model.dims()];
-    let mut sum = 0.0;
-    let mut count = 0;
-    for k in 0..model.legs.len() {
-        if let Some(g) = model.geometry(k, params) {
-            let mut r = Vec::new();
-            // Unweighted: the RMSE a clinician reads is in plain degrees.
-            let plain = Model::new(vec![model.legs[k].clone()], 1.0, 1.0, model.limits);
-            if plain.leg_residuals(0, &g, phase, &mut r) {
-                sum += r[..2 * CYCLE_POINTS].iter().map(|v| v * v).sum::<f64>();
-                count += 2 * CYCLE_POINTS;
-            }
-        }
-    }
+    let plain = Model::new(model.legs.clone(), 1.0, 1.0, model.limits);
+    let phase = params[plain.dims()];
+    let (sum, count) = (0..plain.legs.len())
+        .filter_map(|k| plain.leg_cost(k, &plain.geometry(k, params)?, phase))
+        .fold((0.0, 0), |(sum, n), cost| {
+            (sum + cost, n + 2 * CYCLE_POINTS)
+        });
     (sum / count.max(1) as f64).sqrt()
 }
 
@@ -313,7 +308,6 @@ fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<Str
     out
 }
 
-/// The error for a search that found nothing feasible, naming the leg that cannot be made so.
 /// The dyad furthest below the limits over the turn.
 fn tightest_dyad(turn: &Sweep, limits: &Limits) -> Dyad {
     let shortfall = |check: fn(&DyadChecks) -> DyadCheck| {
@@ -339,6 +333,8 @@ fn tightest_dyad(turn: &Sweep, limits: &Limits) -> Dyad {
     .0
 }
 
+/// The error for a search that found nothing feasible, naming the leg that cannot be made so
+/// and what the best setting found reaches instead.
 fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
     let leg = (0..model.legs.len())
         .find(|&k| {
