@@ -1,7 +1,7 @@
 //! `exofit analyze` end to end: the real binary on the Winter recording and on a rejected
 //! file. JSON has the documented keys; errors exit with status 2 and name the place.
 
-use crate::support::{exofit, fixture, scratch};
+use crate::support::{exofit, fixture, refused, scratch};
 
 fn winter_args() -> Vec<String> {
     vec![
@@ -129,8 +129,7 @@ fn a_rejected_file_exits_with_status_2_and_names_the_cell() {
 fn no_complete_cycle_and_bad_arguments_exit_with_status_2() {
     let path = fixture("rejected/no_complete_cycle.csv");
     let out = exofit(&["analyze", path.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no complete gait cycle"));
+    assert!(refused(&out).contains("no complete gait cycle"));
 
     let winter = fixture("winter2009/sagittal_angles.csv");
     let out = exofit(&[
@@ -139,12 +138,10 @@ fn no_complete_cycle_and_bad_arguments_exit_with_status_2() {
         "--map",
         "frame=elbow_left",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("is not a channel"));
+    assert!(refused(&out).contains("is not a channel"));
 
     let out = exofit(&["analyze", "/nonexistent/walk.csv"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the file"));
+    assert!(refused(&out).contains("cannot read the file"));
 }
 
 /// Left leg only, 10 s at 100 Hz, with a time column: a smooth gait-like pattern.
@@ -160,9 +157,7 @@ fn left_only_csv(name: &str) -> std::path::PathBuf {
 }
 
 fn stderr_of(args: &[&str]) -> String {
-    let out = exofit(args);
-    assert_eq!(out.status.code(), Some(2), "{out:?}");
-    String::from_utf8(out.stderr).unwrap()
+    refused(&exofit(args))
 }
 
 #[test]

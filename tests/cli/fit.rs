@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use kinematics::mechanism::{Geometry, Side};
 use serde_json::Value;
 
-use crate::support::{exofit, fixture, scratch};
+use crate::support::{exofit, fixture, refused, scratch};
 
 fn winter_fit(extra: &[&str]) -> std::process::Output {
     let file = fixture("winter2009/sagittal_angles.csv");
@@ -110,8 +110,7 @@ fn the_summary_says_what_to_set_and_how_close_it_comes() {
 #[test]
 fn a_height_in_centimetres_is_refused_naming_the_field() {
     let out = winter_fit(&["--height-m", "180", "--thigh-mm", "314"]);
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = refused(&out);
     assert!(
         stderr.contains("--height-m") && stderr.contains("centimetres"),
         "{stderr}"
@@ -121,16 +120,14 @@ fn a_height_in_centimetres_is_refused_naming_the_field() {
 #[test]
 fn a_missing_leg_or_a_bad_profile_is_refused() {
     let out = patient_fit(&["--side", "left"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no complete left"));
+    assert!(refused(&out).contains("no complete left"));
 
     let profile = scratch(
         "bad_profile.json",
         br#"{"adjustable": [{"dimension": "FG", "min_mm": 90, "max_mm": 60, "step_mm": 5}]}"#,
     );
     let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = refused(&out);
     assert!(
         stderr.contains("FG") && stderr.contains("min_mm"),
         "{stderr}"
@@ -249,8 +246,7 @@ fn weights_and_limits_reach_the_fit() {
     assert!(strict["min_transmission_deg"].as_f64().unwrap() >= 40.0);
 
     let out = patient_fit(&["--knee-weight", "-1"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--knee-weight"));
+    assert!(refused(&out).contains("--knee-weight"));
 }
 
 #[test]
@@ -317,6 +313,5 @@ fn a_profile_that_fixes_everything_only_chooses_the_phase() {
 fn a_profile_must_be_a_json_object() {
     let profile = scratch("list_profile.json", b"[]");
     let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not a device profile"));
+    assert!(refused(&out).contains("not a device profile"));
 }

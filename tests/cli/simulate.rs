@@ -1,6 +1,6 @@
 //! `exofit simulate`, run as a user would.
 
-use crate::support::exofit;
+use crate::support::{exofit, refused};
 
 #[test]
 fn json_output_has_one_sample_per_crank_angle_with_every_field() {
@@ -82,8 +82,7 @@ fn csv_output_has_a_header_and_a_row_per_sample() {
 #[test]
 fn a_geometry_that_cannot_assemble_exits_2_naming_dyad_and_ranges() {
     let out = exofit(&["simulate", "--set", "DG=225"]);
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8(out.stderr).unwrap();
+    let stderr = refused(&out);
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("dyad G"), "{stderr}");
     assert!(stderr.contains("deg"), "{stderr}");

@@ -16,6 +16,12 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// Asserts the run was refused as bad input (exit status 2) and returns its message.
+pub fn refused(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 /// A file under the target directory's scratch space, unique to the calling test.
 pub fn scratch(name: &str, contents: &[u8]) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
