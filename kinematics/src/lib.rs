@@ -10,7 +10,9 @@
 //!   it is pure computation that the fit consumes and the CLI and the service both expose.
 //! - [`fit`]: the device setting and phase that bring the device's hip and knee curves closest
 //!   to a patient's cycle.
+//! - [`excerpt`]: file or request text made short and safe to quote in an error message.
 
+pub mod excerpt;
 pub mod fit;
 pub mod gait;
 pub mod mechanism;
