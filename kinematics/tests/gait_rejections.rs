@@ -247,13 +247,22 @@ fn a_wrong_rate_is_named_with_the_option_that_states_it() {
         fast.contains("the sample rate, 100000 Hz, is outside"),
         "{fast}"
     );
-    let faster = analyse(1e9);
-    assert!(
-        faster.contains("the recording lasts 5.99e-7 s, too short"),
-        "{faster}"
-    );
-    let absurd = analyse(1e-30);
-    assert!(absurd.contains("600 samples over 5.99e32 s"), "{absurd}");
+    // Beyond 0.01 Hz..1 MHz no instrument samples and the arithmetic would lose its footing
+    // (issue 7, `--rate 1e300`): refused at import, naming who stated the rate.
+    for absurd in [1e9, 1e-30, 1e300] {
+        let options = ImportOptions {
+            sample_rate_hz: Some(absurd),
+            ..ImportOptions::default()
+        };
+        let err = gait::import(text.as_bytes(), &options).unwrap_err();
+        assert_eq!(
+            err,
+            ImportError::SampleRateOutOfRange {
+                rate_hz: absurd,
+                stated_by: "caller".into()
+            }
+        );
+    }
 }
 
 #[test]
@@ -331,17 +340,21 @@ fn more_than_two_million_samples() {
     );
 }
 
+/// The channel limit is on channels used, not on columns present (issue 7: wide exports): 65
+/// columns none of which is a channel are refused for that, and listed.
 #[test]
-fn more_than_64_channels() {
-    let err = rejected("too_many_channels.csv");
-    assert_eq!(
-        err,
-        ImportError::TooManyChannels {
-            limit: 64,
-            found: 65,
-            line: 1
-        }
-    );
+fn sixty_five_columns_are_not_sixty_five_channels() {
+    let ImportError::MissingChannels {
+        found,
+        unrecognised_columns,
+        ..
+    } = rejected("too_many_channels.csv")
+    else {
+        panic!("expected missing_channels");
+    };
+    assert!(found.is_empty());
+    assert_eq!(unrecognised_columns.len(), 65);
+    assert_eq!(unrecognised_columns[64], "ch65 (deg)");
 }
 
 #[test]

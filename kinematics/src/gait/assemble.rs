@@ -5,9 +5,11 @@
 use std::collections::BTreeMap;
 
 use super::channel::{Channel, Joint};
-use super::error::{ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLES, Position};
+use super::error::{
+    quoted_name, ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
+};
 use super::recording::{
-    AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, Recording, TimeSource,
+    AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, KneeSign, Recording, TimeSource,
 };
 use super::validate;
 use super::warning::{Warning, WarningCode};
@@ -85,6 +87,17 @@ pub(crate) fn assemble(
     options: &ImportOptions,
     naming: &Naming,
 ) -> Result<Recording, ImportError> {
+    assemble_read(raw, options, naming, Vec::new())
+}
+
+/// [`assemble`] for a reader that read only the columns [`plan`] assigned: `unread` names the
+/// file's other columns (neither time nor a channel), for the warning that lists them.
+pub(crate) fn assemble_read(
+    raw: RawTable,
+    options: &ImportOptions,
+    naming: &Naming,
+    unread: Vec<String>,
+) -> Result<Recording, ImportError> {
     let RawTable {
         format,
         columns,
@@ -117,23 +130,35 @@ pub(crate) fn assemble(
         Some(TimeSource::Column { name, .. }) => Some((name.as_str(), time_column)),
         _ => None,
     };
-    let assignment = assign_channels(&columns, time_name, options, naming)?;
-    let ignored: Vec<&str> = columns
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
-        .map(|(_, c)| c.name.as_str())
-        .collect();
+    let ids: Vec<(&str, usize)> = columns.iter().map(|c| (c.name.as_str(), c.number)).collect();
+    let assignment = plan(&ids, time_name, options, naming)?;
+    let mut ignored: Vec<&str> = unread.iter().map(String::as_str).collect();
+    ignored.extend(
+        columns
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
+            .map(|(_, c)| c.name.as_str()),
+    );
     if !ignored.is_empty() {
+        // A wide export has hundreds: the first ones and a count say enough.
+        const LISTED: usize = 30;
+        let mut listed: Vec<String> = ignored
+            .iter()
+            .take(LISTED)
+            .map(|n| quoted_name(n))
+            .collect();
+        if ignored.len() > LISTED {
+            listed.push(format!("and {} more", ignored.len() - LISTED));
+        }
         warnings.push(Warning::new(
             WarningCode::IgnoredColumns,
             format!(
                 "columns not used (neither time nor a recognised or mapped channel): {}",
-                ignored.join(", ")
+                listed.join(", ")
             ),
         ));
     }
-    require_a_full_side(&assignment, &columns)?;
 
     let position = |column: &RawColumn, sample: usize| match &row_lines {
         Some(lines) => Position::Cell {
@@ -148,26 +173,52 @@ pub(crate) fn assemble(
     };
 
     let mut assumed_degrees = Vec::new();
+    let mut overridden = Vec::new();
     let mut channels = BTreeMap::new();
     let mut sources = Vec::new();
     let mut columns = columns;
     for a in &assignment {
         let column = &mut columns[a.column];
-        let stated = column.unit.or(file_units);
-        let units = match (stated, options.units) {
-            (Some(file), Some(caller)) if file != caller => {
+        let units = match (column.unit, file_units, options.units) {
+            // A unit in the column's own name is specific: a caller who says otherwise has
+            // the wrong file or the wrong column, and choosing would hide it.
+            (Some(own), _, Some(caller)) if own != caller => {
                 return Err(ImportError::UnitsConflict {
                     column: column.name.clone(),
-                    file,
+                    file: own,
                     caller,
                 });
             }
-            (_, Some(units)) | (Some(units), None) => units,
-            (None, None) => {
+            // A header's blanket statement is often wrong (`inDegrees=no` over degrees):
+            // the caller's word wins, and the warning says so.
+            (None, Some(header), Some(caller)) if header != caller => {
+                overridden.push(column.name.clone());
+                caller
+            }
+            (_, _, Some(units)) | (Some(units), _, None) | (None, Some(units), None) => units,
+            (None, None, None) => {
                 assumed_degrees.push(column.name.clone());
                 AngleUnits::Degrees
             }
         };
+        let stated_by_file = options.units.is_none() && (column.unit.is_some() || file_units.is_some());
+        if units == AngleUnits::Radians && stated_by_file {
+            let beyond = column
+                .values
+                .iter()
+                .position(|v| v.abs() > std::f64::consts::PI);
+            if let Some(sample) = beyond {
+                return Err(ImportError::ImplausibleRadians {
+                    at: position(column, sample),
+                    value: column.values[sample],
+                    stated_by: if column.unit.is_some() {
+                        "in the column's name".into()
+                    } else {
+                        "in its header".into()
+                    },
+                });
+            }
+        }
         let factor = units.to_degrees_factor() * a.sign;
         let mut values = std::mem::take(&mut column.values);
         for (sample, v) in values.iter_mut().enumerate() {
@@ -187,6 +238,17 @@ pub(crate) fn assemble(
             units_in_file: units,
         });
     }
+    if let (Some(header), Some(caller), false) = (file_units, options.units, overridden.is_empty())
+    {
+        warnings.push(Warning::new(
+            WarningCode::UnitsOverridden,
+            format!(
+                "the file's header states {header}, the caller {caller}: {} read as {caller}",
+                overridden.join(", ")
+            ),
+        ));
+    }
+    apply_knee_sign(format, &assignment, &columns, options.knee_sign, &mut channels, &mut warnings)?;
     if !assumed_degrees.is_empty() {
         warnings.push(Warning::new(
             WarningCode::UnitsAssumedDegrees,
@@ -234,16 +296,33 @@ pub(crate) fn assemble(
     Ok(recording)
 }
 
-struct Assignment {
-    column: usize,
-    channel: Channel,
+/// A column of the file taken as a channel.
+pub(crate) struct Assignment {
+    /// Index into the columns given to [`plan`].
+    pub column: usize,
+    pub channel: Channel,
     sign: f64,
+    /// Mapped by the caller (values as written) rather than recognised by name.
+    explicit: bool,
+}
+
+/// Which columns become which channels, checked before any value is read: the mapping and
+/// the recognised names, and a full side (hip and knee) at least. `columns`: (name, 1-based
+/// number) of each column but time; `time`: the time column's, which cannot be mapped.
+pub(crate) fn plan(
+    columns: &[(&str, usize)],
+    time: Option<(&str, usize)>,
+    options: &ImportOptions,
+    naming: &Naming,
+) -> Result<Vec<Assignment>, ImportError> {
+    let assignment = assign_channels(columns, time, options, naming)?;
+    require_a_full_side(&assignment, columns)?;
+    Ok(assignment)
 }
 
 /// Explicit mappings first; then names the format recognises, for channels still free.
-/// `time`: the name and 1-based number of the file's time column, which cannot be mapped.
 fn assign_channels(
-    columns: &[RawColumn],
+    columns: &[(&str, usize)],
     time: Option<(&str, usize)>,
     options: &ImportOptions,
     naming: &Naming,
@@ -259,8 +338,10 @@ fn assign_channels(
                     time_column: name.to_string(),
                 });
             }
-            let mut available: Vec<(usize, String)> =
-                columns.iter().map(|c| (c.number, c.name.clone())).collect();
+            let mut available: Vec<(usize, String)> = columns
+                .iter()
+                .map(|&(name, number)| (number, name.to_string()))
+                .collect();
             if let Some((name, number)) = time {
                 available.push((number, name.to_string()));
                 available.sort_by_key(|(number, _)| *number);
@@ -274,8 +355,8 @@ fn assign_channels(
             return Err(ImportError::DuplicateChannel {
                 channel: channel.name(),
                 columns: [
-                    columns[other.column].name.clone(),
-                    columns[column].name.clone(),
+                    columns[other.column].0.to_string(),
+                    columns[column].0.to_string(),
                 ],
             });
         }
@@ -284,14 +365,15 @@ fn assign_channels(
             column,
             channel: *channel,
             sign: 1.0,
+            explicit: true,
         });
     }
     let explicit = assignment.len();
-    for (index, column) in columns.iter().enumerate() {
+    for (index, &(name, _)) in columns.iter().enumerate() {
         if assignment.iter().any(|a| a.column == index) {
             continue;
         }
-        let Some((channel, sign)) = naming(&column.name) else {
+        let Some((channel, sign)) = naming(name) else {
             continue;
         };
         match assignment.iter().position(|a| a.channel == channel) {
@@ -299,16 +381,14 @@ fn assign_channels(
             Some(p) => {
                 return Err(ImportError::DuplicateChannel {
                     channel: channel.name(),
-                    columns: [
-                        columns[assignment[p].column].name.clone(),
-                        column.name.clone(),
-                    ],
+                    columns: [columns[assignment[p].column].0.to_string(), name.to_string()],
                 });
             }
             None => assignment.push(Assignment {
                 column: index,
                 channel,
                 sign,
+                explicit: false,
             }),
         }
     }
@@ -316,11 +396,15 @@ fn assign_channels(
 }
 
 /// A column by name (case-insensitive, with or without its unit suffix) or 1-based number.
-fn find_column(columns: &[RawColumn], key: &str) -> Option<usize> {
+fn find_column(columns: &[(&str, usize)], key: &str) -> Option<usize> {
     columns
         .iter()
-        .position(|c| names_column(&c.name, 0, key))
-        .or_else(|| columns.iter().position(|c| names_column("", c.number, key)))
+        .position(|&(name, _)| names_column(name, 0, key))
+        .or_else(|| {
+            columns
+                .iter()
+                .position(|&(_, number)| names_column("", number, key))
+        })
 }
 
 /// Whether a mapping key names a column: its name (case-insensitive, with or without its unit
@@ -336,7 +420,7 @@ fn names_column(name: &str, number: usize, key: &str) -> bool {
 /// The fit needs the hip and the knee of at least one leg.
 fn require_a_full_side(
     assignment: &[Assignment],
-    columns: &[RawColumn],
+    columns: &[(&str, usize)],
 ) -> Result<(), ImportError> {
     let has = |joint, side| {
         assignment
@@ -371,9 +455,82 @@ fn require_a_full_side(
             .iter()
             .enumerate()
             .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
-            .map(|(_, c)| c.name.clone())
+            .map(|(_, &(name, _))| name.to_string())
             .collect(),
     })
+}
+
+/// Below this share of positive samples a knee column is flexion negative, above one minus it
+/// flexion positive; in between the data cannot say (a real knee flexion curve is positive
+/// for 90 % of a cycle or more, in either convention's own sign).
+const KNEE_SIGN_CLEAR_SHARE: f64 = 0.25;
+
+/// The caller's knee sign, or for OpenSim coordinates the one the data show.
+fn apply_knee_sign(
+    format: Format,
+    assignment: &[Assignment],
+    columns: &[RawColumn],
+    knee_sign: KneeSign,
+    channels: &mut BTreeMap<Channel, Vec<f64>>,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), ImportError> {
+    let knees = assignment.iter().filter(|a| a.channel.joint == Joint::Knee);
+    let negate: Vec<Channel> = match knee_sign {
+        KneeSign::FlexionPositive => return Ok(()),
+        KneeSign::FlexionNegative => knees.map(|a| a.channel).collect(),
+        KneeSign::Auto if format != Format::Mot => return Ok(()),
+        KneeSign::Auto => {
+            let decided: Vec<&Assignment> = knees.filter(|a| !a.explicit).collect();
+            if decided.is_empty() {
+                return Ok(());
+            }
+            let (positive, total) = decided
+                .iter()
+                .filter_map(|a| channels.get(&a.channel))
+                .flatten()
+                .fold((0usize, 0usize), |(p, n), &v| (p + usize::from(v > 0.0), n + 1));
+            let share = positive as f64 / total.max(1) as f64;
+            let names = decided
+                .iter()
+                .map(|a| columns[a.column].name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ");
+            if share >= 1.0 - KNEE_SIGN_CLEAR_SHARE {
+                warnings.push(Warning::new(
+                    WarningCode::KneeSignChosen,
+                    format!(
+                        "{names}: positive in {:.0} % of the samples, so read as flexion \
+                         positive (the Rajagopal model's convention, as OpenCap writes it); if \
+                         not, state it (knee_sign, --knee-sign flexion-negative)",
+                        100.0 * share
+                    ),
+                ));
+                return Ok(());
+            }
+            if share > KNEE_SIGN_CLEAR_SHARE {
+                return Err(ImportError::KneeSignUndecided {
+                    columns: names,
+                    positive_share: share,
+                });
+            }
+            warnings.push(Warning::new(
+                WarningCode::KneeSignChosen,
+                format!(
+                    "{names}: negative in {:.0} % of the samples, so read as flexion negative \
+                     (the gait2354/gait2392 models' convention) and negated; if not, state it \
+                     (knee_sign, --knee-sign flexion-positive)",
+                    100.0 * (1.0 - share)
+                ),
+            ));
+            decided.iter().map(|a| a.channel).collect()
+        }
+    };
+    for channel in negate {
+        if let Some(values) = channels.get_mut(&channel) {
+            values.iter_mut().for_each(|v| *v = -*v);
+        }
+    }
+    Ok(())
 }
 
 /// Sample times: the file's time column when it has one, otherwise the caller's rate, otherwise
@@ -385,9 +542,9 @@ fn time_axis(
     caller_rate: Option<f64>,
     warnings: &mut Vec<Warning>,
 ) -> Result<(Vec<f64>, f64, TimeSource), ImportError> {
-    for rate_hz in [header_rate, caller_rate].into_iter().flatten() {
-        if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(ImportError::InvalidSampleRate { rate_hz });
+    for (rate_hz, source) in [(header_rate, "file header"), (caller_rate, "caller")] {
+        if let Some(rate_hz) = rate_hz {
+            check_rate(rate_hz, source)?;
         }
     }
     if let Some((times, source)) = time {
@@ -408,6 +565,9 @@ fn time_axis(
             }
         }
         if rate > 0.0 {
+            if let TimeSource::Column { name, .. } = &source {
+                check_rate(rate, &format!("time column {}", crate::excerpt::excerpt(name)))?;
+            }
             // A stated rate the column agrees with is the exact nominal rate.
             let agreeing = [caller_rate, header_rate]
                 .into_iter()
@@ -434,4 +594,16 @@ fn time_axis(
     };
     let times = (0..samples).map(|i| i as f64 / rate).collect();
     Ok((times, rate, source))
+}
+
+/// A rate the detector and the time axis can work with: finite, 1 Hz to 100 kHz.
+fn check_rate(rate_hz: f64, source: &str) -> Result<(), ImportError> {
+    if (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&rate_hz) {
+        Ok(())
+    } else {
+        Err(ImportError::SampleRateOutOfRange {
+            rate_hz,
+            stated_by: source.to_string(),
+        })
+    }
 }

@@ -6,11 +6,32 @@ use std::fmt;
 use serde::Serialize;
 
 use super::recording::AngleUnits;
+use crate::excerpt::{EXCERPT_CHARS, excerpt};
+
+/// A column name as it is when short and printable (`R Knee (deg)`), else as an excerpt.
+pub(crate) fn quoted_name(name: &str) -> String {
+    if name.chars().count() <= EXCERPT_CHARS && !name.chars().any(|c| c.is_control()) {
+        name.to_string()
+    } else {
+        excerpt(name)
+    }
+}
 
 /// The most samples and channels a recording may have: a 10-minute trial at 1 kHz is 600,000
 /// samples; beyond these limits the upload is more likely a mistake than a gait trial.
 pub const MAX_SAMPLES: usize = 2_000_000;
 pub const MAX_CHANNELS: usize = 64;
+/// The most fields a text line may have: OpenSim results carry 165 columns and lab CSV
+/// exports 274; a row wider than this is not a recording of a few joints.
+pub const MAX_COLUMNS: usize = 4096;
+/// The longest line a text recording may have (4096 numbers of 60 characters fit).
+pub const MAX_LINE_BYTES: usize = 256 * 1024;
+/// The sample rates a recording may have, whoever states them (the caller, the file, or the
+/// steps of its time column). No gait instrument samples near either bound (20 Hz to 10 kHz
+/// is usual, and outside that is a warning naming the likely mistake); beyond them the time
+/// axis and the detector's lag arithmetic lose their precision or overflow.
+pub const MIN_SAMPLE_RATE_HZ: f64 = 0.01;
+pub const MAX_SAMPLE_RATE_HZ: f64 = 1_000_000.0;
 /// Beyond half a turn an angle is not a joint angle.
 pub const MAX_ABS_ANGLE_DEG: f64 = 180.0;
 
@@ -39,7 +60,7 @@ impl fmt::Display for Position {
             } => {
                 write!(f, "line {line}, column {column}")?;
                 if *column_name != column.to_string() {
-                    write!(f, " ({column_name})")?;
+                    write!(f, " ({})", quoted_name(column_name))?;
                 }
                 Ok(())
             }
@@ -53,14 +74,14 @@ impl fmt::Display for Position {
 #[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum ImportError {
-    #[error("line {line}, column {column} ({column_name}): {text:?} is not a number")]
+    #[error("line {line}, column {column} ({}): {} is not a number", quoted_name(column_name), excerpt(text))]
     NotANumber {
         line: usize,
         column: usize,
         column_name: String,
         text: String,
     },
-    #[error("{at}: {text:?} is not a finite number (NaN and infinity are refused)")]
+    #[error("{at}: {} is not a finite number (NaN and infinity are refused)", excerpt(text))]
     NotFinite { at: Position, text: String },
     #[error("{at}: no value (the file marks the sample invalid); fill gaps before analysis")]
     MissingValue { at: Position },
@@ -78,13 +99,7 @@ pub enum ImportError {
         previous_s: f64,
         time_s: f64,
     },
-    #[error(
-        "the analysis needs hip and knee flexion of at least one side; {}; columns not \
-         recognised: {}; map a column to a channel explicitly (map COLUMN=CHANNEL, --map on \
-         the command line)",
-        missing_channels_found(missing, found),
-        list_or_none(unrecognised_columns)
-    )]
+    #[error("{}", missing_channels_message(missing, found, unrecognised_columns))]
     MissingChannels {
         /// Channels that would complete a side: the partner of each one found, or all four
         /// when none was found (either side's pair is enough).
@@ -150,6 +165,50 @@ pub enum ImportError {
     /// `offset`: where in the file, in bytes from its start (0-based).
     #[error("not a readable C3D file: {reason} (at byte offset {offset})")]
     InvalidC3d { reason: String, offset: usize },
+    /// A text line longer than [`MAX_LINE_BYTES`]: refused before it is split.
+    #[error("line {line} has {found} bytes, more than the {limit} a line of a recording may have")]
+    LineTooLong {
+        line: usize,
+        limit: usize,
+        found: usize,
+    },
+    /// A row of more than [`MAX_COLUMNS`] fields.
+    #[error(
+        "line {line} has more than {limit} columns; a recording may have that many columns \
+         (of which at most one per channel is used)"
+    )]
+    TooManyColumns { limit: usize, line: usize },
+    /// A sample rate outside [`MIN_SAMPLE_RATE_HZ`]..[`MAX_SAMPLE_RATE_HZ`]. `stated_by`: who
+    /// stated it (`caller`: rate, --rate; `file header`; or the time column by name).
+    #[error(
+        "sample rate {rate_hz} Hz ({stated_by}) is outside {MIN_SAMPLE_RATE_HZ} to \
+         {MAX_SAMPLE_RATE_HZ} Hz{}",
+        if stated_by.as_str() == "caller" { "; state the rate in Hz (rate, --rate HZ on the command line)" } else { "" }
+    )]
+    SampleRateOutOfRange { rate_hz: f64, stated_by: String },
+    /// A column the file states in radians holds a value beyond pi: degrees mislabelled.
+    #[error(
+        "{at}: {value} is more than pi, an impossible angle in radians, which the file states \
+         ({stated_by}); if the values are degrees, say so (units deg, --units deg on the \
+         command line)"
+    )]
+    ImplausibleRadians {
+        at: Position,
+        value: f64,
+        stated_by: String,
+    },
+    /// The knee columns are as much negative as positive: the sign convention cannot be read
+    /// off the data. `positive_share`: the fraction of samples above zero.
+    #[error(
+        "cannot tell the knee sign convention from the data ({columns}): {:.0} % of the samples \
+         are positive, too close to half; state it (knee_sign flexion_positive or \
+         flexion_negative, --knee-sign on the command line)",
+        100.0 * positive_share
+    )]
+    KneeSignUndecided {
+        columns: String,
+        positive_share: f64,
+    },
 }
 
 /// `found hip_flexion_left; add knee_flexion_left`, `found none of hip_flexion_left, ...`.
@@ -161,12 +220,94 @@ fn missing_channels_found(missing: &[String], found: &[String]) -> String {
     }
 }
 
-fn list_or_none(items: &[String]) -> String {
-    if items.is_empty() {
-        "none".into()
-    } else {
-        items.join(", ")
+/// Lists at most this many unrecognised columns in a message (a wide export has hundreds).
+const LISTED_COLUMNS: usize = 30;
+
+fn missing_channels_message(missing: &[String], found: &[String], unrecognised: &[String]) -> String {
+    let mut listed: Vec<String> = unrecognised
+        .iter()
+        .take(LISTED_COLUMNS)
+        .map(|n| quoted_name(n))
+        .collect();
+    if unrecognised.len() > LISTED_COLUMNS {
+        listed.push(format!("and {} more", unrecognised.len() - LISTED_COLUMNS));
     }
+    let mut message = format!(
+        "the analysis needs hip and knee flexion of at least one side; {}; columns not \
+         recognised: {}; map a column to a channel explicitly (map COLUMN=CHANNEL, --map on the \
+         command line)",
+        missing_channels_found(missing, found),
+        if listed.is_empty() {
+            "none".to_string()
+        } else {
+            listed.join(", ")
+        }
+    );
+    let suggestions = suggested_mappings(missing, unrecognised);
+    if !suggestions.is_empty() {
+        message.push_str("; columns that name a hip or knee: ");
+        message.push_str(&suggestions.join(", "));
+    }
+    message
+}
+
+/// `map "R Knee Flex"=knee_flexion_right` for unrecognised columns whose names speak of a hip
+/// or a knee (and not of another motion or quantity), one per missing channel.
+fn suggested_mappings(missing: &[String], unrecognised: &[String]) -> Vec<String> {
+    const NOT_FLEXION: [&str; 12] = [
+        "abd", "add", "rot", "moment", "power", "force", "veloc", "speed", "accel", "torque",
+        "varus", "valgus",
+    ];
+    let mut out = Vec::new();
+    let mut taken: Vec<String> = Vec::new();
+    for name in unrecognised {
+        let bare = name.rsplit(':').next().unwrap_or(name).trim();
+        let lower = bare.to_ascii_lowercase();
+        if NOT_FLEXION.iter().any(|w| lower.contains(w)) {
+            continue;
+        }
+        let joint = match (lower.contains("hip"), lower.contains("knee")) {
+            (true, false) => "hip_flexion",
+            (false, true) => "knee_flexion",
+            _ => continue,
+        };
+        let (side, guessed) = match side_of(bare) {
+            Some(side) => (side, false),
+            None => ("right", true),
+        };
+        let channel = format!("{joint}_{side}");
+        if taken.contains(&channel) || !(missing.is_empty() || missing.contains(&channel)) {
+            continue;
+        }
+        taken.push(channel.clone());
+        let quoted = excerpt(name);
+        out.push(if guessed {
+            format!("map {quoted}={channel} (or {joint}_left)")
+        } else {
+            format!("map {quoted}={channel}")
+        });
+        if out.len() == 4 {
+            break;
+        }
+    }
+    out
+}
+
+/// The side a column name states: a word `l`, `left`, `lt` (and right), or a capital `L`/`R`
+/// glued to a capitalised word (`LKneeAngles`).
+fn side_of(name: &str) -> Option<&'static str> {
+    let mut chars = name.chars();
+    if let (Some(first @ ('L' | 'R')), Some(second)) = (chars.next(), chars.next())
+        && second.is_ascii_uppercase()
+    {
+        return Some(if first == 'L' { "left" } else { "right" });
+    }
+    name.split(|c: char| !c.is_ascii_alphanumeric())
+        .find_map(|word| match word.to_ascii_lowercase().as_str() {
+            "l" | "left" | "lt" | "lft" => Some("left"),
+            "r" | "right" | "rt" | "rgt" => Some("right"),
+            _ => None,
+        })
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]

@@ -7,11 +7,16 @@
 //! Import, one module per job:
 //! - [`channel`]: the canonical channels (`hip_flexion_left`, ...) and the header spellings
 //!   that map to them.
-//! - `table`: rows of numbers in text (separator, decimal comma, column-name line).
+//! - `table`: rows of numbers in text (separator, decimal comma, column-name line), read
+//!   within the line, column and row limits.
 //! - `text`: goniometer CSV/TXT exports (header rate and units, time column).
-//! - `mot`: OpenSim `.mot` / `.sto` (`endheader`, `inDegrees`, knee sign).
+//! - `mot`: OpenSim `.mot` / `.sto` (`endheader`, `inDegrees`), found by content whatever
+//!   the file's name.
+//! - `nexus`: Vicon Nexus CSV/TXT exports (sections, subject-prefixed names over X, Y, Z,
+//!   a units line, empty cells); only the Model Outputs section is read.
 //! - `c3d_format`: the C3D binary layout, bounds-checked; `c3d`: angle points and events.
-//! - `assemble`: any parsed table to a [`Recording`]: mapping, units, time axis, checks.
+//! - `assemble`: any parsed table to a [`Recording`]: mapping (planned before text values
+//!   are read, so only used columns are parsed), units, the knee sign, time axis, checks.
 //! - `validate`: time must increase; warnings for gaps, atypical values, radians, rates.
 //!
 //! Analysis:
@@ -37,6 +42,7 @@ mod cycles;
 mod detect;
 mod error;
 mod mot;
+mod nexus;
 pub mod normalise;
 mod recording;
 mod table;
@@ -52,11 +58,13 @@ pub use channel::{Channel, Joint, UnknownChannel};
 pub use cycles::{Cycle, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
 pub use error::{
-    AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_SAMPLES, Position,
+    AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_COLUMNS, MAX_LINE_BYTES,
+    MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
 };
 pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{
-    AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, Recording, TimeSource,
+    AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
+    TimeSource,
 };
 pub use warning::{Warning, WarningCode};
 
@@ -64,16 +72,23 @@ pub use warning::{Warning, WarningCode};
 pub fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
     match resolve_format(bytes, options) {
         Format::C3d => c3d::import(bytes, options),
-        Format::Mot => mot::import(bytes, options),
-        Format::Csv | Format::Auto => text::import(bytes, options),
+        Format::Mot => mot::import(&decode_text(bytes), options),
+        Format::Csv | Format::Auto => text::import(&decode_text(bytes), options),
     }
 }
 
-/// The caller's format; else the file name's extension; else the content (the C3D header's
-/// 0x50 signature, an OpenSim `endheader` line); else text.
+/// The caller's format; else the content (the C3D signature, an OpenSim header), whatever
+/// the file is called; else the file name's extension; else text.
 pub fn resolve_format(bytes: &[u8], options: &ImportOptions) -> Format {
     if options.format != Format::Auto {
         return options.format;
+    }
+    if has_c3d_signature(bytes) {
+        return Format::C3d;
+    }
+    let head = decode_text(&bytes[..bytes.len().min(64 * 1024)]);
+    if mot::is_opensim(&head) {
+        return Format::Mot;
     }
     let extension = options
         .file_name
@@ -81,20 +96,46 @@ pub fn resolve_format(bytes: &[u8], options: &ImportOptions) -> Format {
         .and_then(|n| n.rsplit_once('.'))
         .map(|(_, e)| e.to_ascii_lowercase());
     match extension.as_deref() {
-        Some("c3d") => return Format::C3d,
-        Some("mot" | "sto") => return Format::Mot,
-        Some("csv" | "txt" | "tsv" | "dat" | "asc") => return Format::Csv,
-        _ => {}
+        // A `.c3d` without the signature is still refused as C3D, naming the byte found.
+        Some("c3d") => Format::C3d,
+        Some("mot" | "sto") => Format::Mot,
+        _ => Format::Csv,
     }
-    if bytes.len() >= 512 && bytes[1] == 0x50 && bytes[0] >= 2 {
-        return Format::C3d;
+}
+
+/// The C3D signature: byte 2 is 0x50, byte 1 points at the parameter section, and that
+/// section's fourth byte is a processor type (84 Intel, 85 DEC, 86 MIPS). A text file that
+/// happens to start with `xP` does not pass all three.
+fn has_c3d_signature(bytes: &[u8]) -> bool {
+    let (Some(&block), Some(&0x50)) = (bytes.first(), bytes.get(1)) else {
+        return false;
+    };
+    let processor_at = (usize::from(block).max(1) - 1) * 512 + 3;
+    block >= 1 && matches!(bytes.get(processor_at), Some(84..=86))
+}
+
+/// The text of a text recording: without a UTF-8 byte-order mark (Excel's "CSV UTF-8"),
+/// decoded from UTF-16 when it starts with that byte-order mark (Excel's "Unicode text"),
+/// invalid bytes replaced (they then fail as cells that are not numbers, by line and column).
+fn decode_text(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
+    let utf16 = |little: bool, body: &[u8]| {
+        let units = body.chunks_exact(2).map(|p| {
+            if little {
+                u16::from_le_bytes([p[0], p[1]])
+            } else {
+                u16::from_be_bytes([p[0], p[1]])
+            }
+        });
+        std::borrow::Cow::Owned(
+            char::decode_utf16(units)
+                .map(|c| c.unwrap_or(char::REPLACEMENT_CHARACTER))
+                .collect(),
+        )
+    };
+    match bytes {
+        [0xEF, 0xBB, 0xBF, rest @ ..] => String::from_utf8_lossy(rest),
+        [0xFF, 0xFE, rest @ ..] => utf16(true, rest),
+        [0xFE, 0xFF, rest @ ..] => utf16(false, rest),
+        _ => String::from_utf8_lossy(bytes),
     }
-    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(64 * 1024)]);
-    if head
-        .lines()
-        .any(|l| l.trim().eq_ignore_ascii_case("endheader"))
-    {
-        return Format::Mot;
-    }
-    Format::Csv
 }

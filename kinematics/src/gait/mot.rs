@@ -1,20 +1,32 @@
 //! OpenSim `.mot` / `.sto`: `key=value` header lines up to `endheader` (`inDegrees=yes|no`),
 //! then a tab-separated table with a `time` column. Coordinates keep OpenSim's names
 //! (`hip_flexion_r`, `knee_angle_l`, `ankle_angle_r`); OpenSim 4 state files write them as
-//! paths (`/jointset/knee_r/knee_angle_r/value`). OpenSim's knee angle is negative in flexion,
-//! so it is negated to the clinical flexion-positive convention.
+//! paths (`/jointset/knee_r/knee_angle_r/value`). The knee's sign depends on the model
+//! (gait2354/gait2392: negative in flexion; Rajagopal, OpenCap: positive): the knee columns
+//! are read as written here and `assemble` settles the sign from the data or the caller's
+//! `knee_sign`. Only the columns used are parsed, so a 165-column result costs what its
+//! angles do.
 
-use super::assemble::{self, RawTable};
+use super::assemble;
 use super::channel::{Channel, Joint};
 use super::error::ImportError;
 use super::recording::{AngleUnits, Format, ImportOptions, Recording};
 use super::table::{self, NamesLine};
 use super::text;
+use crate::excerpt::excerpt;
 use crate::mechanism::Side;
 
-pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
-    let text = String::from_utf8_lossy(bytes);
-    let (header, body, body_first_line) = split_header(&text)?;
+/// Whether text starts as an OpenSim file does: `key=value` lines (or a title) up to an
+/// `endheader` line within its first lines, before any row of data.
+pub(crate) fn is_opensim(text: &str) -> bool {
+    text.lines()
+        .take(64)
+        .map(str::trim)
+        .any(|l| l.eq_ignore_ascii_case("endheader"))
+}
+
+pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, ImportError> {
+    let (header, body, body_first_line) = split_header(text)?;
     let mut units = None;
     let mut rate = None;
     for (index, line) in header.lines().enumerate() {
@@ -30,7 +42,7 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
                     other => {
                         return Err(ImportError::InvalidHeader {
                             line: index + 1,
-                            reason: format!("inDegrees must be yes or no, not {other:?}"),
+                            reason: format!("inDegrees must be yes or no, not {}", excerpt(other)),
                         });
                     }
                 })
@@ -40,8 +52,7 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
         }
     }
     let table = table::read_table(body, body_first_line, NamesLine::First)?;
-    let raw: RawTable = text::raw_table(table, Format::Mot, rate, units)?;
-    assemble::assemble(raw, options, &opensim_naming)
+    text::read_planned(&table, Format::Mot, rate, units, options, &opensim_naming)
 }
 
 /// (header, body, 1-based line number where the body starts).
@@ -59,7 +70,8 @@ fn split_header(text: &str) -> Result<(&str, &str, usize), ImportError> {
     })
 }
 
-/// OpenSim coordinate names (with their sign), then the spellings every format recognises.
+/// OpenSim coordinate names (as written: the knee's sign is settled later), then the
+/// spellings every format recognises.
 fn opensim_naming(name: &str) -> Option<(Channel, f64)> {
     let coordinate = match name.rsplit_once('/') {
         Some((path, "value")) => path.rsplit('/').next().unwrap_or(path),
@@ -69,8 +81,8 @@ fn opensim_naming(name: &str) -> Option<(Channel, f64)> {
     let (joint, sign, side) = match coordinate.to_ascii_lowercase().as_str() {
         "hip_flexion_r" => (Joint::Hip, 1.0, Side::Right),
         "hip_flexion_l" => (Joint::Hip, 1.0, Side::Left),
-        "knee_angle_r" => (Joint::Knee, -1.0, Side::Right),
-        "knee_angle_l" => (Joint::Knee, -1.0, Side::Left),
+        "knee_angle_r" => (Joint::Knee, 1.0, Side::Right),
+        "knee_angle_l" => (Joint::Knee, 1.0, Side::Left),
         "ankle_angle_r" => (Joint::Ankle, 1.0, Side::Right),
         "ankle_angle_l" => (Joint::Ankle, 1.0, Side::Left),
         _ => return assemble::recognise(coordinate),
@@ -85,10 +97,10 @@ mod tests {
     #[test]
     fn opensim_names_and_paths() {
         let knee = Channel::new(Joint::Knee, Side::Right);
-        assert_eq!(opensim_naming("knee_angle_r"), Some((knee, -1.0)));
+        assert_eq!(opensim_naming("knee_angle_r"), Some((knee, 1.0)));
         assert_eq!(
             opensim_naming("/jointset/knee_r/knee_angle_r/value"),
-            Some((knee, -1.0))
+            Some((knee, 1.0))
         );
         assert_eq!(opensim_naming("/jointset/knee_r/knee_angle_r/speed"), None);
         assert_eq!(opensim_naming("pelvis_tilt"), None);

@@ -49,18 +49,39 @@ impl fmt::Display for AngleUnits {
     }
 }
 
-/// How to read a file. Everything the caller states here wins over guessing; where the caller
-/// and the file both state the units and disagree, the import fails instead of choosing.
+/// How to read a file. Everything the caller states here wins over guessing. Units the
+/// caller states override a file's header (`inDegrees`, `Units:`, `POINT:ANGLE_UNITS`) with a
+/// warning; a unit in a column's own name (`hip_l [rad]`) is specific, and a caller who
+/// contradicts it gets an error instead.
 #[derive(Debug, Clone, Default)]
 pub struct ImportOptions {
     pub format: Format,
-    /// Used for auto-detection by extension (`.c3d`, `.mot`, `.sto`, anything else is text).
+    /// Used for auto-detection by extension (`.c3d`, `.mot`, `.sto`, anything else is text)
+    /// when the content does not say (C3D signature, OpenSim header).
     pub file_name: Option<String>,
     /// For files without a time column (a time column, when present, is used instead).
     pub sample_rate_hz: Option<f64>,
     pub units: Option<AngleUnits>,
     /// Column name (or 1-based column number, or C3D point label) -> channel.
     pub mapping: Vec<(String, Channel)>,
+    /// How the file writes knee flexion.
+    pub knee_sign: KneeSign,
+}
+
+/// How a file writes knee flexion. OpenSim's models disagree: gait2354 and gait2392 write
+/// `knee_angle_r` negative in flexion, the Rajagopal model (and OpenCap) positive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KneeSign {
+    /// OpenSim knee coordinates: read off the data (a knee flexion curve is positive for
+    /// most of the cycle), with a warning saying which was chosen. Other formats, and
+    /// explicitly mapped columns: flexion positive, as clinical exports write it.
+    #[default]
+    Auto,
+    /// Every knee channel is taken as written.
+    FlexionPositive,
+    /// Every knee channel (mapped ones too) is negated.
+    FlexionNegative,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

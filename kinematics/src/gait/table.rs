@@ -1,21 +1,32 @@
 //! Rows of numbers in text: the separator (tab, semicolon, comma or spaces) and the decimal
 //! mark (point, or comma when the separator is not a comma) are read off the data itself; the
-//! column-name line is the line just above the first run of numeric rows; every cell after it
-//! must be a finite number, or the error names its line and column.
+//! column-name line is the line just above the first run of numeric rows (or above a line of
+//! units such as `s, deg, deg` there, which is never taken for names).
+//!
+//! Reading is in two steps so that nothing is spent on columns nobody uses: [`read_table`]
+//! finds the layout and the names, the caller decides which columns it needs, and
+//! [`Table::read_columns`] parses only those (every other cell is only counted, so an empty or
+//! odd cell in an unused column does not matter). Limits are checked while reading: a line
+//! longer than [`MAX_LINE_BYTES`] or wider than [`MAX_COLUMNS`] fields, or more rows than
+//! [`MAX_SAMPLES`], is refused before anything is split or allocated for it.
 
-use super::error::{ImportError, MAX_SAMPLES, Position};
+use super::error::{ImportError, MAX_COLUMNS, MAX_LINE_BYTES, MAX_SAMPLES, Position};
 
-/// A text table split into what came before the column names, the names, and the numbers.
-pub(crate) struct Table {
+/// Lines above the data (file headers, notes) a text file may have besides its rows.
+const MAX_HEADER_LINES: usize = 10_000;
+
+/// A text table: what came before the column names, the names, and the rows (not yet parsed).
+pub(crate) struct Table<'a> {
     /// (1-based line, text) of every non-empty line above the column names or data.
-    pub header_lines: Vec<(usize, String)>,
+    pub header_lines: Vec<(usize, &'a str)>,
     /// Column names, or the 1-based column numbers as text when the file has no name line.
     pub names: Vec<String>,
-    /// The line the column names are on (or the first data line when there are none).
-    pub names_line: usize,
-    pub columns: Vec<Vec<f64>>,
-    /// The 1-based line of each row.
-    pub row_lines: Vec<usize>,
+    /// The unit each column's line of units states (`deg`, `s`), when the file has one just
+    /// below its names.
+    pub units: Option<Vec<String>>,
+    layout: Layout,
+    /// (1-based line, text) of each data row.
+    rows: Vec<(usize, &'a str)>,
 }
 
 /// Where the column names are: detected, or on the first non-empty line (OpenSim).
@@ -26,9 +37,24 @@ pub(crate) enum NamesLine {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Separator {
+pub(crate) enum Separator {
     Byte(u8),
     Whitespace,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Layout {
+    pub separator: Separator,
+    pub decimal_comma: bool,
+    pub width: usize,
+}
+
+/// How strictly a row must match the width: plain tables need every field; Vicon Nexus
+/// exports leave trailing cells out or empty.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RowShape {
+    Exact,
+    Ragged,
 }
 
 /// Lines that hold notes rather than data, wherever they are.
@@ -36,38 +62,73 @@ fn is_comment(line: &str) -> bool {
     line.starts_with('#') || line.starts_with('%') || line.starts_with("//")
 }
 
+/// The non-empty, non-comment lines of `text` with their 1-based numbers (`first_line` is the
+/// number of the first line of `text` in the whole file), trimmed. A line over
+/// [`MAX_LINE_BYTES`] is refused here, before anything splits it; more lines than a recording
+/// can hold are refused as too many samples.
+pub(crate) fn lines(text: &str, first_line: usize) -> Result<Vec<(usize, &str)>, ImportError> {
+    let mut out = Vec::new();
+    for (i, line) in text.split('\n').enumerate() {
+        let number = i + first_line;
+        if line.len() > MAX_LINE_BYTES {
+            return Err(ImportError::LineTooLong {
+                line: number,
+                limit: MAX_LINE_BYTES,
+                found: line.len(),
+            });
+        }
+        let line = line.trim_end_matches('\r').trim();
+        if line.is_empty() || is_comment(line) {
+            continue;
+        }
+        if out.len() >= MAX_SAMPLES + MAX_HEADER_LINES {
+            // Count the rest without keeping it, for an honest figure.
+            let rest = text.split('\n').skip(i).filter(|l| !l.trim().is_empty()).count();
+            return Err(ImportError::TooManySamples {
+                limit: MAX_SAMPLES,
+                found: out.len() + rest,
+            });
+        }
+        out.push((number, line));
+    }
+    Ok(out)
+}
+
 /// `first_line` is the 1-based number of the first line of `text` in the whole file.
 pub(crate) fn read_table(
     text: &str,
     first_line: usize,
     names_line: NamesLine,
-) -> Result<Table, ImportError> {
-    let lines: Vec<(usize, &str)> = text
-        .split('\n')
-        .enumerate()
-        .map(|(i, l)| (i + first_line, l.trim_end_matches('\r').trim()))
-        .filter(|(_, l)| !l.is_empty() && !is_comment(l))
-        .collect();
-    let sample: Vec<&str> = lines.iter().rev().take(10).map(|(_, l)| *l).collect();
-    let (separator, decimal_comma, width) =
-        detect_layout(&sample).ok_or_else(|| ImportError::NoData {
-            reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
-        })?;
+) -> Result<Table<'_>, ImportError> {
+    let lines = lines(text, first_line)?;
+    let sample: Vec<(usize, &str)> = lines.iter().rev().take(10).copied().collect();
+    let layout = detect_layout(&sample)?.ok_or_else(|| ImportError::NoData {
+        reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
+    })?;
+    let Layout {
+        separator,
+        decimal_comma,
+        width,
+    } = layout;
     let is_row = |line: &str| {
-        let fields = split(line, separator);
-        fields.len() == width && numeric_share(&fields, decimal_comma) >= 0.5
+        let (count, numeric) = numeric_count(line, separator, decimal_comma);
+        count == width && numeric * 2 >= count
     };
     let start = match names_line {
         NamesLine::First => 1.min(lines.len()),
         NamesLine::Detect => {
-            let mut start = (0..lines.len())
-                .find(|&k| {
-                    lines[k..].iter().take(3).all(|(_, l)| {
-                        split(l, separator).len() == width
-                            && numeric_share(&split(l, separator), decimal_comma) == 1.0
-                    })
-                })
-                .unwrap_or(lines.len());
+            // The first run of three fully numeric rows of the width; each line is looked at
+            // at most three times.
+            let full = |line: &str| numeric_count(line, separator, decimal_comma) == (width, width);
+            let mut run = 0;
+            let mut start = lines.len();
+            for (k, (_, line)) in lines.iter().enumerate() {
+                run = if full(line) { run + 1 } else { 0 };
+                if run == 3 || (run > 0 && k + 1 == lines.len()) {
+                    start = k + 1 - run;
+                    break;
+                }
+            }
             // Rows just above that are mostly numbers are data with a bad cell, not names.
             while start > 0 && is_row(lines[start - 1].1) {
                 start -= 1;
@@ -75,61 +136,48 @@ pub(crate) fn read_table(
             start
         }
     };
-    let has_names = start > 0 && {
-        let fields = split(lines[start - 1].1, separator);
-        fields.len() == width || names_line == NamesLine::First
-    };
-    let (names, names_line_number, header_end) = if has_names {
-        let (number, line) = lines[start - 1];
-        let names: Vec<String> = split(line, separator)
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        if names.len() != width {
-            return Err(ImportError::WrongFieldCount {
-                line: number,
-                expected: width,
-                found: names.len(),
-            });
+    let field_count = |line: &str| fields(line, separator).take(MAX_COLUMNS + 1).count();
+    // A line of units just above the data (`s, deg, deg`) belongs to the names above it.
+    let units_above = names_line == NamesLine::Detect
+        && start >= 2
+        && field_count(lines[start - 1].1) == width
+        && field_count(lines[start - 2].1) == width
+        && is_units_line(lines[start - 1].1, separator);
+    let names_index = start.checked_sub(1 + usize::from(units_above));
+    let has_names = names_index.is_some_and(|i| {
+        names_line == NamesLine::First || field_count(lines[i].1) == width
+    });
+    let (names, names_line_number, header_end) = match names_index {
+        Some(i) if has_names => {
+            let (number, line) = lines[i];
+            let found = field_count(line);
+            if found != width {
+                return Err(ImportError::WrongFieldCount {
+                    line: number,
+                    expected: width,
+                    found,
+                });
+            }
+            let names: Vec<String> = fields(line, separator).map(str::to_string).collect();
+            (names, number, i)
         }
-        (names, number, start - 1)
-    } else {
-        let names = (1..=width).map(|n| n.to_string()).collect();
-        let number = lines.get(start).map(|(n, _)| *n).unwrap_or(first_line);
-        (names, number, start)
+        _ => {
+            let names = (1..=width).map(|n| n.to_string()).collect();
+            let number = lines.get(start).map(|(n, _)| *n).unwrap_or(first_line);
+            (names, number, start)
+        }
     };
-    let header_lines = lines[..header_end]
-        .iter()
-        .map(|(n, l)| (*n, l.to_string()))
-        .collect();
-
-    let rows = lines.len() - start;
-    if rows > MAX_SAMPLES {
+    let units = (units_above && has_names)
+        .then(|| fields(lines[start - 1].1, separator).map(str::to_string).collect());
+    let header_lines = lines[..header_end].to_vec();
+    let rows = lines[start..].to_vec();
+    if rows.len() > MAX_SAMPLES {
         return Err(ImportError::TooManySamples {
             limit: MAX_SAMPLES,
-            found: rows,
+            found: rows.len(),
         });
     }
-    let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
-    let mut row_lines = Vec::with_capacity(rows);
-    for &(number, line) in &lines[start..] {
-        let mut count = 0;
-        for (c, field) in fields(line, separator).enumerate() {
-            if c < width {
-                columns[c].push(parse_cell(field, decimal_comma, number, c, &names)?);
-            }
-            count += 1;
-        }
-        if count != width {
-            return Err(ImportError::WrongFieldCount {
-                line: number,
-                expected: width,
-                found: count,
-            });
-        }
-        row_lines.push(number);
-    }
-    if row_lines.is_empty() {
+    if rows.is_empty() {
         return Err(ImportError::NoData {
             reason: format!("no numeric rows after the column names on line {names_line_number}"),
         });
@@ -137,10 +185,95 @@ pub(crate) fn read_table(
     Ok(Table {
         header_lines,
         names,
-        names_line: names_line_number,
-        columns,
-        row_lines,
+        units,
+        layout,
+        rows,
     })
+}
+
+impl Table<'_> {
+    /// The values of the columns `wanted` (0-based, in that order) and the 1-based line of
+    /// each row. Cells of other columns are counted, not read.
+    pub fn read_columns(&self, wanted: &[usize]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
+        read_rows(&self.rows, self.layout, &self.names, wanted, RowShape::Exact)
+    }
+}
+
+/// The values of the columns `wanted` of `rows` (see [`Table::read_columns`]). An empty cell
+/// in a wanted column is a missing value, named by its line and column; with
+/// [`RowShape::Ragged`], so is a row that ends before it.
+pub(crate) fn read_rows(
+    rows: &[(usize, &str)],
+    layout: Layout,
+    names: &[String],
+    wanted: &[usize],
+    shape: RowShape,
+) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
+    let width = layout.width;
+    let mut slot = vec![None; width];
+    for (k, &c) in wanted.iter().enumerate() {
+        if let Some(s) = slot.get_mut(c) {
+            *s = Some(k);
+        }
+    }
+    let cell = |line, column: usize| Position::Cell {
+        line,
+        column: column + 1,
+        column_name: names.get(column).cloned().unwrap_or_default(),
+    };
+    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| Vec::new()).collect();
+    let mut row_lines = Vec::new();
+    for &(number, line) in rows {
+        let mut count = 0;
+        let mut last_non_empty = 0;
+        for (c, field) in fields(line, layout.separator).enumerate() {
+            count = c + 1;
+            if !field.is_empty() {
+                last_non_empty = c + 1;
+            }
+            if count > width {
+                if shape == RowShape::Exact {
+                    break;
+                }
+                continue;
+            }
+            if let Some(k) = slot[c] {
+                if field.is_empty() {
+                    return Err(ImportError::MissingValue {
+                        at: cell(number, c),
+                    });
+                }
+                columns[k].push(parse_cell(field, layout.decimal_comma, number, c, names)?);
+            }
+        }
+        let wrong = match shape {
+            RowShape::Exact => count != width,
+            RowShape::Ragged => last_non_empty > width,
+        };
+        if wrong {
+            return Err(ImportError::WrongFieldCount {
+                line: number,
+                expected: width,
+                found: if shape == RowShape::Exact {
+                    fields(line, layout.separator).count()
+                } else {
+                    last_non_empty
+                },
+            });
+        }
+        if let Some((k, &c)) = columns
+            .iter()
+            .zip(wanted)
+            .find(|(values, _)| values.len() <= row_lines.len())
+        {
+            let _ = k;
+            return Err(ImportError::MissingValue {
+                at: cell(number, c),
+            });
+        }
+        row_lines.push(number);
+    }
+    Ok((columns, row_lines))
 }
 
 fn parse_cell(
@@ -150,22 +283,33 @@ fn parse_cell(
     column: usize,
     names: &[String],
 ) -> Result<f64, ImportError> {
+    let column_name = names.get(column).cloned().unwrap_or_default();
     match parse_number(field, decimal_comma) {
         Some(v) if v.is_finite() => Ok(v),
         Some(_) => Err(ImportError::NotFinite {
             at: Position::Cell {
                 line,
                 column: column + 1,
-                column_name: names[column].clone(),
+                column_name,
             },
-            text: field.to_string(),
+            text: cell_text(field),
         }),
         None => Err(ImportError::NotANumber {
             line,
             column: column + 1,
-            column_name: names[column].clone(),
-            text: field.to_string(),
+            column_name,
+            text: cell_text(field),
         }),
+    }
+}
+
+/// A cell for an error's `text`: as found, or its first 200 characters and an ellipsis (the
+/// message quotes less still: `crate::excerpt`).
+fn cell_text(field: &str) -> String {
+    const KEPT: usize = 200;
+    match field.char_indices().nth(KEPT) {
+        Some((end, _)) => format!("{}…", &field[..end]),
+        None => field.to_string(),
     }
 }
 
@@ -173,6 +317,9 @@ fn parse_cell(
 /// parse (so the caller can name them), anything else is None.
 pub(crate) fn parse_number(field: &str, decimal_comma: bool) -> Option<f64> {
     let field = field.trim().trim_matches('"').trim();
+    if field.len() > 64 {
+        return None;
+    }
     if decimal_comma && field.contains(',') {
         let mut buffer = [0u8; 64];
         let bytes = field.as_bytes();
@@ -186,7 +333,8 @@ pub(crate) fn parse_number(field: &str, decimal_comma: bool) -> Option<f64> {
 }
 
 /// Which separator, decimal mark and field count make the sample lines rows of numbers.
-fn detect_layout(sample: &[&str]) -> Option<(Separator, bool, usize)> {
+/// A numeric row wider than [`MAX_COLUMNS`] is refused.
+fn detect_layout(sample: &[(usize, &str)]) -> Result<Option<Layout>, ImportError> {
     let candidates = [
         Separator::Byte(b'\t'),
         Separator::Byte(b';'),
@@ -197,12 +345,20 @@ fn detect_layout(sample: &[&str]) -> Option<(Separator, bool, usize)> {
         let decimal_comma = separator != Separator::Byte(b',')
             && sample
                 .iter()
-                .any(|l| split(l, separator).iter().any(|f| f.contains(',')));
-        let widths: Vec<usize> = sample
-            .iter()
-            .filter(|l| numeric_share(&split(l, separator), decimal_comma) == 1.0)
-            .map(|l| split(l, separator).len())
-            .collect();
+                .any(|(_, l)| fields(l, separator).take(MAX_COLUMNS + 1).any(|f| f.contains(',')));
+        let mut widths = Vec::new();
+        for &(number, line) in sample {
+            let (count, numeric) = numeric_count(line, separator, decimal_comma);
+            if count > MAX_COLUMNS && numeric == count {
+                return Err(ImportError::TooManyColumns {
+                    limit: MAX_COLUMNS,
+                    line: number,
+                });
+            }
+            if count == numeric {
+                widths.push(count);
+            }
+        }
         // Most of the sample, or at least three lines of it (a short file's header lines
         // are in the sample too), must be numeric rows of one width of at least two fields;
         // a stray bad row is reported later, with its position.
@@ -211,52 +367,95 @@ fn detect_layout(sample: &[&str]) -> Option<(Separator, bool, usize)> {
             && (widths.len() * 2 > sample.len() || widths.len() >= 3)
             && widths.iter().all(|&w| w == width)
         {
-            return Some((separator, decimal_comma, width));
+            return Ok(Some(Layout {
+                separator,
+                decimal_comma,
+                width,
+            }));
         }
     }
-    None
+    Ok(None)
 }
 
-fn numeric_share(fields: &[&str], decimal_comma: bool) -> f64 {
-    if fields.is_empty() {
-        return 0.0;
-    }
-    let numeric = fields
-        .iter()
-        .filter(|f| parse_number(f, decimal_comma).is_some())
-        .count();
-    numeric as f64 / fields.len() as f64
-}
-
-fn fields(line: &str, separator: Separator) -> Box<dyn Iterator<Item = &str> + '_> {
-    match separator {
-        Separator::Byte(b) => Box::new(line.split(b as char).map(str::trim)),
-        Separator::Whitespace => Box::new(line.split_whitespace()),
-    }
-}
-
-/// Fields of a line, honouring double quotes around a field (so a quoted name may hold the
-/// separator) and stripping them.
-fn split(line: &str, separator: Separator) -> Vec<&str> {
-    let Separator::Byte(sep) = separator else {
-        return line.split_whitespace().collect();
-    };
-    if !line.contains('"') {
-        return line.split(sep as char).map(str::trim).collect();
-    }
-    let mut out = Vec::new();
-    let mut start = 0;
-    let mut quoted = false;
-    for (i, b) in line.bytes().enumerate() {
-        if b == b'"' {
-            quoted = !quoted;
-        } else if b == sep && !quoted {
-            out.push(unquote(&line[start..i]));
-            start = i + 1;
+/// (fields, numeric fields) of a line, counting no further than one past [`MAX_COLUMNS`].
+fn numeric_count(line: &str, separator: Separator, decimal_comma: bool) -> (usize, usize) {
+    let mut count = 0;
+    let mut numeric = 0;
+    for field in fields(line, separator).take(MAX_COLUMNS + 1) {
+        count += 1;
+        if parse_number(field, decimal_comma).is_some() {
+            numeric += 1;
         }
     }
-    out.push(unquote(&line[start..]));
-    out
+    (count, numeric)
+}
+
+/// Whether every field of a line is empty or a unit (`s`, `deg`, `mm`, `N.mm/kg`...), and
+/// at least one is an angle or time unit: a line of units, not of names.
+fn is_units_line(line: &str, separator: Separator) -> bool {
+    let mut any = false;
+    for field in fields(line, separator).take(MAX_COLUMNS + 1) {
+        let f = field.to_ascii_lowercase();
+        let f = f.trim_matches(|c| c == '(' || c == ')' || c == '[' || c == ']');
+        match f {
+            "" => {}
+            "deg" | "degree" | "degrees" | "°" | "rad" | "radian" | "radians" | "s" | "sec"
+            | "ms" => any = true,
+            "mm" | "m" | "n" | "nm" | "n.mm" | "w" | "v" | "%" | "hz" | "deg/s" | "rad/s"
+            | "n.mm/kg" | "w/kg" | "nm/kg" => {}
+            _ => return false,
+        }
+    }
+    any
+}
+
+/// The fields of a line: split at the separator (outside double quotes, so a quoted name may
+/// hold the separator), trimmed and unquoted; or at runs of whitespace.
+pub(crate) fn fields(line: &str, separator: Separator) -> Fields<'_> {
+    Fields {
+        rest: Some(line),
+        separator,
+    }
+}
+
+pub(crate) struct Fields<'a> {
+    rest: Option<&'a str>,
+    separator: Separator,
+}
+
+impl<'a> Iterator for Fields<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        let rest = self.rest?;
+        match self.separator {
+            Separator::Whitespace => {
+                let trimmed = rest.trim_start();
+                if trimmed.is_empty() {
+                    self.rest = None;
+                    return None;
+                }
+                let end = trimmed
+                    .find(char::is_whitespace)
+                    .unwrap_or(trimmed.len());
+                self.rest = Some(&trimmed[end..]);
+                Some(&trimmed[..end])
+            }
+            Separator::Byte(sep) => {
+                let mut quoted = false;
+                for (i, b) in rest.bytes().enumerate() {
+                    if b == b'"' {
+                        quoted = !quoted;
+                    } else if b == sep && !quoted {
+                        self.rest = Some(&rest[i + 1..]);
+                        return Some(unquote(&rest[..i]));
+                    }
+                }
+                self.rest = None;
+                Some(unquote(rest))
+            }
+        }
+    }
 }
 
 fn unquote(field: &str) -> &str {
@@ -271,6 +470,11 @@ fn unquote(field: &str) -> &str {
 mod tests {
     use super::*;
 
+    fn all(table: &Table<'_>) -> Vec<Vec<f64>> {
+        let wanted: Vec<usize> = (0..table.names.len()).collect();
+        table.read_columns(&wanted).unwrap().0
+    }
+
     #[test]
     fn decimal_commas_with_semicolons_and_tabs() {
         for text in [
@@ -279,8 +483,8 @@ mod tests {
         ] {
             let table = read_table(text, 1, NamesLine::Detect).unwrap();
             assert_eq!(table.names, ["t", "a", "b"]);
-            assert_eq!(table.columns[1], [12.5, 13.5]);
-            assert_eq!(table.row_lines, [2, 3]);
+            assert_eq!(all(&table)[1], [12.5, 13.5]);
+            assert_eq!(table.read_columns(&[0]).unwrap().1, [2, 3]);
         }
     }
 
@@ -297,7 +501,9 @@ mod tests {
     #[test]
     fn a_bad_cell_in_the_first_row_is_reported_not_taken_for_names() {
         let text = "time,hip,knee\n0.00,1.0,abc\n0.01,2.0,3.0\n0.02,2.0,3.0\n0.03,2.0,3.0\n";
-        let err = read_table(text, 1, NamesLine::Detect).err().unwrap();
+        let table = read_table(text, 1, NamesLine::Detect).unwrap();
+        assert_eq!(table.names, ["time", "hip", "knee"]);
+        let err = table.read_columns(&[0, 1, 2]).err().unwrap();
         assert!(
             matches!(
                 err,
@@ -307,6 +513,45 @@ mod tests {
                     ..
                 }
             ),
+            "{err:?}"
+        );
+        // An unused column is not read at all.
+        assert!(table.read_columns(&[0, 1]).is_ok());
+    }
+
+    #[test]
+    fn a_units_line_is_never_the_names() {
+        let text = "time,L Hip,L Knee\ns,deg,deg\n0,1,2\n0.01,2,3\n0.02,3,4\n";
+        let table = read_table(text, 1, NamesLine::Detect).unwrap();
+        assert_eq!(table.names, ["time", "L Hip", "L Knee"]);
+        assert_eq!(table.units.as_deref().unwrap(), ["s", "deg", "deg"]);
+    }
+
+    #[test]
+    fn quoted_fields_may_hold_the_separator() {
+        let got: Vec<&str> = fields("\"a,b\", c ,\"d\"", Separator::Byte(b',')).collect();
+        assert_eq!(got, ["a,b", "c", "d"]);
+        let got: Vec<&str> = fields("  1  2\t3 ", Separator::Whitespace).collect();
+        assert_eq!(got, ["1", "2", "3"]);
+    }
+
+    #[test]
+    fn an_overlong_line_is_refused_before_it_is_split() {
+        let text = format!("t,a\n0,{}\n", "1".repeat(MAX_LINE_BYTES + 1));
+        let err = read_table(&text, 1, NamesLine::Detect).err().unwrap();
+        assert!(
+            matches!(err, ImportError::LineTooLong { line: 2, .. }),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn a_table_wider_than_the_column_limit_is_refused() {
+        let row = vec!["1"; MAX_COLUMNS + 1].join(",");
+        let text = format!("{row}\n{row}\n{row}\n");
+        let err = read_table(&text, 1, NamesLine::Detect).err().unwrap();
+        assert!(
+            matches!(err, ImportError::TooManyColumns { line: 3, .. }),
             "{err:?}"
         );
     }

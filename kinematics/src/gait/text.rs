@@ -1,85 +1,114 @@
 //! Goniometer exports (Biometrics DataLOG-style ASCII, CSV and the like): a table of numbers,
 //! optionally preceded by header lines that may state the sample rate (`Sample rate: 1000 Hz`,
-//! `Rate=100`) and the units (`Units: deg`); columns may carry their units (`L Knee (deg)`).
+//! `Rate=100`) and the units (`Units: deg`); columns may carry their units (`L Knee (deg)`,
+//! or a line of units under the names). Vicon Nexus exports are recognised here and read by
+//! `nexus`.
 
-use super::assemble::{self, RawColumn, RawTable, angle_units_word, strip_unit_suffix};
-use super::error::{ImportError, MAX_CHANNELS};
+use super::assemble::{self, Naming, RawColumn, RawTable, angle_units_word, strip_unit_suffix};
+use super::error::ImportError;
+use super::nexus;
 use super::recording::{AngleUnits, Format, ImportOptions, Recording, TimeSource};
 use super::table::{self, NamesLine, Table};
 
-pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
-    let text = String::from_utf8_lossy(bytes);
-    let table = table::read_table(&text, 1, NamesLine::Detect)?;
+pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, ImportError> {
+    if nexus::is_nexus(text) {
+        return nexus::import(text, options);
+    }
+    let table = table::read_table(text, 1, NamesLine::Detect)?;
     let mut header_rate = None;
     let mut file_units = None;
-    for (line, text) in &table.header_lines {
+    for &(line, text) in &table.header_lines {
         if header_rate.is_none() {
             header_rate = rate_in_header_line(text).transpose().map_err(|reason| {
-                ImportError::InvalidHeader {
-                    line: *line,
-                    reason,
-                }
+                ImportError::InvalidHeader { line, reason }
             })?;
         }
         if file_units.is_none() {
             file_units = units_in_header_line(text);
         }
     }
-    let raw = raw_table(table, Format::Csv, header_rate, file_units)?;
-    assemble::assemble(raw, options, &assemble::recognise)
+    read_planned(
+        &table,
+        Format::Csv,
+        header_rate,
+        file_units,
+        options,
+        &assemble::recognise,
+    )
 }
 
-/// Splits off the time column (by name: `time`, `t`, `Time (s)`, `time_ms`, ...) and turns the
-/// rest into raw columns. Shared with the OpenSim reader.
-pub(crate) fn raw_table(
-    table: Table,
+/// Finds the time column (by name: `time`, `t`, `Time (s)`, `time_ms`, ...; or by a `s`/`ms`
+/// in the line of units), decides which columns become channels before any value is read,
+/// reads only those and the time, and assembles the recording. Shared with the OpenSim
+/// reader.
+pub(crate) fn read_planned(
+    table: &Table<'_>,
     format: Format,
     rate_hz: Option<f64>,
     file_units: Option<AngleUnits>,
-) -> Result<RawTable, ImportError> {
-    let Table {
-        names,
-        names_line,
-        columns,
-        row_lines,
-        ..
-    } = table;
-    let time_index = names.iter().position(|n| time_scale(n).is_some());
-    let channel_count = names.len() - usize::from(time_index.is_some());
-    if channel_count > MAX_CHANNELS {
-        return Err(ImportError::TooManyChannels {
-            limit: MAX_CHANNELS,
-            found: channel_count,
-            line: names_line,
-        });
-    }
+    options: &ImportOptions,
+    naming: &Naming,
+) -> Result<Recording, ImportError> {
+    let unit_of = |index: usize| {
+        table
+            .units
+            .as_ref()
+            .and_then(|u| u.get(index))
+            .map(String::as_str)
+    };
+    let time_index = (0..table.names.len()).find(|&i| time_scale(&table.names[i], unit_of(i)).is_some());
+    let ids: Vec<(&str, usize)> = table
+        .names
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != time_index)
+        .map(|(i, name)| (name.as_str(), i + 1))
+        .collect();
+    let time_id = time_index.map(|i| (table.names[i].as_str(), i + 1));
+    let assignment = assemble::plan(&ids, time_id, options, naming)?;
+    // The file's columns to read: time first, then the assigned ones.
+    let mut wanted: Vec<usize> = time_index.into_iter().collect();
+    wanted.extend(assignment.iter().map(|a| ids[a.column].1 - 1));
+    let (mut values, row_lines) = table.read_columns(&wanted)?;
     let mut time = None;
     let mut time_source = None;
-    let mut raw_columns = Vec::with_capacity(channel_count);
-    for (index, (name, mut values)) in names.into_iter().zip(columns).enumerate() {
-        if Some(index) == time_index {
-            let scale = time_scale(&name).unwrap_or(1.0);
-            if scale != 1.0 {
-                values.iter_mut().for_each(|t| *t *= scale);
-            }
-            time = Some(values);
-            time_source = Some(TimeSource::Column {
-                name,
-                milliseconds: scale != 1.0,
-            });
-            continue;
+    if let Some(index) = time_index {
+        let mut times = values.remove(0);
+        let scale = time_scale(&table.names[index], unit_of(index)).unwrap_or(1.0);
+        if scale != 1.0 {
+            times.iter_mut().for_each(|t| *t *= scale);
         }
-        let unit = strip_unit_suffix(&name).1;
-        raw_columns.push(RawColumn {
-            name,
-            number: index + 1,
-            unit,
-            values,
+        time = Some(times);
+        time_source = Some(TimeSource::Column {
+            name: table.names[index].clone(),
+            milliseconds: scale != 1.0,
         });
     }
-    Ok(RawTable {
+    let columns = assignment
+        .iter()
+        .zip(values)
+        .map(|(a, values)| {
+            let (name, number) = ids[a.column];
+            let unit = strip_unit_suffix(name)
+                .1
+                .or_else(|| unit_of(number - 1).and_then(angle_units_word));
+            RawColumn {
+                name: name.to_string(),
+                number,
+                unit,
+                values,
+            }
+        })
+        .collect();
+    let unread = ids
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
+        .map(|(_, (name, _))| name.to_string())
+        .collect();
+    let raw = RawTable {
         format,
-        columns: raw_columns,
+        columns,
         time,
         time_column: time_index.map_or(0, |i| i + 1),
         time_source,
@@ -88,11 +117,21 @@ pub(crate) fn raw_table(
         row_lines: Some(row_lines),
         events: Vec::new(),
         warnings: Vec::new(),
-    })
+    };
+    assemble::assemble_read(raw, options, naming, unread)
 }
 
-/// Seconds per unit of a time column's name, or None when the column is not time.
-fn time_scale(name: &str) -> Option<f64> {
+/// Seconds per unit of a time column, from its name (and the unit a line of units gives it),
+/// or None when the column is not time.
+pub(crate) fn time_scale(name: &str, unit_line: Option<&str>) -> Option<f64> {
+    let scale = time_scale_of_name(name)?;
+    match unit_line.map(|u| u.trim().to_ascii_lowercase()).as_deref() {
+        Some("ms") => Some(0.001),
+        _ => Some(scale),
+    }
+}
+
+fn time_scale_of_name(name: &str) -> Option<f64> {
     let lower = name.trim().to_ascii_lowercase();
     let (base, unit) = match lower.rfind(['(', '[']) {
         Some(start) => (
@@ -133,7 +172,10 @@ fn rate_in_header_line(line: &str) -> Option<Result<f64, String>> {
         .collect();
     let after = rest[start + number.len()..].trim_start();
     let Some(value) = table::parse_number(&number, true) else {
-        return Some(Err(format!("cannot read the sample rate {number:?}")));
+        return Some(Err(format!(
+            "cannot read the sample rate {}",
+            crate::excerpt::excerpt(&number)
+        )));
     };
     let scale = if after.starts_with("khz") {
         1000.0
@@ -176,12 +218,13 @@ mod tests {
 
     #[test]
     fn time_column_names() {
-        assert_eq!(time_scale("Time"), Some(1.0));
-        assert_eq!(time_scale("time (s)"), Some(1.0));
-        assert_eq!(time_scale("Time [ms]"), Some(0.001));
-        assert_eq!(time_scale("time_ms"), Some(0.001));
-        assert_eq!(time_scale("L Knee"), None);
-        assert_eq!(time_scale("time (deg)"), None);
+        assert_eq!(time_scale("Time", None), Some(1.0));
+        assert_eq!(time_scale("time (s)", None), Some(1.0));
+        assert_eq!(time_scale("Time [ms]", None), Some(0.001));
+        assert_eq!(time_scale("time_ms", None), Some(0.001));
+        assert_eq!(time_scale("Time", Some("ms")), Some(0.001));
+        assert_eq!(time_scale("L Knee", None), None);
+        assert_eq!(time_scale("time (deg)", None), None);
     }
 
     #[test]

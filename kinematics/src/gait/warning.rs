@@ -30,6 +30,10 @@ pub enum WarningCode {
     SingleCycle,
     /// Cycles left out of the mean.
     OutlierCycles,
+    /// The caller's units overrode the units the file's header states.
+    UnitsOverridden,
+    /// The knee sign convention of OpenSim coordinates, read off the data: which was chosen.
+    KneeSignChosen,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
