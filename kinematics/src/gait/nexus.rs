@@ -41,6 +41,11 @@ fn separator_of(line: &str) -> Separator {
     }
 }
 
+/// A line of nothing but separators (`,,,,`): the end of a section.
+fn blank(line: &str) -> bool {
+    line.bytes().all(|b| matches!(b, b',' | b'\t' | b' ' | b'\r'))
+}
+
 /// The section a line is the title of: its first field a section name, the rest empty.
 fn title(line: &str) -> Option<&'static str> {
     let mut f = fields(line, separator_of(line));
@@ -55,21 +60,20 @@ pub(crate) fn is_nexus(text: &str) -> bool {
     let mut lines = text
         .split('\n')
         .take(64)
-        .map(|l| l.trim())
-        .filter(|l| !l.is_empty());
+        .filter(|l| !blank(l));
     let (Some(first), Some(second)) = (lines.next(), lines.next()) else {
         return false;
     };
     first.len() < 1024
         && title(first).is_some()
-        && fields(second, separator_of(first))
+        && fields(second, separator_of(second))
             .next()
             .and_then(|f| table::parse_number(f, false))
             .is_some()
 }
 
 pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, ImportError> {
-    let lines = table::lines(text, 1)?;
+    let lines = table::lines(text, 1, true)?;
     let start = lines
         .iter()
         .position(|(_, l)| title(l) == Some("model outputs"))
@@ -86,7 +90,8 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
         .position(|(_, l)| title(l).is_some())
         .map_or(lines.len(), |p| start + 1 + p);
     let section = &lines[start..end];
-    let separator = separator_of(section[0].1);
+    // The title may be alone on its line: the components line (`Frame,Sub Frame,...`) says.
+    let separator = separator_of(section.get(3).map_or(section[0].1, |(_, l)| l));
     let header = |k: usize, what: &str| {
         section.get(k).copied().ok_or_else(|| ImportError::InvalidHeader {
             line: section[section.len() - 1].0,
@@ -138,6 +143,7 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
         width,
     };
     let rows = &section[5.min(section.len())..];
+    let rows = &rows[..rows.iter().position(|(_, l)| blank(l)).unwrap_or(rows.len())];
     if rows.is_empty() {
         return Err(ImportError::NoData {
             reason: format!(

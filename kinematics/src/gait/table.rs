@@ -65,8 +65,13 @@ fn is_comment(line: &str) -> bool {
 /// The non-empty, non-comment lines of `text` with their 1-based numbers (`first_line` is the
 /// number of the first line of `text` in the whole file), trimmed. A line over
 /// [`MAX_LINE_BYTES`] is refused here, before anything splits it; more lines than a recording
-/// can hold are refused as too many samples.
-pub(crate) fn lines(text: &str, first_line: usize) -> Result<Vec<(usize, &str)>, ImportError> {
+/// can hold are refused as too many samples. `keep_tabs`: trim only spaces and carriage
+/// returns, so that leading empty fields of a tab-separated line stay fields.
+pub(crate) fn lines(
+    text: &str,
+    first_line: usize,
+    keep_tabs: bool,
+) -> Result<Vec<(usize, &str)>, ImportError> {
     let mut out = Vec::new();
     for (i, line) in text.split('\n').enumerate() {
         let number = i + first_line;
@@ -77,7 +82,11 @@ pub(crate) fn lines(text: &str, first_line: usize) -> Result<Vec<(usize, &str)>,
                 found: line.len(),
             });
         }
-        let line = line.trim_end_matches('\r').trim();
+        let line = if keep_tabs {
+            line.trim_matches([' ', '\r'])
+        } else {
+            line.trim_end_matches('\r').trim()
+        };
         if line.is_empty() || is_comment(line) {
             continue;
         }
@@ -100,7 +109,7 @@ pub(crate) fn read_table(
     first_line: usize,
     names_line: NamesLine,
 ) -> Result<Table<'_>, ImportError> {
-    let lines = lines(text, first_line)?;
+    let lines = lines(text, first_line, false)?;
     let sample: Vec<(usize, &str)> = lines.iter().rev().take(10).copied().collect();
     let layout = detect_layout(&sample)?.ok_or_else(|| ImportError::NoData {
         reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
@@ -377,17 +386,26 @@ fn detect_layout(sample: &[(usize, &str)]) -> Result<Option<Layout>, ImportError
     Ok(None)
 }
 
-/// (fields, numeric fields) of a line, counting no further than one past [`MAX_COLUMNS`].
+/// (fields, fields that are numbers or empty) of a line, counting no further than one past
+/// [`MAX_COLUMNS`]. Empty cells count as numbers (a gap, or an unused column left blank:
+/// whether it matters is decided when the column is read); a line of nothing but empty
+/// cells, or with fewer than two numbers, counts as having none.
 fn numeric_count(line: &str, separator: Separator, decimal_comma: bool) -> (usize, usize) {
     let mut count = 0;
     let mut numeric = 0;
+    let mut empty = 0;
     for field in fields(line, separator).take(MAX_COLUMNS + 1) {
         count += 1;
-        if parse_number(field, decimal_comma).is_some() {
+        if field.is_empty() {
+            empty += 1;
+        } else if parse_number(field, decimal_comma).is_some() {
             numeric += 1;
         }
     }
-    (count, numeric)
+    if numeric < 2 {
+        return (count, numeric);
+    }
+    (count, numeric + empty)
 }
 
 /// Whether every field of a line is empty or a unit (`s`, `deg`, `mm`, `N.mm/kg`...), and

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use kinematics::gait::{
     self, AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions,
-    Recording,
+    KneeSign, Recording,
 };
 use kinematics::mechanism::Side;
 
@@ -18,16 +18,24 @@ pub struct RecordingArgs {
     /// .mot/.sto, or a C3D file.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
-    /// The file's format; auto decides from the extension, then the content.
+    /// The file's format; auto decides from the content (C3D signature, OpenSim header), then
+    /// the extension.
     #[arg(long, value_enum, default_value_t = FormatArg::Auto)]
     pub format: FormatArg,
     /// Sample rate in Hz, for files without a time column.
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
-    /// Angle units of the file, when the file does not say (if it says otherwise, the import
-    /// fails rather than choose). Unstated units are taken as degrees, with a warning.
+    /// Angle units of the file. They override what the file's header states (OpenSim
+    /// inDegrees, a Units: line, C3D ANGLE_UNITS), with a warning; a unit in a column's own
+    /// name that says otherwise is refused. Unstated units are taken as degrees, with a warning.
     #[arg(long, value_enum)]
     pub units: Option<UnitsArg>,
+    /// How the file writes knee flexion. auto: OpenSim knee coordinates are read off the data
+    /// (gait2354/gait2392 write flexion negative, Rajagopal/OpenCap positive) with a warning
+    /// saying which; other files as written. flexion-positive: every knee channel as written;
+    /// flexion-negative: every knee channel (mapped ones too) negated.
+    #[arg(long, value_enum, default_value_t = KneeSignArg::Auto)]
+    pub knee_sign: KneeSignArg,
     /// Map a column (by name or 1-based number, or a C3D point label) to a channel:
     /// hip_flexion_left, hip_flexion_right, knee_flexion_left, knee_flexion_right,
     /// ankle_dorsiflexion_left, ankle_dorsiflexion_right. Values are taken as written
@@ -54,6 +62,13 @@ pub enum UnitsArg {
     Rad,
 }
 
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum KneeSignArg {
+    Auto,
+    FlexionPositive,
+    FlexionNegative,
+}
+
 impl RecordingArgs {
     pub fn import_options(&self) -> ImportOptions {
         ImportOptions {
@@ -73,6 +88,11 @@ impl RecordingArgs {
                 UnitsArg::Rad => AngleUnits::Radians,
             }),
             mapping: self.map.clone(),
+            knee_sign: match self.knee_sign {
+                KneeSignArg::Auto => KneeSign::Auto,
+                KneeSignArg::FlexionPositive => KneeSign::FlexionPositive,
+                KneeSignArg::FlexionNegative => KneeSign::FlexionNegative,
+            },
         }
     }
 
