@@ -235,3 +235,167 @@ fn unmapped_winter_and_a_mapped_time_column_get_clear_messages() {
         "{stderr}"
     );
 }
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = exofit(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn warning_codes(json: &serde_json::Value) -> Vec<String> {
+    json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// The layouts' pattern strides every 1.1 s (tests/fixtures/recordings/layouts/make_layouts.py).
+const LAYOUT_CADENCE: f64 = 120.0 / 1.1;
+
+#[test]
+fn a_nexus_csv_export_is_analysed_from_its_model_outputs() {
+    let path = fixture("layouts/nexus_export.csv");
+    let json = json_of(&["analyze", path.to_str().unwrap(), "--json"]);
+    assert_eq!(json["sample_rate_hz"], 100.0);
+    assert_eq!(json["channels"].as_array().unwrap().len(), 4);
+    let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
+    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+}
+
+#[test]
+fn the_knee_sign_is_read_off_an_opensim_file_and_can_be_forced() {
+    let path = fixture("layouts/gait2392_ik_saved_as.txt");
+    let file = path.to_str().unwrap();
+    // Saved as .txt, still read as OpenSim: radians converted, knee negated, and said so.
+    let json = json_of(&["analyze", file, "--json"]);
+    let chosen: Vec<&serde_json::Value> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| w["code"] == "knee_sign_chosen")
+        .collect();
+    assert_eq!(chosen.len(), 1, "{json}");
+    assert!(
+        chosen[0]["message"].as_str().unwrap().contains("negated"),
+        "{}",
+        chosen[0]
+    );
+    let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
+    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+    let knee_max = |json: &serde_json::Value| {
+        json["mean_cycle"]["knee_flexion_right"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    // The pattern's largest knee flexion, computed from its formula.
+    let truth = (0..10_000)
+        .map(|i| {
+            let p = std::f64::consts::TAU * i as f64 / 10_000.0;
+            30.0 - 28.0 * (2.0 * p + 0.5).cos() * (0.5 + 0.5 * (p - 1.0).sin())
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((knee_max(&json) - truth).abs() < 1.0, "{} vs {truth}", knee_max(&json));
+    // Forced as written: the knee stays negative (its mean cycle peaks near zero).
+    let forced = json_of(&["analyze", file, "--knee-sign", "flexion-positive", "--json"]);
+    assert!(!warning_codes(&forced).contains(&"knee_sign_chosen".to_string()));
+    assert!(knee_max(&forced) < 0.0, "{}", knee_max(&forced));
+}
+
+#[test]
+fn fit_takes_the_knee_sign_too() {
+    let path = fixture("layouts/opencap_rajagopal.mot");
+    let out = exofit(&[
+        "fit",
+        path.to_str().unwrap(),
+        "--height-m",
+        "1.75",
+        "--knee-sign",
+        "flexion-positive",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = exofit(&["fit", path.to_str().unwrap(), "--knee-sign", "sideways"]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+}
+
+#[test]
+fn a_wrong_in_degrees_header_is_named_and_units_deg_overrides_it() {
+    let path = fixture("layouts/indegrees_no_over_degrees.mot");
+    let file = path.to_str().unwrap();
+    let stderr = stderr_of(&["analyze", file]);
+    assert!(stderr.contains("an impossible angle in radians"), "{stderr}");
+    assert!(stderr.contains("--units deg"), "{stderr}");
+    let json = json_of(&["analyze", file, "--units", "deg", "--json"]);
+    assert!(warning_codes(&json).contains(&"units_overridden".to_string()), "{json}");
+    let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
+    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+}
+
+#[test]
+fn an_absurd_rate_is_refused_naming_the_option() {
+    let path = left_only_csv_without_time("left_only_no_time.csv");
+    let stderr = stderr_of(&["analyze", path.to_str().unwrap(), "--rate", "1e300"]);
+    assert!(
+        stderr.contains("sample rate 1e300 Hz (caller) is outside 0.01 to 1e6 Hz"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--rate HZ"), "{stderr}");
+}
+
+#[test]
+fn unrecognised_columns_get_the_map_that_would_use_them() {
+    let mut text = String::from("time,R Knee Flex,R Hip Flex\n");
+    for i in 0..600 {
+        let t = i as f64 / 100.0;
+        let p = std::f64::consts::TAU * t / 1.1;
+        let knee = 30.0 - 28.0 * (2.0 * p + 0.5).cos() * (0.5 + 0.5 * (p - 1.0).sin());
+        text.push_str(&format!("{t:.2},{knee:.3},{:.3}\n", 10.0 + 20.0 * p.cos()));
+    }
+    // `R Knee Flex` is recognised; rename it so it is not.
+    let text = text.replacen("R Knee Flex,R Hip Flex", "R Knee Flex raw,R Hip Flex raw", 1);
+    let path = scratch("unrecognised_flex.csv", text.as_bytes());
+    let stderr = stderr_of(&["analyze", path.to_str().unwrap()]);
+    assert!(
+        stderr.contains("map \"R Knee Flex raw\"=knee_flexion_right"),
+        "{stderr}"
+    );
+    let out = exofit(&[
+        "analyze",
+        path.to_str().unwrap(),
+        "--map",
+        "R Knee Flex raw=knee_flexion_right",
+        "--map",
+        "R Hip Flex raw=hip_flexion_right",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn a_byte_order_mark_does_not_hide_the_time_column() {
+    let plain = std::fs::read(left_only_csv("left_only_plain.csv")).unwrap();
+    let mut bom = vec![0xEF, 0xBB, 0xBF];
+    bom.extend_from_slice(&plain);
+    let path = scratch("left_only_bom.csv", &bom);
+    let json = json_of(&["analyze", path.to_str().unwrap(), "--units", "deg", "--json"]);
+    assert!((json["sample_rate_hz"].as_f64().unwrap() - 100.0).abs() < 1e-6, "{json}");
+    assert!(!warning_codes(&json).contains(&"ignored_columns".to_string()), "{json}");
+}
+
+/// [`left_only_csv`] without its time column (the rate must be given).
+fn left_only_csv_without_time(name: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(left_only_csv(name)).unwrap();
+    let stripped: String = text
+        .lines()
+        .map(|l| l.split_once(',').unwrap().1.to_string() + "\n")
+        .collect();
+    scratch(name, stripped.as_bytes())
+}

@@ -181,8 +181,10 @@ pub enum ImportError {
     /// A sample rate outside [`MIN_SAMPLE_RATE_HZ`]..[`MAX_SAMPLE_RATE_HZ`]. `stated_by`: who
     /// stated it (`caller`: rate, --rate; `file header`; or the time column by name).
     #[error(
-        "sample rate {rate_hz} Hz ({stated_by}) is outside {MIN_SAMPLE_RATE_HZ} to \
-         {MAX_SAMPLE_RATE_HZ} Hz{}",
+        "sample rate {} Hz ({stated_by}) is outside {} to {} Hz{}",
+        significant(*rate_hz),
+        significant(MIN_SAMPLE_RATE_HZ),
+        significant(MAX_SAMPLE_RATE_HZ),
         if stated_by.as_str() == "caller" { "; state the rate in Hz (rate, --rate HZ on the command line)" } else { "" }
     )]
     SampleRateOutOfRange { rate_hz: f64, stated_by: String },
