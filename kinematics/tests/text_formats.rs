@@ -67,7 +67,10 @@ fn assert_pattern(recording: &Recording, side: Side, joint: Joint, first_frame: 
                 Joint::Hip => hip(p),
                 _ => knee(p),
             };
-        assert!((v - want).abs() < 1e-4, "{side} {joint:?} sample {i}: {v} vs {want}");
+        assert!(
+            (v - want).abs() < 1e-4,
+            "{side} {joint:?} sample {i}: {v} vs {want}"
+        );
     }
 }
 
@@ -102,6 +105,25 @@ fn nexus_model_outputs_are_read_x_as_flexion_at_the_files_rate() {
     assert!(ignored.contains("LHipMoment"), "{ignored}");
     assert!(!ignored.contains("LKNE"), "{ignored}");
     assert_cadence(&recording);
+}
+
+#[test]
+fn a_nexus_output_may_be_mapped_with_or_without_its_subject_prefix() {
+    let bytes = layout("nexus_export.csv");
+    for key in ["Patient 1:RKneeAngles", "RKneeAngles"] {
+        // The right knee taken as the left one: only a mapping does that.
+        let options = ImportOptions {
+            mapping: vec![(key.into(), "knee_flexion_left".parse().unwrap())],
+            ..named("walk.csv")
+        };
+        let recording = gait::import(&bytes, &options).unwrap();
+        let left = recording.channel(Side::Left, Joint::Knee).unwrap();
+        assert!(
+            (left[0] - knee(phase(31))).abs() < 1e-4,
+            "{key}: {}",
+            left[0]
+        );
+    }
 }
 
 #[test]
@@ -153,7 +175,10 @@ fn nexus_trajectories_are_never_read_as_angles() {
     let err = gait::import(only_trajectories.as_bytes(), &named("walk.csv")).unwrap_err();
     let message = err.to_string();
     assert!(matches!(err, ImportError::NoData { .. }), "{message}");
-    assert!(message.contains("without a Model Outputs section (it has Trajectories)"), "{message}");
+    assert!(
+        message.contains("without a Model Outputs section (it has Trajectories)"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -174,7 +199,10 @@ fn a_units_line_under_plain_names_is_units_not_names() {
     // `rad` in the units line converts.
     let radians = text.replacen("s,deg,deg", "s,rad,rad", 1);
     let err = gait::import(radians.as_bytes(), &ImportOptions::default()).unwrap_err();
-    assert!(matches!(err, ImportError::ImplausibleRadians { .. }), "{err}");
+    assert!(
+        matches!(err, ImportError::ImplausibleRadians { .. }),
+        "{err}"
+    );
 }
 
 // --- OpenSim ------------------------------------------------------------------------------
@@ -224,7 +252,12 @@ fn the_caller_can_force_the_knee_sign() {
     let mut text = String::from("time,R Hip (deg),R Knee (deg)\n");
     for frame in 1..=300 {
         let p = phase(frame);
-        text.push_str(&format!("{},{},{}\n", (frame - 1) as f64 / 100.0, hip(p), -knee(p)));
+        text.push_str(&format!(
+            "{},{},{}\n",
+            (frame - 1) as f64 / 100.0,
+            hip(p),
+            -knee(p)
+        ));
     }
     let options = ImportOptions {
         knee_sign: KneeSign::FlexionNegative,
@@ -239,7 +272,12 @@ fn a_knee_that_is_as_often_negative_as_positive_is_not_guessed() {
     let mut text = String::from("inDegrees=yes\nendheader\ntime\thip_flexion_r\tknee_angle_r\n");
     for frame in 1..=500 {
         let p = phase(frame);
-        text.push_str(&format!("{}\t{}\t{}\n", (frame - 1) as f64 / 100.0, hip(p), 30.0 * p.sin()));
+        text.push_str(&format!(
+            "{}\t{}\t{}\n",
+            (frame - 1) as f64 / 100.0,
+            hip(p),
+            30.0 * p.sin()
+        ));
     }
     let err = gait::import(text.as_bytes(), &named("odd.mot")).unwrap_err();
     let ImportError::KneeSignUndecided {
@@ -258,7 +296,10 @@ fn a_knee_that_is_as_often_negative_as_positive_is_not_guessed() {
 fn in_degrees_no_over_degrees_suggests_units_deg_which_then_overrides_it() {
     let bytes = layout("indegrees_no_over_degrees.mot");
     let err = gait::import(&bytes, &named("ik.mot")).unwrap_err();
-    assert!(matches!(err, ImportError::ImplausibleRadians { .. }), "{err}");
+    assert!(
+        matches!(err, ImportError::ImplausibleRadians { .. }),
+        "{err}"
+    );
     let message = err.to_string();
     assert!(message.contains("--units deg"), "{message}");
     assert!(message.contains("in its header"), "{message}");
@@ -305,10 +346,17 @@ fn wide_exports_are_read_the_channel_limit_counts_channels_used() {
         assert_eq!(recording.channels.len(), 2, "{columns}");
         assert_pattern(&recording, Side::Right, Joint::Knee, 1, 1.0);
         let ignored = warning(&recording, WarningCode::IgnoredColumns).unwrap();
-        assert!(ignored.ends_with(&format!("and {} more", columns - 3 - 30)), "{ignored}");
+        assert!(
+            ignored.ends_with(&format!("and {} more", columns - 3 - 30)),
+            "{ignored}"
+        );
     }
     // An OpenSim result of 165 columns.
-    let mut names = vec!["time".to_string(), "hip_flexion_r".into(), "knee_angle_r".into()];
+    let mut names = vec![
+        "time".to_string(),
+        "hip_flexion_r".into(),
+        "knee_angle_r".into(),
+    ];
     names.extend((3..165).map(|c| format!("coordinate_{c}")));
     let mut text = format!("inDegrees=yes\nendheader\n{}\n", names.join("\t"));
     for frame in 1..=400 {
@@ -361,7 +409,12 @@ fn a_huge_cell_is_quoted_as_a_short_excerpt() {
     text = text.replacen("\n0.1,", &format!("\n{huge},"), 1);
     let err = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap_err();
     let message = err.to_string();
-    assert!(message.len() < 200, "{} bytes: {}", message.len(), &message[..200]);
+    assert!(
+        message.len() < 200,
+        "{} bytes: {}",
+        message.len(),
+        &message[..200]
+    );
     assert!(message.contains("(201 characters)"), "{message}");
     let ImportError::NotANumber { line, column, .. } = err else {
         panic!("{err}")
@@ -402,7 +455,11 @@ fn a_utf8_or_utf16_byte_order_mark_does_not_hide_the_time_column() {
 fn a_c3d_is_told_by_its_bytes_whatever_its_name() {
     let bytes = read_fixture("rejected/nan_in_c3d.c3d");
     for name in ["walk.csv", "walk.txt", "walk", "walk.mot"] {
-        assert_eq!(gait::resolve_format(&bytes, &named(name)), Format::C3d, "{name}");
+        assert_eq!(
+            gait::resolve_format(&bytes, &named(name)),
+            Format::C3d,
+            "{name}"
+        );
     }
     // Text that happens to start with `xP` is not C3D.
     let text = b"SPEED,R Hip,R Knee\n1,2,3\n".repeat(40);
@@ -438,7 +495,12 @@ fn rates_outside_the_sane_range_are_refused_naming_who_stated_them() {
     // A time column stepping by a nanosecond.
     let mut column = String::from("time,R Hip,R Knee\n");
     for f in 1..=300 {
-        column.push_str(&format!("{:e},{},{}\n", f as f64 * 1e-9, hip(phase(f)), knee(phase(f))));
+        column.push_str(&format!(
+            "{:e},{},{}\n",
+            f as f64 * 1e-9,
+            hip(phase(f)),
+            knee(phase(f))
+        ));
     }
     let err = gait::import(column.as_bytes(), &ImportOptions::default()).unwrap_err();
     assert!(
@@ -449,9 +511,15 @@ fn rates_outside_the_sane_range_are_refused_naming_who_stated_them() {
 
 #[test]
 fn no_channel_found_lists_the_columns_and_the_map_that_would_use_them() {
-    let mut text = String::from("time,R Knee Flex filtered,R Hip Flex filtered,R Knee Varus,Pelvis Tilt\n");
+    let mut text =
+        String::from("time,R Knee Flex filtered,R Hip Flex filtered,R Knee Varus,Pelvis Tilt\n");
     for f in 1..=300 {
-        text.push_str(&format!("{},{},{},1,2\n", (f - 1) as f64 / 100.0, knee(phase(f)), hip(phase(f))));
+        text.push_str(&format!(
+            "{},{},{},1,2\n",
+            (f - 1) as f64 / 100.0,
+            knee(phase(f)),
+            hip(phase(f))
+        ));
     }
     let err = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap_err();
     let message = err.to_string();
@@ -473,8 +541,14 @@ fn no_channel_found_lists_the_columns_and_the_map_that_would_use_them() {
     // The suggestion works.
     let options = ImportOptions {
         mapping: vec![
-            ("R Knee Flex filtered".into(), "knee_flexion_right".parse().unwrap()),
-            ("R Hip Flex filtered".into(), "hip_flexion_right".parse().unwrap()),
+            (
+                "R Knee Flex filtered".into(),
+                "knee_flexion_right".parse().unwrap(),
+            ),
+            (
+                "R Hip Flex filtered".into(),
+                "hip_flexion_right".parse().unwrap(),
+            ),
         ],
         ..ImportOptions::default()
     };

@@ -33,11 +33,17 @@ fn valid(kind: Kind) -> String {
     let mut out = String::new();
     match kind {
         Kind::Csv => {
-            out.push_str("Sample rate: 100 Hz\nUnits: deg\ntime,L Hip,L Knee,R Hip,R Knee,Force (N)\n");
+            out.push_str(
+                "Sample rate: 100 Hz\nUnits: deg\ntime,L Hip,L Knee,R Hip,R Knee,Force (N)\n",
+            );
             for f in 0..frames {
                 let (h, k) = pattern(f);
                 let (hl, kl) = pattern(f + 55);
-                out.push_str(&format!("{:.2},{hl:.4},{kl:.4},{h:.4},{k:.4},{}\n", f as f64 / 100.0, f % 13));
+                out.push_str(&format!(
+                    "{:.2},{hl:.4},{kl:.4},{h:.4},{k:.4},{}\n",
+                    f as f64 / 100.0,
+                    f % 13
+                ));
             }
         }
         Kind::Mot => {
@@ -70,7 +76,9 @@ fn valid(kind: Kind) -> String {
                     f + 1
                 ));
             }
-            out.push_str("\nTrajectories\n100\n,,P:LKNE,,\nFrame,Sub Frame,X,Y,Z\n,,mm,mm,mm\n1,0,1,2,3\n");
+            out.push_str(
+                "\nTrajectories\n100\n,,P:LKNE,,\nFrame,Sub Frame,X,Y,Z\n,,mm,mm,mm\n1,0,1,2,3\n",
+            );
         }
     }
     out
@@ -193,7 +201,10 @@ fn check(bytes: &[u8], options: &ImportOptions) -> Result<(), TestCaseError> {
     match gait::import(bytes, options) {
         Ok(recording) => {
             let rate = recording.sample_rate_hz;
-            prop_assert!((MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&rate), "rate {rate}");
+            prop_assert!(
+                (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&rate),
+                "rate {rate}"
+            );
             prop_assert!(recording.times_s.iter().all(|t| t.is_finite()));
             prop_assert!(recording.times_s.windows(2).all(|w| w[1] > w[0]));
             for values in recording.channels.values() {
@@ -204,7 +215,11 @@ fn check(bytes: &[u8], options: &ImportOptions) -> Result<(), TestCaseError> {
                 prop_assert!(analysis.cadence_steps_per_min.is_finite());
                 prop_assert!(analysis.cycle_duration_s.mean.is_finite());
                 prop_assert!(analysis.cycle_duration_s.sd.is_finite());
-                for curve in analysis.mean_cycle.values().chain(analysis.sd_cycle.values()) {
+                for curve in analysis
+                    .mean_cycle
+                    .values()
+                    .chain(analysis.sd_cycle.values())
+                {
                     prop_assert!(curve.iter().all(|v| v.is_finite()));
                 }
                 prop_assert!(analysis.range_of_motion_deg.values().all(|v| v.is_finite()));
@@ -214,7 +229,12 @@ fn check(bytes: &[u8], options: &ImportOptions) -> Result<(), TestCaseError> {
         Err(err) => {
             let message = err.to_string();
             prop_assert!(!message.is_empty());
-            prop_assert!(message.len() < 4000, "{} bytes: {}", message.len(), &message[..400]);
+            prop_assert!(
+                message.len() < 4000,
+                "{} bytes: {}",
+                message.len(),
+                &message[..400]
+            );
             serde_json::to_string(&err).unwrap();
         }
     }

@@ -265,7 +265,10 @@ fn a_nexus_csv_export_is_analysed_from_its_model_outputs() {
     assert_eq!(json["sample_rate_hz"], 100.0);
     assert_eq!(json["channels"].as_array().unwrap().len(), 4);
     let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
-    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+    assert!(
+        (cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE,
+        "{cadence}"
+    );
 }
 
 #[test]
@@ -287,7 +290,10 @@ fn the_knee_sign_is_read_off_an_opensim_file_and_can_be_forced() {
         chosen[0]
     );
     let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
-    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+    assert!(
+        (cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE,
+        "{cadence}"
+    );
     let knee_max = |json: &serde_json::Value| {
         json["mean_cycle"]["knee_flexion_right"]
             .as_array()
@@ -303,7 +309,11 @@ fn the_knee_sign_is_read_off_an_opensim_file_and_can_be_forced() {
             30.0 - 28.0 * (2.0 * p + 0.5).cos() * (0.5 + 0.5 * (p - 1.0).sin())
         })
         .fold(f64::NEG_INFINITY, f64::max);
-    assert!((knee_max(&json) - truth).abs() < 1.0, "{} vs {truth}", knee_max(&json));
+    assert!(
+        (knee_max(&json) - truth).abs() < 1.0,
+        "{} vs {truth}",
+        knee_max(&json)
+    );
     // Forced as written: the knee stays negative (its mean cycle peaks near zero).
     let forced = json_of(&["analyze", file, "--knee-sign", "flexion-positive", "--json"]);
     assert!(!warning_codes(&forced).contains(&"knee_sign_chosen".to_string()));
@@ -322,7 +332,11 @@ fn fit_takes_the_knee_sign_too() {
         "flexion-positive",
         "--json",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = exofit(&["fit", path.to_str().unwrap(), "--knee-sign", "sideways"]);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
 }
@@ -332,12 +346,21 @@ fn a_wrong_in_degrees_header_is_named_and_units_deg_overrides_it() {
     let path = fixture("layouts/indegrees_no_over_degrees.mot");
     let file = path.to_str().unwrap();
     let stderr = stderr_of(&["analyze", file]);
-    assert!(stderr.contains("an impossible angle in radians"), "{stderr}");
+    assert!(
+        stderr.contains("an impossible angle in radians"),
+        "{stderr}"
+    );
     assert!(stderr.contains("--units deg"), "{stderr}");
     let json = json_of(&["analyze", file, "--units", "deg", "--json"]);
-    assert!(warning_codes(&json).contains(&"units_overridden".to_string()), "{json}");
+    assert!(
+        warning_codes(&json).contains(&"units_overridden".to_string()),
+        "{json}"
+    );
     let cadence = json["cadence_steps_per_min"].as_f64().unwrap();
-    assert!((cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE, "{cadence}");
+    assert!(
+        (cadence - LAYOUT_CADENCE).abs() < 0.02 * LAYOUT_CADENCE,
+        "{cadence}"
+    );
 }
 
 #[test]
@@ -361,7 +384,11 @@ fn unrecognised_columns_get_the_map_that_would_use_them() {
         text.push_str(&format!("{t:.2},{knee:.3},{:.3}\n", 10.0 + 20.0 * p.cos()));
     }
     // `R Knee Flex` is recognised; rename it so it is not.
-    let text = text.replacen("R Knee Flex,R Hip Flex", "R Knee Flex raw,R Hip Flex raw", 1);
+    let text = text.replacen(
+        "R Knee Flex,R Hip Flex",
+        "R Knee Flex raw,R Hip Flex raw",
+        1,
+    );
     let path = scratch("unrecognised_flex.csv", text.as_bytes());
     let stderr = stderr_of(&["analyze", path.to_str().unwrap()]);
     assert!(
@@ -376,7 +403,11 @@ fn unrecognised_columns_get_the_map_that_would_use_them() {
         "--map",
         "R Hip Flex raw=hip_flexion_right",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -385,9 +416,21 @@ fn a_byte_order_mark_does_not_hide_the_time_column() {
     let mut bom = vec![0xEF, 0xBB, 0xBF];
     bom.extend_from_slice(&plain);
     let path = scratch("left_only_bom.csv", &bom);
-    let json = json_of(&["analyze", path.to_str().unwrap(), "--units", "deg", "--json"]);
-    assert!((json["sample_rate_hz"].as_f64().unwrap() - 100.0).abs() < 1e-6, "{json}");
-    assert!(!warning_codes(&json).contains(&"ignored_columns".to_string()), "{json}");
+    let json = json_of(&[
+        "analyze",
+        path.to_str().unwrap(),
+        "--units",
+        "deg",
+        "--json",
+    ]);
+    assert!(
+        (json["sample_rate_hz"].as_f64().unwrap() - 100.0).abs() < 1e-6,
+        "{json}"
+    );
+    assert!(
+        !warning_codes(&json).contains(&"ignored_columns".to_string()),
+        "{json}"
+    );
 }
 
 /// [`left_only_csv`] without its time column (the rate must be given).

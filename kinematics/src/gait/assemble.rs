@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 
 use super::channel::{Channel, Joint};
 use super::error::{
-    quoted_name, ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
+    ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
+    quoted_name,
 };
 use super::recording::{
     AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, KneeSign, Recording, TimeSource,
@@ -130,7 +131,10 @@ pub(crate) fn assemble_read(
         Some(TimeSource::Column { name, .. }) => Some((name.as_str(), time_column)),
         _ => None,
     };
-    let ids: Vec<(&str, usize)> = columns.iter().map(|c| (c.name.as_str(), c.number)).collect();
+    let ids: Vec<(&str, usize)> = columns
+        .iter()
+        .map(|c| (c.name.as_str(), c.number))
+        .collect();
     let assignment = plan(&ids, time_name, options, naming)?;
     let mut ignored: Vec<&str> = unread.iter().map(String::as_str).collect();
     ignored.extend(
@@ -201,7 +205,8 @@ pub(crate) fn assemble_read(
                 AngleUnits::Degrees
             }
         };
-        let stated_by_file = options.units.is_none() && (column.unit.is_some() || file_units.is_some());
+        let stated_by_file =
+            options.units.is_none() && (column.unit.is_some() || file_units.is_some());
         if units == AngleUnits::Radians && stated_by_file {
             let beyond = column
                 .values
@@ -248,7 +253,14 @@ pub(crate) fn assemble_read(
             ),
         ));
     }
-    apply_knee_sign(format, &assignment, &columns, options.knee_sign, &mut channels, &mut warnings)?;
+    apply_knee_sign(
+        format,
+        &assignment,
+        &columns,
+        options.knee_sign,
+        &mut channels,
+        &mut warnings,
+    )?;
     if !assumed_degrees.is_empty() {
         warnings.push(Warning::new(
             WarningCode::UnitsAssumedDegrees,
@@ -381,7 +393,10 @@ fn assign_channels(
             Some(p) => {
                 return Err(ImportError::DuplicateChannel {
                     channel: channel.name(),
-                    columns: [columns[assignment[p].column].0.to_string(), name.to_string()],
+                    columns: [
+                        columns[assignment[p].column].0.to_string(),
+                        name.to_string(),
+                    ],
                 });
             }
             None => assignment.push(Assignment {
@@ -409,11 +424,15 @@ fn find_column(columns: &[(&str, usize)], key: &str) -> Option<usize> {
 
 /// Whether a mapping key names a column: its name (case-insensitive, with or without its unit
 /// suffix) or its 1-based number (0: none).
+/// A subject prefix (`Patient 1:LKneeAngles`, as Vicon shows labels) may be on either side.
 fn names_column(name: &str, number: usize, key: &str) -> bool {
     let key = key.trim();
+    let bare = |s: &str| s.rsplit(':').next().unwrap_or(s).trim().to_string();
     (!name.is_empty()
         && (name.trim().eq_ignore_ascii_case(key)
-            || strip_unit_suffix(name).0.eq_ignore_ascii_case(key)))
+            || strip_unit_suffix(name).0.eq_ignore_ascii_case(key)
+            || (key.contains(':') || name.contains(':'))
+                && bare(name).eq_ignore_ascii_case(&bare(key))))
         || (number > 0 && key.parse() == Ok(number))
 }
 
@@ -488,7 +507,9 @@ fn apply_knee_sign(
                 .iter()
                 .filter_map(|a| channels.get(&a.channel))
                 .flatten()
-                .fold((0usize, 0usize), |(p, n), &v| (p + usize::from(v > 0.0), n + 1));
+                .fold((0usize, 0usize), |(p, n), &v| {
+                    (p + usize::from(v > 0.0), n + 1)
+                });
             let share = positive as f64 / total.max(1) as f64;
             let names = decided
                 .iter()
@@ -566,7 +587,10 @@ fn time_axis(
         }
         if rate > 0.0 {
             if let TimeSource::Column { name, .. } = &source {
-                check_rate(rate, &format!("time column {}", crate::excerpt::excerpt(name)))?;
+                check_rate(
+                    rate,
+                    &format!("time column {}", crate::excerpt::excerpt(name)),
+                )?;
             }
             // A stated rate the column agrees with is the exact nominal rate.
             let agreeing = [caller_rate, header_rate]

@@ -74,14 +74,21 @@ impl fmt::Display for Position {
 #[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum ImportError {
-    #[error("line {line}, column {column} ({}): {} is not a number", quoted_name(column_name), excerpt(text))]
+    #[error(
+        "line {line}, column {column} ({}): {} is not a number",
+        quoted_name(column_name),
+        excerpt(text)
+    )]
     NotANumber {
         line: usize,
         column: usize,
         column_name: String,
         text: String,
     },
-    #[error("{at}: {} is not a finite number (NaN and infinity are refused)", excerpt(text))]
+    #[error(
+        "{at}: {} is not a finite number (NaN and infinity are refused)",
+        excerpt(text)
+    )]
     NotFinite { at: Position, text: String },
     #[error("{at}: no value (the file marks the sample invalid); fill gaps before analysis")]
     MissingValue { at: Position },
@@ -225,7 +232,11 @@ fn missing_channels_found(missing: &[String], found: &[String]) -> String {
 /// Lists at most this many unrecognised columns in a message (a wide export has hundreds).
 const LISTED_COLUMNS: usize = 30;
 
-fn missing_channels_message(missing: &[String], found: &[String], unrecognised: &[String]) -> String {
+fn missing_channels_message(
+    missing: &[String],
+    found: &[String],
+    unrecognised: &[String],
+) -> String {
     let mut listed: Vec<String> = unrecognised
         .iter()
         .take(LISTED_COLUMNS)

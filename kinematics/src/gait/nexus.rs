@@ -43,7 +43,8 @@ fn separator_of(line: &str) -> Separator {
 
 /// A line of nothing but separators (`,,,,`): the end of a section.
 fn blank(line: &str) -> bool {
-    line.bytes().all(|b| matches!(b, b',' | b'\t' | b' ' | b'\r'))
+    line.bytes()
+        .all(|b| matches!(b, b',' | b'\t' | b' ' | b'\r'))
 }
 
 /// The section a line is the title of: its first field a section name, the rest empty.
@@ -57,10 +58,7 @@ fn title(line: &str) -> Option<&'static str> {
 /// Whether text is a Nexus export: its first non-empty line a section title, the next one a
 /// rate.
 pub(crate) fn is_nexus(text: &str) -> bool {
-    let mut lines = text
-        .split('\n')
-        .take(64)
-        .filter(|l| !blank(l));
+    let mut lines = text.split('\n').take(64).filter(|l| !blank(l));
     let (Some(first), Some(second)) = (lines.next(), lines.next()) else {
         return false;
     };
@@ -93,20 +91,24 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
     // The title may be alone on its line: the components line (`Frame,Sub Frame,...`) says.
     let separator = separator_of(section.get(3).map_or(section[0].1, |(_, l)| l));
     let header = |k: usize, what: &str| {
-        section.get(k).copied().ok_or_else(|| ImportError::InvalidHeader {
-            line: section[section.len() - 1].0,
-            reason: format!("the Model Outputs section ends before its {what} line"),
-        })
+        section
+            .get(k)
+            .copied()
+            .ok_or_else(|| ImportError::InvalidHeader {
+                line: section[section.len() - 1].0,
+                reason: format!("the Model Outputs section ends before its {what} line"),
+            })
     };
     let (rate_line, rate_text) = header(1, "rate")?;
     let rate_field = fields(rate_text, separator).next().unwrap_or("");
-    let rate = table::parse_number(rate_field, false).ok_or_else(|| ImportError::InvalidHeader {
-        line: rate_line,
-        reason: format!(
-            "the Model Outputs rate must be a number of Hz, not {}",
-            excerpt(rate_field)
-        ),
-    })?;
+    let rate =
+        table::parse_number(rate_field, false).ok_or_else(|| ImportError::InvalidHeader {
+            line: rate_line,
+            reason: format!(
+                "the Model Outputs rate must be a number of Hz, not {}",
+                excerpt(rate_field)
+            ),
+        })?;
     let (_, names_text) = header(2, "names")?;
     let (components_line, components_text) = header(3, "components")?;
     let (_, units_text) = header(4, "units")?;
@@ -143,7 +145,10 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
         width,
     };
     let rows = &section[5.min(section.len())..];
-    let rows = &rows[..rows.iter().position(|(_, l)| blank(l)).unwrap_or(rows.len())];
+    let rows = &rows[..rows
+        .iter()
+        .position(|(_, l)| blank(l))
+        .unwrap_or(rows.len())];
     if rows.is_empty() {
         return Err(ImportError::NoData {
             reason: format!(
@@ -152,7 +157,8 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
             ),
         });
     }
-    let (mut values, row_lines) = table::read_rows(rows, layout, &names, &wanted, RowShape::Ragged)?;
+    let (mut values, row_lines) =
+        table::read_rows(rows, layout, &names, &wanted, RowShape::Ragged)?;
     let frames = values.remove(0);
     let time = frames.iter().map(|f| (f - 1.0) / rate).collect();
     let columns = assignment

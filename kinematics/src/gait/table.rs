@@ -92,7 +92,11 @@ pub(crate) fn lines(
         }
         if out.len() >= MAX_SAMPLES + MAX_HEADER_LINES {
             // Count the rest without keeping it, for an honest figure.
-            let rest = text.split('\n').skip(i).filter(|l| !l.trim().is_empty()).count();
+            let rest = text
+                .split('\n')
+                .skip(i)
+                .filter(|l| !l.trim().is_empty())
+                .count();
             return Err(ImportError::TooManySamples {
                 limit: MAX_SAMPLES,
                 found: out.len() + rest,
@@ -153,9 +157,8 @@ pub(crate) fn read_table(
         && field_count(lines[start - 2].1) == width
         && is_units_line(lines[start - 1].1, separator);
     let names_index = start.checked_sub(1 + usize::from(units_above));
-    let has_names = names_index.is_some_and(|i| {
-        names_line == NamesLine::First || field_count(lines[i].1) == width
-    });
+    let has_names = names_index
+        .is_some_and(|i| names_line == NamesLine::First || field_count(lines[i].1) == width);
     let (names, names_line_number, header_end) = match names_index {
         Some(i) if has_names => {
             let (number, line) = lines[i];
@@ -176,8 +179,11 @@ pub(crate) fn read_table(
             (names, number, start)
         }
     };
-    let units = (units_above && has_names)
-        .then(|| fields(lines[start - 1].1, separator).map(str::to_string).collect());
+    let units = (units_above && has_names).then(|| {
+        fields(lines[start - 1].1, separator)
+            .map(str::to_string)
+            .collect()
+    });
     let header_lines = lines[..header_end].to_vec();
     let rows = lines[start..].to_vec();
     if rows.len() > MAX_SAMPLES {
@@ -203,8 +209,17 @@ pub(crate) fn read_table(
 impl Table<'_> {
     /// The values of the columns `wanted` (0-based, in that order) and the 1-based line of
     /// each row. Cells of other columns are counted, not read.
-    pub fn read_columns(&self, wanted: &[usize]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
-        read_rows(&self.rows, self.layout, &self.names, wanted, RowShape::Exact)
+    pub fn read_columns(
+        &self,
+        wanted: &[usize],
+    ) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
+        read_rows(
+            &self.rows,
+            self.layout,
+            &self.names,
+            wanted,
+            RowShape::Exact,
+        )
     }
 }
 
@@ -270,12 +285,12 @@ pub(crate) fn read_rows(
                 },
             });
         }
-        if let Some((k, &c)) = columns
+        // A ragged row that ended before a wanted column left it without a value.
+        if let Some((_, &c)) = columns
             .iter()
             .zip(wanted)
             .find(|(values, _)| values.len() <= row_lines.len())
         {
-            let _ = k;
             return Err(ImportError::MissingValue {
                 at: cell(number, c),
             });
@@ -352,9 +367,11 @@ fn detect_layout(sample: &[(usize, &str)]) -> Result<Option<Layout>, ImportError
     ];
     for separator in candidates {
         let decimal_comma = separator != Separator::Byte(b',')
-            && sample
-                .iter()
-                .any(|(_, l)| fields(l, separator).take(MAX_COLUMNS + 1).any(|f| f.contains(',')));
+            && sample.iter().any(|(_, l)| {
+                fields(l, separator)
+                    .take(MAX_COLUMNS + 1)
+                    .any(|f| f.contains(','))
+            });
         let mut widths = Vec::new();
         for &(number, line) in sample {
             let (count, numeric) = numeric_count(line, separator, decimal_comma);
@@ -453,9 +470,7 @@ impl<'a> Iterator for Fields<'a> {
                     self.rest = None;
                     return None;
                 }
-                let end = trimmed
-                    .find(char::is_whitespace)
-                    .unwrap_or(trimmed.len());
+                let end = trimmed.find(char::is_whitespace).unwrap_or(trimmed.len());
                 self.rest = Some(&trimmed[end..]);
                 Some(&trimmed[..end])
             }

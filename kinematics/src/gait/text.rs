@@ -19,9 +19,9 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
     let mut file_units = None;
     for &(line, text) in &table.header_lines {
         if header_rate.is_none() {
-            header_rate = rate_in_header_line(text).transpose().map_err(|reason| {
-                ImportError::InvalidHeader { line, reason }
-            })?;
+            header_rate = rate_in_header_line(text)
+                .transpose()
+                .map_err(|reason| ImportError::InvalidHeader { line, reason })?;
         }
         if file_units.is_none() {
             file_units = units_in_header_line(text);
@@ -56,7 +56,8 @@ pub(crate) fn read_planned(
             .and_then(|u| u.get(index))
             .map(String::as_str)
     };
-    let time_index = (0..table.names.len()).find(|&i| time_scale(&table.names[i], unit_of(i)).is_some());
+    let time_index =
+        (0..table.names.len()).find(|&i| time_scale(&table.names[i], unit_of(i)).is_some());
     let ids: Vec<(&str, usize)> = table
         .names
         .iter()
