@@ -141,7 +141,11 @@ pub enum ImportError {
         file: AngleUnits,
         caller: AngleUnits,
     },
-    #[error("mapped column {column:?} is not in the file (columns: {})", available.join(", "))]
+    #[error(
+        "mapped column {} is not in the file (columns: {})",
+        excerpt(column),
+        listed(available)
+    )]
     MappedColumnNotFound {
         column: String,
         /// Every column of the file, the time column included.
@@ -156,7 +160,11 @@ pub enum ImportError {
         }
     )]
     MappedTimeColumn { column: String, time_column: String },
-    #[error("channel {channel} comes from two columns: {} and {}", columns[0], columns[1])]
+    #[error(
+        "channel {channel} comes from two columns: {} and {}",
+        quoted_name(&columns[0]),
+        quoted_name(&columns[1])
+    )]
     DuplicateChannel {
         channel: String,
         columns: [String; 2],
@@ -232,28 +240,34 @@ fn missing_channels_found(missing: &[String], found: &[String]) -> String {
 /// Lists at most this many unrecognised columns in a message (a wide export has hundreds).
 const LISTED_COLUMNS: usize = 30;
 
+/// The first [`LISTED_COLUMNS`] names, each as [`quoted_name`] gives it, and a count of the
+/// rest.
+fn listed(names: &[String]) -> String {
+    let mut listed: Vec<String> = names
+        .iter()
+        .take(LISTED_COLUMNS)
+        .map(|n| quoted_name(n))
+        .collect();
+    if names.len() > LISTED_COLUMNS {
+        listed.push(format!("and {} more", names.len() - LISTED_COLUMNS));
+    }
+    listed.join(", ")
+}
+
 fn missing_channels_message(
     missing: &[String],
     found: &[String],
     unrecognised: &[String],
 ) -> String {
-    let mut listed: Vec<String> = unrecognised
-        .iter()
-        .take(LISTED_COLUMNS)
-        .map(|n| quoted_name(n))
-        .collect();
-    if unrecognised.len() > LISTED_COLUMNS {
-        listed.push(format!("and {} more", unrecognised.len() - LISTED_COLUMNS));
-    }
     let mut message = format!(
         "the analysis needs hip and knee flexion of at least one side; {}; columns not \
          recognised: {}; map a column to a channel explicitly (map COLUMN=CHANNEL, --map on the \
          command line)",
         missing_channels_found(missing, found),
-        if listed.is_empty() {
+        if unrecognised.is_empty() {
             "none".to_string()
         } else {
-            listed.join(", ")
+            listed(unrecognised)
         }
     );
     let suggestions = suggested_mappings(missing, unrecognised);
