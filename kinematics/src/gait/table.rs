@@ -425,8 +425,9 @@ fn numeric_count(line: &str, separator: Separator, decimal_comma: bool) -> (usiz
     (count, numeric + empty)
 }
 
-/// Whether every field of a line is empty or a unit (`s`, `deg`, `mm`, `N.mm/kg`...), and
-/// at least one is an angle or time unit: a line of units, not of names.
+/// Whether a line is a line of units rather than of names: at least one field an angle or
+/// time unit (`deg`, `rad`, `s`, `ms`), every other one empty or shaped like a unit (a short
+/// word without spaces: `mm`, `N.mm/kg`, `W`, `%`, `m/s^2`).
 fn is_units_line(line: &str, separator: Separator) -> bool {
     let mut any = false;
     for field in fields(line, separator).take(MAX_COLUMNS + 1) {
@@ -436,8 +437,10 @@ fn is_units_line(line: &str, separator: Separator) -> bool {
             "" => {}
             "deg" | "degree" | "degrees" | "°" | "rad" | "radian" | "radians" | "s" | "sec"
             | "ms" => any = true,
-            "mm" | "m" | "n" | "nm" | "n.mm" | "w" | "v" | "%" | "hz" | "deg/s" | "rad/s"
-            | "n.mm/kg" | "w/kg" | "nm/kg" => {}
+            unit if unit.chars().count() <= 10
+                && unit
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "./^%°²*-".contains(c)) => {}
             _ => return false,
         }
     }
@@ -558,6 +561,15 @@ mod tests {
         let table = read_table(text, 1, NamesLine::Detect).unwrap();
         assert_eq!(table.names, ["time", "L Hip", "L Knee"]);
         assert_eq!(table.units.as_deref().unwrap(), ["s", "deg", "deg"]);
+        let text =
+            "time;L Knee;L Knee Moment;Fz\n[s];[deg];[N.m/kg];N\n0;1;2;3\n0,01;2;3;4\n0,02;2;3;4\n";
+        let table = read_table(text, 1, NamesLine::Detect).unwrap();
+        assert_eq!(table.names, ["time", "L Knee", "L Knee Moment", "Fz"]);
+        // Names are not units, even short ones.
+        let text = "t,hip,knee\n0,1,2\n0.01,2,3\n0.02,3,4\n";
+        let table = read_table(text, 1, NamesLine::Detect).unwrap();
+        assert_eq!(table.names, ["t", "hip", "knee"]);
+        assert!(table.units.is_none());
     }
 
     #[test]
