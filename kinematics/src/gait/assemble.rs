@@ -1,6 +1,9 @@
 //! From a parsed table (any format) to a [`Recording`]: columns matched to channels, units
-//! settled and converted, the time axis built, and the value and time checks applied. Every
-//! parser ends here, so every format gets the same rules and the same error positions.
+//! settled and converted (the caller's over a header's, with a warning), the knee sign
+//! settled (OpenSim: from the data), the time axis built within the rate limits, and the value
+//! and time checks applied. Every parser ends here, so every format gets the same rules and
+//! the same error positions. Text readers call [`plan`] on the column names first and parse
+//! only the columns it assigns; [`assemble_read`] then names the others as unused.
 
 use std::collections::BTreeMap;
 
