@@ -7,10 +7,11 @@
 //! feasible point beats an infeasible one, two infeasible points compare by violation.
 //!
 //! This module knows nothing of linkages: it minimises any [`Fitness`]-valued function over a
-//! box.
+//! box, asking a `stop` callback before every generation whether to give up early.
 
 use std::cmp::Ordering;
 
+use super::control::StopReason;
 use super::rng::SplitMix64;
 
 /// What the search minimises: first the constraint violation (0 when feasible), then the cost.
@@ -57,16 +58,20 @@ pub(crate) struct Outcome {
     pub evaluations: usize,
     pub generations: usize,
     pub converged: bool,
+    /// Set when `stop` ended the search before it converged or ran out of generations.
+    pub stopped: Option<StopReason>,
 }
 
 /// Minimises `fitness` over the box `bounds`, starting from `seeds` (clamped into the box)
-/// and random points.
+/// and random points. `stop` is asked once the first population is evaluated and then before
+/// every generation; when it answers, the population so far is returned.
 pub(crate) fn minimize(
     bounds: &[(f64, f64)],
     seeds: &[Vec<f64>],
     settings: &Settings,
     rng: &mut SplitMix64,
     mut fitness: impl FnMut(&[f64]) -> Fitness,
+    mut stop: impl FnMut() -> Option<StopReason>,
 ) -> Outcome {
     let dim = bounds.len();
     let np = settings.population.max(5);
@@ -84,6 +89,7 @@ pub(crate) fn minimize(
             evaluations,
             generations: 0,
             converged: true,
+            stopped: None,
         };
     }
     let mut pop: Vec<Vec<f64>> = seeds
@@ -110,8 +116,13 @@ pub(crate) fn minimize(
     let mut history: Vec<f64> = Vec::new();
     let mut generations = 0;
     let mut converged = false;
+    let mut stopped = None;
     let mut trial = vec![0.0; dim];
     while generations < settings.max_generations {
+        if let Some(reason) = stop() {
+            stopped = Some(reason);
+            break;
+        }
         generations += 1;
         order.sort_by(|&a, &b| fit[a].compare(&fit[b]));
         let top = ((np as f64 * settings.pbest_fraction).ceil() as usize).clamp(1, np);
@@ -176,6 +187,7 @@ pub(crate) fn minimize(
         evaluations,
         generations,
         converged,
+        stopped,
     }
 }
 
@@ -204,15 +216,28 @@ mod tests {
         }
     }
 
+    fn never() -> Option<StopReason> {
+        None
+    }
+
+    fn rosenbrock(x: &[f64]) -> Fitness {
+        Fitness {
+            violation: 0.0,
+            cost: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
+        }
+    }
+
     #[test]
     fn finds_the_minimum_of_the_rosenbrock_valley() {
         let bounds = [(-2.0, 2.0), (-1.0, 3.0)];
-        let out = minimize(&bounds, &[], &settings(), &mut SplitMix64::new(1), |x| {
-            Fitness {
-                violation: 0.0,
-                cost: (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2),
-            }
-        });
+        let out = minimize(
+            &bounds,
+            &[],
+            &settings(),
+            &mut SplitMix64::new(1),
+            rosenbrock,
+            never,
+        );
         let (best, f) = &out.ranked[0];
         assert!(f.cost < 1e-8, "{f:?} at {best:?}");
         assert!((best[0] - 1.0).abs() < 1e-3 && (best[1] - 1.0).abs() < 1e-3);
@@ -223,17 +248,56 @@ mod tests {
         // Minimise x + y subject to x² + y² >= 1 in the positive quadrant: optimum at the arc.
         let bounds = [(0.0, 2.0), (0.0, 2.0)];
         let run = |seed| {
-            minimize(&bounds, &[], &settings(), &mut SplitMix64::new(seed), |x| {
-                Fitness {
+            minimize(
+                &bounds,
+                &[],
+                &settings(),
+                &mut SplitMix64::new(seed),
+                |x| Fitness {
                     violation: (1.0 - (x[0] * x[0] + x[1] * x[1])).max(0.0),
                     cost: x[0] + x[1],
-                }
-            })
+                },
+                never,
+            )
         };
         let out = run(3);
         let (best, f) = &out.ranked[0];
         assert!(f.is_feasible());
         assert!((f.cost - 1.0).abs() < 1e-4, "{f:?} at {best:?}");
         assert_eq!(run(3).ranked[0].0, out.ranked[0].0);
+    }
+
+    #[test]
+    fn a_stop_ends_the_search_before_the_next_generation_with_the_best_so_far() {
+        let bounds = [(-2.0, 2.0), (-1.0, 3.0)];
+        let mut asked = 0;
+        let out = minimize(
+            &bounds,
+            &[vec![0.5, 0.5]],
+            &settings(),
+            &mut SplitMix64::new(1),
+            rosenbrock,
+            || {
+                asked += 1;
+                (asked > 3).then_some(StopReason::TimeLimit)
+            },
+        );
+        // Asked before generations 1, 2, 3 (answered no) and 4 (yes): three generations of
+        // 30 trials after the first 30 members.
+        assert_eq!(out.stopped, Some(StopReason::TimeLimit));
+        assert_eq!((out.generations, out.evaluations), (3, 4 * 30));
+        assert!(!out.converged);
+        // The best so far is at least as good as the seed it started from.
+        assert!(out.ranked[0].1.cost <= rosenbrock(&[0.5, 0.5]).cost);
+        let at_once = minimize(
+            &bounds,
+            &[],
+            &settings(),
+            &mut SplitMix64::new(1),
+            rosenbrock,
+            || Some(StopReason::Cancelled),
+        );
+        assert_eq!((at_once.generations, at_once.evaluations), (0, 30));
+        assert_eq!(at_once.stopped, Some(StopReason::Cancelled));
     }
 }

@@ -7,6 +7,7 @@
 //! - [`request`]: what is asked ([`FitRequest`], [`LegTarget`], [`FitOptions`]).
 //! - [`body`]: body measurements, validated, and the femur and tibia lengths they set.
 //! - [`profile`]: which dimensions the device adjusts, over what range, in what step.
+//! - [`control`]: [`FitControl`], the caller's deadline and cancellation flag.
 //! - `model`: residuals and constraint violations of a parameter vector (no search in it).
 //! - `de`: differential evolution, the global search; `rng`: its seeded generator.
 //! - `refine`: Levenberg-Marquardt with bound transforms, the local refinement.
@@ -18,6 +19,7 @@
 //! - [`error`]: [`FitError`], each naming the field it is about.
 
 pub mod body;
+pub mod control;
 mod de;
 pub mod error;
 pub mod from_gait;
@@ -31,6 +33,7 @@ mod rng;
 mod solve;
 
 pub use body::{BodyMeasurements, SegmentLengths};
+pub use control::{FitControl, StopReason};
 pub use error::FitError;
 pub use from_gait::{
     GaitTargets, LegTiming, SideChoice, TimingSource, leg_timing, targets_from_analysis,
@@ -38,4 +41,4 @@ pub use from_gait::{
 pub use profile::{Adjustable, DeviceProfile};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
 pub use result::{FitResult, SideFit};
-pub use solve::fit;
+pub use solve::{fit, fit_with};

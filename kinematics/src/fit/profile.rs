@@ -81,9 +81,34 @@ impl Default for DeviceProfile {
     }
 }
 
+/// The longest profile name accepted, in characters: it is printed in every answer.
+pub const MAX_NAME_CHARS: usize = 100;
+
 impl DeviceProfile {
-    /// Checks every range and step; errors name the dimension.
+    /// Checks the name, every range and step; errors name the dimension.
     pub fn validate(&self) -> Result<(), FitError> {
+        let name = &self.name;
+        if name.chars().count() > MAX_NAME_CHARS || name.chars().any(char::is_control) {
+            return Err(FitError::Profile {
+                field: "profile.name".into(),
+                message: format!(
+                    "a name must be at most {MAX_NAME_CHARS} characters of printable text, got {}",
+                    crate::excerpt::excerpt(name)
+                ),
+            });
+        }
+        // Each dimension can be listed once, so more entries than dimensions is a mistake;
+        // checked first, so that a huge list is refused without being walked.
+        if self.adjustable.len() > Dimension::ALL.len() {
+            return Err(FitError::Profile {
+                field: "profile.adjustable".into(),
+                message: format!(
+                    "{} entries, but the linkage has only {} dimensions",
+                    self.adjustable.len(),
+                    Dimension::ALL.len()
+                ),
+            });
+        }
         for (k, a) in self.adjustable.iter().enumerate() {
             let field = format!("profile.adjustable[{k}]");
             let bad = |message: String| FitError::Profile {

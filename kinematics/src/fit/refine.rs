@@ -6,12 +6,18 @@
 //! Jacobian is chain-ruled with dx/du = (hi - lo) cos(u) / 2. The phase is periodic and needs
 //! no bound. The model's Jacobian is by central differences: the residuals are cheap (one
 //! block solve per 8 crank angles) and differences keep it exact to the model's own code.
+//!
+//! The crate has no callback, so the fit's [`FitControl`] is asked at every residual and
+//! Jacobian evaluation: when it says stop, the evaluation returns `None`, the solver ends at
+//! once, and the best point evaluated so far is the answer (the solver itself would leave its
+//! last trial point, which may be worse).
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
+use super::control::{FitControl, StopReason};
 use super::model::Model;
 
 /// What a refinement found.
@@ -22,6 +28,8 @@ pub(crate) struct Refinement {
     pub evaluations: usize,
     pub converged: bool,
     pub termination: String,
+    /// Set when the control stopped the solver.
+    pub stopped: Option<StopReason>,
 }
 
 /// Refines the entries of `start` whose index is in `free` (the others stay as given);
@@ -31,6 +39,7 @@ pub(crate) fn refine(
     bounds: &[(f64, f64)],
     start: &[f64],
     free: &[usize],
+    control: &FitControl,
 ) -> Refinement {
     let mut problem = Problem {
         model,
@@ -39,6 +48,9 @@ pub(crate) fn refine(
         free: free.to_vec(),
         u: Vec::new(),
         evaluations: Cell::new(0),
+        control,
+        stopped: Cell::new(None),
+        best: RefCell::new(None),
     };
     // A start on a bound maps to u = +-pi/2, where dx/du = 0 and the solver cannot move that
     // parameter at all; starting a thousandth of the range inside lets it move either way.
@@ -53,11 +65,21 @@ pub(crate) fn refine(
         .with_tol(1e-8)
         .with_patience(40)
         .minimize(problem);
+    let stopped = problem.stopped.get();
+    let params = match (stopped, problem.best.take()) {
+        (Some(_), Some((_, best))) => best,
+        (Some(_), None) => start.to_vec(),
+        (None, _) => problem.full.clone(),
+    };
     Refinement {
-        params: problem.full.clone(),
+        params,
         evaluations: problem.evaluations.get(),
-        converged: report.termination.was_successful(),
-        termination: format!("{:?}", report.termination),
+        converged: stopped.is_none() && report.termination.was_successful(),
+        termination: match stopped {
+            Some(reason) => format!("stopped early: {reason}"),
+            None => format!("{:?}", report.termination),
+        },
+        stopped,
     }
 }
 
@@ -69,6 +91,11 @@ struct Problem<'a> {
     free: Vec<usize>,
     u: Vec<f64>,
     evaluations: Cell<usize>,
+    control: &'a FitControl,
+    /// Why the control stopped the solver, once it has.
+    stopped: Cell<Option<StopReason>>,
+    /// The evaluated point with the smallest residual norm: the answer if stopped.
+    best: RefCell<Option<(f64, Vec<f64>)>>,
 }
 
 impl Problem<'_> {
@@ -109,6 +136,14 @@ impl Problem<'_> {
         0.5 * (hi - lo) * u.cos()
     }
 
+    /// True once the control says stop (and from then on).
+    fn must_stop(&self) -> bool {
+        if self.stopped.get().is_none() {
+            self.stopped.set(self.control.should_stop());
+        }
+        self.stopped.get().is_some()
+    }
+
     fn residuals_at(&self, params: &[f64]) -> DVector<f64> {
         self.evaluations.set(self.evaluations.get() + 1);
         let mut r = Vec::new();
@@ -134,10 +169,22 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
 
     fn residuals(&self) -> Option<DVector<f64>> {
-        Some(self.residuals_at(&self.full))
+        if self.must_stop() {
+            return None;
+        }
+        let r = self.residuals_at(&self.full);
+        let norm = r.norm_squared();
+        let mut best = self.best.borrow_mut();
+        if best.as_ref().is_none_or(|(b, _)| norm < *b) {
+            *best = Some((norm, self.full.clone()));
+        }
+        Some(r)
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        if self.must_stop() {
+            return None;
+        }
         let rows = Model::residuals_per_leg() * self.model.legs.len();
         let mut j = DMatrix::zeros(rows, self.free.len());
         let mut x = self.full.clone();

@@ -32,6 +32,7 @@ pub(crate) fn leg_report(
 ) -> Result<SideFit, FitError> {
     // Unreachable for a setting checked on the fine grid, but never a panic.
     let assembly = |e: SweepError| FitError::Assembly {
+        field: "profile",
         side: leg.side,
         message: e.to_string(),
     };
@@ -58,9 +59,9 @@ pub(crate) fn leg_report(
         .map(|a| sensitivity(leg, g, phase, speed, &target_curves, a.dimension))
         .collect();
 
-    let mut notes = notes(leg.side, &figures, ctx.segments);
+    let mut notes = notes(leg.side, &figures, ctx.segments, ctx.optimizer);
     notes.extend(device_notes(ctx, leg, g));
-    Ok(SideFit {
+    let fit = SideFit {
         side: leg.side,
         setting,
         geometry: *g,
@@ -81,7 +82,73 @@ pub(crate) fn leg_report(
         sensitivity,
         optimizer: ctx.optimizer.clone(),
         notes,
-    })
+    };
+    check_finite(&fit)?;
+    Ok(fit)
+}
+
+/// The promise that no answer holds a non-finite number (JSON would print it as `null`):
+/// every figure of the leg is checked, and the first one that is not finite refuses the fit.
+fn check_finite(fit: &SideFit) -> Result<(), FitError> {
+    let side = fit.side;
+    let check = |name: &str, value: f64| {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(FitError::NotFinite {
+                field: format!("{side}.{name}"),
+                value,
+            })
+        }
+    };
+    let optional = |name: &str, value: Option<f64>| value.map_or(Ok(()), |v| check(name, v));
+    for (name, v) in &fit.setting {
+        check(&format!("setting.{name}"), *v)?;
+    }
+    for (name, v) in [
+        ("phase_deg", fit.phase_deg),
+        ("crank_speed_rad_s", fit.crank_speed_rad_s),
+        ("motor_rpm", fit.motor_rpm),
+        ("rmse_deg.hip", fit.rmse_deg.hip),
+        ("rmse_deg.knee", fit.rmse_deg.knee),
+        ("combined_rmse_deg", fit.combined_rmse_deg),
+        ("max_error_deg.hip", fit.max_error_deg.hip.error_deg),
+        ("max_error_deg.knee", fit.max_error_deg.knee.error_deg),
+        ("range_of_motion_deg.hip", fit.range_of_motion_deg.hip.predicted),
+        ("range_of_motion_deg.knee", fit.range_of_motion_deg.knee.predicted),
+        ("min_transmission_deg", fit.min_transmission_deg),
+        ("min_margin_mm", fit.min_margin_mm),
+        (
+            "optimizer.continuous_rmse_deg",
+            fit.optimizer.continuous_rmse_deg,
+        ),
+    ] {
+        check(name, v)?;
+    }
+    optional("correlation.hip", fit.correlation.hip)?;
+    optional("correlation.knee", fit.correlation.knee)?;
+    let curves = &fit.predicted_cycle;
+    for (name, curve) in [
+        ("predicted_cycle.hip_flexion_deg", &curves.hip_flexion_deg),
+        ("predicted_cycle.knee_flexion_deg", &curves.knee_flexion_deg),
+    ] {
+        for (j, v) in curve.iter().enumerate() {
+            check(&format!("{name}[{j}]"), *v)?;
+        }
+    }
+    for (j, p) in fit.foot_path_mm.iter().enumerate() {
+        check(&format!("foot_path_mm[{j}].x"), p.x)?;
+        check(&format!("foot_path_mm[{j}].y"), p.y)?;
+    }
+    for s in &fit.sensitivity {
+        optional(&format!("sensitivity.{}.hip", s.dimension), s.hip_rmse_deg_per_mm)?;
+        optional(&format!("sensitivity.{}.knee", s.dimension), s.knee_rmse_deg_per_mm)?;
+        optional(
+            &format!("sensitivity.{}.combined", s.dimension),
+            s.combined_rmse_deg_per_mm,
+        )?;
+    }
+    Ok(())
 }
 
 /// Where the device, not the optimiser, sets the limit: dimensions at the end of their range,
@@ -162,7 +229,12 @@ fn sensitivity(
     }
 }
 
-fn notes(side: Side, f: &result::Figures, segments: &SegmentLengths) -> Vec<String> {
+fn notes(
+    side: Side,
+    f: &result::Figures,
+    segments: &SegmentLengths,
+    optimizer: &OptimizerReport,
+) -> Vec<String> {
     let mut notes = Vec::new();
     let rom = &f.range_of_motion;
     notes.push(format!(
@@ -178,7 +250,22 @@ fn notes(side: Side, f: &result::Figures, segments: &SegmentLengths) -> Vec<Stri
         "The largest difference is at the {joint}, {:+.1} deg at {} % of the cycle; RMSE is {:.1} deg at the hip and {:.1} deg at the knee.",
         peak.error_deg, peak.at_percent, f.rmse.hip, f.rmse.knee
     ));
-    if f.combined_rmse > 5.0 {
+    if let Some(reason) = optimizer.stopped_early {
+        notes.push(format!(
+            "The search was stopped early ({}): this is the best setting found by then, not necessarily the best this device can do. Fit again with more time to be sure.",
+            reason.describe()
+        ));
+    } else if !optimizer.converged {
+        notes.push(
+            "The search did not settle before its generation limit: this is the best setting it found; a fit with another seed can confirm it."
+                .into(),
+        );
+    }
+    // Only a search that finished and settled may speak for the device; and only of figures
+    // that are numbers (a non-finite figure refuses the fit anyway).
+    let settled = optimizer.converged && optimizer.stopped_early.is_none();
+    let finite = f.combined_rmse.is_finite() && f.rmse.hip.is_finite() && f.rmse.knee.is_finite();
+    if settled && finite && f.combined_rmse > 5.0 {
         notes.push(
             "This is as close as this device can come: one motor drives a fixed linkage, so the shape of its hip and knee curves is limited whatever the setting."
                 .into(),

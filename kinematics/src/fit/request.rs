@@ -23,11 +23,34 @@ pub struct LegTarget {
     pub heel_strike_offset_cycles: f64,
 }
 
-/// Relative importance of the joints in the objective.
+/// The smallest positive weight a joint may have: weights are relative, so 0.01 against the
+/// other joint's 1 already all but ignores it; 0 ignores it outright.
+pub const MIN_WEIGHT: f64 = 0.01;
+/// The largest weight: with [`MIN_WEIGHT`], a ratio of at most 10,000 between the joints.
+pub const MAX_WEIGHT: f64 = 100.0;
+
+/// The range of [`FitOptions::effort`]: 50 is the long search with which docs/fit.md checks
+/// the default search (about 300,000 evaluations, 2.3 s on Winter's cycle); a larger effort
+/// would only hold the process longer.
+pub const EFFORT_RANGE: (f64, f64) = (0.1, 50.0);
+
+/// Relative importance of the joints in the objective: each 0 (the joint is ignored) or
+/// within [`MIN_WEIGHT`]..=[`MAX_WEIGHT`], at least one positive. Only their ratio matters:
+/// the fit scales them to sum to 2, so the cost keeps the scale of the default weights (1, 1)
+/// whatever their size.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointWeights {
     pub hip: f64,
     pub knee: f64,
+}
+
+impl JointWeights {
+    /// The weights scaled to sum to 2 (the default weights are unchanged by it). Only for
+    /// validated weights, whose sum is positive.
+    pub fn normalised(&self) -> (f64, f64) {
+        let sum = self.hip + self.knee;
+        (2.0 * self.hip / sum, 2.0 * self.knee / sum)
+    }
 }
 
 impl Default for JointWeights {
@@ -155,10 +178,12 @@ impl FitRequest {
             ("weights.hip", o.weights.hip),
             ("weights.knee", o.weights.knee),
         ] {
-            if !(w.is_finite() && w >= 0.0) {
+            if !(w == 0.0 || (MIN_WEIGHT..=MAX_WEIGHT).contains(&w)) {
                 return Err(option(
                     field,
-                    format!("a weight must be a finite number >= 0, got {w}"),
+                    format!(
+                        "a weight must be 0 (ignore the joint) or within {MIN_WEIGHT}..{MAX_WEIGHT}, got {w:?}"
+                    ),
                 ));
             }
         }
@@ -180,10 +205,11 @@ impl FitRequest {
                 format!("{} is not a length >= 0 mm", o.min_margin_mm),
             ));
         }
-        if !(o.effort.is_finite() && (0.1..=1000.0).contains(&o.effort)) {
+        let (lo, hi) = EFFORT_RANGE;
+        if !(lo..=hi).contains(&o.effort) {
             return Err(option(
                 "effort",
-                format!("{} is not in 0.1..1000", o.effort),
+                format!("{:?} is not in {lo}..{hi}", o.effort),
             ));
         }
         self.profile.validate()

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::body::{BodyMeasurements, SegmentLengths};
+use super::control::StopReason;
 use crate::mechanism::{CYCLE_POINTS, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.
@@ -56,8 +57,11 @@ pub struct OptimizerReport {
     pub generations: usize,
     pub time_ms: f64,
     /// Both the global search stopped on its tolerance (not its generation limit) and the
-    /// local refinement reported convergence.
+    /// local refinement reported convergence, and nothing stopped them early.
     pub converged: bool,
+    /// Set when the fit's deadline or cancellation stopped the search: the setting is the
+    /// best found by then, not necessarily the best the device can do.
+    pub stopped_early: Option<StopReason>,
     pub local_termination: String,
     /// Adjustable dimensions whose fitted value sits at the end of its range: the device
     /// would go further if it could.

@@ -1,9 +1,11 @@
 //! The fit, start to finish: validate, search globally, refine locally, round to the device's
-//! steps, re-evaluate, report.
+//! steps, re-evaluate, report. A [`FitControl`] can stop the search and the refinement early:
+//! the rounding and the report then run on the best feasible point found so far.
 
 use std::f64::consts::TAU;
 use std::time::Instant;
 
+use super::control::{FitControl, StopReason};
 use super::de;
 use super::model::{Leg, Limits, Model};
 use super::profile::{Adjustable, DeviceProfile};
@@ -21,8 +23,16 @@ const FINE_GRID: usize = 3600;
 /// How often the limits are tightened when rounding to the device's steps breaks them.
 const TIGHTENINGS: usize = 3;
 
-/// Fits the device to the request's target cycle(s).
+/// Fits the device to the request's target cycle(s), with no deadline (the work is bounded
+/// by the validated request: docs/fit.md).
 pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
+    fit_with(request, &FitControl::default())
+}
+
+/// Fits the device to the request's target cycle(s), stopping early when `control` says so:
+/// then the best feasible setting found so far is returned, marked in
+/// `optimizer.stopped_early` and in the notes, or [`FitError::Stopped`] if there was none.
+pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult, FitError> {
     let started = Instant::now();
     request.validate()?;
     let segments = request.body.segments()?;
@@ -38,6 +48,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
             .base
             .with_values([(Dimension::FH, fh), (Dimension::HM, hm)])
             .map_err(|source| FitError::Geometry {
+                field: "profile.base",
                 side: target.side,
                 source,
             })?;
@@ -55,7 +66,8 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
         min_margin_mm: options.min_margin_mm,
         min_transmission_deg: options.min_transmission_deg,
     };
-    let model = Model::new(legs, options.weights.hip, options.weights.knee, limits);
+    let (hip_weight, knee_weight) = options.weights.normalised();
+    let model = Model::new(legs, hip_weight, knee_weight, limits);
     let bounds: Vec<(f64, f64)> = (0..request.legs.len())
         .flat_map(|_| optimised.iter().map(|a| (a.min_mm, a.last_position())))
         .collect();
@@ -68,13 +80,21 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
         .flat_map(|leg| dims.iter().map(|&d| leg.base.get(d)))
         .collect();
     let settings = search_settings(bounds.len(), options.effort);
-    let outcome = de::minimize(&bounds, &[seed_point], &settings, &mut rng, |x| {
-        model.profiled(x).0
-    });
+    let outcome = de::minimize(
+        &bounds,
+        &[seed_point],
+        &settings,
+        &mut rng,
+        |x| model.profiled(x).0,
+        || control.should_stop(),
+    );
     let mut evaluations = outcome.evaluations;
     let (best, best_fitness) = outcome.ranked[0].clone();
     if !best_fitness.is_feasible() {
-        return Err(no_feasible(&model, &best, &limits));
+        return Err(match outcome.stopped {
+            Some(reason) => FitError::stopped(reason, evaluations),
+            None => no_feasible(&model, &best, &limits),
+        });
     }
     let (_, phase) = model.profiled(&best);
 
@@ -92,7 +112,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
             min_margin_mm: limits.min_margin_mm + 0.1 + 0.5 * attempt as f64,
             min_transmission_deg: limits.min_transmission_deg + 0.2 + attempt as f64,
         });
-        let refined = refine::refine(&strict, &bounds, &start, &free);
+        let refined = refine::refine(&strict, &bounds, &start, &free, control);
         evaluations += refined.evaluations;
         let improves = model.cost(&refined.params).is_some_and(|c| c <= start_cost);
         let continuous = if improves && model.feasible(&refined.params, FINE_GRID) {
@@ -100,7 +120,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
         } else {
             start.clone()
         };
-        match round_to_device(&model, &optimised, &bounds, &continuous) {
+        match round_to_device(&model, &optimised, &bounds, &continuous, control) {
             Ok((setting, phase, evals)) => {
                 evaluations += evals;
                 break (continuous, refined, setting, phase);
@@ -109,6 +129,7 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
                 attempt += 1;
                 if attempt == TIGHTENINGS {
                     return Err(FitError::NoDevicePosition {
+                        field: "profile.adjustable",
                         side: model.legs[leg].side,
                         steps: optimised
                             .iter()
@@ -125,13 +146,20 @@ pub fn fit(request: &FitRequest) -> Result<FitResult, FitError> {
     let crank_speed_rad_s = -TAU / cycle_time_s;
     let motor_rpm = 60.0 / cycle_time_s;
     let continuous_rmse_deg = combined_rmse(&model, &continuous);
+    // Once the control has said stop it keeps saying so: asked again here, it also catches a
+    // stop that came during the rounding's phase refinement.
+    let stopped_early: Option<StopReason> = outcome
+        .stopped
+        .or(refinement.stopped)
+        .or_else(|| control.should_stop());
     let optimizer = OptimizerReport {
         seed: options.seed,
         method: "differential evolution (current-to-pbest/1/bin) with the phase profiled, then Levenberg-Marquardt, then rounding to the device's steps",
         evaluations,
         generations: outcome.generations,
         time_ms: 0.0,
-        converged: outcome.converged && refinement.converged,
+        converged: outcome.converged && refinement.converged && stopped_early.is_none(),
+        stopped_early,
         local_termination: refinement.termination.clone(),
         at_bound: at_bound(&model, &optimised, &setting),
         continuous_rmse_deg,
@@ -206,6 +234,11 @@ fn patient_length(
             Ok(a.snap(value))
         }
         Some(a) => Err(FitError::SegmentOutsideDevice {
+            field: if dimension == Dimension::FH {
+                "thigh_mm"
+            } else {
+                "shank_mm"
+            },
             dimension,
             value_mm: value,
             min_mm: a.min_mm,
@@ -223,36 +256,44 @@ fn to_cycle(values: &[f64]) -> [f64; CYCLE_POINTS] {
 /// Rounds each leg's dimensions to the device's positions: of the positions either side of
 /// each continuous value, the combination with the lowest cost at the continuous phase that
 /// keeps the constraints on the fine grid; then the phase is refined for the rounded setting.
-/// Fails with the index of a leg that has no such combination.
+/// Candidates are scored first (101 cycle points each) and checked on the fine grid in order
+/// of cost, so only those better than the answer are checked. Fails with the index of a leg
+/// that has no such combination.
 fn round_to_device(
     model: &Model,
     optimised: &[Adjustable],
     bounds: &[(f64, f64)],
     continuous: &[f64],
+    control: &FitControl,
 ) -> Result<(Vec<f64>, f64, usize), usize> {
     let n = optimised.len();
     let phase = continuous[model.dims()];
     let mut setting = Vec::with_capacity(model.dims());
     let mut evaluations = 0;
     for k in 0..model.legs.len() {
+        let leg = &model.legs[k];
         let values = &continuous[k * n..(k + 1) * n];
         let choices: Vec<[f64; 2]> = optimised
             .iter()
             .zip(values)
             .map(|(a, &v)| a.neighbours(v))
             .collect();
-        let mut best: Option<(f64, Vec<f64>)> = None;
         // At most 12 dimensions are optimised (14 less FH and HM), so at most 4,096 candidates.
+        let mut scored: Vec<(f64, Vec<f64>, crate::mechanism::Geometry)> = Vec::new();
         for mask in 0..1usize << n {
+            // A dimension sitting on a position has one choice: skip the masks that repeat it.
+            if choices
+                .iter()
+                .enumerate()
+                .any(|(d, c)| (mask >> d) & 1 == 1 && c[0] == c[1])
+            {
+                continue;
+            }
             let candidate: Vec<f64> = choices
                 .iter()
                 .enumerate()
                 .map(|(d, c)| c[(mask >> d) & 1])
                 .collect();
-            if best.as_ref().is_some_and(|(_, b)| *b == candidate) {
-                continue;
-            }
-            let leg = &model.legs[k];
             let Ok(g) = leg
                 .base
                 .with_values(leg.dims.iter().copied().zip(candidate.iter().copied()))
@@ -260,20 +301,21 @@ fn round_to_device(
                 continue;
             };
             evaluations += 1;
-            if !model.feasible_on(k, &g, FINE_GRID) {
-                continue;
-            }
-            if let Some(cost) = model.leg_cost(k, &g, phase)
-                && best.as_ref().is_none_or(|(c, _)| cost < *c)
-            {
-                best = Some((cost, candidate));
+            if let Some(cost) = model.leg_cost(k, &g, phase) {
+                scored.push((cost, candidate, g));
             }
         }
-        setting.extend(best.ok_or(k)?.1);
+        // Stable: among equal costs the first candidate in mask order wins.
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let best = scored
+            .into_iter()
+            .find(|(_, _, g)| model.feasible_on(k, g, FINE_GRID))
+            .ok_or(k)?;
+        setting.extend(best.1);
     }
     let mut full = setting.clone();
     full.push(phase);
-    let refined = refine::refine(model, bounds, &full, &[model.dims()]);
+    let refined = refine::refine(model, bounds, &full, &[model.dims()], control);
     evaluations += refined.evaluations;
     let phase = match (model.cost(&refined.params), model.cost(&full)) {
         (Some(r), Some(s)) if r <= s => refined.params[model.dims()],
@@ -344,24 +386,39 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
         })
         .unwrap_or(0);
     let side = model.legs[leg].side;
-    let closest = match model.geometry(leg, best) {
-        None => "the profile's ranges give no valid linkage for this patient's FH and HM".into(),
+    let (field, closest) = match model.geometry(leg, best) {
+        None => (
+            "profile.adjustable",
+            "the profile's ranges give no valid linkage for this patient's FH and HM".into(),
+        ),
         Some(g) => match g.sweep(side, FINE_GRID, -1.0) {
             Ok(turn) => {
                 let tightest = tightest_dyad(&turn, limits);
-                format!(
+                // The limit the closest setting misses by more (degrees and mm compared as
+                // they are: a degree of transmission and a millimetre of margin are of a size).
+                let short_deg = limits.min_transmission_deg - turn.min_transmission_deg();
+                let short_mm = limits.min_margin_mm - turn.min_margin_mm();
+                let field = if short_deg >= short_mm {
+                    "min_transmission_deg"
+                } else {
+                    "min_margin_mm"
+                };
+                let closest = format!(
                     "the closest setting found reaches {:.1} deg transmission and {:.1} mm margin, tightest at dyad {}",
                     turn.min_transmission_deg(),
                     turn.min_margin_mm(),
                     tightest.describe()
-                )
+                );
+                (field, closest)
             }
-            Err(e) => {
-                format!("the closest setting found does not assemble over the whole turn ({e})")
-            }
+            Err(e) => (
+                "profile.adjustable",
+                format!("the closest setting found does not assemble over the whole turn ({e})"),
+            ),
         },
     };
     FitError::NoFeasibleSetting {
+        field,
         side,
         min_transmission_deg: limits.min_transmission_deg,
         min_margin_mm: limits.min_margin_mm,

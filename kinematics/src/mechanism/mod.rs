@@ -26,4 +26,7 @@ pub use geometry::{Dimension, Geometry, GeometryError};
 pub use point::Point;
 pub use pose::{DyadCheck, DyadChecks, Joints, Motion, Pose, PoseError};
 pub use side::Side;
-pub use sweep::{AssemblyError, CYCLE_POINTS, CrankRange, DyadFailure, Sample, Sweep, SweepError};
+pub use sweep::{
+    AssemblyError, CYCLE_POINTS, CrankRange, DyadFailure, MAX_SWEEP_SAMPLES, Sample, Sweep,
+    SweepError,
+};

@@ -107,6 +107,10 @@ impl fmt::Display for AssemblyError {
     }
 }
 
+/// The most samples one sweep may hold: a 0.01-degree grid. A sample is about 1.5 kB of JSON,
+/// so one answer stays near 50 MB; the million samples once asked for were 1.5 GB.
+pub const MAX_SWEEP_SAMPLES: usize = 36_000;
+
 /// Why a sweep was not attempted.
 #[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
 pub enum SweepError {
@@ -120,6 +124,8 @@ pub enum SweepError {
     CrankAtRest,
     #[error(transparent)]
     Assembly(#[from] AssemblyError),
+    #[error("a sweep holds at most {MAX_SWEEP_SAMPLES} samples (0.01 degree apart), got {0}")]
+    TooManySamples(usize),
 }
 
 impl Geometry {
@@ -133,6 +139,9 @@ impl Geometry {
     ) -> Result<Sweep, SweepError> {
         if samples < 2 {
             return Err(SweepError::TooFewSamples(samples));
+        }
+        if samples > MAX_SWEEP_SAMPLES {
+            return Err(SweepError::TooManySamples(samples));
         }
         check_crank_speed(crank_speed_rad_s)?;
         let blocks = AngleBlocks::new(side.crank_offset_rad(), TAU / samples as f64, samples);
@@ -319,6 +328,22 @@ mod tests {
         let s = Geometry::reference().sweep(Side::Left, 8, -2.0).unwrap();
         let angles: Vec<f64> = s.samples.iter().map(|s| s.crank_deg).collect();
         assert_eq!(angles, [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]);
+    }
+
+    #[test]
+    fn a_sweep_holds_at_most_the_sample_limit() {
+        let g = Geometry::reference();
+        assert_eq!(
+            g.sweep(Side::Left, MAX_SWEEP_SAMPLES, -2.0)
+                .unwrap()
+                .samples
+                .len(),
+            MAX_SWEEP_SAMPLES
+        );
+        assert_eq!(
+            g.sweep(Side::Left, MAX_SWEEP_SAMPLES + 1, -2.0),
+            Err(SweepError::TooManySamples(MAX_SWEEP_SAMPLES + 1))
+        );
     }
 
     #[test]

@@ -4,10 +4,12 @@
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
+use std::time::Duration;
 
+use kinematics::excerpt::excerpt;
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitError, FitOptions, FitRequest, FitResult,
-    JointWeights, LegTiming, SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, FitRequest,
+    FitResult, JointWeights, LegTiming, SideChoice, SideFit,
 };
 use serde_json::{Map, Value};
 
@@ -63,10 +65,19 @@ pub struct Args {
     /// Seed of the global search: the same seed gives the same fit.
     #[arg(long, default_value_t = FitOptions::default().seed)]
     seed: u64,
+    /// Stop the search after this many seconds (at most 600) and report the best setting
+    /// found by then, marked as stopped early.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_TIME_LIMIT_S, allow_negative_numbers = true)]
+    time_limit_s: f64,
     /// Print the whole fit as JSON.
     #[arg(long)]
     json: bool,
 }
+
+/// The fit of the default profile takes about 30 ms; a wide or every-dimension profile a few
+/// seconds (docs/fit.md). The service gives every fit such a limit too.
+const DEFAULT_TIME_LIMIT_S: f64 = 30.0;
+const MAX_TIME_LIMIT_S: f64 = 600.0;
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum SideArg {
@@ -76,6 +87,13 @@ enum SideArg {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    let limit = args.time_limit_s;
+    if !(limit > 0.0 && limit <= MAX_TIME_LIMIT_S) {
+        return Err(CliError::input(format!(
+            "--time-limit-s: {limit} is not a time in seconds within 0..{MAX_TIME_LIMIT_S}"
+        )));
+    }
+    let control = FitControl::with_time_limit(Duration::from_secs_f64(limit));
     let (_, analysis) = args.recording.read()?;
     let profile = match &args.profile {
         Some(path) => read_profile(path)?,
@@ -110,7 +128,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..FitOptions::default()
         },
     };
-    let result = fit::fit(&request).map_err(|e| CliError::input(cli_message(&e)))?;
+    let result =
+        fit::fit_with(&request, &control).map_err(|e| CliError::input(cli_message(&e)))?;
     let context = Context {
         recording_warnings: analysis
             .warnings
@@ -154,6 +173,7 @@ fn cli_message(e: &FitError) -> String {
             "min_transmission_deg" => "--min-transmission-deg",
             "min_margin_mm" => "--min-margin-mm",
             "side" => "--side",
+            "time_limit_s" => "--time-limit-s",
             other => other,
         }
         .to_string()
@@ -170,6 +190,7 @@ fn cli_message(e: &FitError) -> String {
         }
         FitError::Target { field, message } => format!("{}: {message}", flag(field)),
         FitError::Profile { field, message } => format!("--profile, {field}: {message}"),
+        FitError::Stopped { field, .. } => format!("{}: {e}", flag(field)),
         other => other.to_string(),
     }
 }
@@ -180,13 +201,25 @@ fn read_profile(path: &PathBuf) -> Result<DeviceProfile, CliError> {
         .map_err(|e| CliError::input(format!("{name}: cannot read the profile: {e}")))?;
     let not_profile = |e: String| CliError::input(format!("{name}: not a device profile: {e}"));
     // An object, not a list: serde would otherwise read `[]` as a profile of defaults.
-    let value: Value = serde_json::from_slice(&bytes).map_err(|e| not_profile(e.to_string()))?;
+    let value: Value = serde_json::from_slice(&bytes).map_err(|e| not_profile(quoted(&e)))?;
     if !value.is_object() {
         return Err(not_profile(
             "expected a JSON object with name, base and adjustable".into(),
         ));
     }
-    serde_json::from_value(value).map_err(|e| not_profile(e.to_string()))
+    serde_json::from_value(value).map_err(|e| not_profile(quoted(&e)))
+}
+
+/// serde's message quotes the offending value (`unknown variant "..."`), which may be
+/// megabytes or hold escape codes: a message that is long or not plain text is given as a
+/// short, escaped excerpt instead.
+fn quoted(e: &serde_json::Error) -> String {
+    let message = e.to_string();
+    if message.chars().count() <= 200 && !message.chars().any(char::is_control) {
+        message
+    } else {
+        excerpt(&message)
+    }
 }
 
 /// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
@@ -244,6 +277,7 @@ fn summary(file: &str, result: &FitResult, context: &Context) -> String {
         "{file}: fit of the {} leg{}, device profile \"{}\"",
         legs.join(" and "),
         if legs.len() > 1 { "s" } else { "" },
+        // Printable text of at most 100 characters: the fit's validation refuses any other.
         result.profile
     );
     let _ = writeln!(
@@ -272,17 +306,18 @@ fn summary(file: &str, result: &FitResult, context: &Context) -> String {
         },
     );
     let o = &result.optimizer;
+    let status = match o.stopped_early {
+        Some(reason) => format!(
+            " (stopped early: {}; the best setting found by then, a longer --time-limit-s can improve it)",
+            reason.describe()
+        ),
+        None if !o.converged => " (the search reached its generation limit before settling: another --seed can confirm the setting)".into(),
+        None => String::new(),
+    };
     let _ = writeln!(
         s,
-        "Fitted in {:.0} ms: {} evaluations, seed {}{}",
-        o.time_ms,
-        o.evaluations,
-        o.seed,
-        if o.converged {
-            ""
-        } else {
-            " (the search reached its generation limit before settling: another --seed can confirm the setting)"
-        }
+        "Fitted in {:.0} ms: {} evaluations, seed {}{status}",
+        o.time_ms, o.evaluations, o.seed,
     );
     if let Some(note) = context.timing.as_ref().and_then(LegTiming::note) {
         let _ = writeln!(s, "Timing: {note}");

@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use kinematics::mechanism::{Dimension, Geometry, Side, Sweep};
+use kinematics::mechanism::{Dimension, Geometry, MAX_SWEEP_SAMPLES, Side, Sweep};
 use serde::Serialize;
 
 use super::CliError;
@@ -13,8 +13,9 @@ pub struct Args {
     /// HM, Ax, Ay, Ex, Ey. Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
     set: Vec<(Dimension, f64)>,
-    /// Number of equally spaced crank angles over the turn (sample k at 360 k / N degrees).
-    #[arg(long, default_value_t = 360, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    /// Number of equally spaced crank angles over the turn (sample k at 360 k / N degrees),
+    /// 2 to 36000 (a 0.01-degree grid: one answer stays near 50 MB of JSON).
+    #[arg(long, default_value_t = 360, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
     samples: u32,
     /// Crank speed in rad/s; negative is clockwise, the walking direction.
     #[arg(long, default_value_t = -2.0, allow_negative_numbers = true)]
