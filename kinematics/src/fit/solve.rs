@@ -201,15 +201,24 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
     })
 }
 
+/// The most evaluations the global search may spend, whatever the effort and the number of
+/// dimensions: about what effort 50 spends on the default profile (300,000), a few seconds.
+const MAX_SEARCH_EVALUATIONS: usize = 400_000;
+
 /// Population and generations grow with the number of dimensions and with `effort`; so does
 /// the patience of the stopping rule, so that a search of effort 50 runs far longer than the
 /// default instead of stopping where the default does (64 times the evaluations on Winter's
-/// cycle: docs/fit.md).
+/// cycle: docs/fit.md). The population stops growing at 48 (six dimensions): with every
+/// dimension free (12) a population of 48 finds the same setting from every seed as one of
+/// 96, in half the evaluations (docs/fit.md). The generations are cut so that population
+/// times generations stays within [`MAX_SEARCH_EVALUATIONS`].
 fn search_settings(dims: usize, effort: f64) -> de::Settings {
     let scale = effort.sqrt();
+    let population = ((8 * dims).clamp(20, 48) as f64 * scale).round() as usize;
+    let generations = ((50 * dims).max(200) as f64 * scale).round() as usize;
     de::Settings {
-        population: ((8 * dims).max(20) as f64 * scale).round() as usize,
-        max_generations: ((50 * dims).max(200) as f64 * scale).round() as usize,
+        population,
+        max_generations: generations.min(MAX_SEARCH_EVALUATIONS / population.max(1)),
         tolerance: 1e-7,
         patience: (25.0 * effort).round() as usize,
         spread: 1e-2,
