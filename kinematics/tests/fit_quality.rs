@@ -2,12 +2,16 @@
 
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitError, FitRequest, LegTarget, SideChoice,
+    self, Adjustable, BodyMeasurements, DeviceProfile, FitControl, FitError, FitRequest,
+    LegTarget, SideChoice, StopReason,
 };
 use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions};
-use kinematics::mechanism::{Dimension, Geometry, Side};
+use kinematics::mechanism::{Dimension, Geometry, Point, Side};
 
 const FREE: [Dimension; 4] = [Dimension::FG, Dimension::HI, Dimension::DG, Dimension::DI];
 
@@ -173,13 +177,77 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
     );
     // The device cannot follow normal gait closely (MECHANISM.md: about 11 deg at the hip and
     // 16 at the knee against a typical cycle); the fit says so rather than pretending.
-    assert!(d > 3.0, "{d}");
+    assert!(default.optimizer.converged && default.optimizer.stopped_early.is_none());
     assert!(
         default.sides[0]
             .notes
             .iter()
             .any(|n| n.contains("as close as this device can come"))
     );
+}
+
+/// Winter's fit as README.md and docs/fit.md print it: DG 225, DI 250, FG 118, HI 216 mm,
+/// 60.6 rpm, crank 223.6 deg at heel strike, RMSE hip 7.4 and knee 14.0 deg. The RMSE is
+/// recomputed here from the curves, and the curves from the mechanism, pose by pose.
+#[test]
+fn winter_fit_gives_the_documented_setting_and_figures() {
+    let targets = winter_targets();
+    let result = fit::fit(&winter_request(314.0, 417.0, 1)).unwrap();
+    let side = &result.sides[0];
+    for (d, mm) in [("DG", 225.0), ("DI", 250.0), ("FG", 118.0), ("HI", 216.0)] {
+        assert_eq!(side.setting[d], mm, "{d}: {:?}", side.setting);
+    }
+    assert_eq!((side.setting["FH"], side.setting["HM"]), (314.0, 417.0));
+    // 60.6 rpm is the cadence's: two steps per cycle, one cycle per turn.
+    let rpm = targets.cadence_steps_per_min / 2.0;
+    assert!((result.motor_rpm - rpm).abs() < 1e-9);
+    assert!((result.motor_rpm - 60.6).abs() < 0.05, "{}", result.motor_rpm);
+    assert!((side.phase_deg - 223.6).abs() < 0.05, "{}", side.phase_deg);
+
+    // The predicted cycle, pose by pose at the fitted phase, against the target.
+    let g = side.geometry;
+    let (mut hip_sq, mut knee_sq) = (0.0, 0.0);
+    for j in 0..101 {
+        let pose = g
+            .pose(side.phase_deg.to_radians() - TAU * j as f64 / 100.0)
+            .unwrap();
+        assert!((pose.hip_flexion_deg - side.predicted_cycle.hip_flexion_deg[j]).abs() < 1e-9);
+        assert!((pose.knee_flexion_deg - side.predicted_cycle.knee_flexion_deg[j]).abs() < 1e-9);
+        hip_sq += (pose.hip_flexion_deg - targets.legs[0].hip_flexion_deg[j]).powi(2);
+        knee_sq += (pose.knee_flexion_deg - targets.legs[0].knee_flexion_deg[j]).powi(2);
+    }
+    let (hip, knee) = ((hip_sq / 101.0).sqrt(), (knee_sq / 101.0).sqrt());
+    assert!((side.rmse_deg.hip - hip).abs() < 1e-9, "{} vs {hip}", side.rmse_deg.hip);
+    assert!((side.rmse_deg.knee - knee).abs() < 1e-9);
+    assert!((hip - 7.4).abs() < 0.05 && (knee - 14.0).abs() < 0.05, "{hip} {knee}");
+    let combined = (0.5 * (hip * hip + knee * knee)).sqrt();
+    assert!((side.combined_rmse_deg - combined).abs() < 1e-9);
+}
+
+/// Smallest closure margin and transmission angle over the turn, from the joint coordinates
+/// alone (MECHANISM.md: margin min(rp + rq - |PQ|, |PQ| - |rp - rq|), transmission the angle
+/// at the apex folded to 0..90 degrees), on `samples` crank angles.
+fn margins_from_joints(g: &Geometry, samples: usize) -> (f64, f64) {
+    let d = |dim| g.get(dim);
+    let e_pivot = Point::new(d(Dimension::Ex), d(Dimension::Ey));
+    let (mut margin, mut transmission) = (f64::INFINITY, f64::INFINITY);
+    for k in 0..samples {
+        let j = g.pose(TAU * k as f64 / samples as f64).unwrap().joints;
+        // (apex, P, r_p, Q, r_q) of dyads C, G and I.
+        for (x, p, rp, q, rq) in [
+            (j.c, j.b, d(Dimension::BC), e_pivot, d(Dimension::EC)),
+            (j.g, j.d, d(Dimension::DG), Point::ORIGIN, d(Dimension::FG)),
+            (j.i, j.d, d(Dimension::DI), j.h, d(Dimension::HI)),
+        ] {
+            let pq = p.distance(q);
+            margin = margin.min((rp + rq - pq).min(pq - (rp - rq).abs()));
+            let (u, v) = (p - x, q - x);
+            let cos = (u.x * v.x + u.y * v.y) / (u.norm() * v.norm());
+            let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
+            transmission = transmission.min(angle.min(180.0 - angle));
+        }
+    }
+    (margin, transmission)
 }
 
 #[test]
@@ -200,9 +268,11 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
         assert!((pose.knee_flexion_deg - side.predicted_cycle.knee_flexion_deg[j]).abs() < 1e-9);
         assert!(pose.joints.m.distance(side.foot_path_mm[j]) < 1e-9);
     }
-    // The reported margins are those of the whole turn, and they keep the limits.
-    let turn = g.sweep(side.side, 3600, result.crank_speed_rad_s).unwrap();
-    assert_eq!(side.min_margin_mm, turn.min_margin_mm());
+    // The reported margins are those of the whole turn on a 0.1-degree grid, and they keep
+    // the limits: recomputed from the joints' coordinates.
+    let (margin, transmission) = margins_from_joints(&g, 3600);
+    assert!((side.min_margin_mm - margin).abs() < 1e-9, "{} vs {margin}", side.min_margin_mm);
+    assert!((side.min_transmission_deg - transmission).abs() < 1e-9);
     assert!(side.min_transmission_deg >= 30.0 && side.min_margin_mm >= 2.0);
     // Every setting is a position the device has: whole millimetres inside the ranges.
     for a in &DeviceProfile::default().adjustable {
@@ -302,17 +372,27 @@ fn impossible_limits_are_refused_not_returned() {
         1,
     );
     r.options.min_transmission_deg = 80.0;
-    match fit::fit(&r) {
-        Err(FitError::NoFeasibleSetting {
+    let err = fit::fit(&r).unwrap_err();
+    assert_eq!(err.field(), "min_transmission_deg", "{err}");
+    match err {
+        FitError::NoFeasibleSetting {
             side,
             min_transmission_deg,
             ..
-        }) => {
+        } => {
             assert_eq!(side, Side::Left);
             assert_eq!(min_transmission_deg, 80.0);
         }
         other => panic!("expected no feasible setting, got {other:?}"),
     }
+}
+
+/// The field an error of `r` names, and its variant's code as the JSON tags it.
+fn refusal(r: &FitRequest) -> (String, String) {
+    let err = fit::fit(r).unwrap_err();
+    let json = serde_json::to_value(&err).unwrap();
+    assert_eq!(json["field"], err.field(), "{json}");
+    (err.field().to_string(), json["code"].as_str().unwrap().to_string())
 }
 
 #[test]
@@ -324,69 +404,279 @@ fn bad_requests_name_the_field() {
         440.0,
         1,
     );
-
-    let mut r = good.clone();
-    r.legs[0].knee_flexion_deg[37] = f64::NAN;
-    assert!(
-        fit::fit(&r)
-            .unwrap_err()
-            .to_string()
-            .contains("legs[0].knee_flexion_deg[37]")
-    );
-
-    let mut r = good.clone();
-    r.legs[0].hip_flexion_deg.pop();
-    assert!(
-        fit::fit(&r)
-            .unwrap_err()
-            .to_string()
-            .contains("expected 101 values")
-    );
-
-    let mut r = good.clone();
-    r.body = BodyMeasurements {
-        height_m: Some(175.0),
-        ..BodyMeasurements::default()
+    let refused = |change: &dyn Fn(&mut FitRequest)| {
+        let mut r = good.clone();
+        change(&mut r);
+        refusal(&r)
     };
-    let msg = fit::fit(&r).unwrap_err().to_string();
-    assert!(
-        msg.contains("height_m") && msg.contains("centimetres"),
-        "{msg}"
-    );
+    let target = |f: &str| (f.to_string(), "target".to_string());
+    let options = |f: &str| (f.to_string(), "options".to_string());
 
-    let mut r = good.clone();
-    let leg = &mut r.legs[0];
-    for v in leg
-        .hip_flexion_deg
-        .iter_mut()
-        .chain(leg.knee_flexion_deg.iter_mut())
-    {
-        *v = v.to_radians();
+    assert_eq!(
+        refused(&|r| r.legs[0].knee_flexion_deg[37] = f64::NAN),
+        target("legs[0].knee_flexion_deg[37]")
+    );
+    assert_eq!(
+        refused(&|r| {
+            r.legs[0].hip_flexion_deg.pop();
+        }),
+        target("legs[0].hip_flexion_deg")
+    );
+    assert_eq!(
+        refused(&|r| {
+            r.body = BodyMeasurements {
+                height_m: Some(175.0),
+                ..BodyMeasurements::default()
+            }
+        }),
+        ("height_m".to_string(), "measurement".to_string())
+    );
+    assert_eq!(
+        refused(&|r| {
+            let leg = &mut r.legs[0];
+            for v in leg
+                .hip_flexion_deg
+                .iter_mut()
+                .chain(leg.knee_flexion_deg.iter_mut())
+            {
+                *v = v.to_radians();
+            }
+        }),
+        target("legs[0]")
+    );
+    assert_eq!(
+        refused(&|r| r.cadence_steps_per_min = 0.0),
+        target("cadence_steps_per_min")
+    );
+    assert_eq!(
+        refused(&|r| r.profile.adjustable[1].max_mm = 10.0),
+        ("profile.adjustable[1]".to_string(), "profile".to_string())
+    );
+    assert_eq!(
+        refused(&|r| r.options.weights.knee = -1.0),
+        options("weights.knee")
+    );
+    // The patient's thigh outside a telescopic femur's range.
+    assert_eq!(
+        refused(&|r| r.profile.adjustable.push(Adjustable {
+            dimension: Dimension::FH,
+            min_mm: 300.0,
+            max_mm: 400.0,
+            step_mm: 10.0,
+        })),
+        ("thigh_mm".to_string(), "segment_outside_device".to_string())
+    );
+}
+
+/// Weights are relative and bounded: 1e308 and 5e-324 (which once overflowed the cost and took
+/// 6 s) are refused naming the weight; scaled weights give the same fit.
+#[test]
+fn weights_are_bounded_and_only_their_ratio_matters() {
+    let (g, phase) = feasible_settings(1)[0];
+    let good = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
+    );
+    for (hip, knee, field) in [
+        (1e308, 1.0, "weights.hip"),
+        (5e-324, 1.0, "weights.hip"),
+        (1.0, 100.5, "weights.knee"),
+        (1.0, f64::NAN, "weights.knee"),
+        (0.0, 0.0, "weights"),
+    ] {
+        let mut r = good.clone();
+        r.options.weights.hip = hip;
+        r.options.weights.knee = knee;
+        assert_eq!(
+            refusal(&r),
+            (field.to_string(), "options".to_string()),
+            "{hip} {knee}"
+        );
     }
-    let msg = fit::fit(&r).unwrap_err().to_string();
-    assert!(msg.contains("legs[0]") && msg.contains("radians"), "{msg}");
+    let with = |hip: f64, knee: f64| {
+        let mut r = good.clone();
+        r.options.weights.hip = hip;
+        r.options.weights.knee = knee;
+        fit::fit(&r).unwrap()
+    };
+    let (a, b) = (with(0.5, 1.0), with(50.0, 100.0));
+    assert_eq!(a.sides[0].setting, b.sides[0].setting);
+    assert_eq!(a.sides[0].phase_deg, b.sides[0].phase_deg);
+    assert_eq!(a.optimizer.evaluations, b.optimizer.evaluations);
+    // A joint may be ignored outright.
+    with(0.0, 1.0);
+}
 
-    let mut r = good.clone();
-    r.cadence_steps_per_min = 0.0;
-    assert!(
-        fit::fit(&r)
-            .unwrap_err()
-            .to_string()
-            .contains("cadence_steps_per_min")
+#[test]
+fn effort_is_bounded() {
+    let (g, phase) = feasible_settings(1)[0];
+    let mut r = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
     );
+    for effort in [1000.0, 50.5, 0.01, f64::NAN, f64::INFINITY] {
+        r.options.effort = effort;
+        assert_eq!(
+            refusal(&r),
+            ("effort".to_string(), "options".to_string()),
+            "{effort}"
+        );
+    }
+}
 
-    let mut r = good.clone();
-    r.profile.adjustable[1].max_mm = 10.0;
-    assert!(fit::fit(&r).unwrap_err().to_string().contains("HI"));
-
-    let mut r = good;
-    r.options.weights.knee = -1.0;
-    assert!(
-        fit::fit(&r)
-            .unwrap_err()
-            .to_string()
-            .contains("weights.knee")
+#[test]
+fn a_profile_name_must_be_short_printable_text_and_is_quoted_escaped() {
+    let (g, phase) = feasible_settings(1)[0];
+    let mut r = request(
+        vec![model_target(&g, Side::Left, phase, 0.0)],
+        450.0,
+        440.0,
+        1,
     );
+    r.profile.name = "\u{1b}[2J\u{1b}[31mslotted".into();
+    let err = fit::fit(&r).unwrap_err();
+    assert_eq!(err.field(), "profile.name");
+    let message = err.to_string();
+    assert!(!message.contains('\u{1b}'), "{message:?}");
+    assert!(message.contains("\\u{1b}[2J"), "{message}");
+
+    r.profile.name = "x".repeat(10 * 1024 * 1024);
+    let err = fit::fit(&r).unwrap_err();
+    assert_eq!(err.field(), "profile.name");
+    assert!(err.to_string().len() < 300, "{}", err.to_string().len());
+
+    r.profile.name = "ok".into();
+    r.profile.adjustable = vec![DeviceProfile::default().adjustable[0]; 1_000_000];
+    assert_eq!(
+        refusal(&r),
+        ("profile.adjustable".to_string(), "profile".to_string())
+    );
+}
+
+/// A deadline that has passed stops the search once its first population is evaluated: the
+/// answer is the best of that population (the reference design is one of its members),
+/// rounded and reported like any other, and marked as stopped early in the optimiser report
+/// and the notes; it never claims to be as close as the device can come.
+#[test]
+fn a_passed_deadline_returns_the_best_so_far_marked_as_stopped() {
+    let r = winter_request(314.0, 417.0, 1);
+    let passed = FitControl {
+        deadline: Some(Instant::now()),
+        cancel: None,
+    };
+    let result = fit::fit_with(&r, &passed).unwrap();
+    let o = &result.optimizer;
+    assert_eq!(o.stopped_early, Some(StopReason::TimeLimit));
+    assert!(!o.converged);
+    // No generation ran, and the refinement stopped at its first evaluation: the work is
+    // the first population (32) and the rounding's 16 candidates.
+    assert_eq!(o.generations, 0);
+    assert!(o.evaluations <= 32 + 16, "{}", o.evaluations);
+    let notes = &result.sides[0].notes;
+    assert!(notes.iter().any(|n| n.contains("stopped early")), "{notes:?}");
+    assert!(!notes.iter().any(|n| n.contains("as close as")), "{notes:?}");
+    // It still keeps the limits, as every answer does.
+    let (margin, transmission) = margins_from_joints(&result.sides[0].geometry, 3600);
+    assert!(margin >= 2.0 && transmission >= 30.0);
+
+    // The same with the cancellation flag set before the fit starts.
+    let cancelled = FitControl {
+        deadline: None,
+        cancel: Some(Arc::new(AtomicBool::new(true))),
+    };
+    let result = fit::fit_with(&r, &cancelled).unwrap();
+    assert_eq!(result.optimizer.stopped_early, Some(StopReason::Cancelled));
+    assert_eq!(result.optimizer.generations, 0);
+}
+
+/// Stopped before anything feasible was found: a clear error naming the stop, not a setting.
+#[test]
+fn a_stop_before_anything_feasible_is_an_error_naming_it() {
+    let mut r = winter_request(314.0, 417.0, 1);
+    r.options.min_transmission_deg = 80.0;
+    let passed = FitControl {
+        deadline: Some(Instant::now()),
+        cancel: None,
+    };
+    match fit::fit_with(&r, &passed).unwrap_err() {
+        FitError::Stopped {
+            field,
+            reason,
+            evaluations,
+        } => {
+            assert_eq!((field, reason), ("time_limit_s", StopReason::TimeLimit));
+            assert_eq!(evaluations, 32);
+        }
+        other => panic!("expected a stop, got {other:?}"),
+    }
+}
+
+/// Every dimension adjustable (12 optimised): the search stays bounded (population 48, at most
+/// 600 generations); a deadline or a cancellation from another thread stops it part way.
+#[test]
+fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
+    let base = Geometry::reference();
+    let adjustable = Dimension::ALL
+        .iter()
+        .map(|&dimension| {
+            let v = base.get(dimension);
+            let (min_mm, max_mm) = match dimension {
+                Dimension::FH | Dimension::HM => (250.0, 550.0),
+                Dimension::Ax | Dimension::Ay | Dimension::Ex | Dimension::Ey => {
+                    (v - 50.0, v + 50.0)
+                }
+                _ => ((0.7 * v * 10.0).round() / 10.0, (1.3 * v * 10.0).round() / 10.0),
+            };
+            Adjustable {
+                dimension,
+                min_mm,
+                max_mm,
+                step_mm: 1.0,
+            }
+        })
+        .collect();
+    let mut r = winter_request(314.0, 417.0, 1);
+    r.profile = DeviceProfile {
+        name: "every dimension".into(),
+        base,
+        adjustable,
+    };
+    let full = fit::fit(&r).unwrap();
+    let o = &full.optimizer;
+    eprintln!(
+        "every dimension: combined RMSE {:.3} deg, {} evaluations, {} generations, {:.0} ms",
+        full.sides[0].combined_rmse_deg, o.evaluations, o.generations, o.time_ms
+    );
+    assert!(o.generations <= 600, "{}", o.generations);
+    // 48 x 601 in the global search; the refinement's patience (40 x 14 steps, each with a
+    // 26-evaluation Jacobian) and 4,096 rounding candidates bound the rest.
+    assert!(o.evaluations <= 48 * 601 + 40 * 14 * 27 + 4096, "{}", o.evaluations);
+    assert!(full.sides[0].combined_rmse_deg < 11.18, "the box contains the default's");
+
+    // Cancelled from another thread part way; the fit notices at its next check.
+    let flag = Arc::new(AtomicBool::new(false));
+    let control = FitControl {
+        deadline: None,
+        cancel: Some(flag.clone()),
+    };
+    let setter = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(20));
+        flag.store(true, Ordering::Relaxed);
+    });
+    let stopped = fit::fit_with(&r, &control);
+    setter.join().unwrap();
+    match stopped {
+        Ok(result) => {
+            assert_eq!(result.optimizer.stopped_early, Some(StopReason::Cancelled));
+            assert!(result.optimizer.evaluations < o.evaluations);
+        }
+        Err(FitError::Stopped { reason, .. }) => assert_eq!(reason, StopReason::Cancelled),
+        Err(other) => panic!("{other}"),
+    }
 }
 
 #[test]

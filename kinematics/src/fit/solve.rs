@@ -434,3 +434,26 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
         closest,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_global_search_is_bounded_whatever_the_dimensions_and_effort() {
+        let (lo, hi) = crate::fit::request::EFFORT_RANGE;
+        for dims in 1..=24 {
+            for effort in [lo, 1.0, 7.0, hi] {
+                let s = search_settings(dims, effort);
+                assert!(s.population >= 5, "{dims} {effort}");
+                assert!(
+                    s.population * (s.max_generations + 1) <= MAX_SEARCH_EVALUATIONS + s.population,
+                    "{dims} dimensions, effort {effort}: {s:?}"
+                );
+            }
+        }
+        // The default profile's search is as docs/fit.md measures it.
+        let s = search_settings(4, 1.0);
+        assert_eq!((s.population, s.max_generations), (32, 200));
+    }
+}
