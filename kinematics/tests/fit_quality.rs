@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use kinematics::fit::{
-    self, Adjustable, BodyMeasurements, DeviceProfile, FitControl, FitError, FitRequest,
-    LegTarget, SideChoice, StopReason,
+    self, Adjustable, BodyMeasurements, DeviceProfile, FitControl, FitError, FitRequest, LegTarget,
+    SideChoice, StopReason,
 };
 use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions};
 use kinematics::mechanism::{Dimension, Geometry, Point, Side};
@@ -201,7 +201,11 @@ fn winter_fit_gives_the_documented_setting_and_figures() {
     // 60.6 rpm is the cadence's: two steps per cycle, one cycle per turn.
     let rpm = targets.cadence_steps_per_min / 2.0;
     assert!((result.motor_rpm - rpm).abs() < 1e-9);
-    assert!((result.motor_rpm - 60.6).abs() < 0.05, "{}", result.motor_rpm);
+    assert!(
+        (result.motor_rpm - 60.6).abs() < 0.05,
+        "{}",
+        result.motor_rpm
+    );
     assert!((side.phase_deg - 223.6).abs() < 0.05, "{}", side.phase_deg);
 
     // The predicted cycle, pose by pose at the fitted phase, against the target.
@@ -217,9 +221,16 @@ fn winter_fit_gives_the_documented_setting_and_figures() {
         knee_sq += (pose.knee_flexion_deg - targets.legs[0].knee_flexion_deg[j]).powi(2);
     }
     let (hip, knee) = ((hip_sq / 101.0).sqrt(), (knee_sq / 101.0).sqrt());
-    assert!((side.rmse_deg.hip - hip).abs() < 1e-9, "{} vs {hip}", side.rmse_deg.hip);
+    assert!(
+        (side.rmse_deg.hip - hip).abs() < 1e-9,
+        "{} vs {hip}",
+        side.rmse_deg.hip
+    );
     assert!((side.rmse_deg.knee - knee).abs() < 1e-9);
-    assert!((hip - 7.4).abs() < 0.05 && (knee - 14.0).abs() < 0.05, "{hip} {knee}");
+    assert!(
+        (hip - 7.4).abs() < 0.05 && (knee - 14.0).abs() < 0.05,
+        "{hip} {knee}"
+    );
     let combined = (0.5 * (hip * hip + knee * knee)).sqrt();
     assert!((side.combined_rmse_deg - combined).abs() < 1e-9);
 }
@@ -271,7 +282,11 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     // The reported margins are those of the whole turn on a 0.1-degree grid, and they keep
     // the limits: recomputed from the joints' coordinates.
     let (margin, transmission) = margins_from_joints(&g, 3600);
-    assert!((side.min_margin_mm - margin).abs() < 1e-9, "{} vs {margin}", side.min_margin_mm);
+    assert!(
+        (side.min_margin_mm - margin).abs() < 1e-9,
+        "{} vs {margin}",
+        side.min_margin_mm
+    );
     assert!((side.min_transmission_deg - transmission).abs() < 1e-9);
     assert!(side.min_transmission_deg >= 30.0 && side.min_margin_mm >= 2.0);
     // Every setting is a position the device has: whole millimetres inside the ranges.
@@ -392,7 +407,10 @@ fn refusal(r: &FitRequest) -> (String, String) {
     let err = fit::fit(r).unwrap_err();
     let json = serde_json::to_value(&err).unwrap();
     assert_eq!(json["field"], err.field(), "{json}");
-    (err.field().to_string(), json["code"].as_str().unwrap().to_string())
+    (
+        err.field().to_string(),
+        json["code"].as_str().unwrap().to_string(),
+    )
 }
 
 #[test]
@@ -577,8 +595,14 @@ fn a_passed_deadline_returns_the_best_so_far_marked_as_stopped() {
     assert_eq!(o.generations, 0);
     assert!(o.evaluations <= 32 + 16, "{}", o.evaluations);
     let notes = &result.sides[0].notes;
-    assert!(notes.iter().any(|n| n.contains("stopped early")), "{notes:?}");
-    assert!(!notes.iter().any(|n| n.contains("as close as")), "{notes:?}");
+    assert!(
+        notes.iter().any(|n| n.contains("stopped early")),
+        "{notes:?}"
+    );
+    assert!(
+        !notes.iter().any(|n| n.contains("as close as")),
+        "{notes:?}"
+    );
     // It still keeps the limits, as every answer does.
     let (margin, transmission) = margins_from_joints(&result.sides[0].geometry, 3600);
     assert!(margin >= 2.0 && transmission >= 30.0);
@@ -629,7 +653,10 @@ fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
                 Dimension::Ax | Dimension::Ay | Dimension::Ex | Dimension::Ey => {
                     (v - 50.0, v + 50.0)
                 }
-                _ => ((0.7 * v * 10.0).round() / 10.0, (1.3 * v * 10.0).round() / 10.0),
+                _ => (
+                    (0.7 * v * 10.0).round() / 10.0,
+                    (1.3 * v * 10.0).round() / 10.0,
+                ),
             };
             Adjustable {
                 dimension,
@@ -654,8 +681,15 @@ fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
     assert!(o.generations <= 600, "{}", o.generations);
     // 48 x 601 in the global search; the refinement's patience (40 x 14 steps, each with a
     // 26-evaluation Jacobian) and 4,096 rounding candidates bound the rest.
-    assert!(o.evaluations <= 48 * 601 + 40 * 14 * 27 + 4096, "{}", o.evaluations);
-    assert!(full.sides[0].combined_rmse_deg < 11.18, "the box contains the default's");
+    assert!(
+        o.evaluations <= 48 * 601 + 40 * 14 * 27 + 4096,
+        "{}",
+        o.evaluations
+    );
+    assert!(
+        full.sides[0].combined_rmse_deg < 11.18,
+        "the box contains the default's"
+    );
 
     // Cancelled from another thread part way; the fit notices at its next check.
     let flag = Arc::new(AtomicBool::new(false));

@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
 
-use kinematics::mechanism::{Geometry, Side};
+use kinematics::mechanism::{Geometry, Point, Side};
 use serde_json::Value;
 
 use crate::support::{exofit, fixture, refused, scratch};
@@ -83,7 +83,119 @@ fn winter_fit_json_has_every_documented_field() {
     assert!(v["rmse_deg"]["knee"].as_f64().unwrap() > 0.0);
     assert_eq!(v["sensitivity"].as_array().unwrap().len(), 4);
     assert_eq!(v["optimizer"]["seed"], 1);
-    assert!(!serde_json::to_string(&v).unwrap().contains("NaN"));
+    // serde writes a non-finite number as `null`: the only nulls are the options not given
+    // and the stop that did not happen.
+    assert_eq!(
+        null_paths(&v),
+        ["body.height_m", "body.mass_kg", "optimizer.stopped_early"]
+    );
+}
+
+/// Where the JSON holds `null`, as dotted paths.
+fn null_paths(v: &Value) -> Vec<String> {
+    fn walk(v: &Value, path: String, out: &mut Vec<String>) {
+        let join = |key: &str| {
+            if path.is_empty() {
+                key.to_string()
+            } else {
+                format!("{path}.{key}")
+            }
+        };
+        match v {
+            Value::Null => out.push(path),
+            Value::Object(m) => m.iter().for_each(|(k, v)| walk(v, join(k), out)),
+            Value::Array(a) => a
+                .iter()
+                .enumerate()
+                .for_each(|(k, v)| walk(v, format!("{path}[{k}]"), out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(v, String::new(), &mut out);
+    out.sort();
+    out
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// README.md's figures for Winter's cycle, checked on the JSON; the RMSE recomputed from the
+/// curves the JSON holds, and those curves from the mechanism at the fitted setting and phase.
+#[test]
+fn winter_fit_is_the_documented_setting_with_figures_recomputed_independently() {
+    let v = json(&patient_fit(&["--json"]));
+    for (d, mm) in [("DG", 225.0), ("DI", 250.0), ("FG", 118.0), ("HI", 216.0)] {
+        assert_eq!(v["setting"][d], mm, "{d}");
+    }
+    let f = |v: &Value| v.as_f64().unwrap();
+    assert!(
+        (f(&v["motor_rpm"]) - 60.6).abs() < 0.05,
+        "{}",
+        v["motor_rpm"]
+    );
+    assert!(
+        (f(&v["phase_deg"]) - 223.6).abs() < 0.05,
+        "{}",
+        v["phase_deg"]
+    );
+
+    let target = [
+        numbers(&v["target_cycle"]["hip_flexion_deg"]),
+        numbers(&v["target_cycle"]["knee_flexion_deg"]),
+    ];
+    let predicted = [
+        numbers(&v["predicted_cycle"]["hip_flexion_deg"]),
+        numbers(&v["predicted_cycle"]["knee_flexion_deg"]),
+    ];
+    // The predicted cycle is the mechanism's at the fitted geometry, crank clockwise from the
+    // phase.
+    let g: Geometry = serde_json::from_value(v["geometry"].clone()).unwrap();
+    let phase = f(&v["phase_deg"]).to_radians();
+    assert_eq!((predicted[0].len(), predicted[1].len()), (101, 101));
+    for (j, (hip, knee)) in predicted[0].iter().zip(&predicted[1]).enumerate() {
+        let pose = g.pose(phase - TAU * j as f64 / 100.0).unwrap();
+        assert!((pose.hip_flexion_deg - hip).abs() < 1e-9, "hip {j}");
+        assert!((pose.knee_flexion_deg - knee).abs() < 1e-9, "knee {j}");
+    }
+    let rmse = |k: usize| {
+        let sum: f64 = (0..101)
+            .map(|j| (predicted[k][j] - target[k][j]).powi(2))
+            .sum();
+        (sum / 101.0).sqrt()
+    };
+    let (hip, knee) = (rmse(0), rmse(1));
+    assert!((f(&v["rmse_deg"]["hip"]) - hip).abs() < 1e-9);
+    assert!((f(&v["rmse_deg"]["knee"]) - knee).abs() < 1e-9);
+    assert!(
+        (hip - 7.4).abs() < 0.05 && (knee - 14.0).abs() < 0.05,
+        "{hip} {knee}"
+    );
+
+    // The smallest closure margin over the turn, from the joints' coordinates: for each dyad
+    // min(rp + rq - |PQ|, |PQ| - |rp - rq|) (MECHANISM.md), on the fit's 0.1-degree grid.
+    let d = |name: &str| f(&v["geometry"][name]);
+    let e = Point::new(d("Ex"), d("Ey"));
+    let mut margin = f64::INFINITY;
+    for k in 0..3600 {
+        let j = g.pose(TAU * k as f64 / 3600.0).unwrap().joints;
+        for (p, rp, q, rq) in [
+            (j.b, d("BC"), e, d("EC")),
+            (j.d, d("DG"), Point::ORIGIN, d("FG")),
+            (j.d, d("DI"), j.h, d("HI")),
+        ] {
+            let pq = p.distance(q);
+            margin = margin.min((rp + rq - pq).min(pq - (rp - rq).abs()));
+        }
+    }
+    assert!((f(&v["min_margin_mm"]) - margin).abs() < 1e-9, "{margin}");
+    assert!((margin - 13.3).abs() < 0.05, "{margin}");
+    assert_eq!(v["optimizer"]["converged"], true);
 }
 
 #[test]
@@ -245,8 +357,89 @@ fn weights_and_limits_reach_the_fit() {
     let strict = json(&patient_fit(&["--min-transmission-deg", "40", "--json"]));
     assert!(strict["min_transmission_deg"].as_f64().unwrap() >= 40.0);
 
-    let out = patient_fit(&["--knee-weight", "-1"]);
-    assert!(refused(&out).contains("--knee-weight"));
+    for weight in ["-1", "1e308", "5e-324", "nan"] {
+        let out = patient_fit(&["--knee-weight", weight]);
+        let stderr = refused(&out);
+        assert!(stderr.starts_with("exofit: --knee-weight: "), "{stderr}");
+    }
+}
+
+#[test]
+fn a_time_limit_stops_the_fit_and_the_answer_says_so() {
+    // A limit that has passed by the first check: the best of the first population.
+    let out = patient_fit(&["--time-limit-s", "1e-9", "--json"]);
+    let v = json(&out);
+    assert_eq!(v["optimizer"]["stopped_early"], "time_limit");
+    assert_eq!(v["optimizer"]["converged"], false);
+    assert_eq!(v["optimizer"]["generations"], 0);
+    let notes: Vec<&str> = v["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert!(
+        notes.iter().any(|n| n.contains("stopped early")),
+        "{notes:?}"
+    );
+    assert!(
+        !notes.iter().any(|n| n.contains("as close as")),
+        "{notes:?}"
+    );
+
+    let out = patient_fit(&["--time-limit-s", "1e-9"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("stopped early"), "{text}");
+    assert!(!text.contains("as close as"), "{text}");
+
+    for limit in ["0", "-1", "601", "nan"] {
+        let out = patient_fit(&["--time-limit-s", limit]);
+        assert!(
+            refused(&out).starts_with("exofit: --time-limit-s: "),
+            "{limit}"
+        );
+    }
+    // Stopped before anything keeps the limits: an error naming the flag, not a setting.
+    let out = patient_fit(&["--time-limit-s", "1e-9", "--min-transmission-deg", "80"]);
+    let stderr = refused(&out);
+    assert!(stderr.starts_with("exofit: --time-limit-s: "), "{stderr}");
+}
+
+#[test]
+fn a_profile_name_with_escape_codes_or_megabytes_is_refused_and_quoted_safely() {
+    let profile = scratch(
+        "escape_profile.json",
+        br#"{"name": "\u001b[2J\u001b[31mslotted"}"#,
+    );
+    let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
+    let stderr = refused(&out);
+    assert!(stderr.contains("profile.name"), "{stderr}");
+    assert!(!stderr.contains('\u{1b}'), "{stderr:?}");
+    assert!(stderr.contains("\\u{1b}[2J"), "{stderr}");
+
+    let mut big = br#"{"name": ""#.to_vec();
+    big.extend(std::iter::repeat_n(b'x', 10 * 1024 * 1024));
+    big.extend(br#""}"#);
+    let profile = scratch("huge_name_profile.json", &big);
+    let stderr = refused(&patient_fit(&["--profile", profile.to_str().unwrap()]));
+    assert!(
+        stderr.contains("profile.name") && stderr.len() < 400,
+        "{}",
+        stderr.len()
+    );
+
+    // serde's own message would quote a 10 MB dimension name whole.
+    let mut big = br#"{"adjustable": [{"dimension": ""#.to_vec();
+    big.extend(std::iter::repeat_n(b'y', 10 * 1024 * 1024));
+    big.extend(br#"", "min_mm": 1, "max_mm": 2, "step_mm": 1}]}"#);
+    let profile = scratch("huge_dimension_profile.json", &big);
+    let stderr = refused(&patient_fit(&["--profile", profile.to_str().unwrap()]));
+    assert!(
+        stderr.contains("not a device profile") && stderr.len() < 400,
+        "{}",
+        stderr.len()
+    );
 }
 
 #[test]

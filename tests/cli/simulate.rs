@@ -106,6 +106,25 @@ fn bad_settings_exit_2_with_the_dimension_named() {
 }
 
 #[test]
+fn samples_are_capped_at_a_hundredth_of_a_degree() {
+    let out = exofit(&["simulate", "--samples", "36000", "--format", "csv"]);
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap().lines().count(),
+        36001
+    );
+    for samples in ["36001", "1000000"] {
+        let out = exofit(&["simulate", "--samples", samples]);
+        let stderr = refused(&out);
+        assert!(
+            stderr.contains("--samples") && stderr.contains("36000"),
+            "{stderr}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
 fn crank_speeds_beyond_any_gait_are_refused_not_turned_into_nan() {
     for speed in ["1e200", "nan", "inf", "-2000"] {
         let out = exofit(&["simulate", "--crank-speed", speed]);
@@ -120,7 +139,7 @@ fn a_reader_that_stops_early_is_not_an_input_error() {
     use std::io::Read;
     use std::process::{Command, Stdio};
     let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(["simulate", "--samples", "200000"])
+        .args(["simulate", "--samples", "36000"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()

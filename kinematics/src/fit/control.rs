@@ -97,6 +97,10 @@ mod tests {
         flag.store(true, Ordering::Relaxed);
         assert_eq!(control.should_stop(), Some(StopReason::Cancelled));
         // A limit past the end of time is no deadline, not a panic.
-        assert!(FitControl::with_time_limit(Duration::MAX).deadline.is_none());
+        assert!(
+            FitControl::with_time_limit(Duration::MAX)
+                .deadline
+                .is_none()
+        );
     }
 }

@@ -114,8 +114,14 @@ fn check_finite(fit: &SideFit) -> Result<(), FitError> {
         ("combined_rmse_deg", fit.combined_rmse_deg),
         ("max_error_deg.hip", fit.max_error_deg.hip.error_deg),
         ("max_error_deg.knee", fit.max_error_deg.knee.error_deg),
-        ("range_of_motion_deg.hip", fit.range_of_motion_deg.hip.predicted),
-        ("range_of_motion_deg.knee", fit.range_of_motion_deg.knee.predicted),
+        (
+            "range_of_motion_deg.hip",
+            fit.range_of_motion_deg.hip.predicted,
+        ),
+        (
+            "range_of_motion_deg.knee",
+            fit.range_of_motion_deg.knee.predicted,
+        ),
         ("min_transmission_deg", fit.min_transmission_deg),
         ("min_margin_mm", fit.min_margin_mm),
         (
@@ -141,8 +147,14 @@ fn check_finite(fit: &SideFit) -> Result<(), FitError> {
         check(&format!("foot_path_mm[{j}].y"), p.y)?;
     }
     for s in &fit.sensitivity {
-        optional(&format!("sensitivity.{}.hip", s.dimension), s.hip_rmse_deg_per_mm)?;
-        optional(&format!("sensitivity.{}.knee", s.dimension), s.knee_rmse_deg_per_mm)?;
+        optional(
+            &format!("sensitivity.{}.hip", s.dimension),
+            s.hip_rmse_deg_per_mm,
+        )?;
+        optional(
+            &format!("sensitivity.{}.knee", s.dimension),
+            s.knee_rmse_deg_per_mm,
+        )?;
         optional(
             &format!("sensitivity.{}.combined", s.dimension),
             s.combined_rmse_deg_per_mm,

@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, FitRequest,
-    FitResult, JointWeights, LegTiming, SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, FitRequest, FitResult,
+    JointWeights, LegTiming, SideChoice, SideFit,
 };
 use serde_json::{Map, Value};
 
@@ -128,8 +128,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..FitOptions::default()
         },
     };
-    let result =
-        fit::fit_with(&request, &control).map_err(|e| CliError::input(cli_message(&e)))?;
+    let result = fit::fit_with(&request, &control).map_err(|e| CliError::input(cli_message(&e)))?;
     let context = Context {
         recording_warnings: analysis
             .warnings
