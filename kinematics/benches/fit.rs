@@ -1,12 +1,15 @@
 //! A default-profile fit (FG, HI, DG, DI and the phase, 101-point cycle), on real gait and on a
 //! cycle the device itself produced: `cargo bench -p kinematics --bench fit`. The goal
-//! is a median of at most 100 ms on one core.
+//! is a median of at most 100 ms on one core. Also the largest search a profile can ask for:
+//! every dimension adjustable (12 optimised), on Winter's cycle (docs/fit.md).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::fit::{self, BodyMeasurements, FitRequest, LegTarget, SideChoice};
+use kinematics::fit::{
+    self, Adjustable, BodyMeasurements, DeviceProfile, FitRequest, LegTarget, SideChoice,
+};
 use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions};
 use kinematics::mechanism::{Dimension, Geometry, Side};
 
@@ -71,6 +74,42 @@ fn model_request() -> FitRequest {
     }
 }
 
+/// Every dimension adjustable: lengths 0.7..1.3 times the reference, pivots 50 mm either way,
+/// FH and HM 250..550 mm, 1 mm steps (the profile of the fit_quality test).
+fn every_dimension_request() -> FitRequest {
+    let base = Geometry::reference();
+    let adjustable = Dimension::ALL
+        .iter()
+        .map(|&dimension| {
+            let v = base.get(dimension);
+            let (min_mm, max_mm) = match dimension {
+                Dimension::FH | Dimension::HM => (250.0, 550.0),
+                Dimension::Ax | Dimension::Ay | Dimension::Ex | Dimension::Ey => {
+                    (v - 50.0, v + 50.0)
+                }
+                _ => (
+                    (0.7 * v * 10.0).round() / 10.0,
+                    (1.3 * v * 10.0).round() / 10.0,
+                ),
+            };
+            Adjustable {
+                dimension,
+                min_mm,
+                max_mm,
+                step_mm: 1.0,
+            }
+        })
+        .collect();
+    FitRequest {
+        profile: DeviceProfile {
+            name: "every dimension".into(),
+            base,
+            adjustable,
+        },
+        ..winter_request()
+    }
+}
+
 fn fits(c: &mut Criterion) {
     let mut group = c.benchmark_group("fit_default_profile");
     group.sample_size(30);
@@ -81,6 +120,18 @@ fn fits(c: &mut Criterion) {
     let model = model_request();
     group.bench_function("device_own_cycle", |b| {
         b.iter(|| fit::fit(black_box(&model)).unwrap())
+    });
+    group.finish();
+    let mut group = c.benchmark_group("fit_every_dimension");
+    group.sample_size(10);
+    let every = every_dimension_request();
+    group.bench_function("winter_right_leg", |b| {
+        b.iter(|| fit::fit(black_box(&every)).unwrap())
+    });
+    let mut long = every.clone();
+    long.options.effort = fit::request::EFFORT_RANGE.1;
+    group.bench_function("winter_right_leg_effort_50", |b| {
+        b.iter(|| fit::fit(black_box(&long)).unwrap())
     });
     group.finish();
 }
