@@ -300,3 +300,67 @@ fn notes(
     }
     notes
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::control::StopReason;
+
+    fn segments() -> SegmentLengths {
+        SegmentLengths {
+            thigh_mm: 314.0,
+            shank_mm: 417.0,
+            thigh_estimated: false,
+            shank_estimated: false,
+        }
+    }
+
+    fn optimizer(converged: bool, stopped_early: Option<StopReason>) -> OptimizerReport {
+        OptimizerReport {
+            seed: 1,
+            method: "test",
+            evaluations: 1,
+            generations: 1,
+            time_ms: 0.0,
+            converged,
+            stopped_early,
+            local_termination: String::new(),
+            at_bound: Vec::new(),
+            continuous_rmse_deg: 10.0,
+        }
+    }
+
+    /// A poor match (10 degrees RMSE at both joints), or one whose figures are not numbers.
+    fn figures(error_deg: f64) -> result::Figures {
+        let target = CycleCurves {
+            hip_flexion_deg: vec![0.0; 101],
+            knee_flexion_deg: vec![0.0; 101],
+        };
+        let predicted = CycleCurves {
+            hip_flexion_deg: vec![error_deg; 101],
+            knee_flexion_deg: vec![error_deg; 101],
+        };
+        result::figures(&target, &predicted)
+    }
+
+    const CLAIM: &str = "as close as this device can come";
+
+    #[test]
+    fn only_a_settled_search_with_finite_figures_speaks_for_the_device() {
+        let says = |f: &result::Figures, o: &OptimizerReport| {
+            notes(Side::Left, f, &segments(), o)
+                .iter()
+                .any(|n| n.contains(CLAIM))
+        };
+        assert!(says(&figures(10.0), &optimizer(true, None)));
+        assert!(!says(&figures(10.0), &optimizer(false, None)));
+        for reason in [StopReason::TimeLimit, StopReason::Cancelled] {
+            let o = optimizer(false, Some(reason));
+            assert!(!says(&figures(10.0), &o));
+            let n = notes(Side::Left, &figures(10.0), &segments(), &o);
+            assert!(n.iter().any(|n| n.contains("stopped early")), "{n:?}");
+        }
+        assert!(!says(&figures(f64::INFINITY), &optimizer(true, None)));
+        assert!(!says(&figures(f64::NAN), &optimizer(true, None)));
+    }
+}
