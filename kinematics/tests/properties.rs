@@ -175,3 +175,102 @@ proptest! {
         }
     }
 }
+
+/// A fit's answer for any valid weights and limits: finite figures everywhere (the JSON never
+/// holds `null` for one), a setting that keeps the limits asked, checked from the joints'
+/// coordinates, and the claim of the device's limit only for a search that settled.
+mod fit_answers {
+    use std::f64::consts::TAU;
+
+    use kinematics::fit::{self, BodyMeasurements, FitError, FitRequest, LegTarget};
+    use kinematics::mechanism::{Dimension, Geometry, Point, Side};
+    use proptest::prelude::*;
+
+    fn weight() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(0.0), 0.01f64..100.0]
+    }
+
+    fn target() -> LegTarget {
+        let g = Geometry::reference()
+            .with_values([(Dimension::FG, 120.0), (Dimension::HI, 190.0)])
+            .unwrap();
+        let cycle = g.cycle(Side::Left, 2.0, -2.0).unwrap();
+        LegTarget {
+            side: Side::Left,
+            hip_flexion_deg: cycle.samples.iter().map(|s| s.hip_flexion_deg).collect(),
+            knee_flexion_deg: cycle.samples.iter().map(|s| s.knee_flexion_deg).collect(),
+            heel_strike_offset_cycles: 0.0,
+        }
+    }
+
+    fn smallest_margin(g: &Geometry) -> f64 {
+        let d = |dim| g.get(dim);
+        let e = Point::new(d(Dimension::Ex), d(Dimension::Ey));
+        (0..3600)
+            .flat_map(|k| {
+                let j = g.pose(TAU * k as f64 / 3600.0).unwrap().joints;
+                [
+                    (j.b, d(Dimension::BC), e, d(Dimension::EC)),
+                    (j.d, d(Dimension::DG), Point::ORIGIN, d(Dimension::FG)),
+                    (j.d, d(Dimension::DI), j.h, d(Dimension::HI)),
+                ]
+                .map(|(p, rp, q, rq)| {
+                    let pq = p.distance(q);
+                    (rp + rq - pq).min(pq - (rp - rq).abs())
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(8))]
+
+        #[test]
+        fn any_valid_weights_and_limits_give_a_finite_answer_that_keeps_the_limits(
+            hip in weight(),
+            knee in weight(),
+            min_margin_mm in 0.0f64..8.0,
+            min_transmission_deg in 0.0f64..35.0,
+            seed in 0u64..1000,
+        ) {
+            prop_assume!(hip + knee > 0.0);
+            let mut r = FitRequest {
+                legs: vec![target()],
+                cadence_steps_per_min: 100.0,
+                body: BodyMeasurements {
+                    thigh_mm: Some(450.0),
+                    shank_mm: Some(440.0),
+                    ..BodyMeasurements::default()
+                },
+                profile: Default::default(),
+                options: Default::default(),
+            };
+            r.options.weights.hip = hip;
+            r.options.weights.knee = knee;
+            r.options.min_margin_mm = min_margin_mm;
+            r.options.min_transmission_deg = min_transmission_deg;
+            r.options.seed = seed;
+            match fit::fit(&r) {
+                Ok(result) => {
+                    let side = &result.sides[0];
+                    let json = serde_json::to_value(side).unwrap();
+                    // Only the stop that did not happen may be null here.
+                    let mut text = json.to_string();
+                    text = text.replace("\"stopped_early\":null", "");
+                    prop_assert!(!text.contains("null"), "{}", text);
+                    let margin = smallest_margin(&side.geometry);
+                    prop_assert!(margin >= min_margin_mm, "{} < {}", margin, min_margin_mm);
+                    prop_assert!((side.min_margin_mm - margin).abs() < 1e-9);
+                    let claims = side.notes.iter().any(|n| n.contains("as close as"));
+                    prop_assert!(!claims || side.optimizer.converged);
+                }
+                // The device's own cycle with room to spare keeps these limits; a refusal
+                // could only be an honest one, naming what it is about.
+                Err(e @ (FitError::NoFeasibleSetting { .. } | FitError::NoDevicePosition { .. })) => {
+                    prop_assert!(!e.field().is_empty());
+                }
+                Err(other) => prop_assert!(false, "{}", other),
+            }
+        }
+    }
+}

@@ -156,6 +156,9 @@ impl Model {
             (0.0, here)
         };
         let phase = TAU * (s as f64 + delta) / TURN as f64;
+        // Validated weights (at most 100, scaled to sum to 2) and angles within a turn keep
+        // the cost far from overflow: at most 2 x 101 x 360^2 per leg.
+        debug_assert!(cost.is_finite(), "cost {cost} at {x:?}");
         (
             Fitness {
                 violation: 0.0,
