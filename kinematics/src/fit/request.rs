@@ -70,7 +70,8 @@ pub struct FitOptions {
     pub min_margin_mm: f64,
     pub seed: u64,
     /// Scales the global search (population and generations); 1 is the default, larger
-    /// searches longer. Used to check that the default search finds the optimum.
+    /// searches longer, within [`EFFORT_RANGE`] (and at most 400,000 evaluations whatever the
+    /// effort). Used to check that the default search finds the optimum.
     pub effort: f64,
 }
 
