@@ -7,8 +7,17 @@
 //! a malformed upload panics instead of failing, and it reads event times only from the
 //! header's 18 slots, not from the `EVENT:TIMES` parameter that Vicon Nexus writes. Every
 //! offset here is checked; c3dio's writer is used by the tests to produce files.
+//!
+//! What a file cannot do here: make the reader allocate or index by a count it states (every
+//! count and offset is checked against the file's real size first), or make it slow
+//! (parameters are indexed once by `GROUP:NAME`; the record walk only moves forward). A record
+//! offset that points at no record, as in some SGI files whose writer swapped its bytes, is
+//! replaced by the record's own end.
+
+use std::collections::HashMap;
 
 use super::error::{ImportError, MAX_SAMPLES};
+use crate::excerpt::excerpt;
 
 const BLOCK: usize = 512;
 
@@ -24,6 +33,8 @@ pub(crate) struct C3dFile<'a> {
     processor: Processor,
     header: Header,
     parameters: Vec<Parameter<'a>>,
+    /// `GROUP:NAME` (upper case) -> place in `parameters`: one lookup is O(1), not a scan.
+    index: HashMap<String, usize>,
 }
 
 struct Header {
@@ -118,11 +129,11 @@ impl<'a> C3dFile<'a> {
                 ));
             }
         };
-        take::<BLOCK>(bytes, 0, "the header")?;
-        let word = |n: usize| processor.u16([bytes[2 * (n - 1)], bytes[2 * (n - 1) + 1]]);
+        let head = take::<BLOCK>(bytes, 0, "the header")?;
+        let word = |n: usize| processor.u16([head[2 * (n - 1)], head[2 * (n - 1) + 1]]);
         let float = |n: usize| {
             let at = 2 * (n - 1);
-            processor.f32([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+            processor.f32([head[at], head[at + 1], head[at + 2], head[at + 3]])
         };
         let header = Header {
             point_count: word(2),
@@ -134,18 +145,24 @@ impl<'a> C3dFile<'a> {
             frame_rate: float(11),
         };
         let parameters = parse_parameters(bytes, parameter_start + 4, processor)?;
+        let mut index = HashMap::with_capacity(parameters.len());
+        for (i, p) in parameters.iter().enumerate() {
+            // The first of two parameters with the same name is the one read.
+            index.entry(key(&p.group, &p.name)).or_insert(i);
+        }
         Ok(C3dFile {
             bytes,
             processor,
             header,
             parameters,
+            index,
         })
     }
 
     fn parameter(&self, group: &str, name: &str) -> Option<&Parameter<'a>> {
-        self.parameters
-            .iter()
-            .find(|p| p.group.eq_ignore_ascii_case(group) && p.name.eq_ignore_ascii_case(name))
+        self.index
+            .get(&key(group, name))
+            .map(|&i| &self.parameters[i])
     }
 
     /// Every numeric value of a parameter, as f64 (chars are not numbers: None).
@@ -173,16 +190,20 @@ impl<'a> C3dFile<'a> {
         self.parameter(group, name).map(|p| p.dims.as_slice())
     }
 
-    /// A count parameter (`POINT:USED`, `POINT:FRAMES`): int16 read as unsigned, or a float.
+    /// A count parameter (`POINT:USED`, `POINT:FRAMES`): int16 read as unsigned, a byte, or a
+    /// float (saturated: a count of 1e19 becomes `usize::MAX`, which the caller then refuses
+    /// against the file's size).
     pub(crate) fn count(&self, group: &str, name: &str) -> Option<usize> {
         let p = self.parameter(group, name)?;
         match p.kind {
+            1 => p.data.first().map(|&b| b as usize),
             2 => {
                 let c = p.data.get(..2)?;
                 Some(self.processor.u16([c[0], c[1]]) as usize)
             }
             4 => {
-                let v = *self.numbers(group, name)?.first()?;
+                let c = p.data.get(..4)?;
+                let v = self.processor.f32([c[0], c[1], c[2], c[3]]) as f64;
                 (v.is_finite() && v >= 0.0).then_some(v as usize)
             }
             _ => None,
@@ -209,28 +230,13 @@ impl<'a> C3dFile<'a> {
         )
     }
 
+    /// The point section: labels, frames, rate and where the samples are. Every count is
+    /// checked against the file's size before anything is allocated for it.
     pub(crate) fn point_layout(&self) -> Result<PointLayout, ImportError> {
         let h = &self.header;
         let point_count = self
             .count("POINT", "USED")
             .unwrap_or(h.point_count as usize);
-        let mut labels = self.strings("POINT", "LABELS").unwrap_or_default();
-        for n in 2.. {
-            match self.strings("POINT", &format!("LABELS{n}")) {
-                Some(more) => labels.extend(more),
-                None => break,
-            }
-        }
-        labels.resize(point_count.max(labels.len()), String::new());
-        labels.truncate(point_count);
-        let scale = self
-            .numbers("POINT", "SCALE")
-            .and_then(|v| v.first().copied())
-            .unwrap_or(h.scale as f64);
-        let rate_hz = self
-            .numbers("POINT", "RATE")
-            .and_then(|v| v.first().copied())
-            .unwrap_or(h.frame_rate as f64);
         let data_start = self
             .count("POINT", "DATA_START")
             .filter(|&b| b >= 2)
@@ -241,6 +247,52 @@ impl<'a> C3dFile<'a> {
                 16,
             ));
         }
+        let data_offset = (data_start - 1)
+            .checked_mul(BLOCK)
+            .filter(|&o| o <= self.bytes.len())
+            .ok_or_else(|| {
+                invalid(
+                    format!(
+                        "the data section starts at block {data_start}, past the end of the file \
+                         ({} bytes)",
+                        self.bytes.len()
+                    ),
+                    16,
+                )
+            })?;
+        // A point takes at least 8 bytes a frame (four 16-bit words).
+        let room = self.bytes.len() - data_offset;
+        if point_count > room / 8 {
+            return Err(invalid(
+                format!(
+                    "POINT:USED says {point_count} points, more than the {room} bytes of the \
+                     data section can hold"
+                ),
+                data_offset,
+            ));
+        }
+        let mut labels = self.strings("POINT", "LABELS").unwrap_or_default();
+        // Labels beyond 255 continue in LABELS2, LABELS3, ...: read only as many as there are
+        // points, so a file cannot make this loop long.
+        for n in 2.. {
+            if labels.len() >= point_count {
+                break;
+            }
+            match self.strings("POINT", &format!("LABELS{n}")) {
+                Some(more) => labels.extend(more),
+                None => break,
+            }
+        }
+        labels.truncate(point_count);
+        labels.resize(point_count, String::new());
+        let scale = self
+            .numbers("POINT", "SCALE")
+            .and_then(|v| v.first().copied())
+            .unwrap_or(h.scale as f64);
+        let rate_hz = self
+            .numbers("POINT", "RATE")
+            .and_then(|v| v.first().copied())
+            .unwrap_or(h.frame_rate as f64);
         let header_frames = (h.last_frame as usize + 1).saturating_sub(h.first_frame as usize);
         let frames = self
             .count("POINT", "FRAMES")
@@ -254,13 +306,25 @@ impl<'a> C3dFile<'a> {
         }
         let float = scale < 0.0;
         let width = if float { 4 } else { 2 };
-        let frame_bytes = (point_count * 4 + h.analog_per_frame as usize) * width;
-        let data_offset = (data_start - 1) * BLOCK;
-        let needed = frames
+        let frame_bytes = point_count
+            .checked_mul(4)
+            .and_then(|words| words.checked_add(h.analog_per_frame as usize))
+            .and_then(|words| words.checked_mul(width))
+            .filter(|&b| b <= room)
+            .ok_or_else(|| {
+                invalid(
+                    format!(
+                        "a frame of {point_count} points and {} analog samples does not fit in \
+                         the data section's {room} bytes",
+                        h.analog_per_frame
+                    ),
+                    data_offset,
+                )
+            })?;
+        let fits = frames
             .checked_mul(frame_bytes)
-            .and_then(|n| n.checked_add(data_offset))
-            .unwrap_or(usize::MAX);
-        if needed > self.bytes.len() {
+            .is_some_and(|n| n <= room);
+        if !fits {
             return Err(invalid(
                 format!("{frames} frames of {frame_bytes} bytes do not fit in the file"),
                 data_offset,
@@ -296,40 +360,115 @@ impl<'a> C3dFile<'a> {
     }
 }
 
+/// The index key of a parameter: `GROUP:NAME`, upper case (C3D names are case-insensitive).
+fn key(group: &str, name: &str) -> String {
+    format!(
+        "{}:{}",
+        group.to_ascii_uppercase(),
+        name.to_ascii_uppercase()
+    )
+}
+
+/// One record of the parameter section as found: a group (negative id) or a parameter.
+struct Record {
+    id: i8,
+    name: String,
+    /// Where the 16-bit offset to the next record is.
+    offset_at: usize,
+    /// The next record's place as the offset states it (None: the last record).
+    stated_next: Option<usize>,
+}
+
+/// Group and parameter names are printable ASCII (the specification says A-Z, 0-9 and `_`;
+/// some writers use lower case or other signs).
+fn is_name(bytes: &[u8]) -> bool {
+    !bytes.is_empty() && bytes.iter().all(|&b| b.is_ascii_graphic() || b == b' ')
+}
+
+fn read_record(
+    bytes: &[u8],
+    at: usize,
+    processor: Processor,
+) -> Result<Option<Record>, ImportError> {
+    let Ok([name_length, id]) = take::<2>(bytes, at, "a parameter record") else {
+        return Ok(None);
+    };
+    let (name_length, id) = (name_length as i8, id as i8);
+    if name_length == 0 || id == 0 {
+        return Ok(None);
+    }
+    let n = name_length.unsigned_abs() as usize;
+    let name_at = at + 2;
+    let name = bytes
+        .get(name_at..name_at + n)
+        .ok_or_else(|| invalid("the file ends inside a parameter name", name_at))?;
+    let offset_at = name_at + n;
+    let next = processor.i16(take::<2>(bytes, offset_at, "a parameter offset")?);
+    Ok(Some(Record {
+        id,
+        name: String::from_utf8_lossy(name).trim().to_string(),
+        offset_at,
+        stated_next: (next > 0).then(|| offset_at + next as usize),
+    }))
+}
+
+/// Whether a real record (not the end marker) with a readable name starts at `at`.
+fn record_starts_at(bytes: &[u8], at: usize) -> bool {
+    let Some(&[name_length, id]) = bytes.get(at..at.saturating_add(2)) else {
+        return false;
+    };
+    let n = (name_length as i8).unsigned_abs() as usize;
+    n > 0 && id != 0 && bytes.get(at + 2..at + 2 + n).is_some_and(is_name)
+}
+
+/// The place right after a record's own content (its description included): where the next
+/// record is when the stated offset is wrong.
+fn record_end(bytes: &[u8], record: &Record) -> Option<usize> {
+    let mut at = record.offset_at + 2;
+    if record.id > 0 {
+        let [kind, dim_count] = take::<2>(bytes, at, "").ok()?;
+        let dims = bytes.get(at + 2..at + 2 + dim_count as usize)?;
+        let element = match kind as i8 {
+            -1 | 1 => 1usize,
+            2 => 2,
+            4 => 4,
+            _ => return None,
+        };
+        let length = dims
+            .iter()
+            .try_fold(element, |size, &d| size.checked_mul(d as usize))?;
+        at = (at + 2 + dims.len()).checked_add(length)?;
+    }
+    let description_length = *bytes.get(at)? as usize;
+    Some(at + 1 + description_length)
+}
+
 fn parse_parameters(
     bytes: &[u8],
     start: usize,
     processor: Processor,
 ) -> Result<Vec<Parameter<'_>>, ImportError> {
-    let mut groups: Vec<(i8, String)> = Vec::new();
+    let mut groups: Vec<(u8, String)> = Vec::new();
     let mut records = Vec::new();
     let mut at = start;
-    // A parameter section is a few kilobytes; the bound only stops a cycle of offsets.
-    for _ in 0..100_000 {
-        let Ok([name_length, id]) = take::<2>(bytes, at, "a parameter record") else {
+    // Every record moves `at` forward by at least its own header, so the walk ends within the
+    // file; it is linear in the section's size.
+    while let Some(record) = read_record(bytes, at, processor)? {
+        if record.id < 0 {
+            groups.push((record.id.unsigned_abs(), record.name.clone()));
+        } else {
+            records.push((record.id as u8, record.name.clone(), record.offset_at + 2));
+        }
+        let Some(stated) = record.stated_next else {
             break;
         };
-        let (name_length, id) = (name_length as i8, id as i8);
-        if name_length == 0 || id == 0 {
-            break;
-        }
-        let n = name_length.unsigned_abs() as usize;
-        let name_at = at + 2;
-        let name = bytes
-            .get(name_at..name_at + n)
-            .ok_or_else(|| invalid("the file ends inside a parameter name", name_at))?;
-        let name = String::from_utf8_lossy(name).trim().to_string();
-        let offset_at = name_at + n;
-        let next = processor.i16(take::<2>(bytes, offset_at, "a parameter offset")?);
-        if id < 0 {
-            groups.push((-id, name));
-        } else {
-            records.push((id, name, offset_at + 2));
-        }
-        if next <= 0 {
-            break;
-        }
-        at = offset_at + next as usize;
+        // An SGI sample file of c3d.org states 0x3F01 for its last record's offset: when the
+        // stated place holds no record, the record's own end (a record or the end marker) is
+        // where the section goes on.
+        at = match record_end(bytes, &record) {
+            Some(end) if end != stated && !record_starts_at(bytes, stated) => end,
+            _ => stated,
+        };
     }
     let mut parameters = Vec::with_capacity(records.len());
     for (id, name, data_at) in records {
@@ -351,7 +490,11 @@ fn parse_parameters(
             4 => 4,
             _ => {
                 return Err(invalid(
-                    format!("parameter {group}:{name} has type {kind}"),
+                    format!(
+                        "parameter {}:{} has type {kind} (-1, 1, 2 or 4 expected)",
+                        excerpt(group),
+                        excerpt(&name)
+                    ),
                     data_at,
                 ));
             }
@@ -361,9 +504,16 @@ fn parse_parameters(
             .iter()
             .try_fold(element, |size: usize, &d| size.checked_mul(d))
             .and_then(|length| values_at.checked_add(length));
-        let data = end
-            .and_then(|end| bytes.get(values_at..end))
-            .ok_or_else(|| invalid(format!("the file ends inside {group}:{name}"), values_at))?;
+        let data = end.and_then(|end| bytes.get(values_at..end)).ok_or_else(|| {
+            invalid(
+                format!(
+                    "the file ends inside {}:{}",
+                    excerpt(group),
+                    excerpt(&name)
+                ),
+                values_at,
+            )
+        })?;
         parameters.push(Parameter {
             group: group.clone(),
             name,
