@@ -1,37 +1,86 @@
-//! C3D motion-capture files: Plug-in Gait style angle points (`LHipAngles`, `RKneeAngles`, ...;
-//! component 0 is flexion/extension, flexion positive), the point rate, `POINT:ANGLE_UNITS`,
-//! and the `EVENT` group's Foot Strike / Foot Off events with their side (`CONTEXTS`).
+//! C3D motion-capture files: joint-angle points (component 0 is flexion/extension, flexion
+//! positive), the point rate, `POINT:ANGLE_UNITS`, and the `EVENT` group's foot strikes and
+//! foot offs with their side.
+//!
+//! Which points are angles: those `POINT:ANGLES` lists, those named in Plug-in Gait style
+//! (`LKneeAngles`, `LKneeAnglesV`, `LKneeAngles_N18`, with or without a subject prefix
+//! `Matt:`), or every point when `POINT:UNITS` is an angle unit. Marker trajectories
+//! (`LKNE`, `l.hip`, `L.Knee`) and points the file lists as forces, moments or powers are never
+//! read as angles unless the caller maps them by label (the key may include or omit the
+//! subject prefix).
 //!
 //! Sample `i` of the point data is frame `first_frame + i`, at `(first_frame - 1 + i) / rate`
 //! seconds: Vicon's convention, in which frame 1 is at time 0 and event times are absolute.
 //! Frames that the file marks invalid at the start or end of the trial (angles undefined
 //! until every marker is seen) are trimmed with a warning; an invalid frame in between is an
 //! error, because filling it would be a guess.
+//!
+//! Events: `EVENT:TIMES` holds (minutes, seconds) pairs, as a `[2, n]` array or, as Vicon
+//! Nexus also writes it, as a flat list of `2n` numbers; c3dio writes a flat list of seconds.
+//! Which one a flat list is follows from how many events there are (`EVENT:USED`, else the
+//! number of labels). Side and kind come from `EVENT:CONTEXTS` and `EVENT:LABELS` (`Left`,
+//! `Foot Strike`), or from the label alone (`LHS`, `RTO`: Qualisys). Events outside the
+//! trial's frames (half a frame of tolerance) and duplicates are left out with a warning.
+
+use std::collections::HashMap;
+use std::ops::Range;
 
 use super::assemble::{self, RawColumn, RawTable, angle_units_word};
 use super::c3d_format::{C3dFile, PointLayout};
+use super::channel::{Channel, plug_in_gait_angle_name};
 use super::error::{ImportError, Position};
 use super::recording::{EventKind, Format, GaitEvent, ImportOptions, Recording, TimeSource};
-use super::warning::{Warning, WarningCode};
+use super::warning::{Warning, WarningCode, counted};
+use crate::excerpt::excerpt;
 use crate::mechanism::Side;
+
+/// The most point labels an error lists; a file may have thousands.
+const MAX_LISTED_LABELS: usize = 200;
 
 pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
     let file = C3dFile::parse(bytes)?;
     let layout = file.point_layout()?;
     let mut warnings = Vec::new();
-    let selected = selected_points(&layout, options);
+    let angle_channels = angle_points(&file, &layout);
+    let mapped = mapped_points(&layout, options)?;
+    let selected: Vec<usize> = (0..layout.labels.len())
+        .filter(|p| angle_channels.contains_key(p) || mapped.contains(p))
+        .collect();
     let (columns, kept) = read_points(&file, &layout, &selected, &mut warnings)?;
 
     let file_rate = (layout.rate_hz.is_finite() && layout.rate_hz > 0.0).then_some(layout.rate_hz);
     let rate = file_rate
         .or(options.sample_rate_hz)
         .ok_or(ImportError::MissingSampleRate)?;
-    let time = kept
+    let time: Vec<f64> = kept
+        .clone()
         .map(|i| (layout.first_frame - 1 + i) as f64 / rate)
         .collect();
     let file_units = file
         .strings("POINT", "ANGLE_UNITS")
-        .and_then(|s| s.first().and_then(|u| angle_units_word(u)));
+        .and_then(|s| s.first().and_then(|u| angle_units_word(u)))
+        .or_else(|| point_units_are_angles(&file));
+    let trial = Trial {
+        first_s: (layout.first_frame - 1) as f64 / rate,
+        last_s: (layout.first_frame - 1 + layout.frames.max(1) - 1) as f64 / rate,
+        kept_s: time.first().copied().zip(time.last().copied()),
+        frame_s: 1.0 / rate,
+    };
+    let events = events(&file, &trial, &mut warnings);
+    // The caller's keys may omit the subject prefix: assemble matches the file's own labels.
+    let options = ImportOptions {
+        mapping: options
+            .mapping
+            .iter()
+            .zip(&mapped)
+            .map(|((_, channel), &p)| (layout.labels[p].trim().to_string(), *channel))
+            .collect(),
+        ..options.clone()
+    };
+    let naming: HashMap<String, Channel> = angle_channels
+        .iter()
+        .map(|(&p, &channel)| (layout.labels[p].trim().to_string(), channel))
+        .collect();
     let raw = RawTable {
         format: Format::C3d,
         columns,
@@ -45,10 +94,23 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
         rate_hz: file_rate,
         file_units,
         row_lines: None,
-        events: events(&file, &mut warnings),
+        events,
         warnings,
     };
-    assemble::assemble(raw, options, &assemble::recognise)
+    let name_to_channel = move |name: &str| naming.get(name.trim()).map(|&c| (c, 1.0));
+    assemble::assemble(raw, &options, &name_to_channel)
+    .map_err(|e| match e {
+        ImportError::MissingChannels {
+            missing,
+            found,
+            unrecognised_columns,
+        } => ImportError::MissingChannels {
+            missing,
+            found,
+            unrecognised_columns: labels_not_read(&layout, &selected, &unrecognised_columns),
+        },
+        other => other,
+    })
 }
 
 /// A label without the subject prefix Vicon adds (`Patient01:LKneeAngles`).
@@ -56,18 +118,104 @@ fn bare_label(label: &str) -> &str {
     label.rsplit(':').next().unwrap_or(label).trim()
 }
 
-/// Points worth reading: recognised angle names, and those the caller maps by label.
-fn selected_points(layout: &PointLayout, options: &ImportOptions) -> Vec<usize> {
-    (0..layout.labels.len())
-        .filter(|&p| {
-            let label = bare_label(&layout.labels[p]);
-            assemble::recognise(label).is_some()
-                || options
-                    .mapping
-                    .iter()
-                    .any(|(key, _)| key.trim().eq_ignore_ascii_case(label))
+/// `POINT:UNITS` when it is an angle unit: then every point is an angle.
+fn point_units_are_angles(file: &C3dFile<'_>) -> Option<super::recording::AngleUnits> {
+    file.strings("POINT", "UNITS")
+        .and_then(|s| s.first().and_then(|u| angle_units_word(u)))
+}
+
+/// The points that are joint angles and the channel each one is, by its label.
+fn angle_points(file: &C3dFile<'_>, layout: &PointLayout) -> HashMap<usize, Channel> {
+    let listed = |name: &str| -> Vec<String> {
+        file.strings("POINT", name)
+            .unwrap_or_default()
+            .iter()
+            .map(|l| bare_label(l).to_ascii_lowercase())
+            .collect()
+    };
+    let angles = listed("ANGLES");
+    let not_angles: Vec<String> = ["MARKERS", "FORCES", "MOMENTS", "POWERS", "SCALARS"]
+        .iter()
+        .flat_map(|name| listed(name))
+        .collect();
+    let all_angles = point_units_are_angles(file).is_some();
+    let mut found = HashMap::new();
+    for (p, label) in layout.labels.iter().enumerate() {
+        let bare = bare_label(label);
+        let lower = bare.to_ascii_lowercase();
+        let pig_name = plug_in_gait_angle_name(bare);
+        let is_angle = angles.contains(&lower)
+            || (!not_angles.contains(&lower) && (pig_name.is_some() || all_angles));
+        if !is_angle {
+            continue;
+        }
+        if let Some(channel) = Channel::recognise(pig_name.unwrap_or(bare)) {
+            found.insert(p, channel);
+        }
+    }
+    found
+}
+
+/// The point each of the caller's mapping keys names, in the mapping's order: by the label
+/// as the file writes it or without its subject prefix, case-insensitively.
+fn mapped_points(layout: &PointLayout, options: &ImportOptions) -> Result<Vec<usize>, ImportError> {
+    options
+        .mapping
+        .iter()
+        .map(|(key, _)| {
+            let key = key.trim();
+            layout
+                .labels
+                .iter()
+                .position(|l| l.trim().eq_ignore_ascii_case(key))
+                .or_else(|| {
+                    layout
+                        .labels
+                        .iter()
+                        .position(|l| bare_label(l).eq_ignore_ascii_case(bare_label(key)))
+                })
+                .ok_or_else(|| ImportError::MappedColumnNotFound {
+                    column: key.to_string(),
+                    available: listed_labels(layout.labels.iter().map(String::as_str)),
+                })
         })
         .collect()
+}
+
+/// Non-empty labels, at most [`MAX_LISTED_LABELS`] of them and then how many more there are.
+fn listed_labels<'a>(labels: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let labels: Vec<&str> = labels.map(str::trim).filter(|l| !l.is_empty()).collect();
+    let mut listed: Vec<String> = labels
+        .iter()
+        .take(MAX_LISTED_LABELS)
+        .map(|l| l.to_string())
+        .collect();
+    if labels.len() > MAX_LISTED_LABELS {
+        listed.push(format!(
+            "... and {} more",
+            labels.len() - MAX_LISTED_LABELS
+        ));
+    }
+    listed
+}
+
+/// For a missing-channels error: the labels of the points that were not read as a channel,
+/// in the file's order (those read but not recognised, and every other point).
+fn labels_not_read(layout: &PointLayout, selected: &[usize], unassigned: &[String]) -> Vec<String> {
+    let mut read = vec![false; layout.labels.len()];
+    for &p in selected {
+        read[p] = true;
+    }
+    listed_labels(
+        layout
+            .labels
+            .iter()
+            .enumerate()
+            .filter(|(p, label)| {
+                !read[*p] || unassigned.iter().any(|u| u == label.trim())
+            })
+            .map(|(_, label)| label.as_str()),
+    )
 }
 
 /// The first components of the selected points, trimmed to the frames where all are valid;
@@ -77,7 +225,7 @@ fn read_points(
     layout: &PointLayout,
     selected: &[usize],
     warnings: &mut Vec<Warning>,
-) -> Result<(Vec<RawColumn>, std::ops::Range<usize>), ImportError> {
+) -> Result<(Vec<RawColumn>, Range<usize>), ImportError> {
     let valid_at = |frame: usize| {
         selected
             .iter()
@@ -104,7 +252,7 @@ fn read_points(
     }
     let mut columns = Vec::with_capacity(selected.len());
     for &p in selected {
-        let label = bare_label(&layout.labels[p]).to_string();
+        let label = layout.labels[p].trim().to_string();
         let mut values = Vec::with_capacity(end - first);
         for frame in first..end {
             let at = || Position::Sample {
@@ -132,50 +280,110 @@ fn read_points(
     Ok((columns, first..end))
 }
 
-/// Foot Strike / Foot Off events with a Left or Right context. `EVENT:TIMES` is `[2, n]`
-/// (minutes, seconds) by the C3D specification; a one-dimensional list is taken as seconds
-/// (c3dio writes it so).
-fn events(file: &C3dFile<'_>, warnings: &mut Vec<Warning>) -> Vec<GaitEvent> {
+/// The trial's time span, for checking event times.
+struct Trial {
+    /// Times of the file's first and last frames.
+    first_s: f64,
+    last_s: f64,
+    /// Times of the first and last frames kept (None: none kept).
+    kept_s: Option<(f64, f64)>,
+    frame_s: f64,
+}
+
+/// The times of `EVENT:TIMES` in seconds, `count` of them: (minutes, seconds) pairs when the
+/// parameter is `[2, n]` or a flat list of twice the count; otherwise seconds (c3dio).
+fn event_times(values: &[f64], dims: &[usize], count: Option<usize>) -> Vec<f64> {
+    let pairs = match (dims, count) {
+        (_, Some(n)) if n > 0 && values.len() == 2 * n => true,
+        (_, Some(n)) if values.len() == n => false,
+        ([2, _], _) => true,
+        _ => false,
+    };
+    if pairs {
+        values.chunks_exact(2).map(|m| 60.0 * m[0] + m[1]).collect()
+    } else {
+        values.to_vec()
+    }
+}
+
+/// What an event label and context say: `Foot Strike` + `Left`, or `LHS` alone.
+fn side_and_kind(label: &str, context: &str) -> (Option<Side>, Option<EventKind>) {
+    let kind_of = |word: &str| match word {
+        "footstrike" | "heelstrike" | "footcontact" | "initialcontact" | "hs" | "fs" | "ic" => {
+            Some(EventKind::FootStrike)
+        }
+        "footoff" | "toeoff" | "to" | "fo" => Some(EventKind::FootOff),
+        _ => None,
+    };
+    let side_of = |word: &str| match word {
+        "left" | "l" => Some(Side::Left),
+        "right" | "r" => Some(Side::Right),
+        _ => None,
+    };
+    let label = label.to_ascii_lowercase().replace([' ', '_', '-', '.'], "");
+    let context = context.trim().to_ascii_lowercase();
+    if let Some(kind) = kind_of(&label) {
+        return (side_of(&context), Some(kind));
+    }
+    // The side written in the label (`LHS`, `Left Foot Strike`); a context, if any, must agree.
+    for prefix in ["left", "right", "l", "r"] {
+        if let Some(rest) = label.strip_prefix(prefix)
+            && let Some(kind) = kind_of(rest)
+        {
+            let side = side_of(prefix);
+            let agrees = context.is_empty() || side_of(&context) == side;
+            return (side.filter(|_| agrees), Some(kind));
+        }
+    }
+    (side_of(&context), None)
+}
+
+/// The file's foot strikes and foot offs with a side, inside the trial, without duplicates.
+fn events(file: &C3dFile<'_>, trial: &Trial, warnings: &mut Vec<Warning>) -> Vec<GaitEvent> {
     let Some(values) = file.numbers("EVENT", "TIMES") else {
         return Vec::new();
     };
-    let times: Vec<f64> = match file.dims("EVENT", "TIMES") {
-        Some([2, _]) => values.chunks_exact(2).map(|m| 60.0 * m[0] + m[1]).collect(),
-        _ => values,
-    };
     let labels = file.strings("EVENT", "LABELS").unwrap_or_default();
     let contexts = file.strings("EVENT", "CONTEXTS").unwrap_or_default();
-    let used = file
+    let stated = file
         .count("EVENT", "USED")
-        .unwrap_or(times.len())
-        .min(times.len());
-    let mut events = Vec::new();
-    let mut ignored = Vec::new();
+        .or_else(|| (!labels.is_empty()).then_some(labels.len()));
+    let times = event_times(
+        &values,
+        file.dims("EVENT", "TIMES").unwrap_or(&[]),
+        stated,
+    );
+    let used = stated.unwrap_or(times.len()).min(times.len());
+    let half_frame = 0.5 * trial.frame_s;
+    let describe = |i: usize, time: f64| {
+        let text = |list: &[String]| list.get(i).map_or(String::new(), |s| excerpt(s));
+        format!("{} {} at {time} s", text(&contexts), text(&labels))
+            .trim()
+            .to_string()
+    };
+    let mut events: Vec<GaitEvent> = Vec::new();
+    let (mut ignored, mut outside) = (Vec::new(), Vec::new());
     for (i, &time) in times.iter().enumerate().take(used) {
         let label = labels.get(i).map_or("", String::as_str);
         let context = contexts.get(i).map_or("", String::as_str);
-        let kind = match label
-            .to_ascii_lowercase()
-            .replace([' ', '_', '-'], "")
-            .as_str()
+        let (Some(side), Some(kind)) = side_and_kind(label, context) else {
+            ignored.push(describe(i, time));
+            continue;
+        };
+        if !time.is_finite()
+            || time < trial.first_s - half_frame
+            || time > trial.last_s + half_frame
         {
-            "footstrike" | "heelstrike" | "footcontact" | "initialcontact" => {
-                Some(EventKind::FootStrike)
-            }
-            "footoff" | "toeoff" => Some(EventKind::FootOff),
-            _ => None,
-        };
-        let side = match context.to_ascii_lowercase().as_str() {
-            "left" | "l" => Some(Side::Left),
-            "right" | "r" => Some(Side::Right),
-            _ => None,
-        };
-        match (kind, side, time) {
-            (Some(kind), Some(side), time_s) if time_s.is_finite() => {
-                events.push(GaitEvent { side, kind, time_s })
-            }
-            _ => ignored.push(format!("{context} {label} at {time} s")),
+            outside.push(describe(i, time));
+            continue;
         }
+        // An event on the first or last frame, stored as a float32 a little past it, is on it.
+        let time_s = match trial.kept_s {
+            Some((first, _)) if time < first && time >= first - half_frame => first,
+            Some((_, last)) if time > last && time <= last + half_frame => last,
+            _ => time,
+        };
+        events.push(GaitEvent { side, kind, time_s });
     }
     if !ignored.is_empty() {
         warnings.push(Warning::new(
@@ -186,6 +394,87 @@ fn events(file: &C3dFile<'_>, warnings: &mut Vec<Warning>) -> Vec<GaitEvent> {
             ),
         ));
     }
+    if !outside.is_empty() {
+        warnings.push(Warning::new(
+            WarningCode::EventsOutsideTrial,
+            format!(
+                "{} outside the trial's frames ({} to {} s) left out: {}",
+                counted(outside.len(), "event", "events"),
+                trial.first_s,
+                trial.last_s,
+                outside.join(", ")
+            ),
+        ));
+    }
     events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-    events
+    let mut unique: Vec<GaitEvent> = Vec::with_capacity(events.len());
+    let mut duplicates = Vec::new();
+    for event in events {
+        // Sorted by time: a duplicate is within half a frame of the last one of its kind.
+        let twin = unique.iter().rev().find(|e| e.side == event.side && e.kind == event.kind);
+        match twin {
+            Some(t) if event.time_s - t.time_s < half_frame => duplicates.push(event),
+            _ => unique.push(event),
+        }
+    }
+    if !duplicates.is_empty() {
+        warnings.push(Warning::new(
+            WarningCode::DuplicateEvents,
+            format!(
+                "{} given twice (same side and kind, less than half a frame apart) kept once: {}",
+                counted(duplicates.len(), "event", "events"),
+                duplicates
+                    .iter()
+                    .map(|e| format!("{} {:?} at {} s", e.side, e.kind, e.time_s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    unique
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_event_times_are_pairs_when_there_are_twice_as_many_as_events() {
+        // Vicon Nexus: 2n numbers, (minutes, seconds) pairs.
+        assert_eq!(
+            event_times(&[0.0, 3.05, 1.0, 2.02], &[4], Some(2)),
+            vec![3.05, 62.02]
+        );
+        // c3dio: n seconds.
+        assert_eq!(
+            event_times(&[0.0, 3.05, 1.0, 2.02], &[4], Some(4)),
+            vec![0.0, 3.05, 1.0, 2.02]
+        );
+        // The specification's [2, n] array.
+        assert_eq!(
+            event_times(&[0.0, 3.05, 1.0, 2.02], &[2, 2], None),
+            vec![3.05, 62.02]
+        );
+        assert_eq!(event_times(&[0.5, 1.5], &[2], None), vec![0.5, 1.5]);
+    }
+
+    #[test]
+    fn sides_and_kinds_come_from_the_context_or_the_label() {
+        use EventKind::{FootOff, FootStrike};
+        let cases = [
+            ("Foot Strike", "Left", Some(Side::Left), Some(FootStrike)),
+            ("Foot Off", "Right", Some(Side::Right), Some(FootOff)),
+            ("LHS", "", Some(Side::Left), Some(FootStrike)),
+            ("RHS", "", Some(Side::Right), Some(FootStrike)),
+            ("LTO", "", Some(Side::Left), Some(FootOff)),
+            ("RTO", "", Some(Side::Right), Some(FootOff)),
+            ("Left Foot Strike", "", Some(Side::Left), Some(FootStrike)),
+            ("RHS", "Left", None, Some(FootStrike)),
+            ("Event", "Left", Some(Side::Left), None),
+            ("General", "", None, None),
+        ];
+        for (label, context, side, kind) in cases {
+            assert_eq!(side_and_kind(label, context), (side, kind), "{label} {context}");
+        }
+    }
 }

@@ -5,7 +5,8 @@
 //! channel when its words are exactly one side word, one joint word and any number of words
 //! that only say "sagittal angle" (flexion, angle, ...). Anything else (`R Hip Abduction`,
 //! `Knee Moment`) is left unmapped: the caller maps it explicitly or it is ignored with a
-//! warning, never guessed.
+//! warning, never guessed. C3D point labels in Plug-in Gait style (`LKneeAnglesV`,
+//! `LKneeAngles_N18`) are reduced to their name first (`plug_in_gait_angle_name`).
 
 use std::cmp::Ordering;
 use std::fmt;
@@ -97,6 +98,25 @@ impl Channel {
         }
         Some(Channel::new(joint?, side?))
     }
+}
+
+/// The Plug-in Gait name inside a C3D point label, when the label is one: it ends with
+/// `Angle` or `Angles`, or with that and a model variant's suffix (`LKneeAnglesV`,
+/// `LKneeAngles_N18`). `LKneeAnglesV` -> `LKneeAngles`; `LKNE`, `l.hip`: None. The caller
+/// removes the subject prefix (`Matt:`) first.
+pub(crate) fn plug_in_gait_angle_name(label: &str) -> Option<&str> {
+    let lower = label.to_ascii_lowercase();
+    let at = lower.rfind("angle")?;
+    let mut end = at + "angle".len();
+    if lower[end..].starts_with('s') {
+        end += 1;
+    }
+    let suffix = &label[end..];
+    let variant = suffix.eq_ignore_ascii_case("v")
+        || suffix.strip_prefix('_').is_some_and(|rest| {
+            !rest.is_empty() && rest.chars().all(|c| c.is_ascii_alphanumeric())
+        });
+    (suffix.is_empty() || variant).then(|| &label[..end])
 }
 
 fn side_name_order(side: Side) -> u8 {
@@ -277,6 +297,34 @@ mod tests {
         ] {
             assert_eq!(Channel::recognise(name), None, "{name}");
         }
+    }
+
+    #[test]
+    fn plug_in_gait_labels_keep_their_name_without_the_variant_suffix() {
+        for (label, name) in [
+            ("LKneeAngles", Some("LKneeAngles")),
+            ("LHipAnglesV", Some("LHipAngles")),
+            ("LKneeAngles_N18", Some("LKneeAngles")),
+            ("LAbsAnkleAngle", Some("LAbsAnkleAngle")),
+            ("RKneeAnglesX", None),
+            ("LKneeAngles_", None),
+            ("LKNE", None),
+            ("l.hip", None),
+            ("L.Knee", None),
+        ] {
+            assert_eq!(plug_in_gait_angle_name(label), name, "{label}");
+        }
+        let channel = |label| plug_in_gait_angle_name(label).and_then(Channel::recognise);
+        assert_eq!(
+            channel("LKneeAngles_N18"),
+            Some(Channel::new(Joint::Knee, Side::Left))
+        );
+        assert_eq!(
+            channel("RHipAnglesV"),
+            Some(Channel::new(Joint::Hip, Side::Right))
+        );
+        assert_eq!(channel("LAbsAnkleAngle"), None);
+        assert_eq!(channel("LFootProgressAngles"), None);
     }
 
     #[test]

@@ -30,6 +30,10 @@ pub enum WarningCode {
     SingleCycle,
     /// Cycles left out of the mean.
     OutlierCycles,
+    /// C3D events whose time lies outside the trial's frames: left out.
+    EventsOutsideTrial,
+    /// C3D events given twice (same side and kind, less than half a frame apart): one kept.
+    DuplicateEvents,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
