@@ -307,17 +307,7 @@ fn point_counts_beyond_the_file_fail_at_once() {
     for used in [1e9_f32, 1e17, 1e19, f32::INFINITY, 70_000.0] {
         let mut spec = walking();
         spec.extra.push(param("POINT", "USED", Value::ScalarF32(used)));
-        // The first POINT:USED is read: put the float one first.
-        let n = spec.extra.len() - 1;
-        spec.extra.swap(0, n);
-        let (mut bytes, layout) = spec.build_with_layout();
-        // Make the built-in int16 POINT:USED unreadable so the float one is the only one.
-        let builtin = layout
-            .records
-            .iter()
-            .find(|r| r.group == "POINT" && r.name == "USED")
-            .unwrap();
-        bytes[builtin.start + 2..builtin.start + 6].copy_from_slice(b"XSED");
+        let bytes = spec.build();
         match import(&bytes) {
             Err(ImportError::InvalidC3d { reason, .. }) => {
                 assert!(reason.contains("POINT:USED"), "{used}: {reason}")

@@ -294,7 +294,7 @@ struct Trial {
 /// parameter is `[2, n]` or a flat list of twice the count; otherwise seconds (c3dio).
 fn event_times(values: &[f64], dims: &[usize], count: Option<usize>) -> Vec<f64> {
     let pairs = match (dims, count) {
-        (_, Some(n)) if n > 0 && values.len() == 2 * n => true,
+        (_, Some(n)) if n > 0 && values.len() % 2 == 0 && values.len() / 2 == n => true,
         (_, Some(n)) if values.len() == n => false,
         ([2, _], _) => true,
         _ => false,

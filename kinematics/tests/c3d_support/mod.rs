@@ -86,7 +86,8 @@ pub struct C3dSpec {
     pub labels: Vec<String>,
     /// frames[f][p] = [x, y, z, residual]; a negative residual marks the sample invalid.
     pub frames: Vec<Vec<[f32; 4]>>,
-    /// Parameters besides POINT:USED, FRAMES, SCALE, RATE, DATA_START and LABELS.
+    /// Parameters besides POINT:USED, FRAMES, SCALE, RATE, DATA_START and LABELS; one named
+    /// like those replaces its value.
     pub extra: Vec<Param>,
 }
 
@@ -167,7 +168,17 @@ impl C3dSpec {
             param("POINT", "DATA_START", Value::ScalarI16(0)),
             param("POINT", "LABELS", Value::Chars(self.labels.clone())),
         ];
-        params.extend(self.extra.iter().cloned());
+        // An extra parameter named like a built-in one takes its place (a test's own count).
+        let builtins = params.len();
+        for q in &self.extra {
+            match params[..builtins]
+                .iter_mut()
+                .find(|b| b.group == q.group && b.name == q.name)
+            {
+                Some(builtin) => builtin.value = q.value.clone(),
+                None => params.push(q.clone()),
+            }
+        }
         let mut groups: Vec<String> = Vec::new();
         for q in &params {
             if !groups.contains(&q.group) {
