@@ -29,7 +29,13 @@ fn base_spec(processor: Processor, float: bool) -> C3dSpec {
     spec.scale = if float { -1.0 } else { 0.01 };
     let strikes = [0.0f32, 0.0, 0.0, 1.1, 0.0, 2.2, 0.0, 0.55, 0.0, 1.65];
     spec.with_events(
-        &["Foot Strike", "Foot Strike", "Foot Strike", "Foot Strike", "Foot Strike"],
+        &[
+            "Foot Strike",
+            "Foot Strike",
+            "Foot Strike",
+            "Foot Strike",
+            "Foot Strike",
+        ],
         &["Left", "Left", "Left", "Right", "Right"],
         Value::F32(strikes.to_vec()),
     )
@@ -120,7 +126,11 @@ fn count_value() -> impl Strategy<Value = Value> {
             f32::NAN,
         ])
         .prop_map(Value::ScalarF32),
-        (any::<i8>(), prop::collection::vec(any::<u8>(), 0..4), prop::collection::vec(any::<u8>(), 0..16))
+        (
+            any::<i8>(),
+            prop::collection::vec(any::<u8>(), 0..4),
+            prop::collection::vec(any::<u8>(), 0..16)
+        )
             .prop_map(|(kind, dims, data)| Value::Raw { kind, dims, data }),
     ]
 }
@@ -144,7 +154,16 @@ fn count_name() -> impl Strategy<Value = (&'static str, &'static str)> {
 fn event_time() -> impl Strategy<Value = f32> {
     prop_oneof![
         -5.0f32..10.0,
-        prop::sample::select(vec![0.0f32, 2.99, 3.0, f32::NAN, f32::INFINITY, -f32::INFINITY, 1e30, -0.0]),
+        prop::sample::select(vec![
+            0.0f32,
+            2.99,
+            3.0,
+            f32::NAN,
+            f32::INFINITY,
+            -f32::INFINITY,
+            1e30,
+            -0.0
+        ]),
     ]
 }
 
@@ -258,7 +277,8 @@ fn point_used_1e17_as_a_float_is_refused_without_allocating() {
     // Issue 7: "memory allocation failed", an abort no catch_unwind survives (here the capped
     // allocator would abort the test binary).
     let mut spec = base_spec(Processor::Intel, true);
-    spec.extra.push(param("POINT", "USED", Value::ScalarF32(1e17)));
+    spec.extra
+        .push(param("POINT", "USED", Value::ScalarF32(1e17)));
     let err = gait::import(&spec.build(), &ImportOptions::default()).unwrap_err();
     assert!(matches!(err, ImportError::InvalidC3d { .. }), "{err}");
 }
@@ -267,7 +287,8 @@ fn point_used_1e17_as_a_float_is_refused_without_allocating() {
 fn point_used_1e19_as_a_float_is_refused() {
     // Issue 7: "capacity overflow" panic.
     let mut spec = base_spec(Processor::Mips, false);
-    spec.extra.push(param("POINT", "USED", Value::ScalarF32(1e19)));
+    spec.extra
+        .push(param("POINT", "USED", Value::ScalarF32(1e19)));
     let err = gait::import(&spec.build(), &ImportOptions::default()).unwrap_err();
     assert!(matches!(err, ImportError::InvalidC3d { .. }), "{err}");
 }
@@ -287,7 +308,9 @@ fn a_group_id_0x80_is_read_or_refused() {
 fn an_event_count_of_1e19_is_no_overflow() {
     // Found by this fuzzing: `2 * EVENT:USED` overflowed for a float count.
     let mut spec = base_spec(Processor::Intel, true);
-    spec.extra.retain(|p| p.name != "USED" || p.group != "EVENT");
-    spec.extra.push(param("EVENT", "USED", Value::ScalarF32(1e19)));
+    spec.extra
+        .retain(|p| p.name != "USED" || p.group != "EVENT");
+    spec.extra
+        .push(param("EVENT", "USED", Value::ScalarF32(1e19)));
     import_and_analyse(&spec.build());
 }

@@ -87,7 +87,10 @@ fn every_processor_type_gives_the_same_recording() {
                 let got = &recording.channels[channel];
                 let tolerance = if scale > 0.0 { 0.006 } else { 1e-9 };
                 for (g, w) in got.iter().zip(values) {
-                    assert!((g - w).abs() <= tolerance, "{processor:?} {scale}: {g} vs {w}");
+                    assert!(
+                        (g - w).abs() <= tolerance,
+                        "{processor:?} {scale}: {g} vs {w}"
+                    );
                 }
             }
         }
@@ -111,7 +114,10 @@ fn flat_event_times_of_twice_the_event_count_are_minute_second_pairs() {
     assert_eq!(analysis.cycles.get(Side::Left).len(), strikes.len() - 1);
 
     // The same pairs as the specification's [2, n] array.
-    let data: Vec<u8> = pairs(&strikes).iter().flat_map(|v| v.to_le_bytes()).collect();
+    let data: Vec<u8> = pairs(&strikes)
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
     let array = walking().with_events(
         &labels,
         &contexts,
@@ -269,7 +275,8 @@ fn points_in_angle_units_or_listed_as_angles_are_angles() {
     assert_eq!(import(&spec.build()).unwrap().channels.len(), 4);
 
     let mut spec = markers(&["LHip", "LKnee", "RHip", "RKnee"]);
-    spec.extra.push(param("POINT", "ANGLES", chars(&["LHip", "LKnee"])));
+    spec.extra
+        .push(param("POINT", "ANGLES", chars(&["LHip", "LKnee"])));
     let recording = import(&spec.build()).unwrap();
     assert_eq!(recording.channels.len(), 2);
     assert!(recording.channel(Side::Left, Joint::Knee).is_some());
@@ -278,10 +285,16 @@ fn points_in_angle_units_or_listed_as_angles_are_angles() {
 #[test]
 fn plug_in_gait_variant_suffixes_and_subject_prefixes_are_angles() {
     let mut spec = walking();
-    spec.labels = ["Pat:LHipAnglesV", "Pat:LKneeAnglesV", "RHipAngles_N18", "RKneeAngles_N18", "LASI"]
-        .iter()
-        .map(|l| l.to_string())
-        .collect();
+    spec.labels = [
+        "Pat:LHipAnglesV",
+        "Pat:LKneeAnglesV",
+        "RHipAngles_N18",
+        "RKneeAngles_N18",
+        "LASI",
+    ]
+    .iter()
+    .map(|l| l.to_string())
+    .collect();
     let recording = import(&spec.build()).unwrap();
     assert_eq!(recording.channels.len(), 4);
     let column = |channel| {
@@ -306,7 +319,8 @@ fn point_counts_beyond_the_file_fail_at_once() {
     // Issue 7: 1e9 took 15 GB, 1e17 aborted, 1e19 panicked ("capacity overflow").
     for used in [1e9_f32, 1e17, 1e19, f32::INFINITY, 70_000.0] {
         let mut spec = walking();
-        spec.extra.push(param("POINT", "USED", Value::ScalarF32(used)));
+        spec.extra
+            .push(param("POINT", "USED", Value::ScalarF32(used)));
         let bytes = spec.build();
         match import(&bytes) {
             Err(ImportError::InvalidC3d { reason, .. }) => {

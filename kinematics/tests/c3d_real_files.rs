@@ -61,11 +61,20 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
             file_name: Some(name.into()),
             ..ImportOptions::default()
         };
-        let recording = gait::import(&file(truth), &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let recording =
+            gait::import(&file(truth), &options).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(recording.format, Format::C3d, "{name}");
-        assert_eq!(recording.sample_rate_hz, truth["rate_hz"].as_f64().unwrap(), "{name}");
+        assert_eq!(
+            recording.sample_rate_hz,
+            truth["rate_hz"].as_f64().unwrap(),
+            "{name}"
+        );
         let kept = f64s(&truth["kept_frames"]);
-        assert_eq!(recording.times_s.len(), (kept[1] - kept[0]) as usize, "{name}");
+        assert_eq!(
+            recording.times_s.len(),
+            (kept[1] - kept[0]) as usize,
+            "{name}"
+        );
         for (channel, label) in truth["angle_points"].as_object().unwrap() {
             let channel: Channel = channel.parse().unwrap();
             let source = recording
@@ -103,9 +112,16 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
                 "{name} {side_name}"
             );
             let got = analysis.heel_strikes(side);
-            assert_eq!(got.len(), want.len(), "{name} {side_name}: {got:?} vs {want:?}");
+            assert_eq!(
+                got.len(),
+                want.len(),
+                "{name} {side_name}: {got:?} vs {want:?}"
+            );
             for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).abs() < 1e-6, "{name} {side_name}: {got:?} vs {want:?}");
+                assert!(
+                    (g - w).abs() < 1e-6,
+                    "{name} {side_name}: {got:?} vs {want:?}"
+                );
             }
         }
     }
@@ -113,7 +129,10 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
 
 #[test]
 fn files_without_joint_angles_are_refused_with_their_point_labels() {
-    for truth in truths().iter().filter(|t| t["expect"] == "missing_channels") {
+    for truth in truths()
+        .iter()
+        .filter(|t| t["expect"] == "missing_channels")
+    {
         let name = truth["file"].as_str().unwrap();
         let err = gait::import(&file(truth), &ImportOptions::default()).unwrap_err();
         let ImportError::MissingChannels {
@@ -166,7 +185,11 @@ fn markers_mapped_explicitly_are_read_as_written() {
                 channel: gap["label"].as_str().unwrap().into(),
                 sample: gap["sample"].as_u64().unwrap() as usize,
             };
-            assert_eq!(result, Err(ImportError::MissingValue { at: want }), "{name}");
+            assert_eq!(
+                result,
+                Err(ImportError::MissingValue { at: want }),
+                "{name}"
+            );
             continue;
         }
         match (result, mapped.get("beyond")) {

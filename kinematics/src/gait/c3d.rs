@@ -98,8 +98,7 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
         warnings,
     };
     let name_to_channel = move |name: &str| naming.get(name.trim()).map(|&c| (c, 1.0));
-    assemble::assemble(raw, &options, &name_to_channel)
-    .map_err(|e| match e {
+    assemble::assemble(raw, &options, &name_to_channel).map_err(|e| match e {
         ImportError::MissingChannels {
             missing,
             found,
@@ -191,10 +190,7 @@ fn listed_labels<'a>(labels: impl Iterator<Item = &'a str>) -> Vec<String> {
         .map(|l| l.to_string())
         .collect();
     if labels.len() > MAX_LISTED_LABELS {
-        listed.push(format!(
-            "... and {} more",
-            labels.len() - MAX_LISTED_LABELS
-        ));
+        listed.push(format!("... and {} more", labels.len() - MAX_LISTED_LABELS));
     }
     listed
 }
@@ -211,9 +207,7 @@ fn labels_not_read(layout: &PointLayout, selected: &[usize], unassigned: &[Strin
             .labels
             .iter()
             .enumerate()
-            .filter(|(p, label)| {
-                !read[*p] || unassigned.iter().any(|u| u == label.trim())
-            })
+            .filter(|(p, label)| !read[*p] || unassigned.iter().any(|u| u == label.trim()))
             .map(|(_, label)| label.as_str()),
     )
 }
@@ -294,7 +288,7 @@ struct Trial {
 /// parameter is `[2, n]` or a flat list of twice the count; otherwise seconds (c3dio).
 fn event_times(values: &[f64], dims: &[usize], count: Option<usize>) -> Vec<f64> {
     let pairs = match (dims, count) {
-        (_, Some(n)) if n > 0 && values.len() % 2 == 0 && values.len() / 2 == n => true,
+        (_, Some(n)) if n > 0 && values.len().is_multiple_of(2) && values.len() / 2 == n => true,
         (_, Some(n)) if values.len() == n => false,
         ([2, _], _) => true,
         _ => false,
@@ -348,11 +342,7 @@ fn events(file: &C3dFile<'_>, trial: &Trial, warnings: &mut Vec<Warning>) -> Vec
     let stated = file
         .count("EVENT", "USED")
         .or_else(|| (!labels.is_empty()).then_some(labels.len()));
-    let times = event_times(
-        &values,
-        file.dims("EVENT", "TIMES").unwrap_or(&[]),
-        stated,
-    );
+    let times = event_times(&values, file.dims("EVENT", "TIMES").unwrap_or(&[]), stated);
     let used = stated.unwrap_or(times.len()).min(times.len());
     let half_frame = 0.5 * trial.frame_s;
     let describe = |i: usize, time: f64| {
@@ -411,7 +401,10 @@ fn events(file: &C3dFile<'_>, trial: &Trial, warnings: &mut Vec<Warning>) -> Vec
     let mut duplicates = Vec::new();
     for event in events {
         // Sorted by time: a duplicate is within half a frame of the last one of its kind.
-        let twin = unique.iter().rev().find(|e| e.side == event.side && e.kind == event.kind);
+        let twin = unique
+            .iter()
+            .rev()
+            .find(|e| e.side == event.side && e.kind == event.kind);
         match twin {
             Some(t) if event.time_s - t.time_s < half_frame => duplicates.push(event),
             _ => unique.push(event),
@@ -474,7 +467,11 @@ mod tests {
             ("General", "", None, None),
         ];
         for (label, context, side, kind) in cases {
-            assert_eq!(side_and_kind(label, context), (side, kind), "{label} {context}");
+            assert_eq!(
+                side_and_kind(label, context),
+                (side, kind),
+                "{label} {context}"
+            );
         }
     }
 }

@@ -321,9 +321,7 @@ impl<'a> C3dFile<'a> {
                     data_offset,
                 )
             })?;
-        let fits = frames
-            .checked_mul(frame_bytes)
-            .is_some_and(|n| n <= room);
+        let fits = frames.checked_mul(frame_bytes).is_some_and(|n| n <= room);
         if !fits {
             return Err(invalid(
                 format!("{frames} frames of {frame_bytes} bytes do not fit in the file"),
@@ -504,16 +502,14 @@ fn parse_parameters(
             .iter()
             .try_fold(element, |size: usize, &d| size.checked_mul(d))
             .and_then(|length| values_at.checked_add(length));
-        let data = end.and_then(|end| bytes.get(values_at..end)).ok_or_else(|| {
-            invalid(
-                format!(
-                    "the file ends inside {}:{}",
-                    excerpt(group),
-                    excerpt(&name)
-                ),
-                values_at,
-            )
-        })?;
+        let data = end
+            .and_then(|end| bytes.get(values_at..end))
+            .ok_or_else(|| {
+                invalid(
+                    format!("the file ends inside {}:{}", excerpt(group), excerpt(&name)),
+                    values_at,
+                )
+            })?;
         parameters.push(Parameter {
             group: group.clone(),
             name,

@@ -53,7 +53,11 @@ pub enum Value {
     ScalarI16(i16),
     ScalarF32(f32),
     /// Any type code, dimensions and data, as a test states them.
-    Raw { kind: i8, dims: Vec<u8>, data: Vec<u8> },
+    Raw {
+        kind: i8,
+        dims: Vec<u8>,
+        data: Vec<u8>,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -117,7 +121,13 @@ impl C3dSpec {
     /// Plug-in Gait style angles: hip and knee flexion of both sides plus one marker, from
     /// `(hip_left, knee_left, hip_right, knee_right)` per frame.
     pub fn angles(rate_hz: f32, rows: &[[f64; 4]]) -> C3dSpec {
-        let labels = ["LHipAngles", "LKneeAngles", "RHipAngles", "RKneeAngles", "LASI"];
+        let labels = [
+            "LHipAngles",
+            "LKneeAngles",
+            "RHipAngles",
+            "RKneeAngles",
+            "LASI",
+        ];
         C3dSpec {
             processor: Processor::Intel,
             rate_hz,
@@ -254,7 +264,10 @@ impl C3dSpec {
         word(2, &p.i16(points as i16));
         word(3, &p.i16(0));
         word(4, &p.i16(self.first_frame as i16));
-        word(5, &p.i16((self.first_frame as usize + frames).saturating_sub(1) as i16));
+        word(
+            5,
+            &p.i16((self.first_frame as usize + frames).saturating_sub(1) as i16),
+        );
         word(6, &p.i16(10));
         word(7, &p.f32(self.scale));
         word(9, &p.i16(data_block as i16));
@@ -271,7 +284,11 @@ impl C3dSpec {
                     for v in &sample[..3] {
                         data.extend(p.i16((v / self.scale).round() as i16));
                     }
-                    data.extend(p.i16(if sample[3] < 0.0 { -1 } else { sample[3] as i16 }));
+                    data.extend(p.i16(if sample[3] < 0.0 {
+                        -1
+                    } else {
+                        sample[3] as i16
+                    }));
                 }
             }
         }
