@@ -69,6 +69,9 @@ fn import_and_analyse(bytes: &[u8]) {
             for event in &recording.events {
                 assert!(event.time_s.is_finite());
             }
+            for warning in &recording.warnings {
+                assert!(!warning.message.contains('\u{1b}'), "{}", warning.message);
+            }
             if let Ok(analysis) = gait::analyze(&recording, &AnalysisOptions::default()) {
                 serde_json::to_string(&analysis).unwrap();
             }
@@ -265,6 +268,39 @@ proptest! {
         }
         if let Some(cut) = cut {
             bytes.truncate(cut % (bytes.len() + 1));
+        }
+        import_and_analyse(&bytes);
+    }
+}
+
+/// The real files of tests/fixtures/recordings/real/c3d (several vendors and processors).
+fn real_files() -> &'static Vec<Vec<u8>> {
+    static FILES: OnceLock<Vec<Vec<u8>>> = OnceLock::new();
+    FILES.get_or_init(|| {
+        let dir = gait_support::fixture("real/c3d");
+        let mut paths: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "c3d"))
+            .collect();
+        paths.sort();
+        paths.iter().map(|p| std::fs::read(p).unwrap()).collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn a_real_file_with_its_header_or_parameters_changed_is_read_or_refused(
+        file: usize,
+        damage in prop::collection::vec((0usize..8192, any::<u8>()), 1..4),
+    ) {
+        let files = real_files();
+        let mut bytes = files[file % files.len()].clone();
+        for (at, value) in damage {
+            let at = at % bytes.len();
+            bytes[at] = value;
         }
         import_and_analyse(&bytes);
     }

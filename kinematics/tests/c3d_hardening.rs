@@ -373,3 +373,33 @@ fn names_from_the_file_are_quoted_as_short_escaped_excerpts() {
     assert!(message.contains("\\u{1b}[31mEVIL"), "{message}");
     assert!(!message.contains('\u{1b}'), "{message}");
 }
+
+#[test]
+fn labels_with_escape_codes_are_quoted_escaped_in_errors() {
+    let mut spec = walking();
+    spec.labels = [
+        "\u{1b}]0;owned\u{7}:LHipAngles",
+        "LKNE\u{1b}[2J",
+        "RHipAngles",
+        "RASI",
+        "LASI",
+    ]
+    .iter()
+    .map(|l| l.to_string())
+    .collect();
+    let err = import(&spec.build()).unwrap_err();
+    let ImportError::MissingChannels {
+        found,
+        unrecognised_columns,
+        ..
+    } = &err
+    else {
+        panic!("{err}");
+    };
+    assert_eq!(found, &["hip_flexion_left", "hip_flexion_right"]);
+    assert!(
+        unrecognised_columns.contains(&"\"LKNE\\u{1b}[2J\"".to_string()),
+        "{unrecognised_columns:?}"
+    );
+    assert!(!err.to_string().contains('\u{1b}'), "{err}");
+}

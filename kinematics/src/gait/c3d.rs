@@ -73,13 +73,13 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
             .mapping
             .iter()
             .zip(&mapped)
-            .map(|((_, channel), &p)| (layout.labels[p].trim().to_string(), *channel))
+            .map(|((_, channel), &p)| (column_name(&layout.labels[p]), *channel))
             .collect(),
         ..options.clone()
     };
     let naming: HashMap<String, Channel> = angle_channels
         .iter()
-        .map(|(&p, &channel)| (layout.labels[p].trim().to_string(), channel))
+        .map(|(&p, &channel)| (column_name(&layout.labels[p]), channel))
         .collect();
     let raw = RawTable {
         format: Format::C3d,
@@ -110,6 +110,19 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
         },
         other => other,
     })
+}
+
+/// A point's label as its column is named (and as messages quote it): as the file writes it,
+/// or as a short escaped excerpt when it holds control characters or is long, so that no
+/// message echoes a terminal escape sequence from a file.
+fn column_name(label: &str) -> String {
+    let label = label.trim();
+    let plain = label.chars().count() <= 64 && !label.chars().any(|c| c.is_control());
+    if plain {
+        label.to_string()
+    } else {
+        excerpt(label)
+    }
 }
 
 /// A label without the subject prefix Vicon adds (`Patient01:LKneeAngles`).
@@ -187,7 +200,7 @@ fn listed_labels<'a>(labels: impl Iterator<Item = &'a str>) -> Vec<String> {
     let mut listed: Vec<String> = labels
         .iter()
         .take(MAX_LISTED_LABELS)
-        .map(|l| l.to_string())
+        .map(|l| column_name(l))
         .collect();
     if labels.len() > MAX_LISTED_LABELS {
         listed.push(format!("... and {} more", labels.len() - MAX_LISTED_LABELS));
@@ -207,7 +220,7 @@ fn labels_not_read(layout: &PointLayout, selected: &[usize], unassigned: &[Strin
             .labels
             .iter()
             .enumerate()
-            .filter(|(p, label)| !read[*p] || unassigned.iter().any(|u| u == label.trim()))
+            .filter(|(p, label)| !read[*p] || unassigned.iter().any(|u| *u == column_name(label)))
             .map(|(_, label)| label.as_str()),
     )
 }
@@ -246,7 +259,7 @@ fn read_points(
     }
     let mut columns = Vec::with_capacity(selected.len());
     for &p in selected {
-        let label = layout.labels[p].trim().to_string();
+        let label = column_name(&layout.labels[p]);
         let mut values = Vec::with_capacity(end - first);
         for frame in first..end {
             let at = || Position::Sample {
