@@ -22,7 +22,7 @@
 //! `Foot Strike`), or from the label alone (`LHS`, `RTO`: Qualisys). Events outside the
 //! trial's frames (half a frame of tolerance) and duplicates are left out with a warning.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 use super::assemble::{self, RawColumn, RawTable, angle_units_word};
@@ -138,7 +138,8 @@ fn point_units_are_angles(file: &C3dFile<'_>) -> Option<super::recording::AngleU
 
 /// The points that are joint angles and the channel each one is, by its label.
 fn angle_points(file: &C3dFile<'_>, layout: &PointLayout) -> HashMap<usize, Channel> {
-    let listed = |name: &str| -> Vec<String> {
+    // Sets: a file may list as many names as it has bytes, and each label is looked up.
+    let listed = |name: &str| -> HashSet<String> {
         file.strings("POINT", name)
             .unwrap_or_default()
             .iter()
@@ -146,7 +147,7 @@ fn angle_points(file: &C3dFile<'_>, layout: &PointLayout) -> HashMap<usize, Chan
             .collect()
     };
     let angles = listed("ANGLES");
-    let not_angles: Vec<String> = ["MARKERS", "FORCES", "MOMENTS", "POWERS", "SCALARS"]
+    let not_angles: HashSet<String> = ["MARKERS", "FORCES", "MOMENTS", "POWERS", "SCALARS"]
         .iter()
         .flat_map(|name| listed(name))
         .collect();
@@ -171,21 +172,22 @@ fn angle_points(file: &C3dFile<'_>, layout: &PointLayout) -> HashMap<usize, Chan
 /// The point each of the caller's mapping keys names, in the mapping's order: by the label
 /// as the file writes it or without its subject prefix, case-insensitively.
 fn mapped_points(layout: &PointLayout, options: &ImportOptions) -> Result<Vec<usize>, ImportError> {
+    let mut by_label = HashMap::new();
+    let mut by_bare_label = HashMap::new();
+    for (p, label) in layout.labels.iter().enumerate().rev() {
+        // Reversed: the first point of a label is the one kept.
+        by_label.insert(label.trim().to_lowercase(), p);
+        by_bare_label.insert(bare_label(label).to_lowercase(), p);
+    }
     options
         .mapping
         .iter()
         .map(|(key, _)| {
             let key = key.trim();
-            layout
-                .labels
-                .iter()
-                .position(|l| l.trim().eq_ignore_ascii_case(key))
-                .or_else(|| {
-                    layout
-                        .labels
-                        .iter()
-                        .position(|l| bare_label(l).eq_ignore_ascii_case(bare_label(key)))
-                })
+            by_label
+                .get(&key.to_lowercase())
+                .or_else(|| by_bare_label.get(&bare_label(key).to_lowercase()))
+                .copied()
                 .ok_or_else(|| ImportError::MappedColumnNotFound {
                     column: key.to_string(),
                     available: listed_labels(layout.labels.iter().map(String::as_str)),
