@@ -151,6 +151,10 @@ fn count_name() -> impl Strategy<Value = (&'static str, &'static str)> {
         ("EVENT", "CONTEXTS"),
         ("POINT", "LABELS"),
         ("POINT", "ANGLE_UNITS"),
+        ("POINT", "ANGLES"),
+        ("POINT", "UNITS"),
+        ("TRIAL", "ACTUAL_START_FIELD"),
+        ("TRIAL", "ACTUAL_END_FIELD"),
     ])
 }
 

@@ -403,3 +403,22 @@ fn labels_with_escape_codes_are_quoted_escaped_in_errors() {
     );
     assert!(!err.to_string().contains('\u{1b}'), "{err}");
 }
+
+#[test]
+fn trials_beyond_65535_frames_take_their_length_from_the_trial_group() {
+    // 16-bit frame counts wrap: Vicon states the frames of long trials in TRIAL, in 32 bits.
+    let frames = 70_000usize;
+    let rows = walking_rows(RATE, frames as f64 / RATE, STRIDE);
+    let mut spec = C3dSpec::angles(RATE as f32, &rows);
+    spec.scale = 0.01;
+    let words = |v: usize| Value::I16(vec![(v & 0xFFFF) as u16 as i16, (v >> 16) as i16]);
+    spec.extra.extend([
+        param("POINT", "FRAMES", Value::ScalarI16(-1)),
+        param("TRIAL", "ACTUAL_START_FIELD", words(1)),
+        param("TRIAL", "ACTUAL_END_FIELD", words(frames)),
+    ]);
+    let recording = import(&spec.build()).unwrap();
+    assert_eq!(recording.times_s.len(), frames);
+    let knee = recording.channel(Side::Left, Joint::Knee).unwrap();
+    assert!((knee[frames - 1] - rows[frames - 1][1]).abs() < 0.006);
+}

@@ -294,10 +294,19 @@ impl<'a> C3dFile<'a> {
             .and_then(|v| v.first().copied())
             .unwrap_or(h.frame_rate as f64);
         let header_frames = (h.last_frame as usize + 1).saturating_sub(h.first_frame as usize);
-        let frames = self
+        let mut frames = self
             .count("POINT", "FRAMES")
             .filter(|&f| f > 0)
             .unwrap_or(header_frames);
+        let mut first_frame = h.first_frame.max(1) as usize;
+        // Beyond 65,535 frames the 16-bit header and POINT:FRAMES cannot say how many there
+        // are: Vicon states the trial's first and last frames in 32 bits in the TRIAL group.
+        if let Some((first, last)) = self.trial_frames()
+            && (last - first >= u16::MAX as usize || last > u16::MAX as usize)
+        {
+            frames = last - first + 1;
+            first_frame = first.max(1);
+        }
         if frames > MAX_SAMPLES {
             return Err(ImportError::TooManySamples {
                 limit: MAX_SAMPLES,
@@ -331,13 +340,25 @@ impl<'a> C3dFile<'a> {
         Ok(PointLayout {
             labels,
             frames,
-            first_frame: h.first_frame.max(1) as usize,
+            first_frame,
             rate_hz,
             float,
             scale: scale.abs(),
             data_offset,
             frame_bytes,
         })
+    }
+
+    /// `TRIAL:ACTUAL_START_FIELD` and `ACTUAL_END_FIELD`: two 16-bit words each (low, high),
+    /// when both are there and the end is not before the start.
+    fn trial_frames(&self) -> Option<(usize, usize)> {
+        let field = |name: &str| {
+            let words = self.numbers("TRIAL", name)?;
+            let word = |i: usize| words.get(i).map(|&w| w as i16 as u16 as usize);
+            Some(word(0)? | (word(1).unwrap_or(0) << 16))
+        };
+        let (first, last) = (field("ACTUAL_START_FIELD")?, field("ACTUAL_END_FIELD")?);
+        (first >= 1 && last >= first).then_some((first, last))
     }
 
     /// The first component of a point at a frame, or None when the file marks it invalid
