@@ -100,6 +100,12 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
 
         let analysis = gait::analyze(&recording, &AnalysisOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cadence = truth["cadence_steps_per_min"].as_f64().unwrap();
+        assert!(
+            (analysis.cadence_steps_per_min - cadence).abs() < 1e-6 * cadence,
+            "{name}: cadence {} vs {cadence}",
+            analysis.cadence_steps_per_min
+        );
         for (side_name, strikes) in truth["foot_strikes"].as_object().unwrap() {
             let want = f64s(strikes);
             let side = side(side_name);

@@ -12,7 +12,8 @@
 //! count and offset is checked against the file's real size first), or make it slow
 //! (parameters are indexed once by `GROUP:NAME`; the record walk only moves forward). A record
 //! offset that points at no record, as in some SGI files whose writer swapped its bytes, is
-//! replaced by the record's own end.
+//! replaced by the record's own end. Trials beyond 65,535 frames, which the 16-bit header
+//! cannot count, take their frames from `TRIAL:ACTUAL_START_FIELD` / `ACTUAL_END_FIELD`.
 
 use std::collections::HashMap;
 
