@@ -34,6 +34,10 @@ pub enum WarningCode {
     UnitsOverridden,
     /// The knee sign convention of OpenSim coordinates, read off the data: which was chosen.
     KneeSignChosen,
+    /// C3D events whose time lies outside the trial's frames: left out.
+    EventsOutsideTrial,
+    /// C3D events given twice (same side and kind, less than half a frame apart): one kept.
+    DuplicateEvents,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
