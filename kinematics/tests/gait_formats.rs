@@ -58,17 +58,17 @@ fn winter_recording_imports_with_explicit_mapping_and_gives_one_cycle() {
     let recording = gait::import(&bytes, &options).unwrap();
     assert_eq!(recording.samples(), 106);
     assert!(
-        (recording.sample_rate_hz - 70.0).abs() < 1.0,
+        (recording.sample_rate_hz() - 70.0).abs() < 1.0,
         "{}",
-        recording.sample_rate_hz
+        recording.sample_rate_hz()
     );
     // The `_deg` suffix states the units; the raw and frame columns are reported as unused.
     assert!(!has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert!(has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::IgnoredColumns
     ));
     let knee = recording.channel(Side::Right, Joint::Knee).unwrap();
@@ -122,11 +122,11 @@ fn datalog_style_text_with_header_rate_units_and_decimal_commas() {
         text.push_str(&row.replace('.', ","));
     }
     let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
-    assert_eq!(recording.sample_rate_hz, 100.0);
+    assert_eq!(recording.sample_rate_hz(), 100.0);
     assert_eq!(recording.samples(), 2000);
-    assert_eq!(recording.times_s[150], 1.5);
+    assert_eq!(recording.times_s()[150], 1.5);
     assert!(!has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert_close(
@@ -156,7 +156,7 @@ fn semicolon_csv_with_time_column_in_radians_is_converted() {
         text.push_str(&row.replace('.', ","));
     }
     let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
-    assert!((recording.sample_rate_hz - 200.0).abs() < 1e-6);
+    assert!((recording.sample_rate_hz() - 200.0).abs() < 1e-6);
     assert_close(
         recording.channel(Side::Left, Joint::Hip).unwrap(),
         &s.hip_left,
@@ -183,7 +183,7 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
     }
     let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
     let warning = recording
-        .warnings
+        .warnings()
         .iter()
         .find(|w| w.code == WarningCode::UnitsAssumedDegrees)
         .expect("a warning that degrees were assumed");
@@ -200,14 +200,14 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
     };
     let recording = gait::import(text.as_bytes(), &stated).unwrap();
     assert!(has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::SampleRateMismatch
     ));
     assert!(!has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
-    assert!((recording.sample_rate_hz - 100.0).abs() < 1e-6);
+    assert!((recording.sample_rate_hz() - 100.0).abs() < 1e-6);
 }
 
 #[test]
@@ -232,7 +232,7 @@ fn explicit_mapping_and_caller_rate_for_unnamed_columns() {
         ..ImportOptions::default()
     };
     let recording = gait::import(text.as_bytes(), &options).unwrap();
-    assert_eq!(recording.channels.len(), 2);
+    assert_eq!(recording.channels().len(), 2);
     assert_close(
         recording.channel(Side::Left, Joint::Knee).unwrap(),
         &s.knee_left,
@@ -282,9 +282,9 @@ fn opensim_mot_in_degrees_and_radians_with_knee_sign_flipped() {
             Format::Mot
         );
         let recording = gait::import(text.as_bytes(), &options).unwrap();
-        assert_eq!(recording.format, Format::Mot);
+        assert_eq!(recording.format(), Format::Mot);
         assert!(!has_warning(
-            &recording.warnings,
+            &recording.warnings(),
             WarningCode::UnitsAssumedDegrees
         ));
         assert_close(
@@ -398,15 +398,15 @@ fn c3d_angle_points_rate_and_foot_strike_events() {
         Format::C3d
     );
     let recording = gait::import(&bytes, &ImportOptions::default()).unwrap();
-    assert_eq!(recording.format, Format::C3d);
-    assert_eq!(recording.sample_rate_hz, 100.0);
+    assert_eq!(recording.format(), Format::C3d);
+    assert_eq!(recording.sample_rate_hz(), 100.0);
     assert_eq!(
-        recording.channels.len(),
+        recording.channels().len(),
         4,
         "LASI is a marker, not an angle"
     );
     assert!(!has_warning(
-        &recording.warnings,
+        &recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert_close(
@@ -414,10 +414,10 @@ fn c3d_angle_points_rate_and_foot_strike_events() {
         &s.hip_right,
         1e-4,
     );
-    assert_eq!(recording.events.len(), events.len());
+    assert_eq!(recording.events().len(), events.len());
     assert!(
         recording
-            .events
+            .events()
             .iter()
             .any(|e| e.kind == EventKind::FootOff)
     );

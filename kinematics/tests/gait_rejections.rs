@@ -194,12 +194,12 @@ fn a_time_column_in_milliseconds_is_named_as_the_likely_cause() {
     // The import already warned, with the same fix.
     assert!(
         recording
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.code == gait::WarningCode::ImplausibleSampleRate
                 && w.message.contains("`time (ms)`")),
         "{:?}",
-        recording.warnings
+        recording.warnings()
     );
 }
 

@@ -150,6 +150,14 @@ pub enum ImportError {
     /// `offset`: where in the file, in bytes from its start (0-based).
     #[error("not a readable C3D file: {reason} (at byte offset {offset})")]
     InvalidC3d { reason: String, offset: usize },
+    /// A recording built in code ([`Recording::new`](super::Recording::new)) with a channel
+    /// that has not one value per sample time.
+    #[error("channel {channel} has {values} values for {samples} sample times")]
+    ChannelLengthMismatch {
+        channel: String,
+        values: usize,
+        samples: usize,
+    },
 }
 
 /// `found hip_flexion_left; add knee_flexion_left`, `found none of hip_flexion_left, ...`.

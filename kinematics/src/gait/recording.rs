@@ -102,30 +102,42 @@ pub struct ChannelSource {
     pub units_in_file: AngleUnits,
 }
 
-/// An imported recording: every channel has one value per entry of `times_s`.
+/// An imported recording: every channel has one value per entry of `times_s`, the times are
+/// finite and strictly increasing, the rate is positive and finite, and the angles are finite
+/// degrees within plus or minus 180. The fields are private so that nothing outside the crate
+/// can break that: a recording is built only by an import or by [`Recording::new`], which
+/// check it, and read through the accessors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     /// The format that was actually read (never `Auto`).
-    pub format: Format,
-    /// Nominal rate: the stated one, or the inverse of the median time step.
-    pub sample_rate_hz: f64,
+    pub(crate) format: Format,
+    /// Nominal rate: the stated one, or the inverse of the mean time step.
+    pub(crate) sample_rate_hz: f64,
     /// Seconds, strictly increasing.
-    pub times_s: Vec<f64>,
-    pub time_source: TimeSource,
-    /// Degrees, flexion (dorsiflexion) positive.
-    pub channels: BTreeMap<Channel, Vec<f64>>,
-    pub sources: Vec<ChannelSource>,
-    pub events: Vec<GaitEvent>,
-    pub warnings: Vec<Warning>,
+    pub(crate) times_s: Vec<f64>,
+    pub(crate) time_source: TimeSource,
+    /// Degrees, flexion (dorsiflexion) positive; each as long as `times_s`.
+    pub(crate) channels: BTreeMap<Channel, Vec<f64>>,
+    pub(crate) sources: Vec<ChannelSource>,
+    pub(crate) events: Vec<GaitEvent>,
+    pub(crate) warnings: Vec<Warning>,
 }
 
 impl Recording {
     /// A recording built in code rather than read from a file (a reference cycle, a test, a
-    /// benchmark). The same validation as an import applies.
+    /// benchmark). The same validation as an import applies, and every channel must have one
+    /// value per sample time (refused as `channel_length_mismatch`, naming the channel).
     pub fn new(
         times_s: Vec<f64>,
         channels: BTreeMap<Channel, Vec<f64>>,
     ) -> Result<Recording, ImportError> {
+        if let Some((channel, values)) = channels.iter().find(|(_, v)| v.len() != times_s.len()) {
+            return Err(ImportError::ChannelLengthMismatch {
+                channel: channel.name(),
+                values: values.len(),
+                samples: times_s.len(),
+            });
+        }
         let columns = channels
             .into_iter()
             .map(|(channel, values)| super::assemble::RawColumn {
@@ -148,6 +160,45 @@ impl Recording {
             warnings: Vec::new(),
         };
         super::assemble::assemble(raw, &ImportOptions::default(), &super::assemble::recognise)
+    }
+
+    /// The format that was actually read (never `Auto`; `Csv` for [`Recording::new`]).
+    pub fn format(&self) -> Format {
+        self.format
+    }
+
+    /// Nominal rate: the stated one, or the inverse of the mean time step.
+    pub fn sample_rate_hz(&self) -> f64 {
+        self.sample_rate_hz
+    }
+
+    /// Sample times in seconds, strictly increasing.
+    pub fn times_s(&self) -> &[f64] {
+        &self.times_s
+    }
+
+    pub fn time_source(&self) -> &TimeSource {
+        &self.time_source
+    }
+
+    /// Every channel, in degrees, flexion (dorsiflexion) positive; one value per sample.
+    pub fn channels(&self) -> &BTreeMap<Channel, Vec<f64>> {
+        &self.channels
+    }
+
+    /// Where each channel came from in the file.
+    pub fn sources(&self) -> &[ChannelSource] {
+        &self.sources
+    }
+
+    /// The file's gait events (C3D `EVENT` group); none for text files.
+    pub fn events(&self) -> &[GaitEvent] {
+        &self.events
+    }
+
+    /// What the import noticed.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
     }
 
     pub fn samples(&self) -> usize {
