@@ -9,10 +9,11 @@ use serde::Serialize;
 use super::channel::{Channel, Joint};
 use super::cycles::{self, Cycle, rms_difference};
 use super::detect;
-use super::error::AnalysisError;
+use super::error::{AnalysisError, seconds};
 use super::normalise::CycleCurve;
 use super::recording::{EventKind, Recording};
 use super::validate;
+use super::walking;
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 
@@ -195,7 +196,18 @@ pub fn analyze(
         warnings: Vec::new(),
     };
     let mut failures = Vec::new();
+    let mut still_sides = Vec::new();
     for &side in &sides_present {
+        // A side whose hip and knee barely move over the whole recording is not walking,
+        // whatever the heel strikes say (its mean cycle cannot move more than that).
+        let whole = |joint| recording.channel(side, joint).and_then(walking::range_of);
+        if let Some(still) =
+            walking::still_side(side, whole(Joint::Hip), whole(Joint::Knee), "the recording")
+        {
+            failures.push(format!("{side} side: not walking ({still})"));
+            still_sides.push(still);
+            continue;
+        }
         let (source, strikes) = match heel_strikes_for(recording, side, given.get(side)) {
             Ok(found) => found,
             Err(reason) => {
@@ -203,18 +215,42 @@ pub fn analyze(
                 continue;
             }
         };
+        let strikes = merge_duplicates(side, source, strikes, recording, &mut warnings);
+        refuse_short_cycles(side, source, &strikes)?;
         let channels: Vec<(Channel, &[f64])> = recording
             .channels
             .iter()
             .filter(|(c, _)| c.side == side)
             .map(|(c, v)| (*c, v.as_slice()))
             .collect();
-        let result = cycles::side_cycles(
+        let result = match cycles::side_cycles(
             &strikes,
             &recording.times_s,
             recording.sample_rate_hz,
             &channels,
-        );
+        ) {
+            Ok(result) => result,
+            Err(reason) => {
+                failures.push(format!("{side} side: {reason}"));
+                continue;
+            }
+        };
+        let mean_range = |joint| {
+            result
+                .mean
+                .get(&Channel::new(joint, side))
+                .map(|c| c.range())
+        };
+        if let Some(still) = walking::still_side(
+            side,
+            mean_range(Joint::Hip),
+            mean_range(Joint::Knee),
+            "the mean cycle",
+        ) {
+            failures.push(format!("{side} side: not walking ({still})"));
+            still_sides.push(still);
+            continue;
+        }
         if result.skipped_pairs > 0 {
             warnings.push(Warning::new(
                 WarningCode::IgnoredEvents,
@@ -280,6 +316,9 @@ pub fn analyze(
         })
         .collect();
     if durations.is_empty() {
+        if !still_sides.is_empty() && still_sides.len() == failures.len() {
+            return Err(AnalysisError::NotWalking { sides: still_sides });
+        }
         let mut reason = if failures.is_empty() {
             "the recording has no channels".to_string()
         } else {
@@ -386,19 +425,117 @@ fn given_heel_strikes(
     for side in [Side::Left, Side::Right] {
         let strikes = given.get_mut(side);
         strikes.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        if let Some(w) = strikes.windows(2).find(|w| w[0].0 == w[1].0) {
+        if let Some(w) = strikes.windows(2).find(|w| w[1].0 - w[0].0 < MIN_CYCLE_S) {
+            let reason = if w[0].0 == w[1].0 {
+                format!(
+                    "the same {side} heel strike as event {} (given twice)",
+                    w[0].1
+                )
+            } else {
+                format!(
+                    "{} after the {side} heel strike of event {}: no gait cycle is shorter than \
+                     {MIN_CYCLE_S} s (a walking one lasts {} to {} s)",
+                    seconds(w[1].0 - w[0].0),
+                    w[0].1,
+                    PLAUSIBLE_CYCLE_S.0,
+                    PLAUSIBLE_CYCLE_S.1
+                )
+            };
             return Err(AnalysisError::InvalidEvent {
                 event: w[1].1,
                 time_s: w[1].0,
-                reason: format!(
-                    "the same {side} heel strike as event {} (given twice)",
-                    w[0].1
-                ),
+                reason,
             });
         }
         *times.get_mut(side) = strikes.iter().map(|s| s.0).collect();
     }
     Ok(times)
+}
+
+/// No gait cycle is shorter than this, a quarter of the shortest walking cycle (below): two
+/// heel strikes of one foot closer than that are one strike marked twice, or a mistake, and the
+/// cycle between them has next to no samples to normalise.
+const MIN_CYCLE_S: f64 = 0.1;
+
+/// Heel strikes in time order, those within half a sample interval of the previous one merged
+/// into it (a file that marks one strike twice), with a warning naming them. The caller's are
+/// already checked (`given_heel_strikes` refuses any closer than [`MIN_CYCLE_S`]).
+fn merge_duplicates(
+    side: Side,
+    source: CycleSource,
+    mut strikes: Vec<f64>,
+    recording: &Recording,
+    warnings: &mut Vec<Warning>,
+) -> Vec<f64> {
+    strikes.sort_by(f64::total_cmp);
+    let tolerance = 0.5 / recording.sample_rate_hz;
+    let mut merged: Vec<f64> = Vec::with_capacity(strikes.len());
+    let mut dropped: Vec<f64> = Vec::new();
+    for t in strikes {
+        match merged.last() {
+            Some(&previous) if t - previous <= tolerance => dropped.push(t),
+            _ => merged.push(t),
+        }
+    }
+    if !dropped.is_empty() {
+        const SHOWN: usize = 5;
+        let mut list: Vec<String> = dropped.iter().take(SHOWN).map(|t| format!("{t}")).collect();
+        if dropped.len() > SHOWN {
+            list.push(format!("{} more", dropped.len() - SHOWN));
+        }
+        warnings.push(Warning::new(
+            WarningCode::DuplicateEvents,
+            format!(
+                "{side} side: {} of {} within half a sample interval ({}) of the one before, \
+                 taken as the same heel strike and left out: {} s",
+                super::warning::counted(dropped.len(), "heel strike", "heel strikes"),
+                source_name(source),
+                seconds(tolerance),
+                list.join(", ")
+            ),
+        ));
+    }
+    merged
+}
+
+/// Refuses a side whose heel strikes (after merging duplicates) leave a cycle shorter than
+/// [`MIN_CYCLE_S`]: its cadence and curves would be meaningless, and cannot be left out
+/// quietly when it is one of two cycles.
+fn refuse_short_cycles(
+    side: Side,
+    source: CycleSource,
+    strikes: &[f64],
+) -> Result<(), AnalysisError> {
+    let Some(w) = strikes.windows(2).find(|w| w[1] - w[0] < MIN_CYCLE_S) else {
+        return Ok(());
+    };
+    let remedy = match source {
+        CycleSource::Given => "check the given heel strikes",
+        CycleSource::FileEvents => {
+            "two of the file's foot-strike events mark the same heel strike, or one is wrong: \
+             give the heel strikes instead (heel_strikes; --events on the command line)"
+        }
+        CycleSource::Detected => {
+            "the detection went wrong: give the heel strikes (heel_strikes; --events on the \
+             command line)"
+        }
+    };
+    Err(AnalysisError::CycleTooShort {
+        side,
+        start_s: w[0],
+        end_s: w[1],
+        duration_s: w[1] - w[0],
+        min_s: MIN_CYCLE_S,
+        reason: remedy.into(),
+    })
+}
+
+fn source_name(source: CycleSource) -> &'static str {
+    match source {
+        CycleSource::Given => "the given heel strikes",
+        CycleSource::FileEvents => "the file's foot-strike events",
+        CycleSource::Detected => "the detected heel strikes",
+    }
 }
 
 /// Cycles of a walk last 0.4 to 4 s (cadence 30 to 300 steps per minute); outside that, the
@@ -429,11 +566,7 @@ fn implausible_cycles(side: Side, source: CycleSource, cycles: &[Cycle]) -> Opti
     if odd.len() > SHOWN {
         list.push_str(&format!(" and {} more", odd.len() - SHOWN));
     }
-    let source = match source {
-        CycleSource::Given => "the given heel strikes",
-        CycleSource::FileEvents => "the file's foot-strike events",
-        CycleSource::Detected => "the detected heel strikes",
-    };
+    let source = source_name(source);
     Some(Warning::new(
         WarningCode::ImplausibleCycleDuration,
         format!(

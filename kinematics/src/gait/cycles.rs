@@ -69,7 +69,7 @@ pub(crate) fn side_cycles(
     times: &[f64],
     rate_hz: f64,
     channels: &[(Channel, &[f64])],
-) -> SideCycles {
+) -> Result<SideCycles, String> {
     let pairs: Vec<(f64, f64)> = heel_strikes.windows(2).map(|w| (w[0], w[1])).collect();
     let typical = median(&pairs.iter().map(|(a, b)| b - a).collect::<Vec<_>>());
     let (pairs, skipped): (Vec<_>, Vec<_>) = pairs
@@ -84,19 +84,25 @@ pub(crate) fn side_cycles(
             excluded: gap_inside(times, rate_hz, start_s, end_s),
         })
         .collect();
+    // The heel strikes reaching here are in order, inside the recording and apart, so every
+    // cycle normalises; should one not, the side is refused rather than given a made-up curve.
     let curves: BTreeMap<Channel, Vec<CycleCurve>> = channels
         .iter()
         .map(|&(channel, values)| {
             let curves = cycles
                 .iter()
                 .map(|c| {
-                    normalise_cycle(times, values, c.start_s, c.end_s)
-                        .unwrap_or(CycleCurve([0.0; CYCLE_POINTS]))
+                    normalise_cycle(times, values, c.start_s, c.end_s).ok_or_else(|| {
+                        format!(
+                            "the cycle from {} to {} s cannot be normalised",
+                            c.start_s, c.end_s
+                        )
+                    })
                 })
-                .collect();
-            (channel, curves)
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok((channel, curves))
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     flag_outliers(&mut cycles, &curves);
     let mut mean = BTreeMap::new();
     let mut sd = BTreeMap::new();
@@ -112,13 +118,13 @@ pub(crate) fn side_cycles(
             sd.insert(channel, s);
         }
     }
-    SideCycles {
+    Ok(SideCycles {
         cycles,
         curves,
         mean,
         sd,
         skipped_pairs: skipped.len(),
-    }
+    })
 }
 
 fn gap_inside(times: &[f64], rate_hz: f64, start_s: f64, end_s: f64) -> Option<Exclusion> {
@@ -143,21 +149,18 @@ fn flag_outliers(cycles: &mut [Cycle], curves: &BTreeMap<Channel, Vec<CycleCurve
     }
     let durations: Vec<f64> = candidates.iter().map(|&i| cycles[i].duration_s).collect();
     let typical = median(&durations);
-    let mut flags: Vec<(usize, Exclusion)> = Vec::new();
+    let mut flags: Vec<Option<Exclusion>> = vec![None; cycles.len()];
     for &i in &candidates {
         let d = cycles[i].duration_s;
         if (d - typical).abs() > DURATION_TOLERANCE * typical {
-            flags.push((
-                i,
-                Exclusion {
-                    code: ExclusionCode::Duration,
-                    reason: format!(
-                        "lasts {d:.3} s, {:.0} % from the median {typical:.3} s (limit {:.0} %)",
-                        100.0 * (d - typical).abs() / typical,
-                        100.0 * DURATION_TOLERANCE
-                    ),
-                },
-            ));
+            flags[i] = Some(Exclusion {
+                code: ExclusionCode::Duration,
+                reason: format!(
+                    "lasts {d:.3} s, {:.0} % from the median {typical:.3} s (limit {:.0} %)",
+                    100.0 * (d - typical).abs() / typical,
+                    100.0 * DURATION_TOLERANCE
+                ),
+            });
         }
     }
     for (channel, curves) in curves {
@@ -168,22 +171,21 @@ fn flag_outliers(cycles: &mut [Cycle], curves: &BTreeMap<Channel, Vec<CycleCurve
             .collect();
         let limit = SHAPE_FLOOR_DEG.max(SHAPE_FACTOR * median(&distances));
         for (&i, &d) in candidates.iter().zip(&distances) {
-            if d > limit && !flags.iter().any(|(f, _)| *f == i) {
-                flags.push((
-                    i,
-                    Exclusion {
-                        code: ExclusionCode::Shape,
-                        reason: format!(
-                            "{channel} differs from the median cycle by {d:.1} degrees RMS \
-                             (limit {limit:.1})"
-                        ),
-                    },
-                ));
+            if d > limit && flags[i].is_none() {
+                flags[i] = Some(Exclusion {
+                    code: ExclusionCode::Shape,
+                    reason: format!(
+                        "{channel} differs from the median cycle by {d:.1} degrees RMS \
+                         (limit {limit:.1})"
+                    ),
+                });
             }
         }
     }
-    for (i, exclusion) in flags {
-        cycles[i].excluded = Some(exclusion);
+    for (cycle, flag) in cycles.iter_mut().zip(flags) {
+        if flag.is_some() {
+            cycle.excluded = flag;
+        }
     }
 }
 

@@ -27,6 +27,8 @@
 //! cycle wrong, at 3 to 5 Hz the strides themselves were wrong (2.6 s for 0.9 s), with no sign
 //! of failure.
 
+use std::collections::BTreeSet;
+
 use super::error::{seconds, significant};
 
 /// Heel contact follows the knee's terminal-swing minimum by this fraction of the cycle.
@@ -103,7 +105,17 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
             significant(rate_hz)
         ));
     }
-    let factor = ((rate_hz / DECIMATED_RATE_HZ).floor() as usize).max(1);
+    // The recording must last a stride before any lag arithmetic (a rate of 1e300 with a
+    // handful of samples would overflow it).
+    if !rate_hz.is_finite() || duration_s.is_nan() || duration_s < MIN_PERIOD_S {
+        return Err(too_short(duration_s));
+    }
+    // Decimated to at most 50 Hz, so at most 125 lags are tried whatever the rate: the cost
+    // is one pass over the decimated samples per lag, linear in the recording's length.
+    let factor = ((rate_hz / DECIMATED_RATE_HZ)
+        .ceil()
+        .min(values.len() as f64) as usize)
+        .max(1);
     let dt = factor as f64 / rate_hz;
     let mut x: Vec<f64> = values
         .chunks(factor)
@@ -111,17 +123,15 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
         .collect();
     detrend(&mut x);
     let n = x.len();
-    let min_lag = (MIN_PERIOD_S / dt).ceil() as usize;
-    let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor() as usize;
-    if max_lag < min_lag + 2 {
-        return Err(format!(
-            "the recording lasts {}, too short to show a stride of {MIN_PERIOD_S} to \
-             {MAX_PERIOD_S} s",
-            seconds(duration_s)
-        ));
+    let min_lag = (MIN_PERIOD_S / dt).ceil();
+    let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor();
+    if max_lag.is_nan() || max_lag < min_lag + 2.0 {
+        return Err(too_short(duration_s));
     }
+    let (min_lag, max_lag) = (min_lag as usize, max_lag as usize);
+    let sums = PrefixSums::new(&x);
     let r: Vec<f64> = (min_lag - 1..=max_lag + 1)
-        .map(|lag| correlation(&x[..n - lag], &x[lag..]))
+        .map(|lag| sums.correlation(&x, lag))
         .collect();
     let peaks: Vec<usize> = (1..r.len() - 1)
         .filter(|&i| r[i] > r[i - 1] && r[i] >= r[i + 1])
@@ -161,20 +171,50 @@ fn detrend(x: &mut [f64]) {
     }
 }
 
-/// Pearson correlation of two equally long slices (0 when either is constant).
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (&x, &y) in a.iter().zip(b) {
-        sa += x;
-        sb += y;
-        saa += x * x;
-        sbb += y * y;
-        sab += x * y;
+fn too_short(duration_s: f64) -> String {
+    format!(
+        "the recording lasts {}, too short to show a stride of {MIN_PERIOD_S} to {MAX_PERIOD_S} s",
+        seconds(duration_s)
+    )
+}
+
+/// Running sums of a series and of its squares, so the Pearson correlation of the series with
+/// itself shifted by a lag costs one pass of products instead of five sums.
+struct PrefixSums {
+    sum: Vec<f64>,
+    squares: Vec<f64>,
+}
+
+impl PrefixSums {
+    fn new(x: &[f64]) -> PrefixSums {
+        let mut sum = Vec::with_capacity(x.len() + 1);
+        let mut squares = Vec::with_capacity(x.len() + 1);
+        let (mut s, mut q) = (0.0, 0.0);
+        sum.push(s);
+        squares.push(q);
+        for v in x {
+            s += v;
+            q += v * v;
+            sum.push(s);
+            squares.push(q);
+        }
+        PrefixSums { sum, squares }
     }
-    let cov = sab - sa * sb / n;
-    let var = (saa - sa * sa / n) * (sbb - sb * sb / n);
-    if var > 0.0 { cov / var.sqrt() } else { 0.0 }
+
+    /// Pearson correlation of `x[..n - lag]` with `x[lag..]` (0 when either is constant).
+    fn correlation(&self, x: &[f64], lag: usize) -> f64 {
+        let n = x.len();
+        let m = (n - lag) as f64;
+        let (sa, saa) = (self.sum[n - lag], self.squares[n - lag]);
+        let (sb, sbb) = (
+            self.sum[n] - self.sum[lag],
+            self.squares[n] - self.squares[lag],
+        );
+        let sab: f64 = x[..n - lag].iter().zip(&x[lag..]).map(|(a, b)| a * b).sum();
+        let cov = sab - sa * sb / m;
+        let var = (saa - sa * sa / m) * (sbb - sb * sb / m);
+        if var > 0.0 { cov / var.sqrt() } else { 0.0 }
+    }
 }
 
 /// Offset (in samples, within -0.5..0.5) of the vertex of the parabola through three points.
@@ -217,16 +257,19 @@ fn swing_peaks(times: &[f64], smooth: &[f64], period_s: f64) -> Vec<usize> {
         .filter(|&i| smooth[i] > smooth[i - 1] && smooth[i] >= smooth[i + 1])
         .collect();
     candidates.sort_by(|&a, &b| smooth[b].total_cmp(&smooth[a]));
-    let mut peaks: Vec<usize> = Vec::new();
+    // Greedy from the highest: a candidate is kept when it is far enough from its nearest kept
+    // neighbours in time (the kept ones are far enough from each other, so those two are the
+    // only ones to check), found in an ordered set: O(c log c) for c candidates.
+    let mut kept: BTreeSet<usize> = BTreeSet::new();
+    let far = |p: usize, i: usize| (times[p] - times[i]).abs() >= 0.6 * period_s;
     for i in candidates {
-        if peaks
-            .iter()
-            .all(|&p| (times[p] - times[i]).abs() >= 0.6 * period_s)
-        {
-            peaks.push(i);
+        let before = kept.range(..i).next_back().is_none_or(|&p| far(p, i));
+        let after = kept.range(i..).next().is_none_or(|&p| far(p, i));
+        if before && after {
+            kept.insert(i);
         }
     }
-    peaks.sort_unstable();
+    let peaks: Vec<usize> = kept.into_iter().collect();
     let prominence = |p: usize| {
         let lo = times.partition_point(|&t| t < times[p] - 0.5 * period_s);
         let hi = times.partition_point(|&t| t <= times[p] + 0.5 * period_s);

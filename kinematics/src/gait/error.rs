@@ -158,6 +158,14 @@ pub enum ImportError {
         values: usize,
         samples: usize,
     },
+    /// A sample time beyond plus or minus `limit_s` seconds, where durations lose their
+    /// precision or overflow.
+    #[error("{at}: time {time_s} s is beyond plus or minus {limit_s} s")]
+    TimeOutOfRange {
+        at: Position,
+        time_s: f64,
+        limit_s: f64,
+    },
 }
 
 /// `found hip_flexion_left; add knee_flexion_left`, `found none of hip_flexion_left, ...`.
@@ -193,6 +201,33 @@ pub enum AnalysisError {
     /// 1-based places in the caller's list.
     #[error("none of the given heel strikes applies: {reason}")]
     NoApplicableEvent { events: Vec<usize>, reason: String },
+    /// Every analysable side moves its hip and knee less than walking does (a standing or
+    /// calibration trial): `sides` holds the ranges found, per side.
+    #[error(
+        "not walking: {}; a walking leg moves its hip at least {} or its knee at least {} \
+         degrees (even a stiff-knee gait keeps 15 to 20 degrees at the knee): this looks like a \
+         standing or calibration trial",
+        sides.iter().map(|s| s.to_string()).collect::<Vec<_>>().join("; "),
+        super::walking::MIN_WALKING_HIP_RANGE_DEG,
+        super::walking::MIN_WALKING_KNEE_RANGE_DEG
+    )]
+    NotWalking {
+        sides: Vec<super::walking::StillSide>,
+    },
+    /// Two heel strikes of a side (the file's events, or detected ones) closer than any gait
+    /// cycle lasts: the cycle between them would have no length to normalise.
+    #[error(
+        "{side} side: the cycle from {start_s:.3} to {end_s:.3} s lasts {duration_s:.3} s, \
+         shorter than the {min_s} s any gait cycle lasts: {reason}"
+    )]
+    CycleTooShort {
+        side: crate::mechanism::Side,
+        start_s: f64,
+        end_s: f64,
+        duration_s: f64,
+        min_s: f64,
+        reason: String,
+    },
 }
 
 /// A duration for a message: three significant digits, in exponent form when far from the

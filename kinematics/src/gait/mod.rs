@@ -19,6 +19,7 @@
 //!   there, accuracy measured in `tests/gait_detection.rs` and `docs/gait.md`).
 //! - [`normalise`]: one cycle resampled at 101 points.
 //! - `cycles`: a side's cycles, outliers with their reason, mean and SD.
+//! - `walking`: a side whose hip and knee barely move is not walking (thresholds there).
 //! - `analysis`: cadence, durations, range of motion, symmetry: the [`GaitAnalysis`].
 //!
 //! Shared: `recording` (the [`Recording`] and the import options), `error` (the errors and
@@ -42,6 +43,7 @@ mod recording;
 mod table;
 mod text;
 mod validate;
+mod walking;
 mod warning;
 
 pub use analysis::{
@@ -58,6 +60,7 @@ pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, Recording, TimeSource,
 };
+pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, StillSide};
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.

@@ -126,7 +126,8 @@ pub struct Recording {
 impl Recording {
     /// A recording built in code rather than read from a file (a reference cycle, a test, a
     /// benchmark). The same validation as an import applies, and every channel must have one
-    /// value per sample time (refused as `channel_length_mismatch`, naming the channel).
+    /// finite value per sample time (refused as `channel_length_mismatch` or `not_finite`,
+    /// naming the channel).
     pub fn new(
         times_s: Vec<f64>,
         channels: BTreeMap<Channel, Vec<f64>>,
@@ -137,6 +138,17 @@ impl Recording {
                 values: values.len(),
                 samples: times_s.len(),
             });
+        }
+        for (channel, values) in &channels {
+            if let Some(sample) = values.iter().position(|v| !v.is_finite()) {
+                return Err(ImportError::NotFinite {
+                    at: super::error::Position::Sample {
+                        channel: channel.name(),
+                        sample,
+                    },
+                    text: format!("{}", values[sample]),
+                });
+            }
         }
         let columns = channels
             .into_iter()

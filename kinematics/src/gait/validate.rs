@@ -12,10 +12,31 @@ const GAP_FACTOR: f64 = 1.5;
 /// 25 to 100. Outside this window the rate is more likely a typo.
 const PLAUSIBLE_RATE_HZ: (f64, f64) = (20.0, 10_000.0);
 
+/// Sample times beyond this many seconds either way are refused: a Unix time stamp is 1.7e9 s,
+/// and beyond 1e15 s the differences of times (durations, rates) could overflow or lose the
+/// millisecond.
+pub const MAX_ABS_TIME_S: f64 = 1e15;
+
+/// Every time finite, within [`MAX_ABS_TIME_S`], and after the one before.
 pub(crate) fn check_times_increase(
     times: &[f64],
     position: impl Fn(usize) -> Position,
 ) -> Result<(), ImportError> {
+    if let Some(&first) = times.first()
+        && !first.is_finite()
+    {
+        return Err(ImportError::NotFinite {
+            at: position(0),
+            text: format!("{first}"),
+        });
+    }
+    if let Some(i) = times.iter().position(|t| t.abs() > MAX_ABS_TIME_S) {
+        return Err(ImportError::TimeOutOfRange {
+            at: position(i),
+            time_s: times[i],
+            limit_s: MAX_ABS_TIME_S,
+        });
+    }
     for (i, pair) in times.windows(2).enumerate() {
         if pair[1] <= pair[0] || !pair[1].is_finite() {
             return Err(ImportError::TimeNotIncreasing {

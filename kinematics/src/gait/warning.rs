@@ -30,6 +30,8 @@ pub enum WarningCode {
     SingleCycle,
     /// Cycles left out of the mean.
     OutlierCycles,
+    /// Heel strikes of the same foot within half a sample interval of each other, merged.
+    DuplicateEvents,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
