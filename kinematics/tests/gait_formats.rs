@@ -549,16 +549,16 @@ fn heel_strikes_of_which_none_applies_are_refused_not_replaced_by_detection() {
 #[test]
 fn implausible_cycle_durations_are_named() {
     let (_, recording) = left_only();
-    // 20 ms apart: a cadence of 6000 steps per minute.
-    let analysis = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 0.52)])).unwrap();
+    // 200 ms apart: a cadence of 600 steps per minute (under 0.1 s is refused outright).
+    let analysis = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 0.7)])).unwrap();
     let warning = analysis
         .warnings
         .iter()
         .find(|w| w.code == WarningCode::ImplausibleCycleDuration)
-        .expect("a warning about the 20 ms cycle");
+        .expect("a warning about the 200 ms cycle");
     assert_eq!(
         warning.message,
-        "left side: cycle 1 (0.500 to 0.520 s) lasts 0.020 s, outside the 0.4 to 4 s a walking \
+        "left side: cycle 1 (0.500 to 0.700 s) lasts 0.200 s, outside the 0.4 to 4 s a walking \
          cycle takes (cadence 30 to 300 steps/min): check the given heel strikes"
     );
     // Too long, as well; a plausible cycle gets no such warning.

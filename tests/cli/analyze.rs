@@ -182,14 +182,7 @@ fn heel_strikes_that_do_not_apply_or_repeat_are_refused_with_their_number() {
 fn dropped_and_implausible_heel_strikes_are_warned_about() {
     let path = left_only_csv("left_only_warnings.csv");
     let file = path.to_str().unwrap();
-    let out = exofit(&[
-        "analyze",
-        file,
-        "--units",
-        "deg",
-        "--events",
-        "0.5,0.52,R:3",
-    ]);
+    let out = exofit(&["analyze", file, "--units", "deg", "--events", "0.5,0.7,R:3"]);
     assert!(out.status.success(), "{out:?}");
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
@@ -197,7 +190,7 @@ fn dropped_and_implausible_heel_strikes_are_warned_about() {
         "{text}"
     );
     assert!(
-        text.contains("warning: left side: cycle 1 (0.500 to 0.520 s) lasts 0.020 s, outside"),
+        text.contains("warning: left side: cycle 1 (0.500 to 0.700 s) lasts 0.200 s, outside"),
         "{text}"
     );
 }

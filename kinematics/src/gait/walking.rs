@@ -4,9 +4,9 @@
 //! knee flexion channels moves less than the least that walking moves it.
 //!
 //! The thresholds, 10 degrees at the hip and at the knee, with the evidence:
-//! - Healthy walking: hip about 40 to 45 degrees of sagittal range, knee about 60 (Winter
-//!   2009, Table A.1, the fixture of our tests: 41 and 62 over its cycle; Perry and Burnfield
-//!   2010).
+//! - Healthy walking: hip about 40 to 45 degrees of sagittal range (relative to the pelvis),
+//!   knee about 60 (Perry and Burnfield 2010; Winter 2009's Table A.1, the fixture of our
+//!   tests: 29 at a trunk-referenced hip and 61 at the knee over its cycle).
 //! - The stiffest pathological gaits still move both well beyond 10: stiff-knee gait after a
 //!   stroke keeps 15 to 20 degrees or more at the knee (Kerrigan et al. 1991; Goldberg et al.
 //!   2003), crouch gait in cerebral palsy 20 to 40, Parkinson's disease about 30 at the hip and
