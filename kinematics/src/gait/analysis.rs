@@ -634,3 +634,79 @@ fn symmetry(mean_cycle: &BTreeMap<Channel, CycleCurve>) -> BTreeMap<Joint, Symme
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::recording::GaitEvent;
+
+    /// 12 s of a left knee and hip cycling every 1.1 s, with the given foot-strike events.
+    fn with_events(times: &[f64]) -> Recording {
+        let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+        let wave = |amplitude: f64| -> Vec<f64> {
+            t.iter()
+                .map(|t| amplitude * (std::f64::consts::TAU * t / 1.1).sin())
+                .collect()
+        };
+        let mut channels = BTreeMap::new();
+        channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0));
+        channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0));
+        let mut recording = Recording::new(t, channels).unwrap();
+        recording.events = times
+            .iter()
+            .map(|&time_s| GaitEvent {
+                side: Side::Left,
+                kind: EventKind::FootStrike,
+                time_s,
+            })
+            .collect();
+        recording
+    }
+
+    #[test]
+    fn a_file_event_marked_twice_is_merged_with_a_warning() {
+        // 2.2 s twice (and 1.1 s a thousandth of a sample later), out of order: three cycles.
+        let recording = with_events(&[2.2, 1.1, 3.3, 2.2, 1.100_000_01, 4.4]);
+        let analysis = analyze(&recording, &AnalysisOptions::default()).unwrap();
+        assert_eq!(analysis.cycle_source.left, Some(CycleSource::FileEvents));
+        assert_eq!(analysis.heel_strikes_s.left, vec![1.1, 2.2, 3.3, 4.4]);
+        let warning = analysis
+            .warnings
+            .iter()
+            .find(|w| w.code == WarningCode::DuplicateEvents)
+            .unwrap();
+        assert!(
+            warning.message.starts_with(
+                "left side: 2 heel strikes of the file's foot-strike events within half a \
+                 sample interval (0.005 s) of the one before"
+            ),
+            "{}",
+            warning.message
+        );
+        assert!((analysis.cadence_steps_per_min - 120.0 / 1.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn file_events_closer_than_any_cycle_are_refused() {
+        // Two frames apart: not one strike marked twice, not a cycle either.
+        let recording = with_events(&[1.1, 1.12, 2.2]);
+        let err = analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+        let AnalysisError::CycleTooShort {
+            side,
+            start_s,
+            end_s,
+            ..
+        } = &err
+        else {
+            panic!("{err:?}");
+        };
+        assert_eq!((*side, *start_s, *end_s), (Side::Left, 1.1, 1.12));
+        assert!(
+            err.to_string().starts_with(
+                "left side: the cycle from 1.100 to 1.120 s lasts 0.020 s, shorter than the 0.1 \
+                 s any gait cycle lasts: two of the file's foot-strike events"
+            ),
+            "{err}"
+        );
+    }
+}
