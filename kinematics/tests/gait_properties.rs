@@ -1,9 +1,15 @@
 //! Properties: time normalisation reproduces a periodic signal from its samples; no input
-//! makes an importer (or the analysis after it) panic.
+//! makes an importer (or the analysis after it) panic; an analysis holds only finite numbers.
 
 mod gait_support;
 
-use kinematics::gait::{self, AnalysisOptions, Format, ImportOptions, normalise_cycle};
+use std::collections::BTreeMap;
+
+use kinematics::gait::{
+    self, AnalysisOptions, Channel, Format, HeelStrike, ImportOptions, Joint, Recording,
+    normalise_cycle,
+};
+use kinematics::mechanism::Side;
 use proptest::prelude::*;
 
 /// A periodic signal: a mean plus up to four harmonics.
@@ -122,4 +128,155 @@ fn a_damaged_c3d_with_a_valid_structure_still_imports() {
     let bytes = gait_support::read_fixture("rejected/nan_in_c3d.c3d");
     let err = gait::import(&bytes, &ImportOptions::default()).unwrap_err();
     assert!(err.to_string().contains("RKneeAngles"), "{err}");
+}
+
+/// A channel of an arbitrary recording: a cycling signal (any period, amplitude, offset) with
+/// noise, or plain noise, kept inside plus or minus 180 degrees.
+fn channel_values(samples: usize, rate_hz: f64) -> impl Strategy<Value = Vec<f64>> {
+    (
+        0.1..5.0f64,
+        0.0..90.0f64,
+        -60.0..60.0f64,
+        0.0..20.0f64,
+        any::<u64>(),
+    )
+        .prop_map(move |(period_s, amplitude, offset, noise, seed)| {
+            let mut rng = gait_support::Rng::new(seed);
+            (0..samples)
+                .map(|i| {
+                    let t = i as f64 / rate_hz;
+                    let v = offset
+                        + amplitude * (std::f64::consts::TAU * t / period_s).sin()
+                        + noise * rng.normal();
+                    v.clamp(-180.0, 180.0)
+                })
+                .collect()
+        })
+}
+
+/// Times, the channels present (hip and knee of one side or both, sometimes a third channel
+/// or a lone one), their values.
+fn arbitrary_recording() -> impl Strategy<Value = (Vec<f64>, BTreeMap<Channel, Vec<f64>>)> {
+    let present = prop_oneof![
+        4 => prop::sample::select(vec![0b0011u8, 0b1100, 0b1111, 0b0111, 0b1101]),
+        1 => 1u8..16,
+    ];
+    let rate = prop_oneof![3 => 20.0..250.0f64, 1 => 0.5..2000.0f64];
+    (10usize..3000, rate, present).prop_flat_map(|(samples, rate_hz, present)| {
+        let channels: Vec<Channel> = [
+            (Joint::Hip, Side::Left),
+            (Joint::Knee, Side::Left),
+            (Joint::Hip, Side::Right),
+            (Joint::Knee, Side::Right),
+        ]
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| present & (1 << k) != 0)
+        .map(|(_, (joint, side))| Channel::new(joint, side))
+        .collect();
+        let values = prop::collection::vec(channel_values(samples, rate_hz), channels.len());
+        (Just(samples), Just(rate_hz), Just(channels), values).prop_map(
+            |(samples, rate_hz, channels, values)| {
+                let times = (0..samples).map(|i| i as f64 / rate_hz).collect();
+                (times, channels.into_iter().zip(values).collect())
+            },
+        )
+    })
+}
+
+/// Heel strikes anywhere in (and a little beyond) a recording of `duration_s`, for either
+/// side or none, some repeated exactly or a hair later.
+fn arbitrary_heel_strikes(duration_s: f64) -> impl Strategy<Value = Vec<HeelStrike>> {
+    let side = prop::sample::select(vec![None, Some(Side::Left), Some(Side::Right)]);
+    let fraction = prop_oneof![9 => 0.0..=1.0f64, 1 => -0.1..1.1f64];
+    let strike = (side, fraction).prop_map(move |(side, fraction)| HeelStrike {
+        side,
+        time_s: fraction * duration_s,
+    });
+    (
+        prop::collection::vec(strike, 0..16),
+        prop::collection::vec(
+            (0usize..16, prop::sample::select(vec![0.0, 1e-9, 1e-3])),
+            0..3,
+        ),
+    )
+        .prop_map(|(mut strikes, repeats)| {
+            for (r, later) in repeats {
+                if let Some(&s) = strikes.get(r) {
+                    strikes.push(HeelStrike {
+                        time_s: s.time_s + later,
+                        ..s
+                    });
+                }
+            }
+            strikes
+        })
+}
+
+fn arbitrary_analysis_input() -> impl Strategy<Value = (Recording, Vec<HeelStrike>)> {
+    arbitrary_recording()
+        .prop_filter_map("not a recording", |(times, channels)| {
+            Recording::new(times, channels).ok()
+        })
+        .prop_flat_map(|recording| {
+            let duration_s = recording.duration_s();
+            let strikes = prop_oneof![
+                1 => Just(Vec::new()),
+                3 => arbitrary_heel_strikes(duration_s),
+            ];
+            (Just(recording), strikes)
+        })
+}
+
+/// Where a `null` may stand in a serialised analysis: a side without a source or durations,
+/// a cycle that is not excluded. Anywhere else it is a number serde could not write.
+fn null_allowed(path: &[String]) -> bool {
+    matches!(
+        path.first().map(String::as_str),
+        Some("cycle_source" | "cycle_duration_by_side_s")
+    ) && path.len() == 2
+        || path.last().map(String::as_str) == Some("excluded")
+}
+
+fn no_stray_null(value: &serde_json::Value, path: &mut Vec<String>) -> Result<(), String> {
+    match value {
+        serde_json::Value::Null if !null_allowed(path) => Err(path.join(".")),
+        serde_json::Value::Number(n) if !n.as_f64().is_some_and(f64::is_finite) => {
+            Err(path.join("."))
+        }
+        serde_json::Value::Array(items) => items.iter().enumerate().try_for_each(|(i, v)| {
+            path.push(i.to_string());
+            let r = no_stray_null(v, path);
+            path.pop();
+            r
+        }),
+        serde_json::Value::Object(map) => map.iter().try_for_each(|(k, v)| {
+            path.push(k.clone());
+            let r = no_stray_null(v, path);
+            path.pop();
+            r
+        }),
+        _ => Ok(()),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    /// The promise of `analyze`: an error, or an analysis in which every number is finite (so
+    /// JSON holds no `null` where a number belongs).
+    #[test]
+    fn an_analysis_holds_only_finite_numbers((recording, heel_strikes) in arbitrary_analysis_input()) {
+        let options = AnalysisOptions { heel_strikes };
+        if let Ok(analysis) = gait::analyze(&recording, &options) {
+            let json = serde_json::to_value(&analysis).unwrap();
+            prop_assert!(no_stray_null(&json, &mut Vec::new()).is_ok(),
+                "a null at {:?} in {}", no_stray_null(&json, &mut Vec::new()), json);
+            prop_assert!(analysis.cadence_steps_per_min.is_finite()
+                && analysis.cadence_steps_per_min > 0.0);
+            for curve in analysis.mean_cycle.values().chain(analysis.sd_cycle.values()) {
+                prop_assert!(curve.iter().all(|v| v.is_finite()));
+            }
+        }
+    }
 }

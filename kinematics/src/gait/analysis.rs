@@ -710,3 +710,59 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::gait::recording::GaitEvent;
+
+    proptest! {
+        /// Whatever foot-strike events a file holds (repeated, out of order, a hair apart), the
+        /// analysis errs or holds only finite figures.
+        #[test]
+        fn any_file_events_give_finite_figures_or_an_error(
+            times in prop::collection::vec(0.0..12.0f64, 0..12),
+            repeats in prop::collection::vec((0usize..12, prop::sample::select(vec![0.0, 1e-9, 0.004, 0.02])), 0..4),
+        ) {
+            let mut recording = tests_support::walk();
+            let mut all = times.clone();
+            for (r, later) in repeats {
+                if let Some(&t) = times.get(r) {
+                    all.push(t + later);
+                }
+            }
+            recording.events = all
+                .into_iter()
+                .map(|time_s| GaitEvent { side: Side::Left, kind: EventKind::FootStrike, time_s })
+                .collect();
+            if let Ok(a) = analyze(&recording, &AnalysisOptions::default()) {
+                prop_assert!(a.cadence_steps_per_min.is_finite());
+                prop_assert!(a.cycle_duration_s.mean > 0.0 && a.cycle_duration_s.sd.is_finite());
+                for curve in a.mean_cycle.values().chain(a.sd_cycle.values()) {
+                    prop_assert!(curve.iter().all(|v| v.is_finite()));
+                }
+                prop_assert!(a.range_of_motion_deg.values().all(|v| v.is_finite()));
+            }
+        }
+    }
+
+    mod tests_support {
+        use super::*;
+
+        /// 12 s of a left hip and knee cycling every 1.1 s at 100 Hz.
+        pub fn walk() -> Recording {
+            let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+            let wave = |amplitude: f64| -> Vec<f64> {
+                t.iter()
+                    .map(|t| amplitude * (std::f64::consts::TAU * t / 1.1).sin())
+                    .collect()
+            };
+            let mut channels = BTreeMap::new();
+            channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0));
+            channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0));
+            Recording::new(t, channels).unwrap()
+        }
+    }
+}
