@@ -1,30 +1,83 @@
 //! Importing and analysing a 10-minute, 1 kHz, 4-channel goniometer recording (CSV with a time
-//! column, 600,000 rows, about 24 MB): the goal is under 200 ms.
+//! column, 600,000 rows, about 24 MB): the goal is under 200 ms. Then the largest
+//! recording the limits accept, 2,000,000 samples, at 1 kHz (33 minutes), at 50 Hz (11 hours:
+//! the most autocorrelation lags per sample) and at 100 kHz (20 s), each 4 channels: import
+//! and analysis must stay well under a second per million samples.
 //!
 //! `cargo bench -p kinematics --bench gait`
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::gait::{self, AnalysisOptions, ImportOptions};
+use std::collections::BTreeMap;
+
+use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions, Joint, Recording};
+use kinematics::mechanism::Side;
 
 #[path = "../tests/gait_support/mod.rs"]
 mod gait_support;
 
-fn ten_minutes_at_1khz() -> String {
+/// Both legs walking Winter's stride with noise and drift; `trend_deg_per_min` of linear drift
+/// (none for hours-long recordings, whose angles it would carry beyond 180 degrees).
+fn walk(rate_hz: f64, duration_s: f64, trend_deg_per_min: f64) -> gait_support::Synthetic {
     let variation = gait_support::Variation {
-        rate_hz: 1000.0,
-        duration_s: 600.0,
+        rate_hz,
+        duration_s,
         stride_s: 1.1,
         stride_jitter: 0.03,
         amplitude: 1.0,
         amplitude_wobble: 0.1,
         noise_deg: 0.5,
         drift_deg: 2.0,
-        trend_deg_per_min: 0.5,
+        trend_deg_per_min,
         stance_fraction: 0.6,
     };
-    gait_support::to_csv(&gait_support::synthetic(variation, 1))
+    gait_support::synthetic(variation, 1)
+}
+
+fn ten_minutes_at_1khz() -> String {
+    gait_support::to_csv(&walk(1000.0, 600.0, 0.5))
+}
+
+/// 2,000,000 samples (the most a recording may have) of both legs at `rate_hz`.
+fn two_million_samples(rate_hz: f64) -> Recording {
+    let s = walk(rate_hz, gait::MAX_SAMPLES as f64 / rate_hz, 0.0);
+    assert_eq!(s.times.len(), gait::MAX_SAMPLES);
+    let mut channels = BTreeMap::new();
+    for (joint, side, values) in [
+        (Joint::Hip, Side::Left, &s.hip_left),
+        (Joint::Knee, Side::Left, &s.knee_left),
+        (Joint::Hip, Side::Right, &s.hip_right),
+        (Joint::Knee, Side::Right, &s.knee_right),
+    ] {
+        channels.insert(Channel::new(joint, side), values.clone());
+    }
+    Recording::new(s.times, channels).unwrap()
+}
+
+fn the_largest_recordings(c: &mut Criterion) {
+    let mut group = c.benchmark_group("gait_2m");
+    group.sample_size(10);
+    let csv = gait_support::to_csv(&walk(1000.0, gait::MAX_SAMPLES as f64 / 1000.0, 0.0));
+    let options = ImportOptions {
+        units: Some(gait::AngleUnits::Degrees),
+        ..ImportOptions::default()
+    };
+    group.bench_function("import_2m_rows_4_channels_csv", |b| {
+        b.iter(|| gait::import(black_box(csv.as_bytes()), &options).unwrap())
+    });
+    drop(csv);
+    for (name, rate_hz) in [
+        ("analyse_2m_samples_1khz", 1000.0),
+        ("analyse_2m_samples_50hz", 50.0),
+        ("analyse_2m_samples_100khz", 100_000.0),
+    ] {
+        let recording = two_million_samples(rate_hz);
+        group.bench_function(name, |b| {
+            b.iter(|| gait::analyze(black_box(&recording), &AnalysisOptions::default()).unwrap())
+        });
+    }
+    group.finish();
 }
 
 fn import_and_analyse(c: &mut Criterion) {
@@ -51,5 +104,5 @@ fn import_and_analyse(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, import_and_analyse);
+criterion_group!(benches, import_and_analyse, the_largest_recordings);
 criterion_main!(benches);

@@ -204,3 +204,34 @@ fn recordings_built_in_code_must_fit_their_times() {
         ImportError::TimeOutOfRange { .. }
     ));
 }
+
+#[test]
+fn the_standing_fixture_is_refused_as_not_walking_on_both_sides() {
+    // tests/fixtures/recordings/rejected/not_walking.csv (make_fixtures.py): 4 s of a sway of
+    // plus or minus 0.5 degrees on every channel.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/recordings/rejected/not_walking.csv");
+    let bytes = std::fs::read(path).unwrap();
+    let recording = gait::import(&bytes, &gait::ImportOptions::default()).unwrap();
+    let err = gait::analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+    let AnalysisError::NotWalking { sides } = &err else {
+        panic!("{err:?}");
+    };
+    assert_eq!(
+        sides.iter().map(|s| s.side).collect::<Vec<_>>(),
+        [Side::Left, Side::Right]
+    );
+    // 0.5 sin(2 pi t / 7) for t = 0 to 3.99 s: from its peak, 0.5 at 1.75 s, to its value at
+    // 3.99 s; each written to 3 decimals.
+    let want = 0.5 - 0.5 * (TAU * 3.99 / 7.0).sin();
+    for s in sides {
+        for range in [s.hip_range_deg.unwrap(), s.knee_range_deg.unwrap()] {
+            assert!((range - want).abs() <= 0.001, "{range} vs {want}");
+        }
+    }
+    assert!(
+        err.to_string()
+            .starts_with("not walking: left side: hip flexion 0.7, knee flexion 0.7 degrees"),
+        "{err}"
+    );
+}
