@@ -189,14 +189,18 @@ fn flag_outliers(cycles: &mut [Cycle], curves: &BTreeMap<Channel, Vec<CycleCurve
     }
 }
 
+/// The median at each point. The curves are transposed into one column per point first: read
+/// point by point, thousands of curves would cost a cache miss per value.
 fn pointwise_median<'a>(curves: impl Iterator<Item = &'a CycleCurve>) -> CycleCurve {
-    let curves: Vec<&CycleCurve> = curves.collect();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); CYCLE_POINTS];
+    for curve in curves {
+        for (column, &v) in columns.iter_mut().zip(curve.iter()) {
+            column.push(v);
+        }
+    }
     let mut out = [0.0; CYCLE_POINTS];
-    let mut column = Vec::with_capacity(curves.len());
-    for (k, slot) in out.iter_mut().enumerate() {
-        column.clear();
-        column.extend(curves.iter().map(|c| c.0[k]));
-        *slot = median(&column);
+    for (slot, column) in out.iter_mut().zip(&columns) {
+        *slot = median(column);
     }
     CycleCurve(out)
 }
@@ -213,14 +217,25 @@ fn mean_and_sd(curves: &[&CycleCurve]) -> Option<(CycleCurve, CycleCurve)> {
         return None;
     }
     let n = curves.len() as f64;
+    // Curve by curve (each contiguous), not point by point across curves.
     let mut mean = [0.0; CYCLE_POINTS];
+    for curve in curves {
+        for (m, v) in mean.iter_mut().zip(curve.iter()) {
+            *m += v;
+        }
+    }
+    for m in &mut mean {
+        *m /= n;
+    }
     let mut sd = [0.0; CYCLE_POINTS];
-    for k in 0..CYCLE_POINTS {
-        let m = curves.iter().map(|c| c.0[k]).sum::<f64>() / n;
-        mean[k] = m;
-        if curves.len() > 1 {
-            let ss: f64 = curves.iter().map(|c| (c.0[k] - m).powi(2)).sum();
-            sd[k] = (ss / (n - 1.0)).sqrt();
+    if curves.len() > 1 {
+        for curve in curves {
+            for ((s, v), m) in sd.iter_mut().zip(curve.iter()).zip(&mean) {
+                *s += (v - m).powi(2);
+            }
+        }
+        for s in &mut sd {
+            *s = (*s / (n - 1.0)).sqrt();
         }
     }
     Some((CycleCurve(mean), CycleCurve(sd)))

@@ -2,12 +2,14 @@
 //!
 //! The method, in order:
 //! 1. **Stride period** T: the first strong peak of the autocorrelation of the (detrended,
-//!    decimated to about 50 Hz) knee curve at lags of 0.5 to 3 s: the first lag whose
-//!    correlation is within 80 % of the best, refined by a parabola.
+//!    decimated to at most 50 Hz) knee curve at lags of 0.5 to 3 s, over at most the central
+//!    10 minutes: the first lag whose correlation is within 80 % of the best, refined by a
+//!    parabola. The cost is bounded (125 lags over 30,000 samples) whatever the length.
 //! 2. **Smoothing**: a centred moving average of about 4 % of T, applied twice (zero phase).
 //! 3. **Swing peaks**: the largest knee flexion of each stride (about 70 % of the cycle),
-//!    found greedily from the highest local maximum down, at least 0.6 T apart, keeping those
-//!    at least half as prominent as the median.
+//!    found greedily from the highest local maximum down, at least 0.6 T apart (each checked
+//!    against its nearest kept neighbours in an ordered set: O(c log c)), keeping those at
+//!    least half as prominent as the median.
 //! 4. **Anchors**: after each swing peak the knee extends steeply to its terminal-swing
 //!    minimum. The instant it crosses halfway down (between the peak and the minimum within
 //!    0.38 T) is a landmark that noise and drift barely move, because the curve is steep there.
@@ -41,6 +43,8 @@ pub(crate) const MIN_DETECTION_RATE_HZ: f64 = 20.0;
 const MIN_PERIOD_S: f64 = 0.5;
 const MAX_PERIOD_S: f64 = 3.0;
 const DECIMATED_RATE_HZ: f64 = 50.0;
+/// The stride period is measured over at most this much of the recording, around its middle.
+const CORRELATION_WINDOW_S: f64 = 600.0;
 const MEAN_STRIDE_POINTS: usize = 200;
 
 /// Heel strikes from knee flexion (degrees) sampled at `times`; Err says why none were found.
@@ -117,7 +121,12 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
         .min(values.len() as f64) as usize)
         .max(1);
     let dt = factor as f64 / rate_hz;
-    let mut x: Vec<f64> = values
+    // At most the central 10 minutes: enough strides for the period, and a bounded cost
+    // (125 lags over 30,000 samples) however long the recording.
+    let window = ((CORRELATION_WINDOW_S / dt) as usize).saturating_mul(factor);
+    let skip = values.len().saturating_sub(window) / 2;
+    let central = &values[skip..values.len() - skip];
+    let mut x: Vec<f64> = central
         .chunks(factor)
         .map(|c| c.iter().sum::<f64>() / c.len() as f64)
         .collect();
@@ -332,17 +341,22 @@ fn heel_strike_phase(times: &[f64], smooth: &[f64], strides: &[(f64, f64)]) -> R
     Ok(phase)
 }
 
+/// The median (0 for none), by selection: linear time, as it runs per point of the cycle
+/// over every cycle.
 pub(crate) fn median(values: &[f64]) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let mid = sorted.len() / 2;
-    if !sorted.len().is_multiple_of(2) {
-        sorted[mid]
+    let odd = !values.len().is_multiple_of(2);
+    let mut values = values.to_vec();
+    let mid = values.len() / 2;
+    let (lower, &mut upper, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+    if odd {
+        upper
     } else {
-        0.5 * (sorted[mid - 1] + sorted[mid])
+        // The largest of the lower half is the other middle value.
+        let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + upper)
     }
 }
 
@@ -403,6 +417,15 @@ mod tests {
                 .contains("does not repeat with a stride of 0.5 to 3 s over the recording's 30 s"),
             "{reason}"
         );
+    }
+
+    #[test]
+    fn the_median_is_the_middle_value_or_the_mean_of_the_two() {
+        assert_eq!(median(&[]), 0.0);
+        assert_eq!(median(&[3.0]), 3.0);
+        assert_eq!(median(&[5.0, 1.0, 4.0]), 4.0);
+        assert_eq!(median(&[5.0, 1.0, 4.0, 2.0]), 3.0);
+        assert_eq!(median(&[2.0, 2.0, 9.0, -1.0, 7.0, 2.0]), 2.0);
     }
 
     #[test]
