@@ -64,11 +64,11 @@ fn winter_recording_imports_with_explicit_mapping_and_gives_one_cycle() {
     );
     // The `_deg` suffix states the units; the raw and frame columns are reported as unused.
     assert!(!has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert!(has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::IgnoredColumns
     ));
     let knee = recording.channel(Side::Right, Joint::Knee).unwrap();
@@ -126,7 +126,7 @@ fn datalog_style_text_with_header_rate_units_and_decimal_commas() {
     assert_eq!(recording.samples(), 2000);
     assert_eq!(recording.times_s()[150], 1.5);
     assert!(!has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert_close(
@@ -200,11 +200,11 @@ fn units_nobody_states_are_assumed_degrees_with_a_warning() {
     };
     let recording = gait::import(text.as_bytes(), &stated).unwrap();
     assert!(has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::SampleRateMismatch
     ));
     assert!(!has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert!((recording.sample_rate_hz() - 100.0).abs() < 1e-6);
@@ -284,7 +284,7 @@ fn opensim_mot_in_degrees_and_radians_with_knee_sign_flipped() {
         let recording = gait::import(text.as_bytes(), &options).unwrap();
         assert_eq!(recording.format(), Format::Mot);
         assert!(!has_warning(
-            &recording.warnings(),
+            recording.warnings(),
             WarningCode::UnitsAssumedDegrees
         ));
         assert_close(
@@ -406,7 +406,7 @@ fn c3d_angle_points_rate_and_foot_strike_events() {
         "LASI is a marker, not an angle"
     );
     assert!(!has_warning(
-        &recording.warnings(),
+        recording.warnings(),
         WarningCode::UnitsAssumedDegrees
     ));
     assert_close(
