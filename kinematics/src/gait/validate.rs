@@ -12,10 +12,11 @@ const GAP_FACTOR: f64 = 1.5;
 /// 25 to 100. Outside this window the rate is more likely a typo.
 const PLAUSIBLE_RATE_HZ: (f64, f64) = (20.0, 10_000.0);
 
-/// Sample times beyond this many seconds either way are refused: a Unix time stamp is 1.7e9 s,
-/// and beyond 1e15 s the differences of times (durations, rates) could overflow or lose the
-/// millisecond.
-pub const MAX_ABS_TIME_S: f64 = 1e15;
+/// Sample times beyond this many seconds either way are refused: no clock reads them, and
+/// within it durations, their squares (for the SD) and rates stay finite (near 1e308 the
+/// difference of two times overflows to infinity). A rate stated absurdly low (1e-30 Hz) still
+/// gets the analysis's message about it.
+pub(crate) const MAX_ABS_TIME_S: f64 = 1e100;
 
 /// Every time finite, within [`MAX_ABS_TIME_S`], and after the one before.
 pub(crate) fn check_times_increase(
