@@ -642,6 +642,11 @@ mod tests {
 
     /// 12 s of a left knee and hip cycling every 1.1 s, with the given foot-strike events.
     fn with_events(times: &[f64]) -> Recording {
+        with_events_and_amplitude(times, 1.0)
+    }
+
+    /// The same, hip and knee amplitudes scaled by `scale` (20 and 30 degrees at 1).
+    fn with_events_and_amplitude(times: &[f64], scale: f64) -> Recording {
         let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
         let wave = |amplitude: f64| -> Vec<f64> {
             t.iter()
@@ -649,8 +654,8 @@ mod tests {
                 .collect()
         };
         let mut channels = BTreeMap::new();
-        channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0));
-        channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0));
+        channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0 * scale));
+        channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0 * scale));
         let mut recording = Recording::new(t, channels).unwrap();
         recording.events = times
             .iter()
@@ -684,6 +689,19 @@ mod tests {
             warning.message
         );
         assert!((analysis.cadence_steps_per_min - 120.0 / 1.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_standing_trial_with_foot_strike_events_is_not_walking() {
+        // Plus or minus 0.2 and 0.3 degrees: ranges 0.4 and 0.6 (a hair under, sampled).
+        let recording = with_events_and_amplitude(&[1.1, 2.2, 3.3, 4.4], 0.01);
+        let err = analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+        let AnalysisError::NotWalking { sides } = &err else {
+            panic!("{err:?}");
+        };
+        assert_eq!(sides.len(), 1);
+        assert!((sides[0].hip_range_deg.unwrap() - 0.4).abs() < 0.001);
+        assert!((sides[0].knee_range_deg.unwrap() - 0.6).abs() < 0.001);
     }
 
     #[test]
