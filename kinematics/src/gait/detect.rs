@@ -406,6 +406,9 @@ mod tests {
         );
         let reason = failure(1e9, 600, 1.1);
         assert!(reason.contains("lasts 5.99e-7 s, too short"), "{reason}");
+        // A rate of 1e300 (the lag arithmetic once overflowed): refused, not a panic.
+        let reason = failure(1e300, 600, 1.1);
+        assert!(reason.contains("lasts 5.99e-298 s, too short"), "{reason}");
     }
 
     #[test]
