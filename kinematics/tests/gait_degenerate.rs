@@ -111,8 +111,8 @@ fn a_still_side_beside_a_walking_one_is_left_out_with_its_ranges() {
         .unwrap();
     assert_eq!(
         warning.message,
-        "right side: not walking (right side: hip flexion 0.3, knee flexion 0.2 degrees over \
-         the recording)"
+        "right side: not walking (hip flexion 0.3, knee flexion 0.2 degrees over the \
+         recording)"
     );
 }
 

@@ -204,7 +204,7 @@ pub fn analyze(
         if let Some(still) =
             walking::still_side(side, whole(Joint::Hip), whole(Joint::Knee), "the recording")
         {
-            failures.push(format!("{side} side: not walking ({still})"));
+            failures.push(format!("{side} side: not walking ({})", still.ranges()));
             still_sides.push(still);
             continue;
         }
@@ -247,7 +247,7 @@ pub fn analyze(
             mean_range(Joint::Knee),
             "the mean cycle",
         ) {
-            failures.push(format!("{side} side: not walking ({still})"));
+            failures.push(format!("{side} side: not walking ({})", still.ranges()));
             still_sides.push(still);
             continue;
         }

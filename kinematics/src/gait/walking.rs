@@ -39,19 +39,20 @@ pub struct StillSide {
     pub measured_over: String,
 }
 
-impl std::fmt::Display for StillSide {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl StillSide {
+    /// `hip flexion 0.4, knee flexion 0.5 degrees over the recording`.
+    pub fn ranges(&self) -> String {
         let ranges: Vec<String> = [("hip", self.hip_range_deg), ("knee", self.knee_range_deg)]
             .into_iter()
             .filter_map(|(joint, range)| range.map(|r| format!("{joint} flexion {r:.1}")))
             .collect();
-        write!(
-            f,
-            "{} side: {} degrees over {}",
-            self.side,
-            ranges.join(", "),
-            self.measured_over
-        )
+        format!("{} degrees over {}", ranges.join(", "), self.measured_over)
+    }
+}
+
+impl std::fmt::Display for StillSide {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} side: {}", self.side, self.ranges())
     }
 }
 
