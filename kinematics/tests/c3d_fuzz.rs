@@ -61,15 +61,15 @@ fn import_and_analyse(bytes: &[u8]) {
     };
     match gait::import(bytes, &options) {
         Ok(recording) => {
-            for values in recording.channels.values() {
-                assert_eq!(values.len(), recording.times_s.len());
+            for values in recording.channels().values() {
+                assert_eq!(values.len(), recording.times_s().len());
                 assert!(values.iter().all(|v| v.is_finite() && v.abs() <= 180.0));
             }
-            assert!(recording.times_s.windows(2).all(|w| w[1] > w[0]));
-            for event in &recording.events {
+            assert!(recording.times_s().windows(2).all(|w| w[1] > w[0]));
+            for event in recording.events() {
                 assert!(event.time_s.is_finite());
             }
-            for warning in &recording.warnings {
+            for warning in recording.warnings() {
                 assert!(!warning.message.contains('\u{1b}'), "{}", warning.message);
             }
             if let Ok(analysis) = gait::analyze(&recording, &AnalysisOptions::default()) {

@@ -31,7 +31,7 @@ fn import(bytes: &[u8]) -> Result<gait::Recording, ImportError> {
 }
 
 fn has_warning(recording: &gait::Recording, code: WarningCode) -> bool {
-    recording.warnings.iter().any(|w| w.code == code)
+    recording.warnings().iter().any(|w| w.code == code)
 }
 
 /// Left heel strikes of `walking()` inside its 6 s: 0, 1.1, ..., 5.5 s.
@@ -48,7 +48,7 @@ fn pairs(times: &[f64]) -> Vec<f32> {
 
 fn assert_left_strikes(recording: &gait::Recording, want: &[f64]) {
     let got: Vec<f64> = recording
-        .events
+        .events()
         .iter()
         .filter(|e| e.side == Side::Left && e.kind == EventKind::FootStrike)
         .map(|e| e.time_s)
@@ -66,7 +66,7 @@ fn a_built_file_is_a_real_c3d() {
     assert_eq!(c3d.points.labels.len(), 5);
     assert_eq!(c3d.points.frame_rate, RATE as f32);
     let recording = import(&bytes).unwrap();
-    assert_eq!(recording.times_s.len(), 600);
+    assert_eq!(recording.times_s().len(), 600);
     let rows = walking_rows(RATE, 6.0, STRIDE);
     let knee = recording.channel(Side::Right, Joint::Knee).unwrap();
     for (got, row) in knee.iter().zip(&rows) {
@@ -83,8 +83,8 @@ fn every_processor_type_gives_the_same_recording() {
             spec.processor = processor;
             spec.scale = scale;
             let recording = import(&spec.build()).unwrap();
-            for (channel, values) in &intel.channels {
-                let got = &recording.channels[channel];
+            for (channel, values) in intel.channels() {
+                let got = &recording.channels()[channel];
                 let tolerance = if scale > 0.0 { 0.006 } else { 1e-9 };
                 for (g, w) in got.iter().zip(values) {
                     assert!(
@@ -207,7 +207,7 @@ fn qualisys_event_labels_carry_their_side_and_kind() {
     assert_left_strikes(&recording, &strikes);
     let kinds = |side, kind| {
         recording
-            .events
+            .events()
             .iter()
             .filter(|e| e.side == side && e.kind == kind)
             .count()
@@ -265,20 +265,20 @@ fn markers_mapped_by_the_caller_are_read_as_written() {
     let rows = walking_rows(RATE, 6.0, STRIDE);
     let knee = recording.channel(Side::Left, Joint::Knee).unwrap();
     assert!((knee[10] - rows[10][1]).abs() < 1e-4);
-    assert_eq!(recording.channels.len(), 2);
+    assert_eq!(recording.channels().len(), 2);
 }
 
 #[test]
 fn points_in_angle_units_or_listed_as_angles_are_angles() {
     let mut spec = markers(&["L Hip", "L Knee", "R Hip", "R Knee"]);
     spec.extra = vec![param("POINT", "UNITS", chars(&["deg"]))];
-    assert_eq!(import(&spec.build()).unwrap().channels.len(), 4);
+    assert_eq!(import(&spec.build()).unwrap().channels().len(), 4);
 
     let mut spec = markers(&["LHip", "LKnee", "RHip", "RKnee"]);
     spec.extra
         .push(param("POINT", "ANGLES", chars(&["LHip", "LKnee"])));
     let recording = import(&spec.build()).unwrap();
-    assert_eq!(recording.channels.len(), 2);
+    assert_eq!(recording.channels().len(), 2);
     assert!(recording.channel(Side::Left, Joint::Knee).is_some());
 }
 
@@ -296,10 +296,10 @@ fn plug_in_gait_variant_suffixes_and_subject_prefixes_are_angles() {
     .map(|l| l.to_string())
     .collect();
     let recording = import(&spec.build()).unwrap();
-    assert_eq!(recording.channels.len(), 4);
+    assert_eq!(recording.channels().len(), 4);
     let column = |channel| {
         recording
-            .sources
+            .sources()
             .iter()
             .find(|s| s.channel == channel)
             .map(|s| s.column.clone())
@@ -353,7 +353,7 @@ fn many_labels_parameters_are_read_in_linear_time() {
             .push(param("POINT", &format!("LABELS{n}"), chars(&["X"])));
     }
     let recording = import(&spec.build()).unwrap();
-    assert_eq!(recording.channels.len(), 4);
+    assert_eq!(recording.channels().len(), 4);
 }
 
 #[test]
@@ -418,7 +418,7 @@ fn trials_beyond_65535_frames_take_their_length_from_the_trial_group() {
         param("TRIAL", "ACTUAL_END_FIELD", words(frames)),
     ]);
     let recording = import(&spec.build()).unwrap();
-    assert_eq!(recording.times_s.len(), frames);
+    assert_eq!(recording.times_s().len(), frames);
     let knee = recording.channel(Side::Left, Joint::Knee).unwrap();
     assert!((knee[frames - 1] - rows[frames - 1][1]).abs() < 0.006);
 }

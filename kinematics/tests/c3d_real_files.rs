@@ -63,22 +63,22 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
         };
         let recording =
             gait::import(&file(truth), &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(recording.format, Format::C3d, "{name}");
+        assert_eq!(recording.format(), Format::C3d, "{name}");
         assert_eq!(
-            recording.sample_rate_hz,
+            recording.sample_rate_hz(),
             truth["rate_hz"].as_f64().unwrap(),
             "{name}"
         );
         let kept = f64s(&truth["kept_frames"]);
         assert_eq!(
-            recording.times_s.len(),
+            recording.times_s().len(),
             (kept[1] - kept[0]) as usize,
             "{name}"
         );
         for (channel, label) in truth["angle_points"].as_object().unwrap() {
             let channel: Channel = channel.parse().unwrap();
             let source = recording
-                .sources
+                .sources()
                 .iter()
                 .find(|s| s.channel == channel)
                 .unwrap_or_else(|| panic!("{name}: no {channel}"));
@@ -93,7 +93,7 @@ fn angle_files_give_the_angles_frames_and_heel_strikes_other_readers_find() {
             );
         }
         assert_eq!(
-            recording.channels.len(),
+            recording.channels().len(),
             truth["angle_points"].as_object().unwrap().len(),
             "{name}: markers are not angles"
         );
@@ -235,7 +235,7 @@ fn the_subject_prefix_may_be_left_out_of_a_mapping_key() {
         };
         let recording = gait::import(&bytes, &options).unwrap();
         let source = recording
-            .sources
+            .sources()
             .iter()
             .find(|s| s.channel == Channel::new(Joint::Knee, Side::Right))
             .unwrap();

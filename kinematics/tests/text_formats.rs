@@ -32,7 +32,7 @@ fn phase(frame: usize) -> f64 {
 
 /// One place to read a recording's warnings.
 fn warnings(recording: &Recording) -> &[Warning] {
-    &recording.warnings
+    &recording.warnings()
 }
 
 fn warning(recording: &Recording, code: WarningCode) -> Option<&str> {
@@ -89,15 +89,15 @@ fn assert_cadence(recording: &Recording) {
 #[test]
 fn nexus_model_outputs_are_read_x_as_flexion_at_the_files_rate() {
     let recording = gait::import(&layout("nexus_export.csv"), &named("walk.csv")).unwrap();
-    assert_eq!(recording.channels.len(), 4);
+    assert_eq!(recording.channels().len(), 4);
     for side in [Side::Left, Side::Right] {
         for joint in [Joint::Hip, Joint::Knee] {
             assert_pattern(&recording, side, joint, 31, 1.0);
         }
     }
-    assert_eq!(recording.sample_rate_hz, 100.0);
+    assert_eq!(recording.sample_rate_hz(), 100.0);
     // Frame 31 is 0.3 s after frame 1.
-    assert!((recording.times_s[0] - 0.30).abs() < 1e-9);
+    assert!((recording.times_s()[0] - 0.30).abs() < 1e-9);
     assert_eq!(recording.samples(), 700);
     // The columns' own units line said degrees: nothing assumed.
     assert!(warning(&recording, WarningCode::UnitsAssumedDegrees).is_none());
@@ -132,11 +132,11 @@ fn the_nexus_tab_separated_txt_export_reads_the_same() {
     let txt = csv.replace(',', "\t");
     let from_csv = gait::import(csv.as_bytes(), &named("walk.csv")).unwrap();
     let from_txt = gait::import(txt.as_bytes(), &named("walk.txt")).unwrap();
-    assert_eq!(from_csv.channels, from_txt.channels);
+    assert_eq!(from_csv.channels(), from_txt.channels());
     // Sections parted by a line of separators rather than an empty one.
     let parted = csv.replace("\r\n\r\n", "\r\n,,,,,,,,\r\n");
     let from_parted = gait::import(parted.as_bytes(), &named("walk.csv")).unwrap();
-    assert_eq!(from_csv.channels, from_parted.channels);
+    assert_eq!(from_csv.channels(), from_parted.channels());
 }
 
 #[test]
@@ -210,7 +210,7 @@ fn a_units_line_under_plain_names_is_units_not_names() {
 #[test]
 fn opencap_rajagopal_knees_are_kept_positive_and_the_warning_says_so() {
     let recording = gait::import(&layout("opencap_rajagopal.mot"), &named("walk.mot")).unwrap();
-    assert_eq!(recording.format, Format::Mot);
+    assert_eq!(recording.format(), Format::Mot);
     assert_pattern(&recording, Side::Right, Joint::Knee, 1, 1.0);
     assert_pattern(&recording, Side::Left, Joint::Knee, 1, 1.0);
     let chosen = warning(&recording, WarningCode::KneeSignChosen).unwrap();
@@ -225,7 +225,7 @@ fn a_gait2392_result_saved_as_txt_is_read_as_opensim_radians_and_knee_sign() {
     assert_eq!(gait::resolve_format(&bytes, &named("ik.txt")), Format::Mot);
     assert_eq!(gait::resolve_format(&bytes, &named("ik.csv")), Format::Mot);
     let recording = gait::import(&bytes, &named("ik.txt")).unwrap();
-    assert_eq!(recording.format, Format::Mot);
+    assert_eq!(recording.format(), Format::Mot);
     assert_pattern(&recording, Side::Right, Joint::Knee, 1, 1.0);
     assert_pattern(&recording, Side::Left, Joint::Hip, 1, 1.0);
     let chosen = warning(&recording, WarningCode::KneeSignChosen).unwrap();
@@ -343,7 +343,7 @@ fn wide_exports_are_read_the_channel_limit_counts_channels_used() {
     for columns in [165, 274, 1000] {
         let text = wide_csv(columns, 400);
         let recording = gait::import(text.as_bytes(), &ImportOptions::default()).unwrap();
-        assert_eq!(recording.channels.len(), 2, "{columns}");
+        assert_eq!(recording.channels().len(), 2, "{columns}");
         assert_pattern(&recording, Side::Right, Joint::Knee, 1, 1.0);
         let ignored = warning(&recording, WarningCode::IgnoredColumns).unwrap();
         assert!(
@@ -431,8 +431,8 @@ fn a_utf8_or_utf16_byte_order_mark_does_not_hide_the_time_column() {
     let mut with_bom = vec![0xEF, 0xBB, 0xBF];
     with_bom.extend_from_slice(text.as_bytes());
     let utf8 = gait::import(&with_bom, &ImportOptions::default()).unwrap();
-    assert_eq!(utf8.time_source, plain.time_source);
-    assert_eq!(utf8.channels, plain.channels);
+    assert_eq!(utf8.time_source(), plain.time_source());
+    assert_eq!(utf8.channels(), plain.channels());
     for little_endian in [true, false] {
         let mut utf16 = if little_endian {
             vec![0xFF, 0xFE]
@@ -447,7 +447,7 @@ fn a_utf8_or_utf16_byte_order_mark_does_not_hide_the_time_column() {
             });
         }
         let decoded = gait::import(&utf16, &ImportOptions::default()).unwrap();
-        assert_eq!(decoded.channels, plain.channels);
+        assert_eq!(decoded.channels(), plain.channels());
     }
 }
 

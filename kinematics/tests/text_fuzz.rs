@@ -200,14 +200,14 @@ fn mutate(text: &str, mutation: &Mutation) -> Vec<u8> {
 fn check(bytes: &[u8], options: &ImportOptions) -> Result<(), TestCaseError> {
     match gait::import(bytes, options) {
         Ok(recording) => {
-            let rate = recording.sample_rate_hz;
+            let rate = recording.sample_rate_hz();
             prop_assert!(
                 (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&rate),
                 "rate {rate}"
             );
-            prop_assert!(recording.times_s.iter().all(|t| t.is_finite()));
-            prop_assert!(recording.times_s.windows(2).all(|w| w[1] > w[0]));
-            for values in recording.channels.values() {
+            prop_assert!(recording.times_s().iter().all(|t| t.is_finite()));
+            prop_assert!(recording.times_s().windows(2).all(|w| w[1] > w[0]));
+            for values in recording.channels().values() {
                 prop_assert_eq!(values.len(), recording.samples());
                 prop_assert!(values.iter().all(|v| v.is_finite() && v.abs() <= 180.0));
             }
@@ -259,7 +259,7 @@ fn options_for(kind: Kind) -> ImportOptions {
 fn the_unchanged_files_import() {
     for kind in [Kind::Csv, Kind::Mot, Kind::Nexus] {
         let recording = gait::import(valid(kind).as_bytes(), &options_for(kind)).unwrap();
-        assert_eq!(recording.channels.len(), 4, "{kind:?}");
+        assert_eq!(recording.channels().len(), 4, "{kind:?}");
         gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
     }
 }

@@ -9,10 +9,11 @@ use serde::Serialize;
 use super::channel::{Channel, Joint};
 use super::cycles::{self, Cycle, rms_difference};
 use super::detect;
-use super::error::AnalysisError;
+use super::error::{AnalysisError, seconds};
 use super::normalise::CycleCurve;
 use super::recording::{EventKind, Recording};
 use super::validate;
+use super::walking;
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 
@@ -195,7 +196,18 @@ pub fn analyze(
         warnings: Vec::new(),
     };
     let mut failures = Vec::new();
+    let mut still_sides = Vec::new();
     for &side in &sides_present {
+        // A side whose hip and knee barely move over the whole recording is not walking,
+        // whatever the heel strikes say (its mean cycle cannot move more than that).
+        let whole = |joint| recording.channel(side, joint).and_then(walking::range_of);
+        if let Some(still) =
+            walking::still_side(side, whole(Joint::Hip), whole(Joint::Knee), "the recording")
+        {
+            failures.push(format!("{side} side: not walking ({})", still.ranges()));
+            still_sides.push(still);
+            continue;
+        }
         let (source, strikes) = match heel_strikes_for(recording, side, given.get(side)) {
             Ok(found) => found,
             Err(reason) => {
@@ -203,18 +215,42 @@ pub fn analyze(
                 continue;
             }
         };
+        let strikes = merge_duplicates(side, source, strikes, recording, &mut warnings);
+        refuse_short_cycles(side, source, &strikes)?;
         let channels: Vec<(Channel, &[f64])> = recording
             .channels
             .iter()
             .filter(|(c, _)| c.side == side)
             .map(|(c, v)| (*c, v.as_slice()))
             .collect();
-        let result = cycles::side_cycles(
+        let result = match cycles::side_cycles(
             &strikes,
             &recording.times_s,
             recording.sample_rate_hz,
             &channels,
-        );
+        ) {
+            Ok(result) => result,
+            Err(reason) => {
+                failures.push(format!("{side} side: {reason}"));
+                continue;
+            }
+        };
+        let mean_range = |joint| {
+            result
+                .mean
+                .get(&Channel::new(joint, side))
+                .map(|c| c.range())
+        };
+        if let Some(still) = walking::still_side(
+            side,
+            mean_range(Joint::Hip),
+            mean_range(Joint::Knee),
+            "the mean cycle",
+        ) {
+            failures.push(format!("{side} side: not walking ({})", still.ranges()));
+            still_sides.push(still);
+            continue;
+        }
         if result.skipped_pairs > 0 {
             warnings.push(Warning::new(
                 WarningCode::IgnoredEvents,
@@ -280,6 +316,9 @@ pub fn analyze(
         })
         .collect();
     if durations.is_empty() {
+        if !still_sides.is_empty() && still_sides.len() == failures.len() {
+            return Err(AnalysisError::NotWalking { sides: still_sides });
+        }
         let mut reason = if failures.is_empty() {
             "the recording has no channels".to_string()
         } else {
@@ -386,19 +425,117 @@ fn given_heel_strikes(
     for side in [Side::Left, Side::Right] {
         let strikes = given.get_mut(side);
         strikes.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        if let Some(w) = strikes.windows(2).find(|w| w[0].0 == w[1].0) {
+        if let Some(w) = strikes.windows(2).find(|w| w[1].0 - w[0].0 < MIN_CYCLE_S) {
+            let reason = if w[0].0 == w[1].0 {
+                format!(
+                    "the same {side} heel strike as event {} (given twice)",
+                    w[0].1
+                )
+            } else {
+                format!(
+                    "{} after the {side} heel strike of event {}: no gait cycle is shorter than \
+                     {MIN_CYCLE_S} s (a walking one lasts {} to {} s)",
+                    seconds(w[1].0 - w[0].0),
+                    w[0].1,
+                    PLAUSIBLE_CYCLE_S.0,
+                    PLAUSIBLE_CYCLE_S.1
+                )
+            };
             return Err(AnalysisError::InvalidEvent {
                 event: w[1].1,
                 time_s: w[1].0,
-                reason: format!(
-                    "the same {side} heel strike as event {} (given twice)",
-                    w[0].1
-                ),
+                reason,
             });
         }
         *times.get_mut(side) = strikes.iter().map(|s| s.0).collect();
     }
     Ok(times)
+}
+
+/// No gait cycle is shorter than this, a quarter of the shortest walking cycle (below): two
+/// heel strikes of one foot closer than that are one strike marked twice, or a mistake, and the
+/// cycle between them has next to no samples to normalise.
+const MIN_CYCLE_S: f64 = 0.1;
+
+/// Heel strikes in time order, those within half a sample interval of the previous one merged
+/// into it (a file that marks one strike twice), with a warning naming them. The caller's are
+/// already checked (`given_heel_strikes` refuses any closer than [`MIN_CYCLE_S`]).
+fn merge_duplicates(
+    side: Side,
+    source: CycleSource,
+    mut strikes: Vec<f64>,
+    recording: &Recording,
+    warnings: &mut Vec<Warning>,
+) -> Vec<f64> {
+    strikes.sort_by(f64::total_cmp);
+    let tolerance = 0.5 / recording.sample_rate_hz;
+    let mut merged: Vec<f64> = Vec::with_capacity(strikes.len());
+    let mut dropped: Vec<f64> = Vec::new();
+    for t in strikes {
+        match merged.last() {
+            Some(&previous) if t - previous <= tolerance => dropped.push(t),
+            _ => merged.push(t),
+        }
+    }
+    if !dropped.is_empty() {
+        const SHOWN: usize = 5;
+        let mut list: Vec<String> = dropped.iter().take(SHOWN).map(|t| format!("{t}")).collect();
+        if dropped.len() > SHOWN {
+            list.push(format!("{} more", dropped.len() - SHOWN));
+        }
+        warnings.push(Warning::new(
+            WarningCode::DuplicateEvents,
+            format!(
+                "{side} side: {} of {} within half a sample interval ({}) of the one before, \
+                 taken as the same heel strike and left out: {} s",
+                super::warning::counted(dropped.len(), "heel strike", "heel strikes"),
+                source_name(source),
+                seconds(tolerance),
+                list.join(", ")
+            ),
+        ));
+    }
+    merged
+}
+
+/// Refuses a side whose heel strikes (after merging duplicates) leave a cycle shorter than
+/// [`MIN_CYCLE_S`]: its cadence and curves would be meaningless, and cannot be left out
+/// quietly when it is one of two cycles.
+fn refuse_short_cycles(
+    side: Side,
+    source: CycleSource,
+    strikes: &[f64],
+) -> Result<(), AnalysisError> {
+    let Some(w) = strikes.windows(2).find(|w| w[1] - w[0] < MIN_CYCLE_S) else {
+        return Ok(());
+    };
+    let remedy = match source {
+        CycleSource::Given => "check the given heel strikes",
+        CycleSource::FileEvents => {
+            "two of the file's foot-strike events mark the same heel strike, or one is wrong: \
+             give the heel strikes instead (heel_strikes; --events on the command line)"
+        }
+        CycleSource::Detected => {
+            "the detection went wrong: give the heel strikes (heel_strikes; --events on the \
+             command line)"
+        }
+    };
+    Err(AnalysisError::CycleTooShort {
+        side,
+        start_s: w[0],
+        end_s: w[1],
+        duration_s: w[1] - w[0],
+        min_s: MIN_CYCLE_S,
+        reason: remedy.into(),
+    })
+}
+
+fn source_name(source: CycleSource) -> &'static str {
+    match source {
+        CycleSource::Given => "the given heel strikes",
+        CycleSource::FileEvents => "the file's foot-strike events",
+        CycleSource::Detected => "the detected heel strikes",
+    }
 }
 
 /// Cycles of a walk last 0.4 to 4 s (cadence 30 to 300 steps per minute); outside that, the
@@ -429,11 +566,7 @@ fn implausible_cycles(side: Side, source: CycleSource, cycles: &[Cycle]) -> Opti
     if odd.len() > SHOWN {
         list.push_str(&format!(" and {} more", odd.len() - SHOWN));
     }
-    let source = match source {
-        CycleSource::Given => "the given heel strikes",
-        CycleSource::FileEvents => "the file's foot-strike events",
-        CycleSource::Detected => "the detected heel strikes",
-    };
+    let source = source_name(source);
     Some(Warning::new(
         WarningCode::ImplausibleCycleDuration,
         format!(
@@ -500,4 +633,154 @@ fn symmetry(mean_cycle: &BTreeMap<Channel, CycleCurve>) -> BTreeMap<Joint, Symme
             ))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::recording::GaitEvent;
+
+    /// 12 s of a left knee and hip cycling every 1.1 s, with the given foot-strike events.
+    fn with_events(times: &[f64]) -> Recording {
+        with_events_and_amplitude(times, 1.0)
+    }
+
+    /// The same, hip and knee amplitudes scaled by `scale` (20 and 30 degrees at 1).
+    fn with_events_and_amplitude(times: &[f64], scale: f64) -> Recording {
+        let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+        let wave = |amplitude: f64| -> Vec<f64> {
+            t.iter()
+                .map(|t| amplitude * (std::f64::consts::TAU * t / 1.1).sin())
+                .collect()
+        };
+        let mut channels = BTreeMap::new();
+        channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0 * scale));
+        channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0 * scale));
+        let mut recording = Recording::new(t, channels).unwrap();
+        recording.events = times
+            .iter()
+            .map(|&time_s| GaitEvent {
+                side: Side::Left,
+                kind: EventKind::FootStrike,
+                time_s,
+            })
+            .collect();
+        recording
+    }
+
+    #[test]
+    fn a_file_event_marked_twice_is_merged_with_a_warning() {
+        // 2.2 s twice (and 1.1 s a thousandth of a sample later), out of order: three cycles.
+        let recording = with_events(&[2.2, 1.1, 3.3, 2.2, 1.100_000_01, 4.4]);
+        let analysis = analyze(&recording, &AnalysisOptions::default()).unwrap();
+        assert_eq!(analysis.cycle_source.left, Some(CycleSource::FileEvents));
+        assert_eq!(analysis.heel_strikes_s.left, vec![1.1, 2.2, 3.3, 4.4]);
+        let warning = analysis
+            .warnings
+            .iter()
+            .find(|w| w.code == WarningCode::DuplicateEvents)
+            .unwrap();
+        assert!(
+            warning.message.starts_with(
+                "left side: 2 heel strikes of the file's foot-strike events within half a \
+                 sample interval (0.005 s) of the one before"
+            ),
+            "{}",
+            warning.message
+        );
+        assert!((analysis.cadence_steps_per_min - 120.0 / 1.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_standing_trial_with_foot_strike_events_is_not_walking() {
+        // Plus or minus 0.2 and 0.3 degrees: ranges 0.4 and 0.6 (a hair under, sampled).
+        let recording = with_events_and_amplitude(&[1.1, 2.2, 3.3, 4.4], 0.01);
+        let err = analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+        let AnalysisError::NotWalking { sides } = &err else {
+            panic!("{err:?}");
+        };
+        assert_eq!(sides.len(), 1);
+        assert!((sides[0].hip_range_deg.unwrap() - 0.4).abs() < 0.001);
+        assert!((sides[0].knee_range_deg.unwrap() - 0.6).abs() < 0.001);
+    }
+
+    #[test]
+    fn file_events_closer_than_any_cycle_are_refused() {
+        // Two frames apart: not one strike marked twice, not a cycle either.
+        let recording = with_events(&[1.1, 1.12, 2.2]);
+        let err = analyze(&recording, &AnalysisOptions::default()).unwrap_err();
+        let AnalysisError::CycleTooShort {
+            side,
+            start_s,
+            end_s,
+            ..
+        } = &err
+        else {
+            panic!("{err:?}");
+        };
+        assert_eq!((*side, *start_s, *end_s), (Side::Left, 1.1, 1.12));
+        assert!(
+            err.to_string().starts_with(
+                "left side: the cycle from 1.100 to 1.120 s lasts 0.020 s, shorter than the 0.1 \
+                 s any gait cycle lasts: two of the file's foot-strike events"
+            ),
+            "{err}"
+        );
+    }
+}
+
+#[cfg(test)]
+mod properties {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::gait::recording::GaitEvent;
+
+    proptest! {
+        /// Whatever foot-strike events a file holds (repeated, out of order, a hair apart), the
+        /// analysis errs or holds only finite figures.
+        #[test]
+        fn any_file_events_give_finite_figures_or_an_error(
+            times in prop::collection::vec(0.0..12.0f64, 0..12),
+            repeats in prop::collection::vec((0usize..12, prop::sample::select(vec![0.0, 1e-9, 0.004, 0.02])), 0..4),
+        ) {
+            let mut recording = tests_support::walk();
+            let mut all = times.clone();
+            for (r, later) in repeats {
+                if let Some(&t) = times.get(r) {
+                    all.push(t + later);
+                }
+            }
+            recording.events = all
+                .into_iter()
+                .map(|time_s| GaitEvent { side: Side::Left, kind: EventKind::FootStrike, time_s })
+                .collect();
+            if let Ok(a) = analyze(&recording, &AnalysisOptions::default()) {
+                prop_assert!(a.cadence_steps_per_min.is_finite());
+                prop_assert!(a.cycle_duration_s.mean > 0.0 && a.cycle_duration_s.sd.is_finite());
+                for curve in a.mean_cycle.values().chain(a.sd_cycle.values()) {
+                    prop_assert!(curve.iter().all(|v| v.is_finite()));
+                }
+                prop_assert!(a.range_of_motion_deg.values().all(|v| v.is_finite()));
+            }
+        }
+    }
+
+    mod tests_support {
+        use super::*;
+
+        /// 12 s of a left hip and knee cycling every 1.1 s at 100 Hz.
+        pub fn walk() -> Recording {
+            let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+            let wave = |amplitude: f64| -> Vec<f64> {
+                t.iter()
+                    .map(|t| amplitude * (std::f64::consts::TAU * t / 1.1).sin())
+                    .collect()
+            };
+            let mut channels = BTreeMap::new();
+            channels.insert(Channel::new(Joint::Hip, Side::Left), wave(20.0));
+            channels.insert(Channel::new(Joint::Knee, Side::Left), wave(30.0));
+            Recording::new(t, channels).unwrap()
+        }
+    }
 }

@@ -2,12 +2,14 @@
 //!
 //! The method, in order:
 //! 1. **Stride period** T: the first strong peak of the autocorrelation of the (detrended,
-//!    decimated to about 50 Hz) knee curve at lags of 0.5 to 3 s: the first lag whose
-//!    correlation is within 80 % of the best, refined by a parabola.
+//!    decimated to at most 50 Hz) knee curve at lags of 0.5 to 3 s, over at most the central
+//!    10 minutes: the first lag whose correlation is within 80 % of the best, refined by a
+//!    parabola. The cost is bounded (125 lags over 30,000 samples) whatever the length.
 //! 2. **Smoothing**: a centred moving average of about 4 % of T, applied twice (zero phase).
 //! 3. **Swing peaks**: the largest knee flexion of each stride (about 70 % of the cycle),
-//!    found greedily from the highest local maximum down, at least 0.6 T apart, keeping those
-//!    at least half as prominent as the median.
+//!    found greedily from the highest local maximum down, at least 0.6 T apart (each checked
+//!    against its nearest kept neighbours in an ordered set: O(c log c)), keeping those at
+//!    least half as prominent as the median.
 //! 4. **Anchors**: after each swing peak the knee extends steeply to its terminal-swing
 //!    minimum. The instant it crosses halfway down (between the peak and the minimum within
 //!    0.38 T) is a landmark that noise and drift barely move, because the curve is steep there.
@@ -27,6 +29,8 @@
 //! cycle wrong, at 3 to 5 Hz the strides themselves were wrong (2.6 s for 0.9 s), with no sign
 //! of failure.
 
+use std::collections::BTreeSet;
+
 use super::error::{seconds, significant};
 
 /// Heel contact follows the knee's terminal-swing minimum by this fraction of the cycle.
@@ -39,6 +43,8 @@ pub(crate) const MIN_DETECTION_RATE_HZ: f64 = 20.0;
 const MIN_PERIOD_S: f64 = 0.5;
 const MAX_PERIOD_S: f64 = 3.0;
 const DECIMATED_RATE_HZ: f64 = 50.0;
+/// The stride period is measured over at most this much of the recording, around its middle.
+const CORRELATION_WINDOW_S: f64 = 600.0;
 const MEAN_STRIDE_POINTS: usize = 200;
 
 /// Heel strikes from knee flexion (degrees) sampled at `times`; Err says why none were found.
@@ -103,25 +109,38 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
             significant(rate_hz)
         ));
     }
-    let factor = ((rate_hz / DECIMATED_RATE_HZ).floor() as usize).max(1);
+    // The recording must last a stride before any lag arithmetic (a rate of 1e300 with a
+    // handful of samples would overflow it).
+    if !rate_hz.is_finite() || duration_s.is_nan() || duration_s < MIN_PERIOD_S {
+        return Err(too_short(duration_s));
+    }
+    // Decimated to at most 50 Hz, so at most 125 lags are tried whatever the rate: the cost
+    // is one pass over the decimated samples per lag, linear in the recording's length.
+    let factor = ((rate_hz / DECIMATED_RATE_HZ)
+        .ceil()
+        .min(values.len() as f64) as usize)
+        .max(1);
     let dt = factor as f64 / rate_hz;
-    let mut x: Vec<f64> = values
+    // At most the central 10 minutes: enough strides for the period, and a bounded cost
+    // (125 lags over 30,000 samples) however long the recording.
+    let window = ((CORRELATION_WINDOW_S / dt) as usize).saturating_mul(factor);
+    let skip = values.len().saturating_sub(window) / 2;
+    let central = &values[skip..values.len() - skip];
+    let mut x: Vec<f64> = central
         .chunks(factor)
         .map(|c| c.iter().sum::<f64>() / c.len() as f64)
         .collect();
     detrend(&mut x);
     let n = x.len();
-    let min_lag = (MIN_PERIOD_S / dt).ceil() as usize;
-    let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor() as usize;
-    if max_lag < min_lag + 2 {
-        return Err(format!(
-            "the recording lasts {}, too short to show a stride of {MIN_PERIOD_S} to \
-             {MAX_PERIOD_S} s",
-            seconds(duration_s)
-        ));
+    let min_lag = (MIN_PERIOD_S / dt).ceil();
+    let max_lag = ((MAX_PERIOD_S.min(0.75 * n as f64 * dt)) / dt).floor();
+    if max_lag.is_nan() || max_lag < min_lag + 2.0 {
+        return Err(too_short(duration_s));
     }
+    let (min_lag, max_lag) = (min_lag as usize, max_lag as usize);
+    let sums = PrefixSums::new(&x);
     let r: Vec<f64> = (min_lag - 1..=max_lag + 1)
-        .map(|lag| correlation(&x[..n - lag], &x[lag..]))
+        .map(|lag| sums.correlation(&x, lag))
         .collect();
     let peaks: Vec<usize> = (1..r.len() - 1)
         .filter(|&i| r[i] > r[i - 1] && r[i] >= r[i + 1])
@@ -161,20 +180,50 @@ fn detrend(x: &mut [f64]) {
     }
 }
 
-/// Pearson correlation of two equally long slices (0 when either is constant).
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (&x, &y) in a.iter().zip(b) {
-        sa += x;
-        sb += y;
-        saa += x * x;
-        sbb += y * y;
-        sab += x * y;
+fn too_short(duration_s: f64) -> String {
+    format!(
+        "the recording lasts {}, too short to show a stride of {MIN_PERIOD_S} to {MAX_PERIOD_S} s",
+        seconds(duration_s)
+    )
+}
+
+/// Running sums of a series and of its squares, so the Pearson correlation of the series with
+/// itself shifted by a lag costs one pass of products instead of five sums.
+struct PrefixSums {
+    sum: Vec<f64>,
+    squares: Vec<f64>,
+}
+
+impl PrefixSums {
+    fn new(x: &[f64]) -> PrefixSums {
+        let mut sum = Vec::with_capacity(x.len() + 1);
+        let mut squares = Vec::with_capacity(x.len() + 1);
+        let (mut s, mut q) = (0.0, 0.0);
+        sum.push(s);
+        squares.push(q);
+        for v in x {
+            s += v;
+            q += v * v;
+            sum.push(s);
+            squares.push(q);
+        }
+        PrefixSums { sum, squares }
     }
-    let cov = sab - sa * sb / n;
-    let var = (saa - sa * sa / n) * (sbb - sb * sb / n);
-    if var > 0.0 { cov / var.sqrt() } else { 0.0 }
+
+    /// Pearson correlation of `x[..n - lag]` with `x[lag..]` (0 when either is constant).
+    fn correlation(&self, x: &[f64], lag: usize) -> f64 {
+        let n = x.len();
+        let m = (n - lag) as f64;
+        let (sa, saa) = (self.sum[n - lag], self.squares[n - lag]);
+        let (sb, sbb) = (
+            self.sum[n] - self.sum[lag],
+            self.squares[n] - self.squares[lag],
+        );
+        let sab: f64 = x[..n - lag].iter().zip(&x[lag..]).map(|(a, b)| a * b).sum();
+        let cov = sab - sa * sb / m;
+        let var = (saa - sa * sa / m) * (sbb - sb * sb / m);
+        if var > 0.0 { cov / var.sqrt() } else { 0.0 }
+    }
 }
 
 /// Offset (in samples, within -0.5..0.5) of the vertex of the parabola through three points.
@@ -217,16 +266,19 @@ fn swing_peaks(times: &[f64], smooth: &[f64], period_s: f64) -> Vec<usize> {
         .filter(|&i| smooth[i] > smooth[i - 1] && smooth[i] >= smooth[i + 1])
         .collect();
     candidates.sort_by(|&a, &b| smooth[b].total_cmp(&smooth[a]));
-    let mut peaks: Vec<usize> = Vec::new();
+    // Greedy from the highest: a candidate is kept when it is far enough from its nearest kept
+    // neighbours in time (the kept ones are far enough from each other, so those two are the
+    // only ones to check), found in an ordered set: O(c log c) for c candidates.
+    let mut kept: BTreeSet<usize> = BTreeSet::new();
+    let far = |p: usize, i: usize| (times[p] - times[i]).abs() >= 0.6 * period_s;
     for i in candidates {
-        if peaks
-            .iter()
-            .all(|&p| (times[p] - times[i]).abs() >= 0.6 * period_s)
-        {
-            peaks.push(i);
+        let before = kept.range(..i).next_back().is_none_or(|&p| far(p, i));
+        let after = kept.range(i..).next().is_none_or(|&p| far(p, i));
+        if before && after {
+            kept.insert(i);
         }
     }
-    peaks.sort_unstable();
+    let peaks: Vec<usize> = kept.into_iter().collect();
     let prominence = |p: usize| {
         let lo = times.partition_point(|&t| t < times[p] - 0.5 * period_s);
         let hi = times.partition_point(|&t| t <= times[p] + 0.5 * period_s);
@@ -289,17 +341,22 @@ fn heel_strike_phase(times: &[f64], smooth: &[f64], strides: &[(f64, f64)]) -> R
     Ok(phase)
 }
 
+/// The median (0 for none), by selection: linear time, as it runs per point of the cycle
+/// over every cycle.
 pub(crate) fn median(values: &[f64]) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let mid = sorted.len() / 2;
-    if !sorted.len().is_multiple_of(2) {
-        sorted[mid]
+    let odd = !values.len().is_multiple_of(2);
+    let mut values = values.to_vec();
+    let mid = values.len() / 2;
+    let (lower, &mut upper, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+    if odd {
+        upper
     } else {
-        0.5 * (sorted[mid - 1] + sorted[mid])
+        // The largest of the lower half is the other middle value.
+        let below = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + upper)
     }
 }
 
@@ -349,6 +406,9 @@ mod tests {
         );
         let reason = failure(1e9, 600, 1.1);
         assert!(reason.contains("lasts 5.99e-7 s, too short"), "{reason}");
+        // A rate of 1e300 (the lag arithmetic once overflowed): refused, not a panic.
+        let reason = failure(1e300, 600, 1.1);
+        assert!(reason.contains("lasts 5.99e-298 s, too short"), "{reason}");
     }
 
     #[test]
@@ -360,6 +420,15 @@ mod tests {
                 .contains("does not repeat with a stride of 0.5 to 3 s over the recording's 30 s"),
             "{reason}"
         );
+    }
+
+    #[test]
+    fn the_median_is_the_middle_value_or_the_mean_of_the_two() {
+        assert_eq!(median(&[]), 0.0);
+        assert_eq!(median(&[3.0]), 3.0);
+        assert_eq!(median(&[5.0, 1.0, 4.0]), 4.0);
+        assert_eq!(median(&[5.0, 1.0, 4.0, 2.0]), 3.0);
+        assert_eq!(median(&[2.0, 2.0, 9.0, -1.0, 7.0, 2.0]), 2.0);
     }
 
     #[test]

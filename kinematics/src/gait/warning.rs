@@ -36,7 +36,8 @@ pub enum WarningCode {
     KneeSignChosen,
     /// C3D events whose time lies outside the trial's frames: left out.
     EventsOutsideTrial,
-    /// C3D events given twice (same side and kind, less than half a frame apart): one kept.
+    /// Events given twice (same side and kind, less than half a frame or sample apart): one
+    /// kept. Seen in C3D files and in heel strikes merged by the analysis.
     DuplicateEvents,
 }
 
