@@ -27,8 +27,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use kinematics::gait::{
-    self, AnalysisOptions, AngleUnits, Channel, GaitAnalysis, HeelStrike, ImportOptions,
-    Recording,
+    self, AnalysisOptions, AngleUnits, Channel, GaitAnalysis, HeelStrike, ImportOptions, Recording,
 };
 use kinematics::mechanism::Side;
 use serde_json::Value;
@@ -111,7 +110,9 @@ impl Report {
 
     fn close(&mut self, what: &str, got: f64, want: f64, tolerance: f64) {
         if !((got - want).abs() <= tolerance) {
-            self.fail(format!("{what}: got {got}, want {want} (tolerance {tolerance})"));
+            self.fail(format!(
+                "{what}: got {got}, want {want} (tolerance {tolerance})"
+            ));
         }
     }
 }
@@ -181,7 +182,11 @@ fn check_case(bytes: &[u8], case: &Value, report: &mut Report) {
             "imported ({} samples at {} Hz, channels {:?}); want refusal {:?} ({})",
             recording.samples(),
             recording.sample_rate_hz,
-            recording.channels.keys().map(|c| c.name()).collect::<Vec<_>>(),
+            recording
+                .channels
+                .keys()
+                .map(|c| c.name())
+                .collect::<Vec<_>>(),
             codes(expected_import),
             expected_import["why"].as_str().unwrap_or("")
         ));
@@ -226,22 +231,35 @@ fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
             report.fail(format!(
                 "channel {name} (column {}) not found; found {:?}",
                 channel["column"],
-                recording.channels.keys().map(|c| c.name()).collect::<Vec<_>>()
+                recording
+                    .channels
+                    .keys()
+                    .map(|c| c.name())
+                    .collect::<Vec<_>>()
             ));
             continue;
         };
-        for sample in channel["samples"].as_array().unwrap() {
-            let index = sample[0].as_u64().unwrap() as usize;
-            let Some(&got) = values.get(index) else {
-                report.fail(format!("{name}: no sample {index}"));
-                continue;
-            };
-            report.close(
-                &format!("{name} sample {index} (deg, flexion positive)"),
-                got,
-                num(&sample[1]),
-                VALUE_TOLERANCE_DEG,
-            );
+        // One line per channel: the samples that differ (a sign error shows in all of them).
+        let samples = channel["samples"].as_array().unwrap();
+        let off: Vec<String> = samples
+            .iter()
+            .filter_map(|sample| {
+                let index = sample[0].as_u64().unwrap() as usize;
+                let want = num(&sample[1]);
+                match values.get(index) {
+                    Some(&got) if (got - want).abs() <= VALUE_TOLERANCE_DEG => None,
+                    Some(&got) => Some(format!("sample {index}: got {got:.4}, want {want:.4}")),
+                    None => Some(format!("no sample {index}")),
+                }
+            })
+            .collect();
+        if !off.is_empty() {
+            report.fail(format!(
+                "{name} (deg, flexion positive), {} of {} samples differ: {}",
+                off.len(),
+                samples.len(),
+                off.join("; ")
+            ));
         }
     }
     for warning in expected["warnings"].as_array().into_iter().flatten() {
@@ -311,8 +329,10 @@ fn check_analysis(recording: &Recording, expected: &Value, report: &mut Report) 
             )),
             (_, Ok(analysis)) => {
                 finite_json(&analysis, label, report);
-                if given {
-                    check_given(&analysis, expected, report);
+                // A file whose own events are the true heel strikes must give the same
+                // analysis without them.
+                if given || expected["heel_strikes_in_file"] == true {
+                    check_given(&analysis, expected, label, report);
                 } else {
                     let want = num(&expected["cadence_steps_per_min"]);
                     report.close(
@@ -327,17 +347,17 @@ fn check_analysis(recording: &Recording, expected: &Value, report: &mut Report) 
     }
 }
 
-fn check_given(analysis: &GaitAnalysis, expected: &Value, report: &mut Report) {
+fn check_given(analysis: &GaitAnalysis, expected: &Value, label: &str, report: &mut Report) {
     for (name, count) in expected["cycles"].as_object().unwrap() {
         let want = count.as_u64().unwrap() as usize;
         let got = analysis.cycles.get(side(name)).len();
         if got != want {
-            report.fail(format!("{name} cycles with the true heel strikes: got {got}, want {want}"));
+            report.fail(format!("{name} cycles {label}: got {got}, want {want}"));
         }
     }
     let want = num(&expected["cadence_steps_per_min"]);
     report.close(
-        "cadence with the true heel strikes (steps/min)",
+        &format!("cadence {label} (steps/min)"),
         analysis.cadence_steps_per_min,
         want,
         want * GIVEN_CADENCE_TOLERANCE,
@@ -348,14 +368,25 @@ fn check_given(analysis: &GaitAnalysis, expected: &Value, report: &mut Report) {
             report.fail(format!("no mean cycle of {name}"));
             continue;
         };
+        // One line per channel: how many points are off, and the worst.
+        let mut off = Vec::new();
         for (percent, value) in points.as_object().unwrap() {
             let p: usize = percent.parse().unwrap();
-            report.close(
-                &format!("mean {name} at {p} % (deg)"),
-                mean[p],
-                num(value),
-                MEAN_CYCLE_TOLERANCE_DEG,
-            );
+            let (got, want) = (mean[p], num(value));
+            if !((got - want).abs() <= MEAN_CYCLE_TOLERANCE_DEG) {
+                off.push((p, got, want));
+            }
+        }
+        if let Some(&(p, got, want)) = off
+            .iter()
+            .max_by(|a, b| (a.1 - a.2).abs().total_cmp(&(b.1 - b.2).abs()))
+        {
+            report.fail(format!(
+                "mean {name} {label}: {} of {} points off by more than {MEAN_CYCLE_TOLERANCE_DEG} deg; \
+                 worst at {p} %: got {got:.2}, want {want:.2}",
+                off.len(),
+                points.as_object().unwrap().len()
+            ));
         }
     }
 }
@@ -372,7 +403,10 @@ fn finite_json(analysis: &GaitAnalysis, label: &str, report: &mut Report) {
         "cycle_duration_s",
     ] {
         if json[key].is_null() || json[key].to_string().contains("null") {
-            report.fail(format!("analysis {label}: {key} holds a null: {}", json[key]));
+            report.fail(format!(
+                "analysis {label}: {key} holds a null: {}",
+                json[key]
+            ));
         }
     }
 }
@@ -447,6 +481,11 @@ fn vicon_c3d_stair_descent_with_force_plates() {
 #[test]
 fn vicon_nexus_csv_model_outputs() {
     check("nexus/Movement_trial.csv");
+}
+
+#[test]
+fn c3d_flat_event_times() {
+    check("c3d_gait/flat_event_times_from_Movement_trial.c3d");
 }
 
 #[test]
