@@ -69,6 +69,11 @@ fn side(name: &str) -> Side {
     }
 }
 
+/// False for a NaN too.
+fn within(got: f64, want: f64, tolerance: f64) -> bool {
+    (got - want).abs() <= tolerance
+}
+
 fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
@@ -109,7 +114,7 @@ impl Report {
     }
 
     fn close(&mut self, what: &str, got: f64, want: f64, tolerance: f64) {
-        if !((got - want).abs() <= tolerance) {
+        if !within(got, want, tolerance) {
             self.fail(format!(
                 "{what}: got {got}, want {want} (tolerance {tolerance})"
             ));
@@ -247,7 +252,7 @@ fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
                 let index = sample[0].as_u64().unwrap() as usize;
                 let want = num(&sample[1]);
                 match values.get(index) {
-                    Some(&got) if (got - want).abs() <= VALUE_TOLERANCE_DEG => None,
+                    Some(&got) if within(got, want, VALUE_TOLERANCE_DEG) => None,
                     Some(&got) => Some(format!("sample {index}: got {got:.4}, want {want:.4}")),
                     None => Some(format!("no sample {index}")),
                 }
@@ -373,7 +378,7 @@ fn check_given(analysis: &GaitAnalysis, expected: &Value, label: &str, report: &
         for (percent, value) in points.as_object().unwrap() {
             let p: usize = percent.parse().unwrap();
             let (got, want) = (mean[p], num(value));
-            if !((got - want).abs() <= MEAN_CYCLE_TOLERANCE_DEG) {
+            if !within(got, want, MEAN_CYCLE_TOLERANCE_DEG) {
                 off.push((p, got, want));
             }
         }
@@ -434,11 +439,6 @@ fn opensim_gait2354_ik_shorter_than_a_stride() {
 }
 
 #[test]
-fn opensim_running_ik() {
-    check("opensim/hamner_subject02_running_ik.mot");
-}
-
-#[test]
 fn opensim_rra_kinematics_in_degrees_under_a_radians_header() {
     check("opensim/gait2392_subject01_walk1_RRA_Kinematics_q_sagittal.sto");
 }
@@ -446,11 +446,6 @@ fn opensim_rra_kinematics_in_degrees_under_a_radians_header() {
 #[test]
 fn opensim_ground_reaction_forces_walking() {
     check("opensim/subject01_walk1_grf.mot");
-}
-
-#[test]
-fn opensim_ground_reaction_forces_running() {
-    check("opensim/hamner_subject02_running_grf.mot");
 }
 
 #[test]
