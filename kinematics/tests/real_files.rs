@@ -179,6 +179,18 @@ fn check_case(bytes: &[u8], case: &Value, report: &mut Report) {
                     outcome_text(expected_import, expected_analysis)
                 ));
             }
+            // What the message must name to help (a C3D's point labels, ...).
+            let message = error.to_string();
+            for word in expected_import["message_mentions"]
+                .as_array()
+                .into_iter()
+                .flatten()
+            {
+                let word = word.as_str().unwrap();
+                if !message.contains(word) {
+                    report.fail(format!("the refusal does not mention {word:?}: {message}"));
+                }
+            }
             return;
         }
     };
