@@ -95,10 +95,25 @@ fn codes(expected: &Value) -> Vec<String> {
         .collect()
 }
 
+// What the test reads of a `Recording` directly, in one place.
+
 /// The recording's first sample time: the truth gives heel strikes from the first sample, so
 /// they hold whatever time base a format uses (a Vicon C3D starts at its first frame's time).
 fn first_time(recording: &Recording) -> f64 {
     recording.times_s[0]
+}
+
+fn rate(recording: &Recording) -> f64 {
+    recording.sample_rate_hz
+}
+
+/// The canonical channels found (`hip_flexion_left`, ...).
+fn found(recording: &Recording) -> Vec<String> {
+    recording.channels.keys().map(|c| c.name()).collect()
+}
+
+fn warnings(recording: &Recording) -> &[gait::Warning] {
+    &recording.warnings
 }
 
 /// Every mismatch of one file, named by its case.
@@ -198,12 +213,8 @@ fn check_case(bytes: &[u8], case: &Value, report: &mut Report) {
         report.fail(format!(
             "imported ({} samples at {} Hz, channels {:?}); want refusal {:?} ({})",
             recording.samples(),
-            recording.sample_rate_hz,
-            recording
-                .channels
-                .keys()
-                .map(|c| c.name())
-                .collect::<Vec<_>>(),
+            rate(&recording),
+            found(&recording),
             codes(expected_import),
             expected_import["why"].as_str().unwrap_or("")
         ));
@@ -231,7 +242,7 @@ fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
     let want_rate = num(&expected["sample_rate_hz"]);
     report.close(
         "sample rate (Hz)",
-        recording.sample_rate_hz,
+        rate(recording),
         want_rate,
         want_rate * RATE_TOLERANCE,
     );
@@ -248,11 +259,7 @@ fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
             report.fail(format!(
                 "channel {name} (column {}) not found; found {:?}",
                 channel["column"],
-                recording
-                    .channels
-                    .keys()
-                    .map(|c| c.name())
-                    .collect::<Vec<_>>()
+                found(recording)
             ));
             continue;
         };
@@ -281,11 +288,10 @@ fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
     }
     for warning in expected["warnings"].as_array().into_iter().flatten() {
         let want = warning.as_str().unwrap();
-        let found = recording
-            .warnings
+        let warned = warnings(recording)
             .iter()
             .any(|w| serde_json::to_value(w.code).unwrap() == want);
-        if !found {
+        if !warned {
             report.fail(format!("no {want} warning"));
         }
     }
