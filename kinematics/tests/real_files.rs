@@ -512,6 +512,11 @@ fn c3d_markers_only() {
 }
 
 #[test]
+fn vicon_nexus_csv_gap_in_a_used_column() {
+    check("nexus/Movement_trial_hip_knee_gap.csv");
+}
+
+#[test]
 fn vicon_csv_trajectories_only() {
     check("nexus/Sample_Static_trajectories_first50.csv");
 }
