@@ -462,6 +462,11 @@ fn opensim_rra_kinematics_in_degrees_under_a_radians_header() {
 }
 
 #[test]
+fn opensim_states_with_155_columns() {
+    check("opensim/gait2354_subject01_walk1_states_degrees.mot");
+}
+
+#[test]
 fn opensim_ground_reaction_forces_walking() {
     check("opensim/subject01_walk1_grf.mot");
 }
