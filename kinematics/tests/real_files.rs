@@ -462,6 +462,11 @@ fn opensim_rra_kinematics_in_degrees_under_a_radians_header() {
 }
 
 #[test]
+fn opensim_running_ik_with_161_columns() {
+    check("opensim/subject02_running_arms_ik_first300.mot");
+}
+
+#[test]
 fn opensim_states_with_155_columns() {
     check("opensim/gait2354_subject01_walk1_states_degrees.mot");
 }
