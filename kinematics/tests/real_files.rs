@@ -8,8 +8,10 @@
 //! refused with which error code), the sample rate, the sample count, the channels found
 //! and their values at a few samples (degrees, flexion positive); then the analysis with the
 //! true heel strikes (cycle count, cadence, the mean cycle at every 10 %) and without them
-//! (detection or the file's own events: the cadence). A failure lists every mismatch of the
-//! file, naming the file and the case.
+//! (detection: the cadence; a file whose own events are the true heel strikes: all of it).
+//! A refusal must carry the expected error `code`, and name what truth.json says it must
+//! (a C3D's point labels, a line). A failure lists every mismatch of the file, naming the
+//! file and the case.
 //!
 //! Tolerances, and why:
 //! - sample rate 0.1 %: both sides take the rate from the file (OpenSim's times are printed
@@ -18,10 +20,11 @@
 //! - cadence with the true heel strikes 0.5 %: the same times and arithmetic; the truth's
 //!   times are rounded to 0.1 ms.
 //! - mean cycle with the true heel strikes 1 degree: both resample linearly between the same
-//!   times; the truth averages every cycle (no outlier is expected in these trials).
+//!   times; the truth averages every cycle (none is an outlier: durations within 2.8 % of
+//!   their median, against the 25 % that excludes one).
 //! - cadence without them 5 %: detection misplaces a heel strike by up to 1.6 % of the cycle
 //!   (docs/gait.md, measured), so a duration by up to 3.2 %, and it may use strides the force
-//!   plates do not cover (a stride-to-stride variation of 1 to 2 % in these trials).
+//!   plates do not cover (strides within 2.8 % of their median in these trials).
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
