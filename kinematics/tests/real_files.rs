@@ -242,13 +242,15 @@ fn outcome_text(import: &Value, analysis: &Value) -> String {
 }
 
 fn check_import(recording: &Recording, expected: &Value, report: &mut Report) {
-    let want_rate = num(&expected["sample_rate_hz"]);
-    report.close(
-        "sample rate (Hz)",
-        rate(recording),
-        want_rate,
-        want_rate * RATE_TOLERANCE,
-    );
+    // null: an irregular time column (an integrator's steps) has no nominal rate to assert.
+    if let Some(want_rate) = expected["sample_rate_hz"].as_f64() {
+        report.close(
+            "sample rate (Hz)",
+            rate(recording),
+            want_rate,
+            want_rate * RATE_TOLERANCE,
+        );
+    }
     let want_samples = expected["samples"].as_u64().unwrap() as usize;
     if recording.samples() != want_samples {
         report.fail(format!(
@@ -348,6 +350,12 @@ fn check_analysis(recording: &Recording, expected: &Value, report: &mut Report) 
                     ));
                 }
             }
+            // Detection may refuse a recording too short for it (one swing phase per side),
+            // as long as it says so rather than report other cycles.
+            (_, Err(error))
+                if !given
+                    && expected["detection_may_refuse"].is_string()
+                    && code_of(&error) == "no_complete_cycle" => {}
             (_, Err(error)) => report.fail(format!(
                 "analysis {label} refused with {} ({error}); want cadence {}",
                 code_of(&error),
