@@ -32,7 +32,7 @@ fn phase(frame: usize) -> f64 {
 
 /// One place to read a recording's warnings.
 fn warnings(recording: &Recording) -> &[Warning] {
-    &recording.warnings()
+    recording.warnings()
 }
 
 fn warning(recording: &Recording, code: WarningCode) -> Option<&str> {
