@@ -16,6 +16,7 @@ use super::recording::{
     AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, KneeSign, Recording, TimeSource,
 };
 use super::validate;
+use super::walking::{self, MIN_WALKING_KNEE_RANGE_DEG};
 use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 
@@ -531,6 +532,26 @@ fn apply_knee_sign(
                 ));
                 return Ok(());
             }
+            let still = decided.iter().all(|a| {
+                channels.get(&a.channel).and_then(|v| walking::range_of(v))
+                    < Some(walking::MIN_WALKING_KNEE_RANGE_DEG)
+            });
+            if share > KNEE_SIGN_CLEAR_SHARE && still {
+                // A knee that barely moves (a static pose, a standing trial) straddles zero in
+                // either convention: the data cannot tell, and the analysis refuses the trial
+                // as not walking anyway. OpenSim's own models' convention is taken, and said.
+                warnings.push(Warning::new(
+                    WarningCode::KneeSignChosen,
+                    format!(
+                        "{names}: the knee moves less than {MIN_WALKING_KNEE_RANGE_DEG} degrees, \
+                         too little to read its sign convention from the data; read as flexion \
+                         negative (the gait2354/gait2392 models' convention) and negated; if \
+                         not, state it (knee_sign, --knee-sign flexion-positive)"
+                    ),
+                ));
+                negate_all(decided.iter().map(|a| a.channel), channels);
+                return Ok(());
+            }
             if share > KNEE_SIGN_CLEAR_SHARE {
                 return Err(ImportError::KneeSignUndecided {
                     columns: names,
@@ -549,12 +570,19 @@ fn apply_knee_sign(
             decided.iter().map(|a| a.channel).collect()
         }
     };
+    negate_all(negate, channels);
+    Ok(())
+}
+
+fn negate_all(
+    negate: impl IntoIterator<Item = Channel>,
+    channels: &mut BTreeMap<Channel, Vec<f64>>,
+) {
     for channel in negate {
         if let Some(values) = channels.get_mut(&channel) {
             values.iter_mut().for_each(|v| *v = -*v);
         }
     }
-    Ok(())
 }
 
 /// Sample times: the file's time column when it has one, otherwise the caller's rate, otherwise

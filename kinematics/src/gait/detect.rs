@@ -9,7 +9,7 @@
 //! 3. **Swing peaks**: the largest knee flexion of each stride (about 70 % of the cycle),
 //!    found greedily from the highest local maximum down, at least 0.6 T apart (each checked
 //!    against its nearest kept neighbours in an ordered set: O(c log c)), keeping those at
-//!    least half as prominent as the median.
+//!    least half as prominent as a full swing (the 90th percentile of the prominences).
 //! 4. **Anchors**: after each swing peak the knee extends steeply to its terminal-swing
 //!    minimum. The instant it crosses halfway down (between the peak and the minimum within
 //!    0.38 T) is a landmark that noise and drift barely move, because the curve is steep there.
@@ -285,11 +285,18 @@ fn swing_peaks(times: &[f64], smooth: &[f64], period_s: f64) -> Vec<usize> {
         smooth[p] - smooth[lo..hi].iter().copied().fold(f64::INFINITY, f64::min)
     };
     let prominences: Vec<f64> = peaks.iter().map(|&p| prominence(p)).collect();
-    let median = median(&prominences);
+    // A swing is at least half as prominent as a full swing of this trial, taken as the 90th
+    // percentile of the prominences: robust to a stray spike in a long trial, and in a short
+    // one the largest swing, so a loading-response bump (a third of a swing) beside the only
+    // swing is not taken for a second one. A swing missed is a stride missed; a bump taken is
+    // a wrong stride.
+    let mut sorted = prominences.clone();
+    sorted.sort_by(f64::total_cmp);
+    let typical = percentile(&sorted, 0.9);
     peaks
         .into_iter()
         .zip(prominences)
-        .filter(|&(_, prom)| prom >= 0.5 * median && prom > 0.0)
+        .filter(|&(_, prom)| prom >= 0.5 * typical && prom > 0.0)
         .map(|(p, _)| p)
         .collect()
 }
@@ -343,6 +350,17 @@ fn heel_strike_phase(times: &[f64], smooth: &[f64], strides: &[(f64, f64)]) -> R
 
 /// The median (0 for none), by selection: linear time, as it runs per point of the cycle
 /// over every cycle.
+/// The `q` quantile of sorted values, interpolated between neighbours (0 for none).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let Some(last) = sorted.len().checked_sub(1) else {
+        return 0.0;
+    };
+    let at = q * last as f64;
+    let (below, w) = (at.floor() as usize, at.fract());
+    let above = (below + 1).min(last);
+    sorted[below] + w * (sorted[above] - sorted[below])
+}
+
 pub(crate) fn median(values: &[f64]) -> f64 {
     if values.is_empty() {
         return 0.0;

@@ -114,7 +114,10 @@ pub(crate) fn read_table(
     names_line: NamesLine,
 ) -> Result<Table<'_>, ImportError> {
     let lines = lines(text, first_line, false)?;
-    let sample: Vec<(usize, &str)> = lines.iter().rev().take(10).copied().collect();
+    // Where the names are known to be the first line (OpenSim), the layout is read off the
+    // rows alone: a one-row file (a static pose) is still a table.
+    let rows_from = usize::from(names_line == NamesLine::First).min(lines.len());
+    let sample: Vec<(usize, &str)> = lines[rows_from..].iter().rev().take(10).copied().collect();
     let layout = detect_layout(&sample)?.ok_or_else(|| ImportError::NoData {
         reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
     })?;
