@@ -322,6 +322,16 @@ pub(crate) struct Assignment {
     explicit: bool,
 }
 
+/// The names of the columns [`plan`] assigned no channel, in file order.
+pub(crate) fn unassigned(columns: &[(&str, usize)], assignment: &[Assignment]) -> Vec<String> {
+    columns
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
+        .map(|(_, (name, _))| name.to_string())
+        .collect()
+}
+
 /// Which columns become which channels, checked before any value is read: the mapping and
 /// the recognised names, and a full side (hip and knee) at least. `columns`: (name, 1-based
 /// number) of each column but time; `time`: the time column's, which cannot be mapped.

@@ -174,12 +174,7 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
             }
         })
         .collect();
-    let unread = ids
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
-        .map(|(_, (name, _))| name.to_string())
-        .collect();
+    let unread = assemble::unassigned(&ids, &assignment);
     let raw = RawTable {
         format: Format::Csv,
         columns,

@@ -101,12 +101,7 @@ pub(crate) fn read_planned(
             }
         })
         .collect();
-    let unread = ids
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !assignment.iter().any(|a| a.column == *i))
-        .map(|(_, (name, _))| name.to_string())
-        .collect();
+    let unread = assemble::unassigned(&ids, &assignment);
     let raw = RawTable {
         format,
         columns,
