@@ -84,9 +84,9 @@ fn recovers_settings_the_model_produced_from_many_seeds() {
         let target = model_target(&g, Side::Left, phase, 0.0);
         for seed in 0..4 {
             let result = fit::fit(&request(vec![target.clone()], 450.0, 440.0, seed)).unwrap();
-            let side = &result.sides[0];
+            let side = &result.legs[0];
             for d in FREE {
-                let got = side.setting[d.name()];
+                let got = side.setting[&d];
                 assert!(
                     (got - g.get(d)).abs() <= 1.0,
                     "seed {seed}: {d} {got} vs truth {} ({:?})",
@@ -96,7 +96,7 @@ fn recovers_settings_the_model_produced_from_many_seeds() {
             }
             worst = worst.max(side.rmse_deg.hip).max(side.rmse_deg.knee);
             fits += 1;
-            exact += FREE.iter().all(|d| side.setting[d.name()] == g.get(*d)) as usize;
+            exact += FREE.iter().all(|d| side.setting[d] == g.get(*d)) as usize;
             assert!(
                 side.rmse_deg.hip < 0.05 && side.rmse_deg.knee < 0.05,
                 "seed {seed}: RMSE {:?} for {:?}",
@@ -161,8 +161,8 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
         default.optimizer.evaluations
     );
     let (d, t) = (
-        default.sides[0].combined_rmse_deg,
-        thorough.sides[0].combined_rmse_deg,
+        default.legs[0].combined_rmse_deg,
+        thorough.legs[0].combined_rmse_deg,
     );
     eprintln!(
         "winter: default search {d:.4} deg in {} evaluations ({:.0} ms), long search {t:.4} deg in {} ({:.0} ms)",
@@ -179,7 +179,7 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
     // 16 at the knee against a typical cycle); the fit says so rather than pretending.
     assert!(default.optimizer.converged && default.optimizer.stopped_early.is_none());
     assert!(
-        default.sides[0]
+        default.legs[0]
             .notes
             .iter()
             .any(|n| n.contains("as close as this device can come"))
@@ -193,11 +193,19 @@ fn real_gait_fit_is_within_two_percent_of_a_search_fifty_times_longer() {
 fn winter_fit_gives_the_documented_setting_and_figures() {
     let targets = winter_targets();
     let result = fit::fit(&winter_request(314.0, 417.0, 1)).unwrap();
-    let side = &result.sides[0];
-    for (d, mm) in [("DG", 225.0), ("DI", 250.0), ("FG", 118.0), ("HI", 216.0)] {
-        assert_eq!(side.setting[d], mm, "{d}: {:?}", side.setting);
+    let side = &result.legs[0];
+    for (d, mm) in [
+        (Dimension::DG, 225.0),
+        (Dimension::DI, 250.0),
+        (Dimension::FG, 118.0),
+        (Dimension::HI, 216.0),
+    ] {
+        assert_eq!(side.setting[&d], mm, "{d}: {:?}", side.setting);
     }
-    assert_eq!((side.setting["FH"], side.setting["HM"]), (314.0, 417.0));
+    assert_eq!(
+        (side.setting[&Dimension::FH], side.setting[&Dimension::HM]),
+        (314.0, 417.0)
+    );
     // 60.6 rpm is the cadence's: two steps per cycle, one cycle per turn.
     let rpm = targets.cadence_steps_per_min / 2.0;
     assert!((result.motor_rpm - rpm).abs() < 1e-9);
@@ -266,10 +274,10 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     let targets = winter_targets();
     let r = winter_request(314.0, 417.0, 3);
     let result = fit::fit(&r).unwrap();
-    let side = &result.sides[0];
+    let side = &result.legs[0];
     let g = side.geometry;
     for (name, value) in &side.setting {
-        assert_eq!(g.get(name.parse().unwrap()), *value);
+        assert_eq!(g.get(*name), *value);
     }
     // Each cycle point, recomputed one pose at a time: the crank turns clockwise from the phase.
     for j in 0..101 {
@@ -291,7 +299,7 @@ fn predicted_curves_are_the_models_curves_for_the_returned_setting() {
     assert!(side.min_transmission_deg >= 30.0 && side.min_margin_mm >= 2.0);
     // Every setting is a position the device has: whole millimetres inside the ranges.
     for a in &DeviceProfile::default().adjustable {
-        let v = side.setting[a.dimension.name()];
+        let v = side.setting[&a.dimension];
         assert_eq!(v, v.round());
         assert!((a.min_mm..=a.max_mm).contains(&v));
     }
@@ -321,7 +329,7 @@ fn both_legs_get_their_own_setting_on_one_motor_timing() {
         let s = result.side(side).unwrap();
         for d in FREE {
             assert!(
-                (s.setting[d.name()] - truth.get(d)).abs() <= 1.0,
+                (s.setting[&d] - truth.get(d)).abs() <= 1.0,
                 "{side} {d}: {:?}",
                 s.setting
             );
@@ -372,8 +380,8 @@ fn the_same_seed_gives_the_same_fit() {
         11,
     );
     let (a, b) = (fit::fit(&r).unwrap(), fit::fit(&r).unwrap());
-    assert_eq!(a.sides[0].setting, b.sides[0].setting);
-    assert_eq!(a.sides[0].phase_deg, b.sides[0].phase_deg);
+    assert_eq!(a.legs[0].setting, b.legs[0].setting);
+    assert_eq!(a.legs[0].phase_deg, b.legs[0].phase_deg);
     assert_eq!(a.optimizer.evaluations, b.optimizer.evaluations);
 }
 
@@ -520,8 +528,8 @@ fn weights_are_bounded_and_only_their_ratio_matters() {
         fit::fit(&r).unwrap()
     };
     let (a, b) = (with(0.5, 1.0), with(50.0, 100.0));
-    assert_eq!(a.sides[0].setting, b.sides[0].setting);
-    assert_eq!(a.sides[0].phase_deg, b.sides[0].phase_deg);
+    assert_eq!(a.legs[0].setting, b.legs[0].setting);
+    assert_eq!(a.legs[0].phase_deg, b.legs[0].phase_deg);
     assert_eq!(a.optimizer.evaluations, b.optimizer.evaluations);
     // A joint may be ignored outright.
     with(0.0, 1.0);
@@ -594,7 +602,7 @@ fn a_passed_deadline_returns_the_best_so_far_marked_as_stopped() {
     // the first population (32) and the rounding's 16 candidates.
     assert_eq!(o.generations, 0);
     assert!(o.evaluations <= 32 + 16, "{}", o.evaluations);
-    let notes = &result.sides[0].notes;
+    let notes = &result.legs[0].notes;
     assert!(
         notes.iter().any(|n| n.contains("stopped early")),
         "{notes:?}"
@@ -604,7 +612,7 @@ fn a_passed_deadline_returns_the_best_so_far_marked_as_stopped() {
         "{notes:?}"
     );
     // It still keeps the limits, as every answer does.
-    let (margin, transmission) = margins_from_joints(&result.sides[0].geometry, 3600);
+    let (margin, transmission) = margins_from_joints(&result.legs[0].geometry, 3600);
     assert!(margin >= 2.0 && transmission >= 30.0);
 
     // The same with the cancellation flag set before the fit starts.
@@ -632,7 +640,10 @@ fn a_stop_before_anything_feasible_is_an_error_naming_it() {
             reason,
             evaluations,
         } => {
-            assert_eq!((field, reason), ("time_limit_s", StopReason::TimeLimit));
+            assert_eq!(
+                (field.as_str(), reason),
+                ("time_limit_s", StopReason::TimeLimit)
+            );
             assert_eq!(evaluations, 32);
         }
         other => panic!("expected a stop, got {other:?}"),
@@ -676,7 +687,7 @@ fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
     let o = &full.optimizer;
     eprintln!(
         "every dimension: combined RMSE {:.3} deg, {} evaluations, {} generations, {:.0} ms",
-        full.sides[0].combined_rmse_deg, o.evaluations, o.generations, o.time_ms
+        full.legs[0].combined_rmse_deg, o.evaluations, o.generations, o.time_ms
     );
     assert!(o.generations <= 600, "{}", o.generations);
     // 48 x 601 in the global search; the refinement's patience (40 x 14 steps, each with a
@@ -687,7 +698,7 @@ fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
         o.evaluations
     );
     assert!(
-        full.sides[0].combined_rmse_deg < 11.18,
+        full.legs[0].combined_rmse_deg < 11.18,
         "the box contains the default's"
     );
 
@@ -730,13 +741,8 @@ fn a_missing_segment_is_estimated_from_height_and_said_so() {
     };
     let result = fit::fit(&r).unwrap();
     assert!(result.segments.thigh_estimated && !result.segments.shank_estimated);
-    assert!((result.sides[0].setting["FH"] - 441.0).abs() < 1e-9);
-    assert!(
-        result.sides[0]
-            .notes
-            .iter()
-            .any(|n| n.contains("estimated"))
-    );
+    assert!((result.legs[0].setting[&Dimension::FH] - 441.0).abs() < 1e-9);
+    assert!(result.legs[0].notes.iter().any(|n| n.contains("estimated")));
 }
 
 /// A profile whose box is mostly linkages that do not assemble: every seed still finds the
@@ -754,14 +760,14 @@ fn a_wide_profile_gives_the_same_match_from_every_seed() {
             fit::fit(&r).unwrap()
         })
         .collect();
-    let rmse: Vec<f64> = fits.iter().map(|f| f.sides[0].combined_rmse_deg).collect();
+    let rmse: Vec<f64> = fits.iter().map(|f| f.legs[0].combined_rmse_deg).collect();
     let (lo, hi) = rmse.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
         (lo.min(v), hi.max(v))
     });
     let evaluations: Vec<usize> = fits.iter().map(|f| f.optimizer.evaluations).collect();
     let mut settings: Vec<String> = fits
         .iter()
-        .map(|f| format!("{:?}", f.sides[0].setting))
+        .map(|f| format!("{:?}", f.legs[0].setting))
         .collect();
     settings.sort();
     settings.dedup();
@@ -774,5 +780,5 @@ fn a_wide_profile_gives_the_same_match_from_every_seed() {
     assert!(hi <= 1.01 * lo, "{rmse:?}");
     // Better than the default profile can do on the same cycle (the box contains it).
     let r = winter_request(450.0, 440.0, 1);
-    assert!(hi <= fit::fit(&r).unwrap().sides[0].combined_rmse_deg + 1e-9);
+    assert!(hi <= fit::fit(&r).unwrap().legs[0].combined_rmse_deg + 1e-9);
 }

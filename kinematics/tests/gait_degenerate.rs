@@ -141,7 +141,7 @@ fn a_recording_moving_only_between_its_cycles_is_refused_by_its_mean_cycle() {
     let AnalysisError::NotWalking { sides } = &err else {
         panic!("{err:?}");
     };
-    assert_eq!(sides[0].measured_over, "the mean cycle");
+    assert_eq!(sides[0].measured_over.to_string(), "the mean cycle");
     assert_eq!(sides[0].knee_range_deg, Some(0.0));
 }
 

@@ -252,7 +252,7 @@ mod fit_answers {
             r.options.seed = seed;
             match fit::fit(&r) {
                 Ok(result) => {
-                    let side = &result.sides[0];
+                    let side = &result.legs[0];
                     let json = serde_json::to_value(side).unwrap();
                     // Only the stop that did not happen may be null here.
                     let mut text = json.to_string();

@@ -39,6 +39,43 @@ fn json(out: &std::process::Output) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// The one leg of a one-leg fit's JSON.
+fn only_leg(v: &Value) -> Value {
+    let legs = v["fit"]["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 1, "{v}");
+    legs[0].clone()
+}
+
+/// The leg of a side in a fit's JSON.
+fn leg<'a>(v: &'a Value, side: &str) -> &'a Value {
+    v["fit"]["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["side"] == side)
+        .unwrap_or_else(|| panic!("no {side} leg in {v}"))
+}
+
+/// Every key path of a JSON value, array entries and map keys left out: its shape.
+fn shape(v: &Value) -> Vec<String> {
+    fn walk(v: &Value, path: &str, out: &mut Vec<String>) {
+        match v {
+            Value::Object(m) => m.iter().for_each(|(k, v)| {
+                let path = format!("{path}.{k}");
+                out.push(path.clone());
+                walk(v, &path, out)
+            }),
+            Value::Array(a) => a.iter().for_each(|v| walk(v, &format!("{path}[]"), out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(v, "", &mut out);
+    out.sort();
+    out.dedup();
+    out
+}
+
 const ONE_SIDE_KEYS: [&str; 14] = [
     "setting",
     "phase_deg",
@@ -58,7 +95,8 @@ const ONE_SIDE_KEYS: [&str; 14] = [
 
 #[test]
 fn winter_fit_json_has_every_documented_field() {
-    let v = json(&patient_fit(&["--json"]));
+    let whole = json(&patient_fit(&["--json"]));
+    let v = only_leg(&whole);
     for key in ONE_SIDE_KEYS {
         assert!(!v[key].is_null(), "{key} missing");
     }
@@ -86,9 +124,18 @@ fn winter_fit_json_has_every_documented_field() {
     // serde writes a non-finite number as `null`: the only nulls are the options not given
     // and the stop that did not happen.
     assert_eq!(
-        null_paths(&v),
-        ["body.height_m", "body.mass_kg", "optimizer.stopped_early"]
+        null_paths(&whole),
+        [
+            "fit.body.height_m",
+            "fit.body.mass_kg",
+            "fit.legs[0].optimizer.stopped_early",
+            "fit.optimizer.stopped_early",
+            "timing"
+        ]
     );
+    // The JSON is the library's type: it reads back as one, equal to what was printed.
+    let back: kinematics::fit::RecordingFit = serde_json::from_value(whole.clone()).unwrap();
+    assert_eq!(serde_json::to_value(&back).unwrap(), whole);
 }
 
 /// Where the JSON holds `null`, as dotted paths.
@@ -129,7 +176,7 @@ fn numbers(v: &Value) -> Vec<f64> {
 /// curves the JSON holds, and those curves from the mechanism at the fitted setting and phase.
 #[test]
 fn winter_fit_is_the_documented_setting_with_figures_recomputed_independently() {
-    let v = json(&patient_fit(&["--json"]));
+    let v = only_leg(&json(&patient_fit(&["--json"])));
     for (d, mm) in [("DG", 225.0), ("DI", 250.0), ("FG", 118.0), ("HI", 216.0)] {
         assert_eq!(v["setting"][d], mm, "{d}");
     }
@@ -254,12 +301,13 @@ fn a_profile_with_a_coarser_step_gives_settings_on_its_holes() {
             {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5},
             {"dimension": "HI", "min_mm": 60, "max_mm": 300, "step_mm": 5}]}"#,
     );
-    let v = json(&patient_fit(&[
+    let whole = json(&patient_fit(&[
         "--profile",
         profile.to_str().unwrap(),
         "--json",
     ]));
-    assert_eq!(v["profile"], "slotted");
+    assert_eq!(whole["fit"]["profile"], "slotted");
+    let v = only_leg(&whole);
     for d in ["FG", "HI"] {
         let mm = v["setting"][d].as_f64().unwrap();
         assert_eq!((mm - 60.0) % 5.0, 0.0, "{d} = {mm}");
@@ -317,12 +365,13 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
         "440",
         "--json",
     ]));
+    assert_eq!(v["fit"]["legs"].as_array().unwrap().len(), 2);
     for side in ["left", "right"] {
         for key in ONE_SIDE_KEYS {
-            assert!(!v[side][key].is_null(), "{side}.{key} missing");
+            assert!(!leg(&v, side)[key].is_null(), "{side}.{key} missing");
         }
         // The device's own gait with its own FH and HM: the fit matches it closely.
-        let rmse = &v[side]["rmse_deg"];
+        let rmse = &leg(&v, side)["rmse_deg"];
         assert!(
             rmse["hip"].as_f64().unwrap() < 0.5 && rmse["knee"].as_f64().unwrap() < 0.5,
             "{side}: {rmse}"
@@ -334,17 +383,41 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
     assert_eq!(v["timing"]["source"]["kind"], "within_left_cycles");
     // One shaft: cadence 100 steps/min is 50 motor rpm for both legs.
     assert!(
-        (v["motor_rpm"].as_f64().unwrap() - 50.0).abs() < 0.1,
+        (v["fit"]["motor_rpm"].as_f64().unwrap() - 50.0).abs() < 0.1,
         "{}",
-        v["motor_rpm"]
+        v["fit"]["motor_rpm"]
     );
-    assert_eq!(v["left"]["motor_rpm"], v["right"]["motor_rpm"]);
+    assert_eq!(leg(&v, "left")["motor_rpm"], leg(&v, "right")["motor_rpm"]);
+
+    // One leg or two, the same shape: the one-leg fit of the same recording has exactly the
+    // same keys (timing aside, which only two legs have).
+    let one = json(&exofit(&[
+        "fit",
+        file.to_str().unwrap(),
+        "--events",
+        &events,
+        "--side",
+        "left",
+        "--thigh-mm",
+        "450",
+        "--shank-mm",
+        "440",
+        "--json",
+    ]));
+    let not_timing = |v: &Value| -> Vec<String> {
+        shape(v)
+            .into_iter()
+            .filter(|p| !p.starts_with(".timing"))
+            .collect()
+    };
+    assert_eq!(not_timing(&one), not_timing(&v));
+    assert!(one["timing"].is_null());
 }
 
 #[test]
 fn weights_and_limits_reach_the_fit() {
-    let base = json(&patient_fit(&["--json"]));
-    let knee_only = json(&patient_fit(&["--hip-weight", "0", "--json"]));
+    let base = only_leg(&json(&patient_fit(&["--json"])));
+    let knee_only = only_leg(&json(&patient_fit(&["--hip-weight", "0", "--json"])));
     // Ignoring the hip, the knee can only match better (or as well).
     let knee = |v: &Value| v["rmse_deg"]["knee"].as_f64().unwrap();
     assert!(
@@ -354,7 +427,11 @@ fn weights_and_limits_reach_the_fit() {
         knee(&base)
     );
 
-    let strict = json(&patient_fit(&["--min-transmission-deg", "40", "--json"]));
+    let strict = only_leg(&json(&patient_fit(&[
+        "--min-transmission-deg",
+        "40",
+        "--json",
+    ])));
     assert!(strict["min_transmission_deg"].as_f64().unwrap() >= 40.0);
 
     for weight in ["-1", "1e308", "5e-324", "nan"] {
@@ -368,7 +445,7 @@ fn weights_and_limits_reach_the_fit() {
 fn a_time_limit_stops_the_fit_and_the_answer_says_so() {
     // A limit that has passed by the first check: the best of the first population.
     let out = patient_fit(&["--time-limit-s", "1e-9", "--json"]);
-    let v = json(&out);
+    let v = only_leg(&json(&out));
     assert_eq!(v["optimizer"]["stopped_early"], "time_limit");
     assert_eq!(v["optimizer"]["converged"], false);
     assert_eq!(v["optimizer"]["generations"], 0);
@@ -453,7 +530,7 @@ fn a_femur_link_in_steps_is_snapped_and_the_offset_is_said() {
             {"dimension": "DG", "min_mm": 200, "max_mm": 320, "step_mm": 1},
             {"dimension": "DI", "min_mm": 250, "max_mm": 400, "step_mm": 1}]}"#,
     );
-    let v = json(&winter_fit(&[
+    let whole = json(&winter_fit(&[
         "--thigh-mm",
         "316",
         "--shank-mm",
@@ -464,6 +541,7 @@ fn a_femur_link_in_steps_is_snapped_and_the_offset_is_said() {
         profile.to_str().unwrap(),
         "--json",
     ]));
+    let v = only_leg(&whole);
     assert_eq!(v["setting"]["FH"], 320.0);
     let notes = v["notes"].as_array().unwrap();
     assert!(
@@ -472,8 +550,8 @@ fn a_femur_link_in_steps_is_snapped_and_the_offset_is_said() {
             .any(|n| n.as_str().unwrap().contains("4.0 mm off")),
         "{notes:?}"
     );
-    assert_eq!(v["body"]["mass_kg"], 70.0);
-    assert_eq!(v["segments"]["thigh_mm"], 316.0);
+    assert_eq!(whole["fit"]["body"]["mass_kg"], 70.0);
+    assert_eq!(whole["fit"]["segments"]["thigh_mm"], 316.0);
 }
 
 #[test]

@@ -14,6 +14,7 @@ pub const SHANK_PER_HEIGHT: f64 = 0.246;
 
 /// What the clinic measured. Thigh is hip to knee joint centre, shank knee to ankle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BodyMeasurements {
     pub height_m: Option<f64>,
     pub mass_kg: Option<f64>,
@@ -22,7 +23,7 @@ pub struct BodyMeasurements {
 }
 
 /// The femur (FH) and tibia (HM) link lengths for this patient, and where they came from.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SegmentLengths {
     pub thigh_mm: f64,
     pub shank_mm: f64,
@@ -43,13 +44,13 @@ impl BodyMeasurements {
             && !(m.is_finite() && (10.0..=300.0).contains(&m))
         {
             return Err(FitError::Measurement {
-                field: "mass_kg",
+                field: "mass_kg".into(),
                 message: format!("{m} kg is outside 10-300 kg"),
             });
         }
         if self.height_m.is_none() && self.thigh_mm.is_none() && self.shank_mm.is_none() {
             return Err(FitError::Measurement {
-                field: "thigh_mm",
+                field: "thigh_mm".into(),
                 message: "thigh_mm and shank_mm are required (or height_m to estimate them)".into(),
             });
         }
@@ -85,7 +86,7 @@ fn check_height(h: f64) -> Result<(), FitError> {
         String::new()
     };
     Err(FitError::Measurement {
-        field: "height_m",
+        field: "height_m".into(),
         message: format!("{h} m is outside {lo}-{hi} m{hint}"),
     })
 }
@@ -116,7 +117,7 @@ fn segment(
                     String::new()
                 };
                 Err(FitError::Measurement {
-                    field,
+                    field: field.into(),
                     message: format!("{v} mm is outside {lo}-{hi} mm{hint}"),
                 })
             }
@@ -128,7 +129,7 @@ fn segment(
                 Ok((v, true))
             } else {
                 Err(FitError::Measurement {
-                    field,
+                    field: field.into(),
                     message: format!(
                         "estimated from height {h} m it would be {v:.0} mm, outside {lo}-{hi} mm: measure it"
                     ),
@@ -136,7 +137,7 @@ fn segment(
             }
         }
         (None, None) => Err(FitError::Measurement {
-            field,
+            field: field.into(),
             message: "required when height_m is not given".into(),
         }),
     }

@@ -5,8 +5,11 @@ use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
-use super::{FitError, LegTarget};
-use crate::gait::{GaitAnalysis, Joint};
+use super::{
+    BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, FitRequest, FitResult,
+    LegTarget,
+};
+use crate::gait::{GaitAnalysis, Joint, Warning};
 use crate::mechanism::Side;
 
 /// Which legs to fit.
@@ -22,7 +25,7 @@ pub enum SideChoice {
 }
 
 /// The targets and cadence a fit needs, taken from an analysis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaitTargets {
     pub legs: Vec<LegTarget>,
     pub cadence_steps_per_min: f64,
@@ -31,13 +34,13 @@ pub struct GaitTargets {
 }
 
 /// When the right heel strikes, in cycles after the left, and how that was found.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LegTiming {
     pub right_after_left_cycles: f64,
     pub source: TimingSource,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum TimingSource {
     /// Right heel strikes inside the left cycles the analysis kept.
@@ -64,6 +67,52 @@ impl LegTiming {
             ),
         }
     }
+}
+
+/// The fit of a recording's analysis: the fit itself and what the recording adds to it. One leg
+/// or both, the same shape (`fit.legs`). What `exofit fit --json` prints and the service stores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordingFit {
+    pub fit: FitResult,
+    /// For two legs: when the right heel strikes after the left, and how that was found.
+    pub timing: Option<LegTiming>,
+    /// The analysis's warnings, for whoever acts on the fit.
+    pub recording_warnings: Vec<Warning>,
+}
+
+/// What a fit of a recording is asked besides the analysis: which legs, the patient, the
+/// device and the options (a [`FitRequest`] without its targets, which the analysis gives).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingFitRequest {
+    #[serde(default)]
+    pub side: SideChoice,
+    pub body: BodyMeasurements,
+    #[serde(default)]
+    pub profile: DeviceProfile,
+    #[serde(default)]
+    pub options: FitOptions,
+}
+
+/// Fits the legs `request.side` names to the analysis' mean cycles at its cadence.
+pub fn fit_recording(
+    analysis: &GaitAnalysis,
+    request: &RecordingFitRequest,
+    control: &FitControl,
+) -> Result<RecordingFit, FitError> {
+    let targets = targets_from_analysis(analysis, request.side)?;
+    let fit_request = FitRequest {
+        legs: targets.legs,
+        cadence_steps_per_min: targets.cadence_steps_per_min,
+        body: request.body,
+        profile: request.profile.clone(),
+        options: request.options,
+    };
+    Ok(RecordingFit {
+        fit: super::fit_with(&fit_request, control)?,
+        timing: targets.timing,
+        recording_warnings: analysis.warnings.clone(),
+    })
 }
 
 /// Builds the fit's targets from the analysis' mean cycles.

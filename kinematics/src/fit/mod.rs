@@ -15,8 +15,10 @@
 //! - `report`: each leg's answer, recomputed for the rounded setting, with notes for the
 //!   clinician.
 //! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
-//! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`].
-//! - [`error`]: [`FitError`], each naming the field it is about.
+//! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`], and the
+//!   fit of a recording ([`fit_recording`], [`RecordingFit`]) that the CLI prints and the
+//!   service stores.
+//! - [`error`]: [`FitError`], each tagged with its `code` and naming the field it is about.
 
 pub mod body;
 pub mod control;
@@ -36,7 +38,8 @@ pub use body::{BodyMeasurements, SegmentLengths};
 pub use control::{FitControl, StopReason};
 pub use error::FitError;
 pub use from_gait::{
-    GaitTargets, LegTiming, SideChoice, TimingSource, leg_timing, targets_from_analysis,
+    GaitTargets, LegTiming, RecordingFit, RecordingFitRequest, SideChoice, TimingSource,
+    fit_recording, leg_timing, targets_from_analysis,
 };
 pub use profile::{Adjustable, DeviceProfile};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};

@@ -91,6 +91,7 @@ impl DeviceProfile {
         if name.chars().count() > MAX_NAME_CHARS || name.chars().any(char::is_control) {
             return Err(FitError::Profile {
                 field: "profile.name".into(),
+                dimension: None,
                 message: format!(
                     "a name must be at most {MAX_NAME_CHARS} characters of printable text, got {}",
                     crate::excerpt::excerpt(name)
@@ -102,6 +103,7 @@ impl DeviceProfile {
         if self.adjustable.len() > Dimension::ALL.len() {
             return Err(FitError::Profile {
                 field: "profile.adjustable".into(),
+                dimension: None,
                 message: format!(
                     "{} entries, but the linkage has only {} dimensions",
                     self.adjustable.len(),
@@ -113,6 +115,7 @@ impl DeviceProfile {
             let field = format!("profile.adjustable[{k}]");
             let bad = |message: String| FitError::Profile {
                 field: field.clone(),
+                dimension: Some(a.dimension),
                 message: format!("{}: {message}", a.dimension),
             };
             if self.adjustable[..k]

@@ -14,11 +14,12 @@
 
 use std::cell::{Cell, RefCell};
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
 use super::control::{FitControl, StopReason};
 use super::model::Model;
+use super::result::LocalTermination;
 
 /// What a refinement found.
 #[derive(Debug, Clone)]
@@ -27,7 +28,7 @@ pub(crate) struct Refinement {
     pub params: Vec<f64>,
     pub evaluations: usize,
     pub converged: bool,
-    pub termination: String,
+    pub termination: LocalTermination,
     /// Set when the control stopped the solver.
     pub stopped: Option<StopReason>,
 }
@@ -76,10 +77,27 @@ pub(crate) fn refine(
         evaluations: problem.evaluations.get(),
         converged: stopped.is_none() && report.termination.was_successful(),
         termination: match stopped {
-            Some(reason) => format!("stopped early: {reason}"),
-            None => format!("{:?}", report.termination),
+            Some(_) => LocalTermination::StoppedEarly,
+            None => termination(&report.termination),
         },
         stopped,
+    }
+}
+
+/// The solver's reason in our own terms, so that a stored fit does not depend on how the
+/// crate prints its enum.
+fn termination(reason: &TerminationReason) -> LocalTermination {
+    match reason {
+        TerminationReason::ResidualsZero => LocalTermination::ResidualsZero,
+        TerminationReason::Orthogonal => LocalTermination::Orthogonal,
+        TerminationReason::Converged { .. } => LocalTermination::Converged,
+        TerminationReason::NoImprovementPossible(_) => LocalTermination::NoImprovementPossible,
+        TerminationReason::LostPatience => LocalTermination::EvaluationLimit,
+        TerminationReason::NoParameters => LocalTermination::NothingToRefine,
+        TerminationReason::Numerical(_) => LocalTermination::NotFinite,
+        TerminationReason::User(_)
+        | TerminationReason::NoResiduals
+        | TerminationReason::WrongDimensions(_) => LocalTermination::EvaluationFailed,
     }
 }
 

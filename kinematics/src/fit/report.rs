@@ -31,10 +31,10 @@ pub(crate) fn leg_report(
     target: &LegTarget,
 ) -> Result<SideFit, FitError> {
     // Unreachable for a setting checked on the fine grid, but never a panic.
-    let assembly = |e: SweepError| FitError::Assembly {
-        field: "profile",
+    let assembly = |cause: SweepError| FitError::Assembly {
+        field: "profile".into(),
         side: leg.side,
-        message: e.to_string(),
+        cause,
     };
     let speed = ctx.crank_speed_rad_s;
     let cycle = g.cycle(leg.side, phase, speed).map_err(assembly)?;
@@ -48,10 +48,10 @@ pub(crate) fn leg_report(
 
     let mut setting = BTreeMap::new();
     for a in ctx.optimised {
-        setting.insert(a.dimension.name().to_string(), g.get(a.dimension));
+        setting.insert(a.dimension, g.get(a.dimension));
     }
-    setting.insert("FH".into(), g.get(Dimension::FH));
-    setting.insert("HM".into(), g.get(Dimension::HM));
+    setting.insert(Dimension::FH, g.get(Dimension::FH));
+    setting.insert(Dimension::HM, g.get(Dimension::HM));
 
     let sensitivity = ctx
         .optimised
@@ -168,12 +168,12 @@ fn check_finite(fit: &SideFit) -> Result<(), FitError> {
 /// not half a cycle apart as the device's are.
 fn device_notes(ctx: &Context, leg: &Leg, g: &Geometry) -> Vec<String> {
     let mut notes = Vec::new();
-    let prefix = format!("{} ", leg.side);
     for bound in ctx
         .optimizer
         .at_bound
         .iter()
-        .filter_map(|b| b.strip_prefix(&prefix))
+        .filter(|b| b.side == leg.side)
+        .map(|b| b.dimension)
     {
         notes.push(format!(
             "{bound} is at the end of its range (the search pressed against it): a device with a longer range there might match better."
@@ -234,7 +234,7 @@ fn sensitivity(
         _ => None,
     };
     Sensitivity {
-        dimension: dimension.name().to_string(),
+        dimension,
         hip_rmse_deg_per_mm: slope(0),
         knee_rmse_deg_per_mm: slope(1),
         combined_rmse_deg_per_mm: slope(2),
@@ -318,13 +318,13 @@ mod tests {
     fn optimizer(converged: bool, stopped_early: Option<StopReason>) -> OptimizerReport {
         OptimizerReport {
             seed: 1,
-            method: "test",
+            method: "test".into(),
             evaluations: 1,
             generations: 1,
             time_ms: 0.0,
             converged,
             stopped_early,
-            local_termination: String::new(),
+            local_termination: crate::fit::result::LocalTermination::Converged,
             at_bound: Vec::new(),
             continuous_rmse_deg: 10.0,
         }

@@ -13,6 +13,7 @@ const RADIANS_SUSPECT_DEG: f64 = std::f64::consts::TAU;
 
 /// A leg's target: its mean cycle at 101 points (0..100 %), degrees, flexion positive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LegTarget {
     pub side: Side,
     pub hip_flexion_deg: Vec<f64>,
@@ -39,6 +40,7 @@ pub const EFFORT_RANGE: (f64, f64) = (0.1, 50.0);
 /// the fit scales them to sum to 2, so the cost keeps the scale of the default weights (1, 1)
 /// whatever their size.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct JointWeights {
     pub hip: f64,
     pub knee: f64,
@@ -63,7 +65,7 @@ impl Default for JointWeights {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct FitOptions {
     pub weights: JointWeights,
     pub min_transmission_deg: f64,
@@ -88,6 +90,7 @@ impl Default for FitOptions {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FitRequest {
     /// One leg, or both (left and right).
     pub legs: Vec<LegTarget>,
@@ -174,7 +177,10 @@ impl FitRequest {
             ));
         }
         let o = &self.options;
-        let option = |field, message| FitError::Options { field, message };
+        let option = |field: &str, message| FitError::Options {
+            field: field.into(),
+            message,
+        };
         for (field, w) in [
             ("weights.hip", o.weights.hip),
             ("weights.knee", o.weights.knee),

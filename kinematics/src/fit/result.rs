@@ -2,28 +2,28 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::body::{BodyMeasurements, SegmentLengths};
 use super::control::StopReason;
-use crate::mechanism::{CYCLE_POINTS, Geometry, Point, Side};
+use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleCurves {
     pub hip_flexion_deg: Vec<f64>,
     pub knee_flexion_deg: Vec<f64>,
 }
 
 /// A figure for each joint.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PerJoint<T> {
     pub hip: T,
     pub knee: T,
 }
 
 /// The largest error of a joint and where in the cycle it occurs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PeakError {
     /// Predicted minus target, degrees (signed: positive means the device flexes more).
     pub error_deg: f64,
@@ -31,16 +31,16 @@ pub struct PeakError {
 }
 
 /// Range of motion (max - min over the cycle), degrees.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RangeOfMotion {
     pub target: f64,
     pub predicted: f64,
 }
 
 /// What 1 mm more of one adjustable dimension does to the match, with the phase kept.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sensitivity {
-    pub dimension: String,
+    pub dimension: Dimension,
     /// Change in RMSE per +1 mm, degrees (central difference over ±1 mm where the linkage
     /// assembles on both sides, else one-sided). `None` where it assembles on neither side.
     pub hip_rmse_deg_per_mm: Option<f64>,
@@ -48,11 +48,43 @@ pub struct Sensitivity {
     pub combined_rmse_deg_per_mm: Option<f64>,
 }
 
+/// How the local refinement (Levenberg-Marquardt) ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocalTermination {
+    /// The relative change of the cost or of the parameters fell below the tolerance.
+    Converged,
+    /// The residuals are exactly zero: a perfect match.
+    ResidualsZero,
+    /// The residuals are orthogonal to the Jacobian's columns: a stationary point.
+    Orthogonal,
+    /// The tolerances are below what floating point can resolve here.
+    NoImprovementPossible,
+    /// The solver's evaluation limit was reached before it converged.
+    EvaluationLimit,
+    /// No parameter was free to refine.
+    NothingToRefine,
+    /// A residual or Jacobian entry was not finite.
+    NotFinite,
+    /// The model could not evaluate a trial point (the linkage did not assemble there).
+    EvaluationFailed,
+    /// The fit's deadline or cancellation stopped it.
+    StoppedEarly,
+}
+
+/// An adjustable dimension of one leg whose fitted value is at the end of its range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AtBound {
+    pub side: Side,
+    pub dimension: Dimension,
+}
+
 /// How the optimiser got there.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimizerReport {
     pub seed: u64,
-    pub method: &'static str,
+    /// The search's steps, in words.
+    pub method: String,
     pub evaluations: usize,
     pub generations: usize,
     pub time_ms: f64,
@@ -62,20 +94,20 @@ pub struct OptimizerReport {
     /// Set when the fit's deadline or cancellation stopped the search: the setting is the
     /// best found by then, not necessarily the best the device can do.
     pub stopped_early: Option<StopReason>,
-    pub local_termination: String,
+    pub local_termination: LocalTermination,
     /// Adjustable dimensions whose fitted value sits at the end of its range: the device
     /// would go further if it could.
-    pub at_bound: Vec<String>,
+    pub at_bound: Vec<AtBound>,
     /// Combined RMSE before rounding to the device's steps, degrees.
     pub continuous_rmse_deg: f64,
 }
 
 /// One leg's fit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SideFit {
     pub side: Side,
     /// Each adjustable dimension, in mm, as the clinic sets it on the device.
-    pub setting: BTreeMap<String, f64>,
+    pub setting: BTreeMap<Dimension, f64>,
     /// Every dimension used, adjustable or not.
     pub geometry: Geometry,
     /// The leg's crank angle phi1 at its heel strike (0 % of its cycle), degrees in [0, 360).
@@ -105,9 +137,9 @@ pub struct SideFit {
 }
 
 /// A fit of one leg or both.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitResult {
-    pub sides: Vec<SideFit>,
+    pub legs: Vec<SideFit>,
     /// The body measurements as given (mass is recorded, not used by the kinematic fit).
     pub body: BodyMeasurements,
     pub segments: SegmentLengths,
@@ -121,7 +153,7 @@ pub struct FitResult {
 
 impl FitResult {
     pub fn side(&self, side: Side) -> Option<&SideFit> {
-        self.sides.iter().find(|s| s.side == side)
+        self.legs.iter().find(|s| s.side == side)
     }
 }
 

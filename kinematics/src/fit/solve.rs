@@ -7,11 +7,12 @@ use std::time::Instant;
 
 use super::control::{FitControl, StopReason};
 use super::de;
+use super::error::{ClosestSetting, DeviceStep};
 use super::model::{Leg, Limits, Model};
 use super::profile::{Adjustable, DeviceProfile};
 use super::refine;
 use super::report;
-use super::result::{FitResult, OptimizerReport};
+use super::result::{AtBound, FitResult, OptimizerReport};
 use super::rng::SplitMix64;
 use super::{FitError, FitRequest};
 use crate::mechanism::{CYCLE_POINTS, Dimension, Dyad, DyadCheck, DyadChecks, Sweep};
@@ -48,7 +49,7 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
             .base
             .with_values([(Dimension::FH, fh), (Dimension::HM, hm)])
             .map_err(|source| FitError::Geometry {
-                field: "profile.base",
+                field: "profile.base".into(),
                 side: target.side,
                 source,
             })?;
@@ -129,13 +130,15 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
                 attempt += 1;
                 if attempt == TIGHTENINGS {
                     return Err(FitError::NoDevicePosition {
-                        field: "profile.adjustable",
+                        field: "profile.adjustable".into(),
                         side: model.legs[leg].side,
                         steps: optimised
                             .iter()
-                            .map(|a| format!("{} {} mm", a.dimension, a.step_mm))
-                            .collect::<Vec<_>>()
-                            .join(", "),
+                            .map(|a| DeviceStep {
+                                dimension: a.dimension,
+                                step_mm: a.step_mm,
+                            })
+                            .collect(),
                     });
                 }
             }
@@ -154,13 +157,13 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
         .or_else(|| control.should_stop());
     let optimizer = OptimizerReport {
         seed: options.seed,
-        method: "differential evolution (current-to-pbest/1/bin) with the phase profiled, then Levenberg-Marquardt, then rounding to the device's steps",
+        method: "differential evolution (current-to-pbest/1/bin) with the phase profiled, then Levenberg-Marquardt, then rounding to the device's steps".into(),
         evaluations,
         generations: outcome.generations,
         time_ms: 0.0,
         converged: outcome.converged && refinement.converged && stopped_early.is_none(),
         stopped_early,
-        local_termination: refinement.termination.clone(),
+        local_termination: refinement.termination,
         at_bound: at_bound(&model, &optimised, &setting),
         continuous_rmse_deg,
     };
@@ -189,7 +192,7 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
         s.optimizer.time_ms = time_ms;
     }
     Ok(FitResult {
-        sides,
+        legs: sides,
         body: request.body,
         segments,
         profile: profile.name.clone(),
@@ -244,9 +247,9 @@ fn patient_length(
         }
         Some(a) => Err(FitError::SegmentOutsideDevice {
             field: if dimension == Dimension::FH {
-                "thigh_mm"
+                "thigh_mm".into()
             } else {
-                "shank_mm"
+                "shank_mm".into()
             },
             dimension,
             value_mm: value,
@@ -346,13 +349,16 @@ fn combined_rmse(model: &Model, params: &[f64]) -> f64 {
     (sum / count.max(1) as f64).sqrt()
 }
 
-fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<String> {
+fn at_bound(model: &Model, optimised: &[Adjustable], setting: &[f64]) -> Vec<AtBound> {
     let n = optimised.len();
     let mut out = Vec::new();
     for (k, leg) in model.legs.iter().enumerate() {
         for (a, &v) in optimised.iter().zip(&setting[k * n..(k + 1) * n]) {
             if v <= a.min_mm + 1e-9 || v >= a.last_position() - 1e-9 {
-                out.push(format!("{} {}", leg.side, a.dimension));
+                out.push(AtBound {
+                    side: leg.side,
+                    dimension: a.dimension,
+                });
             }
         }
     }
@@ -396,10 +402,7 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
         .unwrap_or(0);
     let side = model.legs[leg].side;
     let (field, closest) = match model.geometry(leg, best) {
-        None => (
-            "profile.adjustable",
-            "the profile's ranges give no valid linkage for this patient's FH and HM".into(),
-        ),
+        None => ("profile.adjustable", ClosestSetting::NoLinkage),
         Some(g) => match g.sweep(side, FINE_GRID, -1.0) {
             Ok(turn) => {
                 let tightest = tightest_dyad(&turn, limits);
@@ -412,22 +415,21 @@ fn no_feasible(model: &Model, best: &[f64], limits: &Limits) -> FitError {
                 } else {
                     "min_margin_mm"
                 };
-                let closest = format!(
-                    "the closest setting found reaches {:.1} deg transmission and {:.1} mm margin, tightest at dyad {}",
-                    turn.min_transmission_deg(),
-                    turn.min_margin_mm(),
-                    tightest.describe()
-                );
+                let closest = ClosestSetting::ShortOfLimits {
+                    transmission_deg: turn.min_transmission_deg(),
+                    margin_mm: turn.min_margin_mm(),
+                    tightest_dyad: tightest,
+                };
                 (field, closest)
             }
-            Err(e) => (
+            Err(cause) => (
                 "profile.adjustable",
-                format!("the closest setting found does not assemble over the whole turn ({e})"),
+                ClosestSetting::DoesNotAssemble { cause },
             ),
         },
     };
     FitError::NoFeasibleSetting {
-        field,
+        field: field.into(),
         side,
         min_transmission_deg: limits.min_transmission_deg,
         min_margin_mm: limits.min_margin_mm,

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::channel::{Channel, Joint};
 use super::cycles::{self, Cycle, rms_difference};
@@ -35,7 +35,7 @@ pub struct AnalysisOptions {
 }
 
 /// Where a side's heel strikes came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CycleSource {
     /// The caller's list.
@@ -47,7 +47,7 @@ pub enum CycleSource {
 }
 
 /// A value per side; serialised as `{"left": ..., "right": ...}`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct BySide<T> {
     pub left: T,
     pub right: T,
@@ -69,7 +69,7 @@ impl<T> BySide<T> {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelSummary {
     pub name: Channel,
     pub samples: usize,
@@ -77,7 +77,7 @@ pub struct ChannelSummary {
     pub source: String,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DurationStats {
     pub mean: f64,
     pub sd: f64,
@@ -86,7 +86,7 @@ pub struct DurationStats {
 }
 
 /// Left against right for one joint, from the two sides' mean cycles.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Symmetry {
     pub range_of_motion_left_deg: f64,
     pub range_of_motion_right_deg: f64,
@@ -98,7 +98,7 @@ pub struct Symmetry {
     pub rms_difference_deg: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaitAnalysis {
     pub channels: Vec<ChannelSummary>,
     pub sample_rate_hz: f64,
@@ -201,9 +201,12 @@ pub fn analyze(
         // A side whose hip and knee barely move over the whole recording is not walking,
         // whatever the heel strikes say (its mean cycle cannot move more than that).
         let whole = |joint| recording.channel(side, joint).and_then(walking::range_of);
-        if let Some(still) =
-            walking::still_side(side, whole(Joint::Hip), whole(Joint::Knee), "the recording")
-        {
+        if let Some(still) = walking::still_side(
+            side,
+            whole(Joint::Hip),
+            whole(Joint::Knee),
+            walking::MeasuredOver::Recording,
+        ) {
             failures.push(format!("{side} side: not walking ({})", still.ranges()));
             still_sides.push(still);
             continue;
@@ -245,7 +248,7 @@ pub fn analyze(
             side,
             mean_range(Joint::Hip),
             mean_range(Joint::Knee),
-            "the mean cycle",
+            walking::MeasuredOver::MeanCycle,
         ) {
             failures.push(format!("{side} side: not walking ({})", still.ranges()));
             still_sides.push(still);

@@ -11,7 +11,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::channel::Channel;
 use super::detect::median;
@@ -24,7 +24,7 @@ const SHAPE_FACTOR: f64 = 3.0;
 const MISSED_STRIKE_FACTOR: f64 = 1.75;
 
 /// One gait cycle: heel strike to the next heel strike of the same foot.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cycle {
     pub start_s: f64,
     pub end_s: f64,
@@ -39,7 +39,7 @@ impl Cycle {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ExclusionCode {
     Duration,
@@ -47,7 +47,7 @@ pub enum ExclusionCode {
     TimeGap,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Exclusion {
     pub code: ExclusionCode,
     pub reason: String,

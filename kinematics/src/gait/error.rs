@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::recording::AngleUnits;
 use crate::excerpt::{EXCERPT_CHARS, excerpt};
@@ -36,7 +36,7 @@ pub const MAX_SAMPLE_RATE_HZ: f64 = 1_000_000.0;
 pub const MAX_ABS_ANGLE_DEG: f64 = 180.0;
 
 /// A place in a recording: a cell of a text table, or a sample of a named binary channel.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Position {
     /// 1-based line and column (field) of a text file, and the column's name (its number
@@ -71,7 +71,7 @@ impl fmt::Display for Position {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum ImportError {
     #[error(
@@ -353,7 +353,7 @@ fn side_of(name: &str) -> Option<&'static str> {
         })
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum AnalysisError {
     #[error("no complete gait cycle: {reason}")]

@@ -68,7 +68,7 @@ pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
-pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, StillSide};
+pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.

@@ -3,7 +3,7 @@
 
 use std::ops::Deref;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Points of a normalised cycle: 0 % to 100 % in steps of 1 %.
 pub const CYCLE_POINTS: usize = 101;
@@ -23,6 +23,17 @@ impl Deref for CycleCurve {
 impl Serialize for CycleCurve {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         serializer.collect_seq(self.0.iter())
+    }
+}
+
+/// Read back from a list of exactly [`CYCLE_POINTS`] numbers (a stored analysis).
+impl<'de> Deserialize<'de> for CycleCurve {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let values = Vec::<f64>::deserialize(deserializer)?;
+        let found = values.len();
+        values.try_into().map(CycleCurve).map_err(|_| {
+            serde::de::Error::invalid_length(found, &"101 values, 0..100 % of the cycle")
+        })
     }
 }
 

@@ -100,7 +100,7 @@ pub struct GaitEvent {
 }
 
 /// Where the sample times came from, so a message about them can name what to fix.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum TimeSource {
     /// The file's time column, by name; `milliseconds` when its name says so (`time (ms)`,
@@ -115,7 +115,7 @@ pub enum TimeSource {
 }
 
 /// Where a channel came from, for summaries and error messages.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelSource {
     pub channel: Channel,
     /// The column name or point label in the file.

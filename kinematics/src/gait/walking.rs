@@ -19,7 +19,7 @@
 //! So 10 degrees is about half the least a walking joint moves and three times or more what
 //! standing does.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::mechanism::Side;
 
@@ -29,14 +29,32 @@ pub const MIN_WALKING_HIP_RANGE_DEG: f64 = 10.0;
 pub const MIN_WALKING_KNEE_RANGE_DEG: f64 = 10.0;
 
 /// The ranges of a side that does not move like walking, and what they were measured over.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StillSide {
     pub side: Side,
     /// Range of motion of hip flexion, degrees (None: the side has no hip channel).
     pub hip_range_deg: Option<f64>,
     pub knee_range_deg: Option<f64>,
-    /// `the recording` (every sample) or `the mean cycle`.
-    pub measured_over: String,
+    pub measured_over: MeasuredOver,
+}
+
+/// What a still side's ranges were measured over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeasuredOver {
+    /// Every sample of the recording.
+    Recording,
+    /// The side's mean cycle.
+    MeanCycle,
+}
+
+impl std::fmt::Display for MeasuredOver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            MeasuredOver::Recording => "the recording",
+            MeasuredOver::MeanCycle => "the mean cycle",
+        })
+    }
 }
 
 impl StillSide {
@@ -62,7 +80,7 @@ pub(crate) fn still_side(
     side: Side,
     hip_range_deg: Option<f64>,
     knee_range_deg: Option<f64>,
-    measured_over: &str,
+    measured_over: MeasuredOver,
 ) -> Option<StillSide> {
     if hip_range_deg.is_none() && knee_range_deg.is_none() {
         return None;
@@ -73,7 +91,7 @@ pub(crate) fn still_side(
         side,
         hip_range_deg,
         knee_range_deg,
-        measured_over: measured_over.to_string(),
+        measured_over,
     })
 }
 
@@ -94,11 +112,11 @@ mod tests {
     #[test]
     fn a_side_walks_when_either_joint_moves() {
         // A fused knee with a moving hip, a stiff hip with a moving knee: walking.
-        assert!(still_side(Side::Left, Some(35.0), Some(2.0), "x").is_none());
-        assert!(still_side(Side::Left, Some(3.0), Some(18.0), "x").is_none());
+        assert!(still_side(Side::Left, Some(35.0), Some(2.0), MeasuredOver::Recording).is_none());
+        assert!(still_side(Side::Left, Some(3.0), Some(18.0), MeasuredOver::Recording).is_none());
         // Both still: not walking, whatever joints the side has.
-        assert!(still_side(Side::Left, Some(0.4), Some(0.5), "x").is_some());
-        assert!(still_side(Side::Right, None, Some(9.9), "x").is_some());
-        assert!(still_side(Side::Right, None, None, "x").is_none());
+        assert!(still_side(Side::Left, Some(0.4), Some(0.5), MeasuredOver::Recording).is_some());
+        assert!(still_side(Side::Right, None, Some(9.9), MeasuredOver::Recording).is_some());
+        assert!(still_side(Side::Right, None, None, MeasuredOver::Recording).is_none());
     }
 }

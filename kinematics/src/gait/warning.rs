@@ -1,9 +1,9 @@
 //! Things worth telling the clinician that do not stop the analysis: a machine-readable code
 //! and a sentence that says what was found and where.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WarningCode {
     /// Neither the file nor the caller stated the units; degrees were assumed.
@@ -41,7 +41,7 @@ pub enum WarningCode {
     DuplicateEvents,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Warning {
     pub code: WarningCode,
     pub message: String,

@@ -5,12 +5,12 @@
 //! can only change side through `h = 0`, where the closure margin is zero, and a margin of zero
 //! or less is reported as a failure rather than solved.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::lanes::{LanePoint, Lanes, Mask};
 
 /// The three dyads of the leg, named by their apex.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Dyad {
     /// Apex C of (B, BC) and (E, EC): the Chebyshev four-bar's coupler and rocker.
     C,

@@ -87,13 +87,15 @@ impl FromStr for Dimension {
         Dimension::ALL
             .into_iter()
             .find(|d| d.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| GeometryError::UnknownDimension(s.to_string()))
+            .ok_or_else(|| GeometryError::UnknownDimension {
+                name: s.to_string(),
+            })
     }
 }
 
 /// Why a set of dimensions is not a linkage.
-#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
 pub enum GeometryError {
     #[error("dimension {dimension} must be a finite number, got {value}")]
     NotFinite { dimension: Dimension, value: f64 },
@@ -117,9 +119,9 @@ pub enum GeometryError {
         of_value: f64,
     },
     #[error(
-        "unknown dimension {0:?}: expected one of AB, BC, BD, EC, DG, DI, FG, FH, HI, HM, Ax, Ay, Ex, Ey"
+        "unknown dimension {name:?}: expected one of AB, BC, BD, EC, DG, DI, FG, FH, HI, HM, Ax, Ay, Ex, Ey"
     )]
-    UnknownDimension(String),
+    UnknownDimension { name: String },
 }
 
 /// One leg's linkage: every dimension of MECHANISM.md, in mm, origin at the hip pivot F.
@@ -127,8 +129,8 @@ pub enum GeometryError {
 /// Built only through [`Geometry::new`] / [`Geometry::with`], which validate, so a `Geometry`
 /// value is always a linkage the solver can attempt (whether it assembles is a separate question
 /// answered per crank angle).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(into = "GeometryValues")]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(into = "GeometryValues", try_from = "GeometryValues")]
 pub struct Geometry {
     values: [f64; 14],
 }
@@ -191,13 +193,6 @@ impl TryFrom<GeometryValues> for Geometry {
         Geometry::new([
             v.AB, v.BC, v.BD, v.EC, v.DG, v.DI, v.FG, v.FH, v.HI, v.HM, v.Ax, v.Ay, v.Ex, v.Ey,
         ])
-    }
-}
-
-impl<'de> Deserialize<'de> for Geometry {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let values = GeometryValues::deserialize(d)?;
-        Geometry::try_from(values).map_err(serde::de::Error::custom)
     }
 }
 
@@ -351,7 +346,7 @@ mod tests {
         }
         assert!(matches!(
             "XY".parse::<Dimension>(),
-            Err(GeometryError::UnknownDimension(_))
+            Err(GeometryError::UnknownDimension { .. })
         ));
     }
 

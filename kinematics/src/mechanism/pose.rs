@@ -1,7 +1,7 @@
 //! The pose of one leg at a crank angle: every joint, hip and knee flexion, the dyads' margins,
 //! and (for a given crank speed) the analytic rates and accelerations.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Geometry;
 use super::Point;
@@ -10,7 +10,7 @@ use super::dyad::{Apex, Dyad};
 use super::lanes::Lanes;
 
 /// Every moving joint of the leg, in mm, origin at the hip pivot F.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Joints {
     #[serde(rename = "B")]
     pub b: Point,
@@ -44,7 +44,7 @@ impl Joints {
 }
 
 /// How far one dyad is from jamming at one crank angle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DyadCheck {
     /// min(rp + rq - |PQ|, |PQ| - |rp - rq|), mm.
     pub margin_mm: f64,
@@ -53,7 +53,7 @@ pub struct DyadCheck {
 }
 
 /// The three dyads' checks, keyed by apex as in MECHANISM.md.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DyadChecks {
     #[serde(rename = "C")]
     pub c: DyadCheck,
@@ -98,7 +98,7 @@ impl DyadChecks {
 }
 
 /// The leg at one crank angle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
     /// The leg's own crank angle phi1, degrees from +x, counter-clockwise positive.
     pub crank_deg: f64,
@@ -111,7 +111,7 @@ pub struct Pose {
 }
 
 /// Time derivatives of the pose at a constant crank speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Motion {
     pub hip_rate_deg_s: f64,
     pub knee_rate_deg_s: f64,
@@ -122,7 +122,7 @@ pub struct Motion {
 }
 
 /// The leg cannot be put together at this crank angle.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, Serialize, Deserialize)]
 #[error("the linkage cannot assemble at crank angle {crank_deg:.3} deg: dyad {} does not close", dyad.describe())]
 pub struct PoseError {
     pub dyad: Dyad,

@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 use std::fmt;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::angle::AngleBlocks;
 use super::dyad::Dyad;
@@ -15,7 +15,7 @@ use super::{Geometry, Point, Side};
 pub const CYCLE_POINTS: usize = 101;
 
 /// One sample of a sweep, in the shape `exofit simulate` prints.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Motor crank angle (the left leg's phi1), degrees in [0, 360): 360 k / N for sample k of
     /// a sweep; for a cycle, the motor angle of that cycle point.
@@ -34,7 +34,7 @@ pub struct Sample {
 }
 
 /// A crank turn of one leg.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sweep {
     pub side: Side,
     pub crank_speed_rad_s: f64,
@@ -66,21 +66,21 @@ impl Sweep {
 
 /// A range of motor crank angles, degrees, `from_deg < to_deg`; `to_deg` may pass 360 when the
 /// range wraps through 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CrankRange {
     pub from_deg: f64,
     pub to_deg: f64,
 }
 
 /// One dyad that fails somewhere in the turn.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DyadFailure {
     pub dyad: Dyad,
     pub ranges: Vec<CrankRange>,
 }
 
 /// The linkage does not assemble over the whole turn.
-#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 pub struct AssemblyError {
     pub side: Side,
     /// Every failing dyad, in chain order. Where an earlier dyad fails, the later ones cannot be
@@ -111,21 +111,22 @@ impl fmt::Display for AssemblyError {
 /// so one answer stays near 50 MB; the million samples once asked for were 1.5 GB.
 pub const MAX_SWEEP_SAMPLES: usize = 36_000;
 
-/// Why a sweep was not attempted.
-#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+/// Why a sweep was not attempted, or failed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[serde(tag = "code", rename_all = "snake_case")]
 pub enum SweepError {
-    #[error("a sweep needs at least 2 samples, got {0}")]
-    TooFewSamples(usize),
+    #[error("a sweep needs at least 2 samples, got {samples}")]
+    TooFewSamples { samples: usize },
     #[error(
-        "crank speed must be a finite number within {MAX_CRANK_SPEED_RAD_S} rad/s in size, got {0:e} rad/s"
+        "crank speed must be a finite number within {MAX_CRANK_SPEED_RAD_S} rad/s in size, got {crank_speed_rad_s:e} rad/s"
     )]
-    CrankSpeedOutOfRange(f64),
+    CrankSpeedOutOfRange { crank_speed_rad_s: f64 },
     #[error("a gait cycle needs a turning crank: crank speed 0")]
     CrankAtRest,
     #[error(transparent)]
     Assembly(#[from] AssemblyError),
-    #[error("a sweep holds at most {MAX_SWEEP_SAMPLES} samples (0.01 degree apart), got {0}")]
-    TooManySamples(usize),
+    #[error("a sweep holds at most {MAX_SWEEP_SAMPLES} samples (0.01 degree apart), got {samples}")]
+    TooManySamples { samples: usize },
 }
 
 impl Geometry {
@@ -138,10 +139,10 @@ impl Geometry {
         crank_speed_rad_s: f64,
     ) -> Result<Sweep, SweepError> {
         if samples < 2 {
-            return Err(SweepError::TooFewSamples(samples));
+            return Err(SweepError::TooFewSamples { samples });
         }
         if samples > MAX_SWEEP_SAMPLES {
-            return Err(SweepError::TooManySamples(samples));
+            return Err(SweepError::TooManySamples { samples });
         }
         check_crank_speed(crank_speed_rad_s)?;
         let blocks = AngleBlocks::new(side.crank_offset_rad(), TAU / samples as f64, samples);
@@ -300,7 +301,9 @@ fn check_crank_speed(omega: f64) -> Result<(), SweepError> {
     if omega.is_finite() && omega.abs() <= MAX_CRANK_SPEED_RAD_S {
         Ok(())
     } else {
-        Err(SweepError::CrankSpeedOutOfRange(omega))
+        Err(SweepError::CrankSpeedOutOfRange {
+            crank_speed_rad_s: omega,
+        })
     }
 }
 
@@ -342,7 +345,9 @@ mod tests {
         );
         assert_eq!(
             g.sweep(Side::Left, MAX_SWEEP_SAMPLES + 1, -2.0),
-            Err(SweepError::TooManySamples(MAX_SWEEP_SAMPLES + 1))
+            Err(SweepError::TooManySamples {
+                samples: MAX_SWEEP_SAMPLES + 1
+            })
         );
     }
 

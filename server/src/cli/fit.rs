@@ -1,5 +1,6 @@
-//! `exofit fit`: the device setting for a patient's recorded gait, as JSON (`--json`) or a
-//! short summary a clinician can act on.
+//! `exofit fit`: the device setting for a patient's recorded gait, as JSON (`--json`: the
+//! [`RecordingFit`] the service stores, one leg or both in the same shape) or a short summary
+//! a clinician can act on.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -8,10 +9,11 @@ use std::time::Duration;
 
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, FitRequest, FitResult,
-    JointWeights, LegTiming, SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, JointWeights,
+    LegTiming, RecordingFit, RecordingFitRequest, SideChoice, SideFit,
 };
-use serde_json::{Map, Value};
+use kinematics::mechanism::Dimension;
+use serde_json::Value;
 
 use super::CliError;
 use super::recording_args::RecordingArgs;
@@ -99,17 +101,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(path) => read_profile(path)?,
         None => DeviceProfile::default(),
     };
-    let choice = match args.side {
-        None => SideChoice::Auto,
-        Some(SideArg::Left) => SideChoice::Left,
-        Some(SideArg::Right) => SideChoice::Right,
-        Some(SideArg::Both) => SideChoice::Both,
-    };
-    let targets = fit::targets_from_analysis(&analysis, choice)
-        .map_err(|e| CliError::input(cli_message(&e)))?;
-    let request = FitRequest {
-        legs: targets.legs,
-        cadence_steps_per_min: targets.cadence_steps_per_min,
+    let request = RecordingFitRequest {
+        side: match args.side {
+            None => SideChoice::Auto,
+            Some(SideArg::Left) => SideChoice::Left,
+            Some(SideArg::Right) => SideChoice::Right,
+            Some(SideArg::Both) => SideChoice::Both,
+        },
         body: BodyMeasurements {
             height_m: args.height_m,
             mass_kg: args.mass_kg,
@@ -128,31 +126,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..FitOptions::default()
         },
     };
-    let result = fit::fit_with(&request, &control).map_err(|e| CliError::input(cli_message(&e)))?;
-    let context = Context {
-        recording_warnings: analysis
-            .warnings
-            .iter()
-            .map(|w| w.message.clone())
-            .collect(),
-        timing: targets.timing,
-    };
+    let fit = fit::fit_recording(&analysis, &request, &control)
+        .map_err(|e| CliError::input(cli_message(&e)))?;
 
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.json {
-        let json = to_json(&result, &context)?;
-        serde_json::to_writer_pretty(&mut out, &json)?;
+        serde_json::to_writer_pretty(&mut out, &fit)?;
         writeln!(out)?;
     } else {
-        out.write_all(
-            summary(
-                &args.recording.file.display().to_string(),
-                &result,
-                &context,
-            )
-            .as_bytes(),
-        )?;
+        out.write_all(summary(&args.recording.file.display().to_string(), &fit).as_bytes())?;
     }
     out.flush()?;
     Ok(())
@@ -188,7 +171,7 @@ fn cli_message(e: &FitError) -> String {
             format!("{}: {}", flag(field), in_sentence(message))
         }
         FitError::Target { field, message } => format!("{}: {message}", flag(field)),
-        FitError::Profile { field, message } => format!("--profile, {field}: {message}"),
+        FitError::Profile { field, message, .. } => format!("--profile, {field}: {message}"),
         FitError::Stopped { field, .. } => format!("{}: {e}", flag(field)),
         other => other.to_string(),
     }
@@ -221,56 +204,10 @@ fn quoted(e: &serde_json::Error) -> String {
     }
 }
 
-/// One side: its fit at top level. Both: the same objects under `left` and `right`. Either way
-/// with the patient's segments, cadence, profile and the recording's warnings beside it.
-/// What the recording adds to the fit's own result.
-struct Context {
-    recording_warnings: Vec<String>,
-    timing: Option<LegTiming>,
-}
-
-fn to_json(result: &FitResult, context: &Context) -> Result<Value, CliError> {
-    let mut top = match result.sides.as_slice() {
-        [one] => as_object(serde_json::to_value(one)?),
-        sides => {
-            let mut m = Map::new();
-            for s in sides {
-                m.insert(s.side.to_string(), serde_json::to_value(s)?);
-            }
-            m.insert("optimizer".into(), serde_json::to_value(&result.optimizer)?);
-            m.insert("crank_speed_rad_s".into(), result.crank_speed_rad_s.into());
-            m.insert("motor_rpm".into(), result.motor_rpm.into());
-            m
-        }
-    };
-    top.insert("segments".into(), serde_json::to_value(result.segments)?);
-    top.insert("body".into(), serde_json::to_value(result.body)?);
-    if let Some(timing) = &context.timing {
-        top.insert("timing".into(), serde_json::to_value(timing)?);
-    }
-    top.insert(
-        "cadence_steps_per_min".into(),
-        result.cadence_steps_per_min.into(),
-    );
-    top.insert("cycle_time_s".into(), result.cycle_time_s.into());
-    top.insert("profile".into(), result.profile.clone().into());
-    top.insert(
-        "recording_warnings".into(),
-        serde_json::to_value(&context.recording_warnings)?,
-    );
-    Ok(Value::Object(top))
-}
-
-fn as_object(v: Value) -> Map<String, Value> {
-    match v {
-        Value::Object(m) => m,
-        _ => Map::new(),
-    }
-}
-
-fn summary(file: &str, result: &FitResult, context: &Context) -> String {
+fn summary(file: &str, fit: &RecordingFit) -> String {
+    let result = &fit.fit;
     let mut s = String::new();
-    let legs: Vec<String> = result.sides.iter().map(|x| x.side.to_string()).collect();
+    let legs: Vec<String> = result.legs.iter().map(|x| x.side.to_string()).collect();
     let _ = writeln!(
         s,
         "{file}: fit of the {} leg{}, device profile \"{}\"",
@@ -284,7 +221,7 @@ fn summary(file: &str, result: &FitResult, context: &Context) -> String {
         "Motor: {:.1} rpm, clockwise ({:.3} rad/s), for a cadence of {:.1} steps/min",
         result.motor_rpm, result.crank_speed_rad_s, result.cadence_steps_per_min
     );
-    for side in &result.sides {
+    for side in &result.legs {
         side_summary(&mut s, side);
     }
     let segments = &result.segments;
@@ -318,11 +255,11 @@ fn summary(file: &str, result: &FitResult, context: &Context) -> String {
         "Fitted in {:.0} ms: {} evaluations, seed {}{status}",
         o.time_ms, o.evaluations, o.seed,
     );
-    if let Some(note) = context.timing.as_ref().and_then(LegTiming::note) {
+    if let Some(note) = fit.timing.as_ref().and_then(LegTiming::note) {
         let _ = writeln!(s, "Timing: {note}");
     }
-    for w in &context.recording_warnings {
-        let _ = writeln!(s, "Recording warning: {w}");
+    for w in &fit.recording_warnings {
+        let _ = writeln!(s, "Recording warning: {}", w.message);
     }
     s
 }
@@ -332,7 +269,7 @@ fn side_summary(s: &mut String, side: &SideFit) {
     let adjustable: Vec<String> = side
         .setting
         .iter()
-        .filter(|(name, _)| !matches!(name.as_str(), "FH" | "HM"))
+        .filter(|(dimension, _)| !matches!(dimension, Dimension::FH | Dimension::HM))
         .map(|(name, mm)| format!("{name} {mm} mm"))
         .collect();
     if adjustable.is_empty() {
@@ -346,7 +283,9 @@ fn side_summary(s: &mut String, side: &SideFit) {
     let _ = writeln!(
         s,
         "  femur link FH {:.0} mm, tibia link HM {:.0} mm; crank at {:.1} deg at heel strike",
-        side.setting["FH"], side.setting["HM"], side.phase_deg
+        side.setting[&Dimension::FH],
+        side.setting[&Dimension::HM],
+        side.phase_deg
     );
     let r = &side.rmse_deg;
     let rom = &side.range_of_motion_deg;
