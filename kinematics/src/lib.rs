@@ -11,8 +11,12 @@
 //! - [`fit`]: the device setting and phase that bring the device's hip and knee curves closest
 //!   to a patient's cycle.
 //! - [`excerpt`]: file or request text made short and safe to quote in an error message.
+//! - `schema` (feature `schema`): the OpenAPI schemas of the types above, derived with utoipa
+//!   (metadata only), for the service's document.
 
 pub mod excerpt;
 pub mod fit;
 pub mod gait;
 pub mod mechanism;
+#[cfg(feature = "schema")]
+pub mod schema;

@@ -435,3 +435,34 @@ fn left_only_csv_without_time(name: &str) -> std::path::PathBuf {
         .collect();
     scratch(name, stripped.as_bytes())
 }
+
+#[test]
+fn analyze_json_is_the_library_analysis_read_back_equal() {
+    use kinematics::gait::{
+        self, AnalysisOptions, AngleUnits, Channel, GaitAnalysis, ImportOptions,
+    };
+    let mut args = winter_args();
+    args.push("--json".into());
+    let out = exofit(&args);
+    assert!(out.status.success());
+    let printed: GaitAnalysis = serde_json::from_slice(&out.stdout).unwrap();
+    let options = ImportOptions {
+        file_name: Some("sagittal_angles.csv".into()),
+        units: Some(AngleUnits::Degrees),
+        mapping: vec![
+            (
+                "hip_flex_filt6Hz_deg".into(),
+                Channel::recognise("hip_flexion_right").unwrap(),
+            ),
+            (
+                "knee_flex_filt6Hz_deg".into(),
+                Channel::recognise("knee_flexion_right").unwrap(),
+            ),
+        ],
+        ..ImportOptions::default()
+    };
+    let bytes = std::fs::read(fixture("winter2009/sagittal_angles.csv")).unwrap();
+    let recording = gait::import(&bytes, &options).unwrap();
+    let library = gait::analyze(&recording, &AnalysisOptions::default()).unwrap();
+    assert_eq!(printed, library);
+}

@@ -155,3 +155,25 @@ fn a_reader_that_stops_early_is_not_an_input_error() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn json_output_is_the_library_sweep_read_back_equal() {
+    use kinematics::mechanism::{Dimension, Geometry, Side, Sweep};
+    let out = exofit(&[
+        "simulate",
+        "--samples",
+        "12",
+        "--side",
+        "right",
+        "--set",
+        "FG=100",
+    ]);
+    assert!(out.status.success());
+    let printed: Sweep = serde_json::from_slice(&out.stdout).unwrap();
+    let library = Geometry::reference()
+        .with(Dimension::FG, 100.0)
+        .unwrap()
+        .sweep(Side::Right, 12, -2.0)
+        .unwrap();
+    assert_eq!(printed, library);
+}

@@ -14,6 +14,7 @@ pub const SHANK_PER_HEIGHT: f64 = 0.246;
 
 /// What the clinic measured. Thigh is hip to knee joint centre, shank knee to ankle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct BodyMeasurements {
     pub height_m: Option<f64>,
@@ -24,6 +25,7 @@ pub struct BodyMeasurements {
 
 /// The femur (FH) and tibia (HM) link lengths for this patient, and where they came from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct SegmentLengths {
     pub thigh_mm: f64,
     pub shank_mm: f64,

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// Why a fit stopped before its search had finished.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The deadline passed.

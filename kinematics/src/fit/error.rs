@@ -9,6 +9,7 @@ use super::control::StopReason;
 use crate::mechanism::{Dimension, Dyad, GeometryError, Side, SweepError};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum FitError {
     #[error("{field}: {message}")]
@@ -91,6 +92,7 @@ pub enum FitError {
 
 /// What the closest setting a failed search found does instead of keeping the limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ClosestSetting {
     /// The profile's ranges give no valid linkage for this patient's femur and tibia lengths.
@@ -131,6 +133,7 @@ impl fmt::Display for ClosestSetting {
 
 /// One adjustable dimension's step, as the profile gives it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct DeviceStep {
     pub dimension: Dimension,
     pub step_mm: f64,

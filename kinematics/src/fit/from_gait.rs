@@ -14,6 +14,7 @@ use crate::mechanism::Side;
 
 /// Which legs to fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum SideChoice {
     /// The left leg when it is recorded, else the right.
@@ -26,6 +27,7 @@ pub enum SideChoice {
 
 /// The targets and cadence a fit needs, taken from an analysis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct GaitTargets {
     pub legs: Vec<LegTarget>,
     pub cadence_steps_per_min: f64,
@@ -35,12 +37,14 @@ pub struct GaitTargets {
 
 /// When the right heel strikes, in cycles after the left, and how that was found.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct LegTiming {
     pub right_after_left_cycles: f64,
     pub source: TimingSource,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum TimingSource {
     /// Right heel strikes inside the left cycles the analysis kept.
@@ -72,6 +76,7 @@ impl LegTiming {
 /// The fit of a recording's analysis: the fit itself and what the recording adds to it. One leg
 /// or both, the same shape (`fit.legs`). What `exofit fit --json` prints and the service stores.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct RecordingFit {
     pub fit: FitResult,
     /// For two legs: when the right heel strikes after the left, and how that was found.
@@ -83,6 +88,7 @@ pub struct RecordingFit {
 /// What a fit of a recording is asked besides the analysis: which legs, the patient, the
 /// device and the options (a [`FitRequest`] without its targets, which the analysis gives).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RecordingFitRequest {
     #[serde(default)]

@@ -9,6 +9,7 @@ use crate::mechanism::{Dimension, Geometry};
 
 /// One adjustable dimension: a slot or a telescopic link with positions every `step_mm`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Adjustable {
     pub dimension: Dimension,
@@ -46,6 +47,7 @@ impl Adjustable {
 /// The base geometry and its adjustable dimensions. In JSON every field is optional: a missing
 /// one takes the default profile's value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct DeviceProfile {
     /// Read without a name, a profile is not the reference design whatever else it omits.

@@ -13,6 +13,7 @@ const RADIANS_SUSPECT_DEG: f64 = std::f64::consts::TAU;
 
 /// A leg's target: its mean cycle at 101 points (0..100 %), degrees, flexion positive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LegTarget {
     pub side: Side,
@@ -40,6 +41,7 @@ pub const EFFORT_RANGE: (f64, f64) = (0.1, 50.0);
 /// the fit scales them to sum to 2, so the cost keeps the scale of the default weights (1, 1)
 /// whatever their size.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct JointWeights {
     pub hip: f64,
@@ -65,6 +67,7 @@ impl Default for JointWeights {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct FitOptions {
     pub weights: JointWeights,
@@ -90,6 +93,7 @@ impl Default for FitOptions {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FitRequest {
     /// One leg, or both (left and right).

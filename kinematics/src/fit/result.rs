@@ -10,6 +10,7 @@ use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct CycleCurves {
     pub hip_flexion_deg: Vec<f64>,
     pub knee_flexion_deg: Vec<f64>,
@@ -17,6 +18,7 @@ pub struct CycleCurves {
 
 /// A figure for each joint.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct PerJoint<T> {
     pub hip: T,
     pub knee: T,
@@ -24,6 +26,7 @@ pub struct PerJoint<T> {
 
 /// The largest error of a joint and where in the cycle it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct PeakError {
     /// Predicted minus target, degrees (signed: positive means the device flexes more).
     pub error_deg: f64,
@@ -32,6 +35,7 @@ pub struct PeakError {
 
 /// Range of motion (max - min over the cycle), degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct RangeOfMotion {
     pub target: f64,
     pub predicted: f64,
@@ -39,6 +43,7 @@ pub struct RangeOfMotion {
 
 /// What 1 mm more of one adjustable dimension does to the match, with the phase kept.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Sensitivity {
     pub dimension: Dimension,
     /// Change in RMSE per +1 mm, degrees (central difference over ±1 mm where the linkage
@@ -50,6 +55,7 @@ pub struct Sensitivity {
 
 /// How the local refinement (Levenberg-Marquardt) ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum LocalTermination {
     /// The relative change of the cost or of the parameters fell below the tolerance.
@@ -74,6 +80,7 @@ pub enum LocalTermination {
 
 /// An adjustable dimension of one leg whose fitted value is at the end of its range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct AtBound {
     pub side: Side,
     pub dimension: Dimension,
@@ -81,6 +88,7 @@ pub struct AtBound {
 
 /// How the optimiser got there.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct OptimizerReport {
     pub seed: u64,
     /// The search's steps, in words.
@@ -104,6 +112,7 @@ pub struct OptimizerReport {
 
 /// One leg's fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct SideFit {
     pub side: Side,
     /// Each adjustable dimension, in mm, as the clinic sets it on the device.
@@ -138,6 +147,7 @@ pub struct SideFit {
 
 /// A fit of one leg or both.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct FitResult {
     pub legs: Vec<SideFit>,
     /// The body measurements as given (mass is recorded, not used by the kinematic fit).

@@ -36,6 +36,7 @@ pub struct AnalysisOptions {
 
 /// Where a side's heel strikes came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum CycleSource {
     /// The caller's list.
@@ -48,6 +49,7 @@ pub enum CycleSource {
 
 /// A value per side; serialised as `{"left": ..., "right": ...}`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct BySide<T> {
     pub left: T,
     pub right: T,
@@ -70,6 +72,7 @@ impl<T> BySide<T> {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct ChannelSummary {
     pub name: Channel,
     pub samples: usize,
@@ -78,6 +81,7 @@ pub struct ChannelSummary {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct DurationStats {
     pub mean: f64,
     pub sd: f64,
@@ -87,6 +91,7 @@ pub struct DurationStats {
 
 /// Left against right for one joint, from the two sides' mean cycles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Symmetry {
     pub range_of_motion_left_deg: f64,
     pub range_of_motion_right_deg: f64,
@@ -99,6 +104,7 @@ pub struct Symmetry {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct GaitAnalysis {
     pub channels: Vec<ChannelSummary>,
     pub sample_rate_hz: f64,

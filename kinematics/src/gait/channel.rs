@@ -18,6 +18,7 @@ use crate::mechanism::Side;
 
 /// The joints a recording may carry. Hip and knee are what the fit needs; the ankle is kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Joint {
     Hip,

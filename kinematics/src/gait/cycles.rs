@@ -25,6 +25,7 @@ const MISSED_STRIKE_FACTOR: f64 = 1.75;
 
 /// One gait cycle: heel strike to the next heel strike of the same foot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Cycle {
     pub start_s: f64,
     pub end_s: f64,
@@ -40,6 +41,7 @@ impl Cycle {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum ExclusionCode {
     Duration,
@@ -48,6 +50,7 @@ pub enum ExclusionCode {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Exclusion {
     pub code: ExclusionCode,
     pub reason: String,

@@ -37,6 +37,7 @@ pub const MAX_ABS_ANGLE_DEG: f64 = 180.0;
 
 /// A place in a recording: a cell of a text table, or a sample of a named binary channel.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(untagged)]
 pub enum Position {
     /// 1-based line and column (field) of a text file, and the column's name (its number
@@ -72,6 +73,7 @@ impl fmt::Display for Position {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum ImportError {
     #[error(
@@ -354,6 +356,7 @@ fn side_of(name: &str) -> Option<&'static str> {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum AnalysisError {
     #[error("no complete gait cycle: {reason}")]

@@ -13,6 +13,7 @@ use crate::mechanism::Side;
 
 /// The file formats an import reads; `Auto` decides from the file name, then the content.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Format {
     #[default]
@@ -25,6 +26,7 @@ pub enum Format {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum AngleUnits {
     Degrees,
@@ -71,6 +73,7 @@ pub struct ImportOptions {
 /// How a file writes knee flexion. OpenSim's models disagree: gait2354 and gait2392 write
 /// `knee_angle_r` negative in flexion, the Rajagopal model (and OpenCap) positive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum KneeSign {
     /// OpenSim knee coordinates: read off the data (a knee flexion curve is positive for
@@ -85,6 +88,7 @@ pub enum KneeSign {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
     FootStrike,
@@ -93,6 +97,7 @@ pub enum EventKind {
 
 /// A gait event stored in the file (C3D `EVENT` group).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct GaitEvent {
     pub side: Side,
     pub kind: EventKind,
@@ -101,6 +106,7 @@ pub struct GaitEvent {
 
 /// Where the sample times came from, so a message about them can name what to fix.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum TimeSource {
     /// The file's time column, by name; `milliseconds` when its name says so (`time (ms)`,
@@ -116,6 +122,7 @@ pub enum TimeSource {
 
 /// Where a channel came from, for summaries and error messages.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct ChannelSource {
     pub channel: Channel,
     /// The column name or point label in the file.

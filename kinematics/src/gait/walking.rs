@@ -30,6 +30,7 @@ pub const MIN_WALKING_KNEE_RANGE_DEG: f64 = 10.0;
 
 /// The ranges of a side that does not move like walking, and what they were measured over.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct StillSide {
     pub side: Side,
     /// Range of motion of hip flexion, degrees (None: the side has no hip channel).
@@ -40,6 +41,7 @@ pub struct StillSide {
 
 /// What a still side's ranges were measured over.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum MeasuredOver {
     /// Every sample of the recording.
@@ -87,7 +89,7 @@ pub(crate) fn still_side(
     }
     let hip_still = hip_range_deg.is_none_or(|r| r < MIN_WALKING_HIP_RANGE_DEG);
     let knee_still = knee_range_deg.is_none_or(|r| r < MIN_WALKING_KNEE_RANGE_DEG);
-    (hip_still && knee_still).then(|| StillSide {
+    (hip_still && knee_still).then_some(StillSide {
         side,
         hip_range_deg,
         knee_range_deg,

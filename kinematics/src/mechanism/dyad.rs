@@ -11,6 +11,7 @@ use super::lanes::{LanePoint, Lanes, Mask};
 
 /// The three dyads of the leg, named by their apex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub enum Dyad {
     /// Apex C of (B, BC) and (E, EC): the Chebyshev four-bar's coupler and rocker.
     C,

@@ -9,6 +9,7 @@ use super::Point;
 
 /// A dimension of the linkage, named as in MECHANISM.md (lengths in mm, pivot coordinates in mm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub enum Dimension {
     AB,
     BC,
@@ -95,6 +96,7 @@ impl FromStr for Dimension {
 
 /// Why a set of dimensions is not a linkage.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum GeometryError {
     #[error("dimension {dimension} must be a finite number, got {value}")]
@@ -138,6 +140,7 @@ pub struct Geometry {
 /// Serialised form: dimension name to value, the same names the CLI and API accept. When read,
 /// a missing dimension takes the reference design's value and an unknown name is an error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 #[allow(non_snake_case)]
 pub struct GeometryValues {

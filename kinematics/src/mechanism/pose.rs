@@ -11,6 +11,7 @@ use super::lanes::Lanes;
 
 /// Every moving joint of the leg, in mm, origin at the hip pivot F.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Joints {
     #[serde(rename = "B")]
     pub b: Point,
@@ -45,6 +46,7 @@ impl Joints {
 
 /// How far one dyad is from jamming at one crank angle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct DyadCheck {
     /// min(rp + rq - |PQ|, |PQ| - |rp - rq|), mm.
     pub margin_mm: f64,
@@ -54,6 +56,7 @@ pub struct DyadCheck {
 
 /// The three dyads' checks, keyed by apex as in MECHANISM.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct DyadChecks {
     #[serde(rename = "C")]
     pub c: DyadCheck,
@@ -99,6 +102,7 @@ impl DyadChecks {
 
 /// The leg at one crank angle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Pose {
     /// The leg's own crank angle phi1, degrees from +x, counter-clockwise positive.
     pub crank_deg: f64,
@@ -112,6 +116,7 @@ pub struct Pose {
 
 /// Time derivatives of the pose at a constant crank speed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Motion {
     pub hip_rate_deg_s: f64,
     pub knee_rate_deg_s: f64,
@@ -123,6 +128,7 @@ pub struct Motion {
 
 /// The leg cannot be put together at this crank angle.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[error("the linkage cannot assemble at crank angle {crank_deg:.3} deg: dyad {} does not close", dyad.describe())]
 pub struct PoseError {
     pub dyad: Dyad,

@@ -16,6 +16,7 @@ pub const CYCLE_POINTS: usize = 101;
 
 /// One sample of a sweep, in the shape `exofit simulate` prints.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Sample {
     /// Motor crank angle (the left leg's phi1), degrees in [0, 360): 360 k / N for sample k of
     /// a sweep; for a cycle, the motor angle of that cycle point.
@@ -33,9 +34,12 @@ pub struct Sample {
     pub min_margin_mm: f64,
 }
 
-/// A crank turn of one leg.
+/// A crank turn of one leg, with the geometry it is of: what `exofit simulate --format json`
+/// prints and the service's `/simulate` returns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Sweep {
+    pub geometry: Geometry,
     pub side: Side,
     pub crank_speed_rad_s: f64,
     pub samples: Vec<Sample>,
@@ -67,6 +71,7 @@ impl Sweep {
 /// A range of motor crank angles, degrees, `from_deg < to_deg`; `to_deg` may pass 360 when the
 /// range wraps through 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct CrankRange {
     pub from_deg: f64,
     pub to_deg: f64,
@@ -74,6 +79,7 @@ pub struct CrankRange {
 
 /// One dyad that fails somewhere in the turn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct DyadFailure {
     pub dyad: Dyad,
     pub ranges: Vec<CrankRange>,
@@ -81,6 +87,7 @@ pub struct DyadFailure {
 
 /// The linkage does not assemble over the whole turn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct AssemblyError {
     pub side: Side,
     /// Every failing dyad, in chain order. Where an earlier dyad fails, the later ones cannot be
@@ -113,6 +120,7 @@ pub const MAX_SWEEP_SAMPLES: usize = 36_000;
 
 /// Why a sweep was not attempted, or failed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(tag = "code", rename_all = "snake_case")]
 pub enum SweepError {
     #[error("a sweep needs at least 2 samples, got {samples}")]
@@ -150,6 +158,7 @@ impl Geometry {
         let motor_deg = |k: usize, _| 360.0 * k as f64 / samples as f64;
         match self.sweep_blocks(blocks, samples, crank_speed_rad_s, motor_deg) {
             Some(samples) => Ok(Sweep {
+                geometry: *self,
                 side,
                 crank_speed_rad_s,
                 samples,
@@ -177,6 +186,7 @@ impl Geometry {
         let motor_deg = |_, leg_rad: f64| (leg_rad - offset).to_degrees().rem_euclid(360.0);
         match self.sweep_blocks(blocks, CYCLE_POINTS, crank_speed_rad_s, motor_deg) {
             Some(samples) => Ok(Sweep {
+                geometry: *self,
                 side,
                 crank_speed_rad_s,
                 samples,

@@ -1,9 +1,9 @@
-//! `exofit simulate`: the model without the service, for engineers and automated checks.
+//! `exofit simulate`: the model without the service, for engineers and automated checks. The
+//! JSON is the library's [`Sweep`] (geometry, side, crank speed, samples) through serde.
 
 use std::io::Write;
 
 use kinematics::mechanism::{Dimension, Geometry, MAX_SWEEP_SAMPLES, Side, Sweep};
-use serde::Serialize;
 
 use super::CliError;
 
@@ -62,14 +62,6 @@ fn parse_setting(s: &str) -> Result<(Dimension, f64), String> {
     Ok((dimension, value))
 }
 
-#[derive(Serialize)]
-struct Output<'a> {
-    geometry: Geometry,
-    side: Side,
-    crank_speed_rad_s: f64,
-    samples: &'a [kinematics::mechanism::Sample],
-}
-
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut geometry = Geometry::reference();
     for (dimension, value) in &args.set {
@@ -80,13 +72,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut out = std::io::BufWriter::new(stdout.lock());
     match args.format {
         Format::Json => {
-            let output = Output {
-                geometry,
-                side: sweep.side,
-                crank_speed_rad_s: sweep.crank_speed_rad_s,
-                samples: &sweep.samples,
-            };
-            serde_json::to_writer_pretty(&mut out, &output)?;
+            serde_json::to_writer_pretty(&mut out, &sweep)?;
             writeln!(out)?;
         }
         Format::Csv => write_csv(&mut out, &sweep)?,
