@@ -396,7 +396,8 @@ fn labels_with_escape_codes_are_quoted_escaped_in_errors() {
     else {
         panic!("{err}");
     };
-    assert_eq!(found, &["hip_flexion_left", "hip_flexion_right"]);
+    let found: Vec<String> = found.iter().map(|c| c.name()).collect();
+    assert_eq!(found, ["hip_flexion_left", "hip_flexion_right"]);
     assert!(
         unrecognised_columns.contains(&"\"LKNE\\u{1b}[2J\"".to_string()),
         "{unrecognised_columns:?}"

@@ -178,7 +178,7 @@ fn recordings_built_in_code_must_fit_their_times() {
     assert_eq!(
         build(vec![0.0; 99], times.clone()).unwrap_err(),
         ImportError::ChannelLengthMismatch {
-            channel: "hip_flexion_left".into(),
+            channel: kinematics::gait::Channel::recognise("hip_flexion_left").unwrap(),
             values: 99,
             samples: 100
         }

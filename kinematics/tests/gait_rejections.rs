@@ -5,7 +5,7 @@
 mod gait_support;
 
 use kinematics::gait::{
-    self, AnalysisError, AnalysisOptions, ImportError, ImportOptions, Position,
+    self, AnalysisError, AnalysisOptions, Channel, ImportError, ImportOptions, Position,
 };
 
 fn import(name: &str) -> Result<gait::Recording, ImportError> {
@@ -131,8 +131,8 @@ fn missing_required_channels() {
     assert_eq!(
         err,
         ImportError::MissingChannels {
-            missing: vec!["knee_flexion_left".into()],
-            found: vec!["hip_flexion_left".into()],
+            missing: vec![Channel::recognise("knee_flexion_left").unwrap()],
+            found: vec![Channel::recognise("hip_flexion_left").unwrap()],
             unrecognised_columns: vec!["L Hip Abduction (deg)".into(), "Force (N)".into()],
         }
     );
@@ -259,7 +259,7 @@ fn a_wrong_rate_is_named_with_the_option_that_states_it() {
             err,
             ImportError::SampleRateOutOfRange {
                 rate_hz: absurd,
-                stated_by: "caller".into()
+                stated_by: kinematics::gait::RateStatedBy::Caller
             }
         );
     }
@@ -364,7 +364,7 @@ fn angle_beyond_180_degrees() {
         err,
         ImportError::AngleOutOfRange {
             at: cell(7, 4, "R Hip (deg)"),
-            channel: "hip_flexion_right".into(),
+            channel: Channel::recognise("hip_flexion_right").unwrap(),
             value_deg: 181.0
         }
     );

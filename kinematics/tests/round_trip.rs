@@ -25,10 +25,16 @@ fn round_trip<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(val
     serde_json::from_str(&text).unwrap()
 }
 
-fn winter_analysis() -> GaitAnalysis {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/fixtures/recordings/winter2009/sagittal_angles.csv");
-    let options = ImportOptions {
+fn winter_bytes() -> Vec<u8> {
+    std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/fixtures/recordings/winter2009/sagittal_angles.csv"),
+    )
+    .unwrap()
+}
+
+fn winter_options() -> ImportOptions {
+    ImportOptions {
         file_name: Some("sagittal_angles.csv".into()),
         mapping: vec![
             (
@@ -41,8 +47,11 @@ fn winter_analysis() -> GaitAnalysis {
             ),
         ],
         ..ImportOptions::default()
-    };
-    let recording = gait::import(&std::fs::read(path).unwrap(), &options).unwrap();
+    }
+}
+
+fn winter_analysis() -> GaitAnalysis {
+    let recording = gait::import(&winter_bytes(), &winter_options()).unwrap();
     gait::analyze(&recording, &AnalysisOptions::default()).unwrap()
 }
 
@@ -146,6 +155,19 @@ fn every_kind_of_error_has_one_code_and_its_fields() {
     assert_eq!(
         (&json["code"], &json["line"], &json["column"]),
         (&json!("not_a_number"), &json!(13), &json!(3))
+    );
+
+    // Who stated a rate, and which channel: enums, not sentences.
+    let mut text = b"Sample rate: 5000000 Hz\n".to_vec();
+    text.extend(winter_bytes());
+    let rate = gait::import(&text, &winter_options()).unwrap_err();
+    let json = shape(&rate);
+    assert_eq!(
+        (&json["code"], &json["stated_by"]),
+        (
+            &json!("sample_rate_out_of_range"),
+            &json!({"kind": "file_header"})
+        )
     );
 
     // Analysis.

@@ -478,7 +478,7 @@ fn rates_outside_the_sane_range_are_refused_naming_who_stated_them() {
         };
         let err = gait::import(text.as_bytes(), &options).unwrap_err();
         assert!(
-            matches!(&err, ImportError::SampleRateOutOfRange { stated_by, .. } if stated_by == "caller"),
+            matches!(&err, ImportError::SampleRateOutOfRange { stated_by, .. } if *stated_by == gait::RateStatedBy::Caller),
             "{rate}: {err}"
         );
         assert!(err.to_string().contains("--rate HZ"), "{err}");
@@ -489,7 +489,7 @@ fn rates_outside_the_sane_range_are_refused_naming_who_stated_them() {
         err,
         ImportError::SampleRateOutOfRange {
             rate_hz: 5e6,
-            stated_by: "file header".into()
+            stated_by: gait::RateStatedBy::FileHeader
         }
     );
     // A time column stepping by a nanosecond.
@@ -504,7 +504,7 @@ fn rates_outside_the_sane_range_are_refused_naming_who_stated_them() {
     }
     let err = gait::import(column.as_bytes(), &ImportOptions::default()).unwrap_err();
     assert!(
-        matches!(&err, ImportError::SampleRateOutOfRange { stated_by, .. } if stated_by == "time column \"time\""),
+        matches!(&err, ImportError::SampleRateOutOfRange { stated_by, .. } if stated_by.to_string() == "time column \"time\""),
         "{err}"
     );
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use super::channel::{Channel, Joint};
 use super::error::{
     ImportError, MAX_ABS_ANGLE_DEG, MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
-    quoted_name,
+    RateStatedBy, UnitsStatedBy, quoted_name,
 };
 use super::recording::{
     AngleUnits, ChannelSource, Format, GaitEvent, ImportOptions, KneeSign, Recording, TimeSource,
@@ -220,9 +220,9 @@ pub(crate) fn assemble_read(
                     at: position(column, sample),
                     value: column.values[sample],
                     stated_by: if column.unit.is_some() {
-                        "in the column's name".into()
+                        UnitsStatedBy::ColumnName
                     } else {
-                        "in its header".into()
+                        UnitsStatedBy::Header
                     },
                 });
             }
@@ -234,7 +234,7 @@ pub(crate) fn assemble_read(
             if v.abs() > MAX_ABS_ANGLE_DEG {
                 return Err(ImportError::AngleOutOfRange {
                     at: position(column, sample),
-                    channel: a.channel.name(),
+                    channel: a.channel,
                     value_deg: *v,
                 });
             }
@@ -368,7 +368,7 @@ fn assign_channels(
         };
         if let Some(other) = assignment.iter().find(|a| a.channel == *channel) {
             return Err(ImportError::DuplicateChannel {
-                channel: channel.name(),
+                channel: *channel,
                 columns: [
                     columns[other.column].0.to_string(),
                     columns[column].0.to_string(),
@@ -395,7 +395,7 @@ fn assign_channels(
             Some(p) if p < explicit => continue,
             Some(p) => {
                 return Err(ImportError::DuplicateChannel {
-                    channel: channel.name(),
+                    channel,
                     columns: [
                         columns[assignment[p].column].0.to_string(),
                         name.to_string(),
@@ -463,7 +463,7 @@ fn require_a_full_side(
         if started || nothing_started {
             for joint in [Joint::Hip, Joint::Knee] {
                 if !has(joint, side) {
-                    missing.push(Channel::new(joint, side).name());
+                    missing.push(Channel::new(joint, side));
                 }
             }
         }
@@ -472,7 +472,7 @@ fn require_a_full_side(
     found.sort();
     Err(ImportError::MissingChannels {
         missing,
-        found: found.iter().map(|c| c.name()).collect(),
+        found,
         unrecognised_columns: columns
             .iter()
             .enumerate()
@@ -566,7 +566,10 @@ fn time_axis(
     caller_rate: Option<f64>,
     warnings: &mut Vec<Warning>,
 ) -> Result<(Vec<f64>, f64, TimeSource), ImportError> {
-    for (rate_hz, source) in [(header_rate, "file header"), (caller_rate, "caller")] {
+    for (rate_hz, source) in [
+        (header_rate, RateStatedBy::FileHeader),
+        (caller_rate, RateStatedBy::Caller),
+    ] {
         if let Some(rate_hz) = rate_hz {
             check_rate(rate_hz, source)?;
         }
@@ -590,10 +593,7 @@ fn time_axis(
         }
         if rate > 0.0 {
             if let TimeSource::Column { name, .. } = &source {
-                check_rate(
-                    rate,
-                    &format!("time column {}", crate::excerpt::excerpt(name)),
-                )?;
+                check_rate(rate, RateStatedBy::TimeColumn { name: name.clone() })?;
             }
             // A stated rate the column agrees with is the exact nominal rate.
             let agreeing = [caller_rate, header_rate]
@@ -624,13 +624,13 @@ fn time_axis(
 }
 
 /// A rate the detector and the time axis can work with: finite, 1 Hz to 100 kHz.
-fn check_rate(rate_hz: f64, source: &str) -> Result<(), ImportError> {
+fn check_rate(rate_hz: f64, source: RateStatedBy) -> Result<(), ImportError> {
     if (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&rate_hz) {
         Ok(())
     } else {
         Err(ImportError::SampleRateOutOfRange {
             rate_hz,
-            stated_by: source.to_string(),
+            stated_by: source,
         })
     }
 }

@@ -5,6 +5,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+use super::channel::Channel;
 use super::recording::AngleUnits;
 use crate::excerpt::{EXCERPT_CHARS, excerpt};
 
@@ -112,8 +113,8 @@ pub enum ImportError {
     MissingChannels {
         /// Channels that would complete a side: the partner of each one found, or all four
         /// when none was found (either side's pair is enough).
-        missing: Vec<String>,
-        found: Vec<String>,
+        missing: Vec<Channel>,
+        found: Vec<Channel>,
         unrecognised_columns: Vec<String>,
     },
     #[error("{found} samples, more than the {limit} a recording may have")]
@@ -127,7 +128,7 @@ pub enum ImportError {
     #[error("{at}: {value_deg:.1} degrees of {channel} is beyond plus or minus 180 degrees")]
     AngleOutOfRange {
         at: Position,
-        channel: String,
+        channel: Channel,
         value_deg: f64,
     },
     #[error(
@@ -168,7 +169,7 @@ pub enum ImportError {
         quoted_name(&columns[1])
     )]
     DuplicateChannel {
-        channel: String,
+        channel: Channel,
         columns: [String; 2],
     },
     #[error("line {line}: {reason}")]
@@ -202,9 +203,12 @@ pub enum ImportError {
         significant(*rate_hz),
         significant(MIN_SAMPLE_RATE_HZ),
         significant(MAX_SAMPLE_RATE_HZ),
-        if stated_by.as_str() == "caller" { "; state the rate in Hz (rate, --rate HZ on the command line)" } else { "" }
+        if *stated_by == RateStatedBy::Caller { "; state the rate in Hz (rate, --rate HZ on the command line)" } else { "" }
     )]
-    SampleRateOutOfRange { rate_hz: f64, stated_by: String },
+    SampleRateOutOfRange {
+        rate_hz: f64,
+        stated_by: RateStatedBy,
+    },
     /// A column the file states in radians holds a value beyond pi: degrees mislabelled.
     #[error(
         "{at}: {value} is more than pi, an impossible angle in radians, which the file states \
@@ -214,7 +218,7 @@ pub enum ImportError {
     ImplausibleRadians {
         at: Position,
         value: f64,
-        stated_by: String,
+        stated_by: UnitsStatedBy,
     },
     /// The knee columns are as much negative as positive: the sign convention cannot be read
     /// off the data. `positive_share`: the fraction of samples above zero.
@@ -232,7 +236,7 @@ pub enum ImportError {
     /// that has not one value per sample time.
     #[error("channel {channel} has {values} values for {samples} sample times")]
     ChannelLengthMismatch {
-        channel: String,
+        channel: Channel,
         values: usize,
         samples: usize,
     },
@@ -244,6 +248,49 @@ pub enum ImportError {
         time_s: f64,
         limit_s: f64,
     },
+}
+
+/// Who stated a sample rate that is out of range.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RateStatedBy {
+    /// The caller (`rate`, `--rate`).
+    Caller,
+    /// A header line of the file, OpenSim `DataRate`, C3D `POINT:RATE`.
+    FileHeader,
+    /// The steps of the file's time column, by its name.
+    TimeColumn { name: String },
+}
+
+impl fmt::Display for RateStatedBy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RateStatedBy::Caller => f.write_str("caller"),
+            RateStatedBy::FileHeader => f.write_str("file header"),
+            RateStatedBy::TimeColumn { name } => write!(f, "time column {}", excerpt(name)),
+        }
+    }
+}
+
+/// Where a file states that a column is in radians.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum UnitsStatedBy {
+    /// A unit in the column's own name (`hip_l [rad]`).
+    ColumnName,
+    /// The file's header (`inDegrees=no`, `Units: rad`, `POINT:ANGLE_UNITS`).
+    Header,
+}
+
+impl fmt::Display for UnitsStatedBy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            UnitsStatedBy::ColumnName => "in the column's name",
+            UnitsStatedBy::Header => "in its header",
+        })
+    }
 }
 
 /// `found hip_flexion_left; add knee_flexion_left`, `found none of hip_flexion_left, ...`.
@@ -273,10 +320,12 @@ fn listed(names: &[String]) -> String {
 }
 
 fn missing_channels_message(
-    missing: &[String],
-    found: &[String],
+    missing: &[Channel],
+    found: &[Channel],
     unrecognised: &[String],
 ) -> String {
+    let names = |channels: &[Channel]| channels.iter().map(|c| c.name()).collect::<Vec<_>>();
+    let (missing, found) = (&names(missing)[..], &names(found)[..]);
     let mut message = format!(
         "the analysis needs hip and knee flexion of at least one side; {}; columns not \
          recognised: {}; map a column to a channel explicitly (map COLUMN=CHANNEL, --map on the \

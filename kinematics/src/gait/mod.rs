@@ -61,7 +61,7 @@ pub use cycles::{Cycle, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
 pub use error::{
     AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_COLUMNS, MAX_LINE_BYTES,
-    MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
+    MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position, RateStatedBy, UnitsStatedBy,
 };
 pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{

@@ -162,7 +162,7 @@ impl Recording {
     ) -> Result<Recording, ImportError> {
         if let Some((channel, values)) = channels.iter().find(|(_, v)| v.len() != times_s.len()) {
             return Err(ImportError::ChannelLengthMismatch {
-                channel: channel.name(),
+                channel: *channel,
                 values: values.len(),
                 samples: times_s.len(),
             });
