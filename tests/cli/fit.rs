@@ -412,6 +412,11 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
     };
     assert_eq!(not_timing(&one), not_timing(&v));
     assert!(one["timing"].is_null());
+    // Both read back as the library's type, unchanged.
+    for printed in [&one, &v] {
+        let back: kinematics::fit::RecordingFit = serde_json::from_value(printed.clone()).unwrap();
+        assert_eq!(&serde_json::to_value(&back).unwrap(), printed);
+    }
 }
 
 #[test]
