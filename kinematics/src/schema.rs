@@ -194,6 +194,25 @@ mod tests {
                 .unwrap()
                 .contains(&json!("FG"))
         );
+        // Request types refuse unknown fields, and say so.
+        for request in [
+            "FitRequest",
+            "FitOptions",
+            "JointWeights",
+            "LegTarget",
+            "BodyMeasurements",
+            "DeviceProfile",
+            "Adjustable",
+            "RecordingFitRequest",
+            "Geometry",
+        ] {
+            assert_eq!(
+                s[request]["additionalProperties"],
+                json!(false),
+                "{request}: {}",
+                s[request]
+            );
+        }
     }
 
     /// The schema that `$ref` names, or `schema` itself.
