@@ -281,3 +281,47 @@ fn a_misspelt_field_is_refused_not_ignored() {
     let geometry = serde_json::from_value::<Geometry>(json!({"FG": 100, "GF": 1})).unwrap_err();
     assert!(geometry.to_string().contains("unknown field"), "{geometry}");
 }
+
+/// Every fixture recording the defaults can analyse reads back equal: no figure of an analysis
+/// is a NaN that JSON would write as `null` and refuse to read back.
+#[test]
+fn every_analysable_fixture_reads_back_equal() {
+    fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                files(&path, out);
+            } else if matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("csv" | "mot" | "sto" | "c3d" | "txt")
+            ) {
+                out.push(path);
+            }
+        }
+    }
+    let mut all = Vec::new();
+    files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/recordings"),
+        &mut all,
+    );
+    let mut analysed = 0;
+    for path in &all {
+        let options = ImportOptions {
+            file_name: path.file_name().map(|n| n.to_string_lossy().into_owned()),
+            ..ImportOptions::default()
+        };
+        let Ok(recording) = gait::import(&std::fs::read(path).unwrap(), &options) else {
+            continue;
+        };
+        let Ok(analysis) = gait::analyze(&recording, &AnalysisOptions::default()) else {
+            continue;
+        };
+        let text = serde_json::to_string(&analysis).unwrap();
+        let back: GaitAnalysis =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(back, analysis, "{}", path.display());
+        analysed += 1;
+    }
+    // Most of the corpus is analysable with the defaults (the rest is refused on purpose).
+    assert!(analysed >= 10, "{analysed} of {}", all.len());
+}
