@@ -141,7 +141,7 @@ fn a_recording_moving_only_between_its_cycles_is_refused_by_its_mean_cycle() {
     let AnalysisError::NotWalking { sides } = &err else {
         panic!("{err:?}");
     };
-    assert_eq!(sides[0].measured_over, "the mean cycle");
+    assert_eq!(sides[0].measured_over.to_string(), "the mean cycle");
     assert_eq!(sides[0].knee_range_deg, Some(0.0));
 }
 
@@ -178,7 +178,7 @@ fn recordings_built_in_code_must_fit_their_times() {
     assert_eq!(
         build(vec![0.0; 99], times.clone()).unwrap_err(),
         ImportError::ChannelLengthMismatch {
-            channel: "hip_flexion_left".into(),
+            channel: kinematics::gait::Channel::recognise("hip_flexion_left").unwrap(),
             values: 99,
             samples: 100
         }

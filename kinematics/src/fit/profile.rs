@@ -9,6 +9,7 @@ use crate::mechanism::{Dimension, Geometry};
 
 /// One adjustable dimension: a slot or a telescopic link with positions every `step_mm`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Adjustable {
     pub dimension: Dimension,
@@ -46,6 +47,7 @@ impl Adjustable {
 /// The base geometry and its adjustable dimensions. In JSON every field is optional: a missing
 /// one takes the default profile's value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct DeviceProfile {
     /// Read without a name, a profile is not the reference design whatever else it omits.
@@ -91,6 +93,7 @@ impl DeviceProfile {
         if name.chars().count() > MAX_NAME_CHARS || name.chars().any(char::is_control) {
             return Err(FitError::Profile {
                 field: "profile.name".into(),
+                dimension: None,
                 message: format!(
                     "a name must be at most {MAX_NAME_CHARS} characters of printable text, got {}",
                     crate::excerpt::excerpt(name)
@@ -102,6 +105,7 @@ impl DeviceProfile {
         if self.adjustable.len() > Dimension::ALL.len() {
             return Err(FitError::Profile {
                 field: "profile.adjustable".into(),
+                dimension: None,
                 message: format!(
                     "{} entries, but the linkage has only {} dimensions",
                     self.adjustable.len(),
@@ -113,6 +117,7 @@ impl DeviceProfile {
             let field = format!("profile.adjustable[{k}]");
             let bad = |message: String| FitError::Profile {
                 field: field.clone(),
+                dimension: Some(a.dimension),
                 message: format!("{}: {message}", a.dimension),
             };
             if self.adjustable[..k]

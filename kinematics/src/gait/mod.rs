@@ -61,14 +61,14 @@ pub use cycles::{Cycle, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
 pub use error::{
     AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_COLUMNS, MAX_LINE_BYTES,
-    MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position,
+    MAX_SAMPLE_RATE_HZ, MAX_SAMPLES, MIN_SAMPLE_RATE_HZ, Position, RateStatedBy, UnitsStatedBy,
 };
 pub use normalise::{CYCLE_POINTS, CycleCurve, normalise_cycle};
 pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
-pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, StillSide};
+pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.

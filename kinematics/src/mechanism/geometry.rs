@@ -9,6 +9,7 @@ use super::Point;
 
 /// A dimension of the linkage, named as in MECHANISM.md (lengths in mm, pivot coordinates in mm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub enum Dimension {
     AB,
     BC,
@@ -87,13 +88,16 @@ impl FromStr for Dimension {
         Dimension::ALL
             .into_iter()
             .find(|d| d.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| GeometryError::UnknownDimension(s.to_string()))
+            .ok_or_else(|| GeometryError::UnknownDimension {
+                name: s.to_string(),
+            })
     }
 }
 
 /// Why a set of dimensions is not a linkage.
-#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(tag = "code", rename_all = "snake_case")]
 pub enum GeometryError {
     #[error("dimension {dimension} must be a finite number, got {value}")]
     NotFinite { dimension: Dimension, value: f64 },
@@ -117,9 +121,9 @@ pub enum GeometryError {
         of_value: f64,
     },
     #[error(
-        "unknown dimension {0:?}: expected one of AB, BC, BD, EC, DG, DI, FG, FH, HI, HM, Ax, Ay, Ex, Ey"
+        "unknown dimension {name:?}: expected one of AB, BC, BD, EC, DG, DI, FG, FH, HI, HM, Ax, Ay, Ex, Ey"
     )]
-    UnknownDimension(String),
+    UnknownDimension { name: String },
 }
 
 /// One leg's linkage: every dimension of MECHANISM.md, in mm, origin at the hip pivot F.
@@ -127,8 +131,8 @@ pub enum GeometryError {
 /// Built only through [`Geometry::new`] / [`Geometry::with`], which validate, so a `Geometry`
 /// value is always a linkage the solver can attempt (whether it assembles is a separate question
 /// answered per crank angle).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(into = "GeometryValues")]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(into = "GeometryValues", try_from = "GeometryValues")]
 pub struct Geometry {
     values: [f64; 14],
 }
@@ -136,6 +140,7 @@ pub struct Geometry {
 /// Serialised form: dimension name to value, the same names the CLI and API accept. When read,
 /// a missing dimension takes the reference design's value and an unknown name is an error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]
 #[allow(non_snake_case)]
 pub struct GeometryValues {
@@ -191,13 +196,6 @@ impl TryFrom<GeometryValues> for Geometry {
         Geometry::new([
             v.AB, v.BC, v.BD, v.EC, v.DG, v.DI, v.FG, v.FH, v.HI, v.HM, v.Ax, v.Ay, v.Ex, v.Ey,
         ])
-    }
-}
-
-impl<'de> Deserialize<'de> for Geometry {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let values = GeometryValues::deserialize(d)?;
-        Geometry::try_from(values).map_err(serde::de::Error::custom)
     }
 }
 
@@ -351,7 +349,7 @@ mod tests {
         }
         assert!(matches!(
             "XY".parse::<Dimension>(),
-            Err(GeometryError::UnknownDimension(_))
+            Err(GeometryError::UnknownDimension { .. })
         ));
     }
 
