@@ -32,6 +32,8 @@ enum Command {
     Analyze(analyze::Args),
     /// Fit the device to a patient's recorded gait.
     Fit(fit::Args),
+    /// Run the HTTP service (REST API over SQLite, and the page).
+    Serve(exofit::serve::ServeArgs),
 }
 
 /// Why a subcommand stopped.
@@ -95,6 +97,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
+        Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),
     };
     match result {
         Ok(()) | Err(CliError::OutputClosed) => ExitCode::SUCCESS,

@@ -1,0 +1,216 @@
+//! JSON request bodies: [`JsonObject`] reads one (content type, size limit, syntax: each
+//! failure a problem+json answer), and [`Fields`] takes its fields one by one, collecting an
+//! error per bad field and refusing the fields a resource does not have, so a typo is named
+//! instead of silently ignored.
+
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::header;
+use serde_json::{Map, Value, json};
+
+use super::problem::{FieldError, Kind, Problem};
+
+/// A JSON object body (`application/json`, `application/merge-patch+json`, or any
+/// `+json` type).
+#[derive(Debug)]
+pub struct JsonObject(pub Map<String, Value>);
+
+impl<S: Send + Sync> FromRequest<S> for JsonObject {
+    type Rejection = Problem;
+
+    async fn from_request(req: Request, state: &S) -> Result<JsonObject, Problem> {
+        let content_type = req
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .and_then(|v| v.to_str().ok())
+            .map(|v| {
+                v.split(';')
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .to_ascii_lowercase()
+            });
+        let is_json = content_type.as_deref().is_some_and(|t| {
+            t == "application/json" || (t.starts_with("application/") && t.ends_with("+json"))
+        });
+        if !is_json {
+            return Err(Problem::new(
+                Kind::UnsupportedMediaType,
+                format!(
+                    "the body must be JSON (Content-Type: application/json), not {}",
+                    content_type
+                        .as_deref()
+                        .unwrap_or("a body without a content type")
+                ),
+            ));
+        }
+        let bytes = Bytes::from_request(req, state).await.map_err(|r| Problem {
+            status: Some(r.status()),
+            ..Problem::new(Kind::from_status(r.status()), r.body_text())
+        })?;
+        match serde_json::from_slice::<Value>(&bytes) {
+            Ok(Value::Object(map)) => Ok(JsonObject(map)),
+            Ok(_) => Err(Problem::validation(vec![FieldError::new(
+                "body",
+                "wrong_type",
+                "expected a JSON object",
+            )])),
+            Err(e) => {
+                let mut error = FieldError::new("body", "malformed_json", e.to_string());
+                error.extra.insert("line".into(), json!(e.line()));
+                error.extra.insert("column".into(), json!(e.column()));
+                let mut p =
+                    Problem::new(Kind::BadRequest, format!("the body is not valid JSON: {e}"));
+                p.errors.push(error);
+                Err(p)
+            }
+        }
+    }
+}
+
+/// A field of a JSON merge patch, or of a create: left out, `null`, or a value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Patch<T> {
+    Absent,
+    Null,
+    Set(T),
+}
+
+impl<T> Patch<T> {
+    /// Applies the patch to an optional field (RFC 7396: `null` removes it).
+    pub fn apply(self, target: &mut Option<T>) {
+        match self {
+            Patch::Absent => {}
+            Patch::Null => *target = None,
+            Patch::Set(v) => *target = Some(v),
+        }
+    }
+}
+
+/// The fields of a JSON object, read one at a time; every problem is collected.
+pub struct Fields {
+    map: Map<String, Value>,
+    errors: Vec<FieldError>,
+}
+
+impl Fields {
+    /// Starts reading `map`; any key not in `allowed` is an error.
+    pub fn new(map: Map<String, Value>, allowed: &[&str]) -> Fields {
+        let errors = map
+            .keys()
+            .filter(|k| !allowed.contains(&k.as_str()))
+            .map(|k| {
+                FieldError::new(
+                    k.clone(),
+                    "unknown_field",
+                    format!("no such field; the fields are {}", allowed.join(", ")),
+                )
+            })
+            .collect();
+        Fields { map, errors }
+    }
+
+    pub fn error(&mut self, field: &str, code: &str, message: impl Into<String>) {
+        self.errors.push(FieldError::new(field, code, message));
+    }
+
+    /// Whether `field` already has an error.
+    pub fn has_error(&self, field: &str) -> bool {
+        self.errors.iter().any(|e| e.field == field)
+    }
+
+    fn take(&mut self, name: &str) -> Patch<Value> {
+        match self.map.remove(name) {
+            None => Patch::Absent,
+            Some(Value::Null) => Patch::Null,
+            Some(v) => Patch::Set(v),
+        }
+    }
+
+    /// A string of 1 to `max_chars` characters; `multiline` allows line breaks and tabs,
+    /// other control characters are refused.
+    pub fn text(&mut self, name: &str, max_chars: usize, multiline: bool) -> Patch<String> {
+        match self.take(name) {
+            Patch::Set(Value::String(s)) => {
+                let chars = s.chars().count();
+                if s.trim().is_empty() {
+                    self.error(name, "empty", "must not be empty (send null to remove it)");
+                    Patch::Absent
+                } else if chars > max_chars {
+                    self.error(
+                        name,
+                        "too_long",
+                        format!("{chars} characters, more than the {max_chars} allowed"),
+                    );
+                    Patch::Absent
+                } else if s
+                    .chars()
+                    .any(|c| c.is_control() && !(multiline && matches!(c, '\n' | '\r' | '\t')))
+                {
+                    self.error(
+                        name,
+                        "control_character",
+                        "must not contain control characters",
+                    );
+                    Patch::Absent
+                } else {
+                    Patch::Set(s)
+                }
+            }
+            Patch::Set(_) => {
+                self.error(name, "wrong_type", "expected a string");
+                Patch::Absent
+            }
+            Patch::Null => Patch::Null,
+            Patch::Absent => Patch::Absent,
+        }
+    }
+
+    /// A finite number (JSON cannot carry NaN or infinity, and serde_json refuses numbers
+    /// that overflow, so every number read here is finite).
+    pub fn number(&mut self, name: &str) -> Patch<f64> {
+        match self.take(name) {
+            Patch::Set(Value::Number(n)) => match n.as_f64() {
+                Some(v) if v.is_finite() => Patch::Set(v),
+                _ => {
+                    self.error(name, "not_finite", "must be a finite number");
+                    Patch::Absent
+                }
+            },
+            Patch::Set(_) => {
+                self.error(name, "wrong_type", "expected a number");
+                Patch::Absent
+            }
+            Patch::Null => Patch::Null,
+            Patch::Absent => Patch::Absent,
+        }
+    }
+
+    /// A whole number.
+    pub fn integer(&mut self, name: &str) -> Patch<i64> {
+        match self.take(name) {
+            Patch::Set(Value::Number(n)) => match n.as_i64() {
+                Some(v) => Patch::Set(v),
+                None => {
+                    self.error(name, "wrong_type", "expected a whole number");
+                    Patch::Absent
+                }
+            },
+            Patch::Set(_) => {
+                self.error(name, "wrong_type", "expected a whole number");
+                Patch::Absent
+            }
+            Patch::Null => Patch::Null,
+            Patch::Absent => Patch::Absent,
+        }
+    }
+
+    /// Ends the reading: the collected errors, if any, as one 422 answer.
+    pub fn finish(self) -> Result<(), Problem> {
+        if self.errors.is_empty() {
+            Ok(())
+        } else {
+            Err(Problem::validation(self.errors))
+        }
+    }
+}

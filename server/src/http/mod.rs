@@ -1,0 +1,127 @@
+//! # The HTTP layer: axum routes over the store
+//!
+//! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
+//! it). One file per resource (`patients`, `sessions`, `recordings`), each handler parsing
+//! its input, calling one [`Store`] method and answering; shared pieces:
+//! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
+//!   response into one;
+//! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
+//!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
+//! - `clinic`: the clinic a request acts for (where authentication will plug in);
+//! - `health`: `/healthz`, `/readyz`.
+//!
+//! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
+//! tracing span per request, the problem+json guarantee, the time limit, body limits (JSON
+//! 1 MiB, recordings 64 MiB; 413 beyond). The page in `web/` is served at `/`.
+
+mod body;
+mod clinic;
+mod health;
+mod measurements;
+mod patients;
+pub mod problem;
+mod query;
+mod respond;
+mod sessions;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderName, Request};
+use axum::routing::get;
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::services::ServeDir;
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::{DefaultOnResponse, TraceLayer};
+
+use crate::store::Store;
+
+/// The largest JSON body accepted.
+pub const JSON_LIMIT: usize = 1024 * 1024;
+/// The largest recording upload accepted (a 10-minute 1 kHz multi-channel export is a few
+/// MiB; C3D files with analog data are larger).
+pub const RECORDING_LIMIT: usize = 64 * 1024 * 1024;
+/// The request id header, set on the request when the client sent none and returned.
+pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
+
+/// What the router needs besides the store.
+#[derive(Debug, Clone)]
+pub struct AppConfig {
+    /// The page's files, served at `/`.
+    pub web_dir: PathBuf,
+    /// Every request's time limit (503 beyond).
+    pub request_timeout: Duration,
+}
+
+impl Default for AppConfig {
+    fn default() -> AppConfig {
+        AppConfig {
+            web_dir: PathBuf::from("web"),
+            request_timeout: Duration::from_secs(60),
+        }
+    }
+}
+
+/// What every handler can reach.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    pub store: Store,
+}
+
+/// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, and the page at `/`.
+pub fn app(store: Store, config: &AppConfig) -> Router {
+    let api = Router::new()
+        .route("/patients", get(patients::list_all).post(patients::create))
+        .route(
+            "/patients/{patient_id}",
+            get(patients::show)
+                .patch(patients::update)
+                .delete(patients::delete),
+        )
+        .route(
+            "/patients/{patient_id}/sessions",
+            get(sessions::list_all).post(sessions::create),
+        )
+        .route(
+            "/sessions/{session_id}",
+            get(sessions::show)
+                .patch(sessions::update)
+                .delete(sessions::delete),
+        );
+    Router::new()
+        .nest("/api/v1", api)
+        .route("/healthz", get(health::healthz))
+        .route("/readyz", get(health::readyz))
+        .fallback_service(ServeDir::new(&config.web_dir))
+        .with_state(AppState { store })
+        .layer(DefaultBodyLimit::max(JSON_LIMIT))
+        // A cap for every body, whatever reads it: refused from Content-Length before reading.
+        .layer(RequestBodyLimitLayer::new(RECORDING_LIMIT))
+        .layer(TimeoutLayer::with_status_code(
+            axum::http::StatusCode::SERVICE_UNAVAILABLE,
+            config.request_timeout,
+        ))
+        .layer(axum::middleware::map_response(problem::ensure_problem))
+        .layer(PropagateRequestIdLayer::new(REQUEST_ID))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(|request: &Request<_>| {
+                    let id = request
+                        .headers()
+                        .get(REQUEST_ID)
+                        .and_then(|v| v.to_str().ok())
+                        .unwrap_or("");
+                    tracing::info_span!(
+                        "request",
+                        method = %request.method(),
+                        uri = %request.uri(),
+                        request_id = %id,
+                    )
+                })
+                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
+        )
+        .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
+}

@@ -1,0 +1,99 @@
+//! Query strings: read as name-value pairs (a name may repeat, as `map=` does), every name
+//! checked against the route's list, so a misspelt parameter is refused rather than ignored.
+
+use super::problem::{FieldError, Kind, Problem};
+use crate::store::Cursor;
+
+/// The most items a list answers at once, and the number when `limit` is not given.
+pub const MAX_LIMIT: u32 = 100;
+pub const DEFAULT_LIMIT: u32 = 50;
+
+/// The pairs of a query string, percent-decoded, in order.
+pub fn pairs(raw: Option<&str>) -> Vec<(String, String)> {
+    form_urlencoded::parse(raw.unwrap_or("").as_bytes())
+        .map(|(k, v)| (k.into_owned(), v.into_owned()))
+        .collect()
+}
+
+/// A 400 answer naming the bad parameters.
+pub fn bad_parameters(errors: Vec<FieldError>) -> Problem {
+    let detail = errors
+        .iter()
+        .map(|e| format!("{}: {}", e.field, e.message))
+        .collect::<Vec<_>>()
+        .join("; ");
+    Problem {
+        errors,
+        ..Problem::new(Kind::BadRequest, format!("bad query parameters: {detail}"))
+    }
+}
+
+/// `limit`, `cursor` and, where the list searches, `q`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ListParams {
+    pub limit: u32,
+    pub cursor: Option<Cursor>,
+    pub q: Option<String>,
+}
+
+impl ListParams {
+    pub fn parse(raw: Option<&str>, searchable: bool) -> Result<ListParams, Problem> {
+        let mut params = ListParams {
+            limit: DEFAULT_LIMIT,
+            cursor: None,
+            q: None,
+        };
+        let mut errors = Vec::new();
+        let mut seen: Vec<String> = Vec::new();
+        for (name, value) in pairs(raw) {
+            if seen.contains(&name) {
+                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+                continue;
+            }
+            seen.push(name.clone());
+            match name.as_str() {
+                "limit" => match value.parse::<u32>() {
+                    Ok(n) if (1..=MAX_LIMIT).contains(&n) => params.limit = n,
+                    _ => errors.push(FieldError::new(
+                        "limit",
+                        "out_of_range",
+                        format!("expected a whole number from 1 to {MAX_LIMIT}"),
+                    )),
+                },
+                "cursor" => match Cursor::decode(&value) {
+                    Some(c) => params.cursor = Some(c),
+                    None => errors.push(FieldError::new(
+                        "cursor",
+                        "invalid",
+                        "not a cursor this service gave (use next_cursor as it is)",
+                    )),
+                },
+                "q" if searchable => {
+                    let q = value.trim();
+                    if q.chars().count() > 100 {
+                        errors.push(FieldError::new("q", "too_long", "at most 100 characters"));
+                    } else if !q.is_empty() {
+                        params.q = Some(q.to_string());
+                    }
+                }
+                _ => {
+                    let known = if searchable {
+                        "q, limit, cursor"
+                    } else {
+                        "limit, cursor"
+                    };
+                    errors.push(FieldError::new(
+                        &name,
+                        "unknown_parameter",
+                        format!("no such parameter; the parameters are {known}"),
+                    ));
+                }
+            }
+        }
+        if errors.is_empty() {
+            Ok(params)
+        } else {
+            Err(bad_parameters(errors))
+        }
+    }
+}

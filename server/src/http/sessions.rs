@@ -1,0 +1,207 @@
+//! `/api/v1/patients/{patient_id}/sessions` and `/api/v1/sessions/{session_id}`: a visit's
+//! date, clinician, that visit's body measurements (which override the patient's for fits of
+//! its recordings: children grow) and notes.
+
+use axum::extract::{Path, RawQuery, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde_json::{Map, Value};
+
+use super::body::{Fields, JsonObject, Patch};
+use super::clinic::Clinic;
+use super::problem::Problem;
+use super::query::ListParams;
+use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::{AppState, measurements};
+use crate::store::{Change, SessionData};
+
+const FIELDS: &[&str] = &[
+    "date",
+    "clinician",
+    "height_m",
+    "mass_kg",
+    "thigh_mm",
+    "shank_mm",
+    "notes",
+];
+
+/// See `patients::UNCONDITIONAL_ATTEMPTS`.
+const UNCONDITIONAL_ATTEMPTS: usize = 3;
+
+pub fn location(id: &str) -> String {
+    format!("{API}/sessions/{id}")
+}
+
+pub async fn create(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(patient_id): Path<String>,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    // 404 or 410 for the patient comes before the body's errors.
+    found(state.store.patient(&clinic, &patient_id).await?, "patient")?;
+    let data = apply(body, SessionData::default(), true)?;
+    match state
+        .store
+        .create_session(&clinic, &patient_id, &data)
+        .await?
+    {
+        Some(session) => Ok(created(&location(&session.id), session.version, &session)),
+        // Deleted since the check above.
+        None => Err(Problem::gone("patient")),
+    }
+}
+
+pub async fn list_all(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(patient_id): Path<String>,
+    RawQuery(query): RawQuery,
+) -> Result<Response, Problem> {
+    let params = ListParams::parse(query.as_deref(), false)?;
+    found(state.store.patient(&clinic, &patient_id).await?, "patient")?;
+    let page = state
+        .store
+        .sessions(&clinic, &patient_id, params.limit, params.cursor.as_ref())
+        .await?;
+    Ok(list(page, |s| s.clone()))
+}
+
+pub async fn show(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let session = found(state.store.session(&clinic, &id).await?, "session")?;
+    Ok(entity(session.version, &session))
+}
+
+pub async fn update(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let conditional = headers.contains_key(header::IF_MATCH);
+    for _ in 0..UNCONDITIONAL_ATTEMPTS {
+        let current = found(state.store.session(&clinic, &id).await?, "session")?;
+        check_if_match(&headers, current.version)?;
+        let data = apply(body.clone(), current.data, false)?;
+        match state
+            .store
+            .update_session(&clinic, &id, current.version, &data)
+            .await?
+        {
+            Change::Stale if !conditional => continue,
+            change => {
+                let session = changed(change, "session")?;
+                return Ok(entity(session.version, &session));
+            }
+        }
+    }
+    Err(Problem::stale())
+}
+
+pub async fn delete(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let current = found(state.store.session(&clinic, &id).await?, "session")?;
+    check_if_match(&headers, current.version)?;
+    changed(
+        state
+            .store
+            .delete_session(&clinic, &id, Some(current.version))
+            .await?,
+        "session",
+    )?;
+    Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+fn apply(
+    body: Map<String, Value>,
+    mut data: SessionData,
+    creating: bool,
+) -> Result<SessionData, Problem> {
+    let mut f = Fields::new(body, FIELDS);
+    match f.text("date", 10, false) {
+        Patch::Set(v) => match check_date(&v) {
+            Ok(()) => data.date = v,
+            Err(message) => f.error("date", "invalid", message),
+        },
+        Patch::Null => f.error("date", "required", "a session needs its date"),
+        Patch::Absent if creating && !f.has_error("date") => {
+            f.error("date", "required", "the visit's date, YYYY-MM-DD")
+        }
+        Patch::Absent => {}
+    }
+    f.text("clinician", 200, false).apply(&mut data.clinician);
+    f.number("height_m").apply(&mut data.height_m);
+    f.number("mass_kg").apply(&mut data.mass_kg);
+    f.number("thigh_mm").apply(&mut data.thigh_mm);
+    f.number("shank_mm").apply(&mut data.shank_mm);
+    f.text("notes", 10_000, true).apply(&mut data.notes);
+    measurements::check(
+        &mut f,
+        data.height_m,
+        data.mass_kg,
+        data.thigh_mm,
+        data.shank_mm,
+    );
+    f.finish()?;
+    Ok(data)
+}
+
+/// A calendar date `YYYY-MM-DD` from 1900 to 2100.
+fn check_date(text: &str) -> Result<(), String> {
+    let wrong = || format!("{text:?} is not a date YYYY-MM-DD");
+    let b = text.as_bytes();
+    if b.len() != 10 || b[4] != b'-' || b[7] != b'-' {
+        return Err(wrong());
+    }
+    let number = |range: std::ops::Range<usize>| -> Result<u32, String> {
+        let part = &text[range];
+        if part.bytes().all(|c| c.is_ascii_digit()) {
+            part.parse().map_err(|_| wrong())
+        } else {
+            Err(wrong())
+        }
+    };
+    let (year, month, day) = (number(0..4)?, number(5..7)?, number(8..10)?);
+    if !(1900..=2100).contains(&year) {
+        return Err(format!("{text:?}: the year must be from 1900 to 2100"));
+    }
+    let leap = year % 4 == 0 && (year % 100 != 0 || year % 400 == 0);
+    let days = match month {
+        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
+        4 | 6 | 9 | 11 => 30,
+        2 if leap => 29,
+        2 => 28,
+        _ => return Err(format!("{text:?}: there is no month {month}")),
+    };
+    if day == 0 || day > days {
+        return Err(format!("{text:?}: that month has no day {day}"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_date;
+
+    #[test]
+    fn dates_are_calendar_dates() {
+        assert!(check_date("2024-02-29").is_ok());
+        assert!(check_date("2000-02-29").is_ok());
+        assert!(check_date("1900-02-29").is_err());
+        assert!(check_date("2023-02-29").is_err());
+        assert!(check_date("2024-04-31").is_err());
+        assert!(check_date("2024-13-01").is_err());
+        assert!(check_date("2024-1-01").is_err());
+        assert!(check_date("+024-01-01").is_err());
+        assert!(check_date("1899-12-31").is_err());
+    }
+}

@@ -1,0 +1,14 @@
+//! # exofit: the service's library
+//!
+//! The binary (`main.rs`, the command line in `cli/`) and the API tests (`tests/api/`) share
+//! what is here:
+//! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
+//! - [`http`]: the router (routes, errors as problem+json, middleware), built without
+//!   binding so tests can run it;
+//! - [`store`]: SQLite storage (the only place with SQL), migrations from `migrations/`.
+//!
+//! Everything computed comes from the pure `kinematics` crate.
+
+pub mod http;
+pub mod serve;
+pub mod store;

@@ -1,0 +1,125 @@
+//! `exofit serve`: reads the configuration (flags, then `EXOFIT_*` variables, then defaults
+//! that work from the repository root), starts the logs (`RUST_LOG`), opens and migrates the
+//! database, and serves until SIGTERM or SIGINT; then requests in flight finish and the
+//! database is closed cleanly.
+
+use std::future::Future;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use tokio::net::TcpListener;
+
+use crate::http::{AppConfig, app};
+use crate::store::Store;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ServeArgs {
+    /// The address to listen on.
+    #[arg(
+        long,
+        env = "EXOFIT_BIND",
+        default_value = "127.0.0.1:8080",
+        value_name = "ADDR"
+    )]
+    pub bind: SocketAddr,
+    /// The SQLite database file, created and migrated if needed.
+    #[arg(
+        long,
+        env = "EXOFIT_DB",
+        default_value = "exofit.db",
+        value_name = "PATH"
+    )]
+    pub db: PathBuf,
+    /// The page's files, served at `/`.
+    #[arg(long, env = "EXOFIT_WEB", default_value = "web", value_name = "DIR")]
+    pub web: PathBuf,
+    /// Fill an empty database with an example patient, session and recording.
+    #[arg(long)]
+    pub demo: bool,
+}
+
+/// Runs the service until a signal; an error is one sentence for the command line.
+pub fn run(args: ServeArgs) -> Result<(), String> {
+    init_logs();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the runtime: {e}"))?;
+    runtime.block_on(async {
+        if args.demo {
+            return Err(
+                "--demo is not available yet: it arrives with fits (see issue 8)".to_string(),
+            );
+        }
+        let store = Store::open(&args.db).await.map_err(|e| e.to_string())?;
+        tracing::info!(
+            db = %args.db.display(),
+            sqlite = store.sqlite_version(),
+            "database open, migrations applied"
+        );
+        let listener = TcpListener::bind(args.bind)
+            .await
+            .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
+        tracing::info!(address = %args.bind, web = %args.web.display(), "listening");
+        let config = AppConfig {
+            web_dir: args.web.clone(),
+            ..AppConfig::default()
+        };
+        serve(listener, store, &config, shutdown_signal())
+            .await
+            .map_err(|e| format!("the server stopped: {e}"))
+    })
+}
+
+/// Serves on `listener` until `shutdown` completes, lets requests in flight finish, then
+/// closes the database.
+pub async fn serve(
+    listener: TcpListener,
+    store: Store,
+    config: &AppConfig,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let router = app(store.clone(), config);
+    let served = axum::serve(listener, router)
+        .with_graceful_shutdown(shutdown)
+        .await;
+    store.close().await;
+    tracing::info!("stopped; database closed");
+    served
+}
+
+/// SIGINT (Ctrl-C) or SIGTERM.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::error!(%e, "cannot listen for Ctrl-C");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(e) => {
+                tracing::error!(%e, "cannot listen for SIGTERM");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => {},
+        () = terminate => {},
+    }
+    tracing::info!("shutting down: finishing requests in flight");
+}
+
+fn init_logs() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,sqlx=warn"));
+    // A second call (tests) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).try_init();
+}

@@ -1,0 +1,410 @@
+//! # Storage: SQLite through sqlx
+//!
+//! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
+//! `patients`, `sessions`, `recordings`) and see domain rows and [`StoreError`], never a
+//! connection, so a PostgreSQL store can be added later behind the same methods.
+//!
+//! - Two pools on one file: readers (read-only connections, as many as there are cores) and
+//!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
+//!   so concurrent requests queue for the writer instead of failing with "database is
+//!   locked" (a deferred transaction that upgrades from read to write is not saved by
+//!   `busy_timeout`), and only one connection ever writes or checkpoints the WAL.
+//! - [`Store::open`] creates the file, applies the embedded migrations (`migrations/`) and
+//!   refuses to start unless the journal is WAL, `synchronous` is FULL, foreign keys are
+//!   enforced and SQLite is recent enough for STRICT tables.
+//! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
+//!   clone builds with no database); the API tests cover every query.
+
+mod patients;
+mod recordings;
+mod sessions;
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::time::Duration;
+
+use sqlx::sqlite::{
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
+};
+use sqlx::{Sqlite, Transaction};
+
+pub use patients::{Patient, PatientData};
+pub use recordings::{NewRecording, Recording, RecordingFile, RecordingMeta, Upload};
+pub use sessions::{Session, SessionData};
+
+/// The migrations in `migrations/`, compiled into the binary.
+pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
+
+/// The clinic every row belongs to until accounts exist (inserted by the first migration).
+pub const DEFAULT_CLINIC_ID: &str = "00000000-0000-4000-8000-000000000001";
+
+/// STRICT tables arrived in SQLite 3.37.0.
+const MIN_SQLITE: (u32, u32, u32) = (3, 37, 0);
+
+/// How long a request waits for a connection (the writer is one connection; writes are
+/// short, so a long wait means the server is overloaded).
+const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// The clinic a request acts for: every query is scoped by it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ClinicId(pub String);
+
+impl ClinicId {
+    pub fn default_clinic() -> ClinicId {
+        ClinicId(DEFAULT_CLINIC_ID.to_string())
+    }
+}
+
+/// A row looked up by id: there, deleted (or under something deleted), or never there.
+#[derive(Debug)]
+pub enum Lookup<T> {
+    Found(T),
+    Gone,
+    Missing,
+}
+
+/// The outcome of a change that names the version it expects (`If-Match`).
+#[derive(Debug)]
+pub enum Change<T> {
+    Done(T),
+    /// The row exists but its version is not the expected one.
+    Stale,
+    Gone,
+    Missing,
+}
+
+impl<T> Lookup<T> {
+    /// From an optional row and whether it (or what it is under) is deleted.
+    fn from_row(row: Option<(T, bool)>) -> Lookup<T> {
+        match row {
+            None => Lookup::Missing,
+            Some((_, true)) => Lookup::Gone,
+            Some((row, false)) => Lookup::Found(row),
+        }
+    }
+}
+
+/// Whether a row is there (and not deleted), deleted, or was never there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RowState {
+    Present,
+    Gone,
+    Missing,
+}
+
+/// After a conditional change matched no row: a row still present has another version.
+impl<T> From<RowState> for Change<T> {
+    fn from(s: RowState) -> Change<T> {
+        match s {
+            RowState::Present => Change::Stale,
+            RowState::Gone => Change::Gone,
+            RowState::Missing => Change::Missing,
+        }
+    }
+}
+
+/// Runs `sql` (one boolean column, "deleted or under something deleted", for the row `id`
+/// of `clinic`) to tell a present row from a deleted or missing one.
+async fn state(
+    conn: &mut sqlx::SqliteConnection,
+    sql: &'static str,
+    clinic: &ClinicId,
+    id: &str,
+) -> Result<RowState, StoreError> {
+    let row: Option<(bool,)> = sqlx::query_as(sql)
+        .bind(id)
+        .bind(&clinic.0)
+        .fetch_optional(conn)
+        .await?;
+    Ok(match row {
+        None => RowState::Missing,
+        Some((true,)) => RowState::Gone,
+        Some((false,)) => RowState::Present,
+    })
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// A unique rule was broken: the field that must be unique.
+    #[error("{field} is already in use")]
+    Conflict { field: &'static str },
+    #[error(transparent)]
+    Database(#[from] sqlx::Error),
+}
+
+/// Why the store could not open: each message says what to do.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error("cannot open the database {path}: {source}")]
+    Connect { path: PathBuf, source: sqlx::Error },
+    #[error("cannot apply the migrations to {path}: {source}")]
+    Migrate {
+        path: PathBuf,
+        source: sqlx::migrate::MigrateError,
+    },
+    #[error(
+        "the database {path} refuses a required setting: {setting} is {found}, expected {expected}"
+    )]
+    Setting {
+        path: PathBuf,
+        setting: &'static str,
+        found: String,
+        expected: &'static str,
+    },
+    #[error("SQLite {found} is too old: exofit needs {}.{}.{} or newer (STRICT tables)", MIN_SQLITE.0, MIN_SQLITE.1, MIN_SQLITE.2)]
+    SqliteTooOld { found: String },
+    #[error("cannot check the database {path}: {source}")]
+    Check { path: PathBuf, source: sqlx::Error },
+}
+
+/// The database: a read pool and the one writer.
+#[derive(Debug, Clone)]
+pub struct Store {
+    reader: SqlitePool,
+    writer: SqlitePool,
+    sqlite_version: String,
+}
+
+impl Store {
+    /// Opens (creating if needed) and migrates the database file, then checks its settings.
+    pub async fn open(path: &Path) -> Result<Store, OpenError> {
+        let connect_error = |source| OpenError::Connect {
+            path: path.to_path_buf(),
+            source,
+        };
+        let options = SqliteConnectOptions::from_str("sqlite:")
+            .map_err(connect_error)?
+            .filename(path)
+            .journal_mode(SqliteJournalMode::Wal)
+            .synchronous(SqliteSynchronous::Full)
+            .foreign_keys(true)
+            .busy_timeout(Duration::from_secs(10));
+        let writer = SqlitePoolOptions::new()
+            .max_connections(1)
+            .acquire_timeout(ACQUIRE_TIMEOUT)
+            .connect_with(options.clone().create_if_missing(true))
+            .await
+            .map_err(connect_error)?;
+        MIGRATOR
+            .run(&writer)
+            .await
+            .map_err(|source| OpenError::Migrate {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let readers = std::thread::available_parallelism().map_or(2, |n| n.get()) as u32;
+        let reader = SqlitePoolOptions::new()
+            .max_connections(readers.max(2))
+            .acquire_timeout(ACQUIRE_TIMEOUT)
+            .connect_with(options.read_only(true))
+            .await
+            .map_err(connect_error)?;
+        let sqlite_version = check_settings(path, &writer).await?;
+        check_settings(path, &reader).await?;
+        Ok(Store {
+            reader,
+            writer,
+            sqlite_version,
+        })
+    }
+
+    /// The SQLite library's version, as `sqlite_version()` reports it.
+    pub fn sqlite_version(&self) -> &str {
+        &self.sqlite_version
+    }
+
+    /// Ready to serve: the database answers and every embedded migration is applied.
+    pub async fn ready(&self) -> Result<(), String> {
+        let applied: Vec<(i64,)> =
+            sqlx::query_as("SELECT version FROM _sqlx_migrations WHERE success = 1")
+                .fetch_all(&self.reader)
+                .await
+                .map_err(|e| format!("the database does not answer: {e}"))?;
+        let missing: Vec<String> = MIGRATOR
+            .iter()
+            .filter(|m| !m.migration_type.is_down_migration())
+            .filter(|m| !applied.iter().any(|(v,)| *v == m.version))
+            .map(|m| format!("{} {}", m.version, m.description))
+            .collect();
+        if missing.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("migrations not applied: {}", missing.join(", ")))
+        }
+    }
+
+    /// Closes both pools, waiting for connections in use; SQLite checkpoints the WAL when the
+    /// last connection closes.
+    pub async fn close(&self) {
+        self.reader.close().await;
+        self.writer.close().await;
+    }
+
+    fn reader(&self) -> &SqlitePool {
+        &self.reader
+    }
+
+    /// A write transaction on the one writer connection, taken with `BEGIN IMMEDIATE`.
+    async fn write(&self) -> Result<Transaction<'static, Sqlite>, sqlx::Error> {
+        self.writer.begin_with("BEGIN IMMEDIATE").await
+    }
+}
+
+/// Checks one connection of `pool`; returns the SQLite version.
+async fn check_settings(path: &Path, pool: &SqlitePool) -> Result<String, OpenError> {
+    let check_error = |source| OpenError::Check {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut conn = pool.acquire().await.map_err(check_error)?;
+    let (journal,): (String,) = sqlx::query_as("PRAGMA journal_mode")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(check_error)?;
+    let (synchronous,): (i64,) = sqlx::query_as("PRAGMA synchronous")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(check_error)?;
+    let (foreign_keys,): (i64,) = sqlx::query_as("PRAGMA foreign_keys")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(check_error)?;
+    let (version,): (String,) = sqlx::query_as("SELECT sqlite_version()")
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(check_error)?;
+    let setting = |setting, found: String, expected| OpenError::Setting {
+        path: path.to_path_buf(),
+        setting,
+        found,
+        expected,
+    };
+    if !journal.eq_ignore_ascii_case("wal") {
+        return Err(setting("journal_mode", journal, "wal"));
+    }
+    // 2 is FULL.
+    if synchronous != 2 {
+        return Err(setting("synchronous", synchronous.to_string(), "2 (FULL)"));
+    }
+    if foreign_keys != 1 {
+        return Err(setting("foreign_keys", foreign_keys.to_string(), "1 (on)"));
+    }
+    if parse_version(&version).is_none_or(|v| v < MIN_SQLITE) {
+        return Err(OpenError::SqliteTooOld { found: version });
+    }
+    Ok(version)
+}
+
+fn parse_version(text: &str) -> Option<(u32, u32, u32)> {
+    let mut parts = text.split('.').map(|p| p.parse::<u32>().ok());
+    Some((
+        parts.next()??,
+        parts.next()??,
+        parts.next().flatten().unwrap_or(0),
+    ))
+}
+
+/// A unique-index violation becomes [`StoreError::Conflict`] naming `field`.
+fn unique_violation(error: sqlx::Error, field: &'static str) -> StoreError {
+    match &error {
+        sqlx::Error::Database(db) if db.is_unique_violation() => StoreError::Conflict { field },
+        _ => StoreError::Database(error),
+    }
+}
+
+/// A list position: the sort key of the last row returned. Opaque to clients (hex text).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cursor {
+    pub created_at: String,
+    pub id: String,
+}
+
+impl Cursor {
+    pub fn encode(&self) -> String {
+        format!("{} {}", self.created_at, self.id)
+            .bytes()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// `None` for anything [`Cursor::encode`] did not write.
+    pub fn decode(text: &str) -> Option<Cursor> {
+        if text.len() % 2 != 0 || text.len() > 256 {
+            return None;
+        }
+        let bytes: Option<Vec<u8>> = (0..text.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
+            .collect();
+        let text = String::from_utf8(bytes?).ok()?;
+        let (created_at, id) = text.split_once(' ')?;
+        Some(Cursor {
+            created_at: created_at.to_string(),
+            id: id.to_string(),
+        })
+    }
+}
+
+/// A page of a list: the rows, and where the next page starts.
+#[derive(Debug)]
+pub struct Page<T> {
+    pub items: Vec<T>,
+    pub next: Option<Cursor>,
+}
+
+/// Cuts `rows` (fetched with `limit + 1`) to a page.
+fn page<T>(mut rows: Vec<T>, limit: u32, key: impl Fn(&T) -> Cursor) -> Page<T> {
+    let next = if rows.len() > limit as usize {
+        rows.truncate(limit as usize);
+        rows.last().map(key)
+    } else {
+        None
+    };
+    Page { items: rows, next }
+}
+
+/// `LIKE` pattern for "contains `q`", with `%`, `_` and `\` escaped.
+fn contains_pattern(q: &str) -> String {
+    let mut p = String::from("%");
+    for c in q.chars() {
+        if matches!(c, '%' | '_' | '\\') {
+            p.push('\\');
+        }
+        p.push(c);
+    }
+    p.push('%');
+    p
+}
+
+fn new_id() -> String {
+    uuid::Uuid::new_v4().to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cursors_round_trip_and_garbage_is_refused() {
+        let c = Cursor {
+            created_at: "2026-01-02T03:04:05.678Z".into(),
+            id: "0b6f3c1e-8f7e-4a57-9c39-1f7c8f0e2d11".into(),
+        };
+        assert_eq!(Cursor::decode(&c.encode()), Some(c));
+        assert_eq!(Cursor::decode("zz"), None);
+        assert_eq!(Cursor::decode("abc"), None);
+        assert_eq!(Cursor::decode("6162"), None); // "ab": no space
+    }
+
+    #[test]
+    fn like_patterns_escape_wildcards() {
+        assert_eq!(contains_pattern("a%b_c\\"), "%a\\%b\\_c\\\\%");
+    }
+
+    #[test]
+    fn versions_parse() {
+        assert_eq!(parse_version("3.54.1"), Some((3, 54, 1)));
+        assert_eq!(parse_version("3.37"), Some((3, 37, 0)));
+        assert_eq!(parse_version("x"), None);
+    }
+}

@@ -1,0 +1,198 @@
+//! Patients: the `patients` table.
+
+use serde::Serialize;
+
+use super::{
+    Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, contains_pattern, new_id, page,
+    state, unique_violation,
+};
+
+/// What a client sets on a patient (validated by the HTTP layer before it gets here).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow)]
+pub struct PatientData {
+    pub identifier: String,
+    pub display_name: Option<String>,
+    pub birth_year: Option<i64>,
+    pub sex: Option<String>,
+    pub height_m: Option<f64>,
+    pub mass_kg: Option<f64>,
+    pub thigh_mm: Option<f64>,
+    pub shank_mm: Option<f64>,
+    pub notes: Option<String>,
+}
+
+/// A stored patient.
+#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
+pub struct Patient {
+    pub id: String,
+    #[sqlx(flatten)]
+    #[serde(flatten)]
+    pub data: PatientData,
+    pub created_at: String,
+    pub updated_at: String,
+    pub version: i64,
+}
+
+impl Store {
+    pub async fn create_patient(
+        &self,
+        clinic: &ClinicId,
+        data: &PatientData,
+    ) -> Result<Patient, StoreError> {
+        let mut tx = self.write().await?;
+        let patient = sqlx::query_as::<_, Patient>(
+            "INSERT INTO patients (id, clinic_id, identifier, display_name, birth_year, sex, \
+             height_m, mass_kg, thigh_mm, shank_mm, notes, created_at, updated_at) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+             strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) \
+             RETURNING id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             thigh_mm, shank_mm, notes, created_at, updated_at, version",
+        )
+        .bind(new_id())
+        .bind(&clinic.0)
+        .bind(&data.identifier)
+        .bind(&data.display_name)
+        .bind(data.birth_year)
+        .bind(&data.sex)
+        .bind(data.height_m)
+        .bind(data.mass_kg)
+        .bind(data.thigh_mm)
+        .bind(data.shank_mm)
+        .bind(&data.notes)
+        .fetch_one(&mut *tx)
+        .await
+        .map_err(|e| unique_violation(e, "identifier"))?;
+        tx.commit().await?;
+        Ok(patient)
+    }
+
+    pub async fn patient(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+    ) -> Result<Lookup<Patient>, StoreError> {
+        let row = sqlx::query_as::<_, Row>(
+            "SELECT id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             thigh_mm, shank_mm, notes, created_at, updated_at, version, \
+             deleted_at IS NOT NULL AS gone \
+             FROM patients WHERE id = ? AND clinic_id = ?",
+        )
+        .bind(id)
+        .bind(&clinic.0)
+        .fetch_optional(self.reader())
+        .await?;
+        Ok(Lookup::from_row(row.map(|r| (r.patient, r.gone))))
+    }
+
+    /// Patients not deleted, oldest first; `q` matches part of the identifier or the name
+    /// (ASCII case-insensitive).
+    pub async fn patients(
+        &self,
+        clinic: &ClinicId,
+        q: Option<&str>,
+        limit: u32,
+        after: Option<&Cursor>,
+    ) -> Result<Page<Patient>, StoreError> {
+        let rows = sqlx::query_as::<_, Patient>(
+            "SELECT id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             thigh_mm, shank_mm, notes, created_at, updated_at, version \
+             FROM patients WHERE clinic_id = ?1 AND deleted_at IS NULL \
+             AND (?2 IS NULL OR identifier LIKE ?2 ESCAPE '\\' OR display_name LIKE ?2 ESCAPE '\\') \
+             AND (?3 IS NULL OR (created_at, id) > (?3, ?4)) \
+             ORDER BY created_at, id LIMIT ?5",
+        )
+        .bind(&clinic.0)
+        .bind(q.map(contains_pattern))
+        .bind(after.map(|c| &c.created_at))
+        .bind(after.map(|c| &c.id))
+        .bind(i64::from(limit) + 1)
+        .fetch_all(self.reader())
+        .await?;
+        Ok(page(rows, limit, |p| Cursor {
+            created_at: p.created_at.clone(),
+            id: p.id.clone(),
+        }))
+    }
+
+    /// Replaces the patient's data if its version is still `version`.
+    pub async fn update_patient(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+        version: i64,
+        data: &PatientData,
+    ) -> Result<Change<Patient>, StoreError> {
+        let mut tx = self.write().await?;
+        let updated = sqlx::query_as::<_, Patient>(
+            "UPDATE patients SET identifier = ?, display_name = ?, birth_year = ?, sex = ?, \
+             height_m = ?, mass_kg = ?, thigh_mm = ?, shank_mm = ?, notes = ?, \
+             updated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), version = version + 1 \
+             WHERE id = ? AND clinic_id = ? AND version = ? AND deleted_at IS NULL \
+             RETURNING id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             thigh_mm, shank_mm, notes, created_at, updated_at, version",
+        )
+        .bind(&data.identifier)
+        .bind(&data.display_name)
+        .bind(data.birth_year)
+        .bind(&data.sex)
+        .bind(data.height_m)
+        .bind(data.mass_kg)
+        .bind(data.thigh_mm)
+        .bind(data.shank_mm)
+        .bind(&data.notes)
+        .bind(id)
+        .bind(&clinic.0)
+        .bind(version)
+        .fetch_optional(&mut *tx)
+        .await
+        .map_err(|e| unique_violation(e, "identifier"))?;
+        let change = match updated {
+            Some(p) => Change::Done(p),
+            None => state(&mut tx, STATE, clinic, id).await?.into(),
+        };
+        tx.commit().await?;
+        Ok(change)
+    }
+
+    /// Marks the patient deleted (its sessions and recordings are hidden with it). `version`
+    /// is the one the caller expects, if it said.
+    pub async fn delete_patient(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+        version: Option<i64>,
+    ) -> Result<Change<()>, StoreError> {
+        let mut tx = self.write().await?;
+        let done = sqlx::query(
+            "UPDATE patients SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+             version = version + 1 \
+             WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
+             AND (?3 IS NULL OR version = ?3)",
+        )
+        .bind(id)
+        .bind(&clinic.0)
+        .bind(version)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected()
+            == 1;
+        let change = if done {
+            Change::Done(())
+        } else {
+            state(&mut tx, STATE, clinic, id).await?.into()
+        };
+        tx.commit().await?;
+        Ok(change)
+    }
+}
+
+/// Whether a patient is there and not deleted (for [`state`]).
+const STATE: &str = "SELECT deleted_at IS NOT NULL FROM patients WHERE id = ? AND clinic_id = ?";
+
+/// A patient row with whether it is deleted.
+#[derive(sqlx::FromRow)]
+struct Row {
+    #[sqlx(flatten)]
+    patient: Patient,
+    gone: bool,
+}

@@ -1,0 +1,196 @@
+//! Sessions (visits): the `sessions` table. A session under a deleted patient is gone too.
+
+use serde::Serialize;
+
+use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state};
+
+/// What a client sets on a session (validated by the HTTP layer before it gets here).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow)]
+pub struct SessionData {
+    /// The visit's date, `YYYY-MM-DD`.
+    pub date: String,
+    pub clinician: Option<String>,
+    pub height_m: Option<f64>,
+    pub mass_kg: Option<f64>,
+    pub thigh_mm: Option<f64>,
+    pub shank_mm: Option<f64>,
+    pub notes: Option<String>,
+}
+
+/// A stored session.
+#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
+pub struct Session {
+    pub id: String,
+    pub patient_id: String,
+    #[sqlx(flatten)]
+    #[serde(flatten)]
+    pub data: SessionData,
+    pub created_at: String,
+    pub updated_at: String,
+    pub version: i64,
+}
+
+/// Whether a session is there, and deleted or under a deleted patient (for [`state`]).
+pub(super) const STATE: &str = "SELECT s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL \
+                     FROM sessions s JOIN patients p ON p.id = s.patient_id \
+                     WHERE s.id = ? AND s.clinic_id = ?";
+
+#[derive(sqlx::FromRow)]
+struct Row {
+    #[sqlx(flatten)]
+    session: Session,
+    gone: bool,
+}
+
+impl Store {
+    /// A new session of a patient; `None` when the patient is not there (or deleted).
+    pub async fn create_session(
+        &self,
+        clinic: &ClinicId,
+        patient_id: &str,
+        data: &SessionData,
+    ) -> Result<Option<Session>, StoreError> {
+        let mut tx = self.write().await?;
+        let session = sqlx::query_as::<_, Session>(
+            "INSERT INTO sessions (id, clinic_id, patient_id, date, clinician, height_m, \
+             mass_kg, thigh_mm, shank_mm, notes, created_at, updated_at) \
+             SELECT ?, ?, p.id, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+             strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
+             FROM patients p WHERE p.id = ? AND p.clinic_id = ? AND p.deleted_at IS NULL \
+             RETURNING id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+             notes, created_at, updated_at, version",
+        )
+        .bind(new_id())
+        .bind(&clinic.0)
+        .bind(&data.date)
+        .bind(&data.clinician)
+        .bind(data.height_m)
+        .bind(data.mass_kg)
+        .bind(data.thigh_mm)
+        .bind(data.shank_mm)
+        .bind(&data.notes)
+        .bind(patient_id)
+        .bind(&clinic.0)
+        .fetch_optional(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(session)
+    }
+
+    pub async fn session(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+    ) -> Result<Lookup<Session>, StoreError> {
+        let row = sqlx::query_as::<_, Row>(
+            "SELECT s.id, s.patient_id, s.date, s.clinician, s.height_m, s.mass_kg, s.thigh_mm, \
+             s.shank_mm, s.notes, s.created_at, s.updated_at, s.version, \
+             (s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) AS gone \
+             FROM sessions s JOIN patients p ON p.id = s.patient_id \
+             WHERE s.id = ? AND s.clinic_id = ?",
+        )
+        .bind(id)
+        .bind(&clinic.0)
+        .fetch_optional(self.reader())
+        .await?;
+        Ok(Lookup::from_row(row.map(|r| (r.session, r.gone))))
+    }
+
+    /// A patient's sessions not deleted, oldest first (the caller checks the patient).
+    pub async fn sessions(
+        &self,
+        clinic: &ClinicId,
+        patient_id: &str,
+        limit: u32,
+        after: Option<&Cursor>,
+    ) -> Result<Page<Session>, StoreError> {
+        let rows = sqlx::query_as::<_, Session>(
+            "SELECT id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+             notes, created_at, updated_at, version \
+             FROM sessions WHERE clinic_id = ?1 AND patient_id = ?2 AND deleted_at IS NULL \
+             AND (?3 IS NULL OR (created_at, id) > (?3, ?4)) \
+             ORDER BY created_at, id LIMIT ?5",
+        )
+        .bind(&clinic.0)
+        .bind(patient_id)
+        .bind(after.map(|c| &c.created_at))
+        .bind(after.map(|c| &c.id))
+        .bind(i64::from(limit) + 1)
+        .fetch_all(self.reader())
+        .await?;
+        Ok(page(rows, limit, |s| Cursor {
+            created_at: s.created_at.clone(),
+            id: s.id.clone(),
+        }))
+    }
+
+    /// Replaces the session's data if its version is still `version` and its patient is
+    /// not deleted.
+    pub async fn update_session(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+        version: i64,
+        data: &SessionData,
+    ) -> Result<Change<Session>, StoreError> {
+        let mut tx = self.write().await?;
+        let updated = sqlx::query_as::<_, Session>(
+            "UPDATE sessions SET date = ?, clinician = ?, height_m = ?, mass_kg = ?, \
+             thigh_mm = ?, shank_mm = ?, notes = ?, \
+             updated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), version = version + 1 \
+             WHERE id = ? AND clinic_id = ? AND version = ? AND deleted_at IS NULL \
+             AND patient_id IN (SELECT id FROM patients WHERE deleted_at IS NULL) \
+             RETURNING id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+             notes, created_at, updated_at, version",
+        )
+        .bind(&data.date)
+        .bind(&data.clinician)
+        .bind(data.height_m)
+        .bind(data.mass_kg)
+        .bind(data.thigh_mm)
+        .bind(data.shank_mm)
+        .bind(&data.notes)
+        .bind(id)
+        .bind(&clinic.0)
+        .bind(version)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let change = match updated {
+            Some(s) => Change::Done(s),
+            None => state(&mut tx, STATE, clinic, id).await?.into(),
+        };
+        tx.commit().await?;
+        Ok(change)
+    }
+
+    /// Marks the session deleted (its recordings are hidden with it).
+    pub async fn delete_session(
+        &self,
+        clinic: &ClinicId,
+        id: &str,
+        version: Option<i64>,
+    ) -> Result<Change<()>, StoreError> {
+        let mut tx = self.write().await?;
+        let done = sqlx::query(
+            "UPDATE sessions SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+             version = version + 1 \
+             WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
+             AND (?3 IS NULL OR version = ?3) \
+             AND patient_id IN (SELECT id FROM patients WHERE deleted_at IS NULL)",
+        )
+        .bind(id)
+        .bind(&clinic.0)
+        .bind(version)
+        .execute(&mut *tx)
+        .await?
+        .rows_affected()
+            == 1;
+        let change = if done {
+            Change::Done(())
+        } else {
+            state(&mut tx, STATE, clinic, id).await?.into()
+        };
+        tx.commit().await?;
+        Ok(change)
+    }
+}
