@@ -21,6 +21,7 @@ mod measurements;
 mod patients;
 pub mod problem;
 mod query;
+mod recordings;
 mod respond;
 mod sessions;
 
@@ -29,6 +30,7 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
+use axum::handler::Handler;
 use axum::http::{HeaderName, Request};
 use axum::routing::get;
 use tower_http::limit::RequestBodyLimitLayer;
@@ -90,7 +92,17 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
             get(sessions::show)
                 .patch(sessions::update)
                 .delete(sessions::delete),
-        );
+        )
+        .route(
+            "/sessions/{session_id}/recordings",
+            get(recordings::list_all)
+                .post(recordings::upload.layer(DefaultBodyLimit::max(RECORDING_LIMIT))),
+        )
+        .route(
+            "/recordings/{recording_id}",
+            get(recordings::show).delete(recordings::delete),
+        )
+        .route("/recordings/{recording_id}/file", get(recordings::file));
     Router::new()
         .nest("/api/v1", api)
         .route("/healthz", get(health::healthz))

@@ -1,0 +1,528 @@
+//! `/api/v1/sessions/{session_id}/recordings` and `/api/v1/recordings/{recording_id}`: the
+//! upload (the body is the file itself, or multipart form data with one file part), its
+//! analysis (exactly what `exofit analyze --json` prints for the same bytes and options),
+//! and the original bytes, unchanged, with their file name.
+//!
+//! The query parameters carry what the command line's flags carry: `filename`, `format`,
+//! `rate_hz`, `units`, repeated `map=COLUMN=CHANNEL`, `events` (`L:1.02,R:1.55,...`),
+//! `knee_sign`.
+
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Multipart, Path, RawQuery, Request, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use kinematics::gait::{
+    self, AnalysisOptions, AngleUnits, Channel, Format, HeelStrike, ImportOptions, KneeSign,
+};
+use kinematics::mechanism::Side;
+use serde::Serialize;
+use serde_json::value::RawValue;
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+
+use super::AppState;
+use super::clinic::Clinic;
+use super::problem::{FieldError, Kind, Problem};
+use super::query::{ListParams, bad_parameters, pairs};
+use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
+
+/// The file name used when neither the query nor the multipart part gives one.
+const DEFAULT_FILE_NAME: &str = "recording";
+const MAX_FILE_NAME_CHARS: usize = 255;
+
+pub fn location(id: &str) -> String {
+    format!("{API}/recordings/{id}")
+}
+
+/// A recording as the API shows it: the stored JSON (options, analysis) as it was written.
+#[derive(Serialize)]
+struct View<'a> {
+    id: &'a str,
+    session_id: &'a str,
+    file_name: &'a str,
+    size_bytes: i64,
+    sha256: &'a str,
+    options: &'a RawValue,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    analysis: Option<&'a RawValue>,
+    created_at: &'a str,
+    updated_at: &'a str,
+    version: i64,
+}
+
+fn view<'a>(meta: &'a RecordingMeta, analysis: Option<&'a str>) -> Result<View<'a>, Problem> {
+    let raw = |text: &'a str| serde_json::from_str::<&RawValue>(text).map_err(Problem::internal);
+    Ok(View {
+        id: &meta.id,
+        session_id: &meta.session_id,
+        file_name: &meta.file_name,
+        size_bytes: meta.size_bytes,
+        sha256: &meta.sha256,
+        options: raw(&meta.options)?,
+        analysis: analysis.map(raw).transpose()?,
+        created_at: &meta.created_at,
+        updated_at: &meta.updated_at,
+        version: meta.version,
+    })
+}
+
+pub async fn upload(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(session_id): Path<String>,
+    RawQuery(query): RawQuery,
+    request: Request,
+) -> Result<Response, Problem> {
+    let params = UploadParams::parse(query.as_deref())?;
+    // 404 or 410 for the session before reading the body.
+    found(state.store.session(&clinic, &session_id).await?, "session")?;
+    let (part_name, content) = read_file(request).await?;
+    if content.is_empty() {
+        return Err(Problem::validation(vec![FieldError::new(
+            "file",
+            "empty",
+            "the body is empty: send the recording's bytes",
+        )]));
+    }
+    let file_name = file_name(params.filename.as_deref().or(part_name.as_deref()))?;
+    let options_json = params.to_json(&file_name);
+    let import = params.import_options(&file_name);
+    let analysis = AnalysisOptions {
+        heel_strikes: params.events.clone(),
+    };
+    let (content, analysis) = tokio::task::spawn_blocking(move || {
+        let result = analyse(&content, &import, &analysis);
+        (content, result)
+    })
+    .await
+    .map_err(Problem::internal)?;
+    let analysis = analysis?;
+    let new = NewRecording {
+        file_name,
+        sha256: hex(&Sha256::digest(&content)),
+        content: content.to_vec(),
+        options: options_json.to_string(),
+        analysis,
+    };
+    match state
+        .store
+        .create_recording(&clinic, &session_id, &new)
+        .await?
+    {
+        Upload::Created(recording) => Ok(created(
+            &location(&recording.meta.id),
+            recording.meta.version,
+            view(&recording.meta, Some(&recording.analysis))?,
+        )),
+        Upload::Duplicate(id) => {
+            let at = location(&id);
+            Err(Problem::new(
+                Kind::Conflict,
+                format!("this session already has a recording with these bytes: {at}"),
+            )
+            .with_header(
+                header::LOCATION,
+                HeaderValue::from_str(&at).map_err(Problem::internal)?,
+            ))
+        }
+        Upload::SessionGone => Err(Problem::gone("session")),
+        Upload::SessionMissing => Err(Problem::not_found("session")),
+    }
+}
+
+pub async fn list_all(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(session_id): Path<String>,
+    RawQuery(query): RawQuery,
+) -> Result<Response, Problem> {
+    let params = ListParams::parse(query.as_deref(), false)?;
+    found(state.store.session(&clinic, &session_id).await?, "session")?;
+    let page = state
+        .store
+        .recordings(&clinic, &session_id, params.limit, params.cursor.as_ref())
+        .await?;
+    let items: Vec<Value> = page
+        .items
+        .iter()
+        .map(|m| view(m, None).and_then(|v| serde_json::to_value(v).map_err(Problem::internal)))
+        .collect::<Result<_, _>>()?;
+    Ok(list(
+        crate::store::Page {
+            items,
+            next: page.next,
+        },
+        Value::clone,
+    ))
+}
+
+pub async fn show(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let recording: Recording = found(state.store.recording(&clinic, &id).await?, "recording")?;
+    Ok(entity(
+        recording.meta.version,
+        view(&recording.meta, Some(&recording.analysis))?,
+    ))
+}
+
+pub async fn file(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let file = found(state.store.recording_file(&clinic, &id).await?, "recording")?;
+    let disposition =
+        HeaderValue::from_str(&content_disposition(&file.file_name)).map_err(Problem::internal)?;
+    Ok((
+        [
+            (
+                header::CONTENT_TYPE,
+                HeaderValue::from_static("application/octet-stream"),
+            ),
+            (header::CONTENT_DISPOSITION, disposition),
+        ],
+        file.content,
+    )
+        .into_response())
+}
+
+pub async fn delete(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let current = found(state.store.recording(&clinic, &id).await?, "recording")?;
+    check_if_match(&headers, current.meta.version)?;
+    changed(
+        state
+            .store
+            .delete_recording(&clinic, &id, Some(current.meta.version))
+            .await?,
+        "recording",
+    )?;
+    Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+/// Imports and analyses; the analysis as JSON text, or a 422 naming the place in the file.
+fn analyse(
+    content: &[u8],
+    import: &ImportOptions,
+    analysis: &AnalysisOptions,
+) -> Result<String, Problem> {
+    let recording = gait::import(content, import).map_err(|e| rejected(e.to_string(), &e))?;
+    let analysis = gait::analyze(&recording, analysis).map_err(|e| rejected(e.to_string(), &e))?;
+    serde_json::to_string(&analysis).map_err(Problem::internal)
+}
+
+/// A 422 for the file: the error's own fields (`code`, `line`, `column`, `channel`...) in
+/// `errors[0]`, under `field: "file"`.
+fn rejected(message: String, error: &impl Serialize) -> Problem {
+    let mut entry = FieldError::new("file", "rejected", message.clone());
+    if let Ok(Value::Object(fields)) = serde_json::to_value(error) {
+        for (key, value) in fields {
+            match (key.as_str(), value) {
+                ("code", Value::String(code)) => entry.code = code,
+                (_, value) => {
+                    entry.extra.insert(key, value);
+                }
+            }
+        }
+    }
+    Problem {
+        errors: vec![entry],
+        ..Problem::new(Kind::RecordingRejected, message)
+    }
+}
+
+/// The file's bytes and, for multipart, the part's file name.
+async fn read_file(request: Request) -> Result<(Option<String>, Bytes), Problem> {
+    let multipart = request
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| {
+            v.trim_start()
+                .to_ascii_lowercase()
+                .starts_with("multipart/form-data")
+        });
+    let rejection = |status: StatusCode, text: String| Problem {
+        status: Some(status),
+        ..Problem::new(Kind::from_status(status), text)
+    };
+    if !multipart {
+        let bytes = Bytes::from_request(request, &())
+            .await
+            .map_err(|r| rejection(r.status(), r.body_text()))?;
+        return Ok((None, bytes));
+    }
+    let mut form = Multipart::from_request(request, &())
+        .await
+        .map_err(|r| rejection(r.status(), r.body_text()))?;
+    let mut file = None;
+    while let Some(part) = form
+        .next_field()
+        .await
+        .map_err(|e| rejection(e.status(), e.body_text()))?
+    {
+        if file.is_some() {
+            return Err(Problem::validation(vec![FieldError::new(
+                "file",
+                "several_parts",
+                "send one part: the recording",
+            )]));
+        }
+        let name = part.file_name().map(str::to_string);
+        let bytes = part
+            .bytes()
+            .await
+            .map_err(|e| rejection(e.status(), e.body_text()))?;
+        file = Some((name, bytes));
+    }
+    file.ok_or_else(|| {
+        Problem::validation(vec![FieldError::new(
+            "file",
+            "missing",
+            "the form has no part: send the recording as its one part",
+        )])
+    })
+}
+
+/// The name to store: the last path component, without control characters, at most 255
+/// characters.
+fn file_name(given: Option<&str>) -> Result<String, Problem> {
+    let Some(given) = given else {
+        return Ok(DEFAULT_FILE_NAME.to_string());
+    };
+    let last = given.rsplit(['/', '\\']).next().unwrap_or("").trim();
+    let bad = |message: &str| bad_parameters(vec![FieldError::new("filename", "invalid", message)]);
+    if last.is_empty() || last == "." || last == ".." {
+        return Err(bad("a file name, such as trial01.csv"));
+    }
+    if last.chars().any(char::is_control) {
+        return Err(bad("must not contain control characters"));
+    }
+    if last.chars().count() > MAX_FILE_NAME_CHARS {
+        return Err(bad("at most 255 characters"));
+    }
+    Ok(last.to_string())
+}
+
+/// `attachment` with an ASCII fallback name and the exact name in RFC 8187 form.
+fn content_disposition(name: &str) -> String {
+    let ascii: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_graphic() && c != '"' && c != '\\' || c == ' ' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let mut encoded = String::new();
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"!#$&+-.^_`|~".contains(&b) {
+            encoded.push(b as char);
+        } else {
+            encoded.push_str(&format!("%{b:02X}"));
+        }
+    }
+    format!("attachment; filename=\"{ascii}\"; filename*=UTF-8''{encoded}")
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The upload's query parameters.
+#[derive(Debug, Clone, Default)]
+struct UploadParams {
+    filename: Option<String>,
+    format: Format,
+    rate_hz: Option<f64>,
+    units: Option<AngleUnits>,
+    map: Vec<(String, Channel)>,
+    events: Vec<HeelStrike>,
+    knee_sign: KneeSign,
+}
+
+const UPLOAD_PARAMETERS: &str = "filename, format, rate_hz, units, map, events, knee_sign";
+
+impl UploadParams {
+    fn parse(raw: Option<&str>) -> Result<UploadParams, Problem> {
+        let mut params = UploadParams::default();
+        let mut errors = Vec::new();
+        let mut seen: Vec<String> = Vec::new();
+        for (name, value) in pairs(raw) {
+            if name != "map" && seen.contains(&name) {
+                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+                continue;
+            }
+            seen.push(name.clone());
+            let mut bad = |message: String| errors.push(FieldError::new(&name, "invalid", message));
+            match name.as_str() {
+                "filename" => params.filename = Some(value),
+                "format" => match value.to_ascii_lowercase().as_str() {
+                    "auto" => params.format = Format::Auto,
+                    "csv" => params.format = Format::Csv,
+                    "mot" => params.format = Format::Mot,
+                    "c3d" => params.format = Format::C3d,
+                    _ => bad("expected auto, csv, mot or c3d".into()),
+                },
+                "rate_hz" => match value.trim().parse::<f64>() {
+                    Ok(r) if r.is_finite() && r > 0.0 => params.rate_hz = Some(r),
+                    _ => bad(format!("{value:?} is not a positive finite rate in Hz")),
+                },
+                "units" => match value.to_ascii_lowercase().as_str() {
+                    "deg" | "degrees" => params.units = Some(AngleUnits::Degrees),
+                    "rad" | "radians" => params.units = Some(AngleUnits::Radians),
+                    _ => bad("expected deg or rad".into()),
+                },
+                "knee_sign" => match value.to_ascii_lowercase().replace('-', "_").as_str() {
+                    "auto" => params.knee_sign = KneeSign::Auto,
+                    "flexion_positive" => params.knee_sign = KneeSign::FlexionPositive,
+                    "flexion_negative" => params.knee_sign = KneeSign::FlexionNegative,
+                    _ => bad("expected auto, flexion_positive or flexion_negative".into()),
+                },
+                "map" => match parse_mapping(&value) {
+                    Ok(m) => params.map.push(m),
+                    Err(message) => bad(message),
+                },
+                "events" => {
+                    for item in value.split(',').filter(|s| !s.trim().is_empty()) {
+                        match parse_heel_strike(item) {
+                            Ok(h) => params.events.push(h),
+                            Err(message) => bad(message),
+                        }
+                    }
+                }
+                _ => errors.push(FieldError::new(
+                    &name,
+                    "unknown_parameter",
+                    format!("no such parameter; the parameters are {UPLOAD_PARAMETERS}"),
+                )),
+            }
+        }
+        if errors.is_empty() {
+            Ok(params)
+        } else {
+            Err(bad_parameters(errors))
+        }
+    }
+
+    fn import_options(&self, file_name: &str) -> ImportOptions {
+        ImportOptions {
+            format: self.format,
+            file_name: Some(file_name.to_string()),
+            sample_rate_hz: self.rate_hz,
+            units: self.units,
+            mapping: self.map.clone(),
+            knee_sign: self.knee_sign,
+        }
+    }
+
+    /// The options as stored with the recording.
+    fn to_json(&self, file_name: &str) -> Value {
+        json!({
+            "file_name": file_name,
+            "format": self.format,
+            "rate_hz": self.rate_hz,
+            "units": self.units,
+            "map": self.map.iter().map(|(column, channel)| json!({"column": column, "channel": channel.name()})).collect::<Vec<_>>(),
+            "events": self.events.iter().map(|h| json!({"side": h.side, "time_s": h.time_s})).collect::<Vec<_>>(),
+            "knee_sign": self.knee_sign,
+        })
+    }
+}
+
+/// `COLUMN=CHANNEL`, as `exofit analyze --map` takes it.
+fn parse_mapping(s: &str) -> Result<(String, Channel), String> {
+    let (column, channel) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("expected COLUMN=CHANNEL, got {s:?}"))?;
+    let channel: Channel = channel.parse().map_err(|_| {
+        format!("{channel:?} is not a channel (hip_flexion_left, knee_flexion_right, ...)")
+    })?;
+    if column.trim().is_empty() {
+        return Err(format!("no column before = in {s:?}"));
+    }
+    Ok((column.trim().to_string(), channel))
+}
+
+/// `1.02`, `L:1.02` or `R:1.55`, as `exofit analyze --events` takes each.
+fn parse_heel_strike(s: &str) -> Result<HeelStrike, String> {
+    let s = s.trim();
+    let (side, time) = match s.split_once(':') {
+        Some((foot, time)) => {
+            let side = match foot.trim().to_ascii_lowercase().as_str() {
+                "l" | "left" => Side::Left,
+                "r" | "right" => Side::Right,
+                other => return Err(format!("{other:?} is not a foot: use L or R")),
+            };
+            (Some(side), time)
+        }
+        None => (None, s),
+    };
+    let time_s: f64 = time
+        .trim()
+        .parse()
+        .map_err(|_| format!("{time:?} is not a time in seconds"))?;
+    if !time_s.is_finite() {
+        return Err(format!("{time:?} is not a finite time"));
+    }
+    Ok(HeelStrike { side, time_s })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kinematics::gait::Joint;
+
+    #[test]
+    fn file_names_keep_their_last_component() {
+        assert_eq!(
+            file_name(Some("C:\\lab\\trial 1.csv")).unwrap(),
+            "trial 1.csv"
+        );
+        assert_eq!(file_name(Some("../../etc/passwd")).unwrap(), "passwd");
+        assert_eq!(file_name(None).unwrap(), "recording");
+        assert!(file_name(Some("dir/")).is_err());
+        assert!(file_name(Some("a\nb")).is_err());
+    }
+
+    #[test]
+    fn content_disposition_escapes_quotes_and_encodes_utf8() {
+        assert_eq!(
+            content_disposition("gång \"1\".csv"),
+            "attachment; filename=\"g_ng _1_.csv\"; filename*=UTF-8''g%C3%A5ng%20%221%22.csv"
+        );
+    }
+
+    #[test]
+    fn query_parameters_are_read_like_the_command_line_flags() {
+        let p = UploadParams::parse(Some(
+            "format=csv&rate_hz=100&units=rad&map=knee%20R%3Dknee_flexion_right&map=2=hip_flexion_right&events=L:1.5,R:2&knee_sign=flexion-negative",
+        ))
+        .unwrap();
+        assert_eq!(p.format, Format::Csv);
+        assert_eq!(p.rate_hz, Some(100.0));
+        assert_eq!(p.units, Some(AngleUnits::Radians));
+        assert_eq!(
+            p.map,
+            vec![
+                ("knee R".to_string(), Channel::new(Joint::Knee, Side::Right)),
+                ("2".to_string(), Channel::new(Joint::Hip, Side::Right))
+            ]
+        );
+        assert_eq!(p.events.len(), 2);
+        assert_eq!(p.knee_sign, KneeSign::FlexionNegative);
+        let e = UploadParams::parse(Some("rate=100&rate_hz=inf")).unwrap_err();
+        let fields: Vec<&str> = e.errors.iter().map(|e| e.field.as_str()).collect();
+        assert_eq!(fields, ["rate", "rate_hz"]);
+    }
+}
