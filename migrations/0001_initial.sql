@@ -47,7 +47,8 @@ CREATE TABLE patients (
 
 -- A patient's identifier is unique within the clinic among patients not deleted.
 CREATE UNIQUE INDEX patients_identifier ON patients (clinic_id, identifier) WHERE deleted_at IS NULL;
-CREATE INDEX patients_list ON patients (clinic_id, created_at, id);
+-- Lists are oldest first: rowid order (an index ends with the rowid).
+CREATE INDEX patients_list ON patients (clinic_id);
 
 CREATE TABLE sessions (
     id          TEXT PRIMARY KEY NOT NULL CHECK (length(id) = 36),
@@ -68,7 +69,7 @@ CREATE TABLE sessions (
     FOREIGN KEY (patient_id, clinic_id) REFERENCES patients (id, clinic_id)
 ) STRICT;
 
-CREATE INDEX sessions_list ON sessions (patient_id, created_at, id);
+CREATE INDEX sessions_list ON sessions (patient_id);
 
 CREATE TABLE recordings (
     id          TEXT PRIMARY KEY NOT NULL CHECK (length(id) = 36),
@@ -92,7 +93,7 @@ CREATE TABLE recordings (
 
 -- The same bytes twice in one session are one recording.
 CREATE UNIQUE INDEX recordings_content ON recordings (session_id, sha256) WHERE deleted_at IS NULL;
-CREATE INDEX recordings_list ON recordings (session_id, created_at, id);
+CREATE INDEX recordings_list ON recordings (session_id);
 
 CREATE TABLE profiles (
     id          TEXT PRIMARY KEY NOT NULL CHECK (length(id) = 36),
@@ -125,4 +126,4 @@ CREATE TABLE fits (
     FOREIGN KEY (recording_id, clinic_id) REFERENCES recordings (id, clinic_id)
 ) STRICT;
 
-CREATE INDEX fits_list ON fits (recording_id, created_at, id);
+CREATE INDEX fits_list ON fits (recording_id);

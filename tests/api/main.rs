@@ -1,1 +1,10 @@
-//! API tests.
+//! API tests of `exofit serve`: each test starts the real server on 127.0.0.1:0 over a fresh
+//! SQLite file in a temporary directory (`support::spawn_app`) and talks HTTP to it.
+
+mod errors;
+mod health;
+mod patients;
+mod recordings;
+mod sessions;
+mod storage;
+mod support;

@@ -312,16 +312,18 @@ fn unique_violation(error: sqlx::Error, field: &'static str) -> StoreError {
     }
 }
 
-/// A list position: the sort key of the last row returned. Opaque to clients (hex text).
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A list position: the internal sequence of the last row returned (lists are oldest
+/// first: SQLite's rowid grows with every insert, and rows are never removed). Opaque to
+/// clients (hex text).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cursor {
-    pub created_at: String,
-    pub id: String,
+    pub seq: i64,
 }
 
 impl Cursor {
     pub fn encode(&self) -> String {
-        format!("{} {}", self.created_at, self.id)
+        self.seq
+            .to_string()
             .bytes()
             .map(|b| format!("{b:02x}"))
             .collect()
@@ -329,18 +331,19 @@ impl Cursor {
 
     /// `None` for anything [`Cursor::encode`] did not write.
     pub fn decode(text: &str) -> Option<Cursor> {
-        if text.len() % 2 != 0 || text.len() > 256 {
+        if !text.len().is_multiple_of(2) || text.len() > 64 {
             return None;
         }
         let bytes: Option<Vec<u8>> = (0..text.len())
             .step_by(2)
             .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
             .collect();
-        let text = String::from_utf8(bytes?).ok()?;
-        let (created_at, id) = text.split_once(' ')?;
+        let digits = String::from_utf8(bytes?).ok()?;
+        if !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
         Some(Cursor {
-            created_at: created_at.to_string(),
-            id: id.to_string(),
+            seq: digits.parse().ok()?,
         })
     }
 }
@@ -386,14 +389,13 @@ mod tests {
 
     #[test]
     fn cursors_round_trip_and_garbage_is_refused() {
-        let c = Cursor {
-            created_at: "2026-01-02T03:04:05.678Z".into(),
-            id: "0b6f3c1e-8f7e-4a57-9c39-1f7c8f0e2d11".into(),
-        };
+        let c = Cursor { seq: 1234 };
+        assert_eq!(c.encode(), "31323334");
         assert_eq!(Cursor::decode(&c.encode()), Some(c));
         assert_eq!(Cursor::decode("zz"), None);
         assert_eq!(Cursor::decode("abc"), None);
-        assert_eq!(Cursor::decode("6162"), None); // "ab": no space
+        assert_eq!(Cursor::decode("2d31"), None); // "-1"
+        assert_eq!(Cursor::decode("6162"), None); // "ab"
     }
 
     #[test]

@@ -24,6 +24,9 @@ pub struct PatientData {
 /// A stored patient.
 #[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
 pub struct Patient {
+    /// The row's place in insertion order (for list cursors); not shown.
+    #[serde(skip)]
+    pub seq: i64,
     pub id: String,
     #[sqlx(flatten)]
     #[serde(flatten)]
@@ -45,7 +48,7 @@ impl Store {
              height_m, mass_kg, thigh_mm, shank_mm, notes, created_at, updated_at) \
              VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
              strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) \
-             RETURNING id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             RETURNING rowid AS seq, id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
              thigh_mm, shank_mm, notes, created_at, updated_at, version",
         )
         .bind(new_id())
@@ -72,7 +75,7 @@ impl Store {
         id: &str,
     ) -> Result<Lookup<Patient>, StoreError> {
         let row = sqlx::query_as::<_, Row>(
-            "SELECT id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+            "SELECT rowid AS seq, id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
              thigh_mm, shank_mm, notes, created_at, updated_at, version, \
              deleted_at IS NOT NULL AS gone \
              FROM patients WHERE id = ? AND clinic_id = ?",
@@ -94,24 +97,20 @@ impl Store {
         after: Option<&Cursor>,
     ) -> Result<Page<Patient>, StoreError> {
         let rows = sqlx::query_as::<_, Patient>(
-            "SELECT id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+            "SELECT rowid AS seq, id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
              thigh_mm, shank_mm, notes, created_at, updated_at, version \
              FROM patients WHERE clinic_id = ?1 AND deleted_at IS NULL \
              AND (?2 IS NULL OR identifier LIKE ?2 ESCAPE '\\' OR display_name LIKE ?2 ESCAPE '\\') \
-             AND (?3 IS NULL OR (created_at, id) > (?3, ?4)) \
-             ORDER BY created_at, id LIMIT ?5",
+             AND (?3 IS NULL OR rowid > ?3) \
+             ORDER BY rowid LIMIT ?4",
         )
         .bind(&clinic.0)
         .bind(q.map(contains_pattern))
-        .bind(after.map(|c| &c.created_at))
-        .bind(after.map(|c| &c.id))
+        .bind(after.map(|c| c.seq))
         .bind(i64::from(limit) + 1)
         .fetch_all(self.reader())
         .await?;
-        Ok(page(rows, limit, |p| Cursor {
-            created_at: p.created_at.clone(),
-            id: p.id.clone(),
-        }))
+        Ok(page(rows, limit, |p| Cursor { seq: p.seq }))
     }
 
     /// Replaces the patient's data if its version is still `version`.
@@ -128,7 +127,7 @@ impl Store {
              height_m = ?, mass_kg = ?, thigh_mm = ?, shank_mm = ?, notes = ?, \
              updated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), version = version + 1 \
              WHERE id = ? AND clinic_id = ? AND version = ? AND deleted_at IS NULL \
-             RETURNING id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
+             RETURNING rowid AS seq, id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
              thigh_mm, shank_mm, notes, created_at, updated_at, version",
         )
         .bind(&data.identifier)

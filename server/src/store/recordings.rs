@@ -24,6 +24,9 @@ pub struct NewRecording {
 /// A stored recording without its bytes or analysis (for lists).
 #[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
 pub struct RecordingMeta {
+    /// The row's place in insertion order (for list cursors); not shown.
+    #[serde(skip)]
+    pub seq: i64,
     pub id: String,
     pub session_id: String,
     pub file_name: String,
@@ -108,7 +111,7 @@ impl Store {
              FROM sessions s JOIN patients p ON p.id = s.patient_id \
              WHERE s.id = ?8 AND s.clinic_id = ?2 AND s.deleted_at IS NULL \
              AND p.deleted_at IS NULL \
-             RETURNING id, session_id, file_name, size_bytes, sha256, options, analysis, \
+             RETURNING rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, analysis, \
              created_at, updated_at, version",
         )
         .bind(new_id())
@@ -133,7 +136,7 @@ impl Store {
         id: &str,
     ) -> Result<Lookup<Recording>, StoreError> {
         let row = sqlx::query_as::<_, Row>(
-            "SELECT r.id, r.session_id, r.file_name, r.size_bytes, r.sha256, r.options, \
+            "SELECT r.rowid AS seq, r.id, r.session_id, r.file_name, r.size_bytes, r.sha256, r.options, \
              r.analysis, r.created_at, r.updated_at, r.version, \
              (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
              AS gone \
@@ -183,23 +186,19 @@ impl Store {
         after: Option<&Cursor>,
     ) -> Result<Page<RecordingMeta>, StoreError> {
         let rows = sqlx::query_as::<_, RecordingMeta>(
-            "SELECT id, session_id, file_name, size_bytes, sha256, options, created_at, \
+            "SELECT rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, created_at, \
              updated_at, version \
              FROM recordings WHERE clinic_id = ?1 AND session_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR (created_at, id) > (?3, ?4)) \
-             ORDER BY created_at, id LIMIT ?5",
+             AND (?3 IS NULL OR rowid > ?3) \
+             ORDER BY rowid LIMIT ?4",
         )
         .bind(&clinic.0)
         .bind(session_id)
-        .bind(after.map(|c| &c.created_at))
-        .bind(after.map(|c| &c.id))
+        .bind(after.map(|c| c.seq))
         .bind(i64::from(limit) + 1)
         .fetch_all(self.reader())
         .await?;
-        Ok(page(rows, limit, |r| Cursor {
-            created_at: r.created_at.clone(),
-            id: r.id.clone(),
-        }))
+        Ok(page(rows, limit, |r| Cursor { seq: r.seq }))
     }
 
     /// Marks the recording deleted.

@@ -20,6 +20,9 @@ pub struct SessionData {
 /// A stored session.
 #[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
 pub struct Session {
+    /// The row's place in insertion order (for list cursors); not shown.
+    #[serde(skip)]
+    pub seq: i64,
     pub id: String,
     pub patient_id: String,
     #[sqlx(flatten)]
@@ -57,7 +60,7 @@ impl Store {
              SELECT ?, ?, p.id, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
              strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
              FROM patients p WHERE p.id = ? AND p.clinic_id = ? AND p.deleted_at IS NULL \
-             RETURNING id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+             RETURNING rowid AS seq, id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
              notes, created_at, updated_at, version",
         )
         .bind(new_id())
@@ -83,7 +86,7 @@ impl Store {
         id: &str,
     ) -> Result<Lookup<Session>, StoreError> {
         let row = sqlx::query_as::<_, Row>(
-            "SELECT s.id, s.patient_id, s.date, s.clinician, s.height_m, s.mass_kg, s.thigh_mm, \
+            "SELECT s.rowid AS seq, s.id, s.patient_id, s.date, s.clinician, s.height_m, s.mass_kg, s.thigh_mm, \
              s.shank_mm, s.notes, s.created_at, s.updated_at, s.version, \
              (s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) AS gone \
              FROM sessions s JOIN patients p ON p.id = s.patient_id \
@@ -105,23 +108,19 @@ impl Store {
         after: Option<&Cursor>,
     ) -> Result<Page<Session>, StoreError> {
         let rows = sqlx::query_as::<_, Session>(
-            "SELECT id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+            "SELECT rowid AS seq, id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
              notes, created_at, updated_at, version \
              FROM sessions WHERE clinic_id = ?1 AND patient_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR (created_at, id) > (?3, ?4)) \
-             ORDER BY created_at, id LIMIT ?5",
+             AND (?3 IS NULL OR rowid > ?3) \
+             ORDER BY rowid LIMIT ?4",
         )
         .bind(&clinic.0)
         .bind(patient_id)
-        .bind(after.map(|c| &c.created_at))
-        .bind(after.map(|c| &c.id))
+        .bind(after.map(|c| c.seq))
         .bind(i64::from(limit) + 1)
         .fetch_all(self.reader())
         .await?;
-        Ok(page(rows, limit, |s| Cursor {
-            created_at: s.created_at.clone(),
-            id: s.id.clone(),
-        }))
+        Ok(page(rows, limit, |s| Cursor { seq: s.seq }))
     }
 
     /// Replaces the session's data if its version is still `version` and its patient is
@@ -140,7 +139,7 @@ impl Store {
              updated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), version = version + 1 \
              WHERE id = ? AND clinic_id = ? AND version = ? AND deleted_at IS NULL \
              AND patient_id IN (SELECT id FROM patients WHERE deleted_at IS NULL) \
-             RETURNING id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
+             RETURNING rowid AS seq, id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
              notes, created_at, updated_at, version",
         )
         .bind(&data.date)

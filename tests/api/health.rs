@@ -1,0 +1,38 @@
+//! `/healthz`, `/readyz`, the request id.
+
+use serde_json::Value;
+
+use crate::support::spawn_app;
+
+#[tokio::test]
+async fn healthz_answers_and_readyz_reports_the_database_ready() {
+    let app = spawn_app().await;
+    let health = app.get("/healthz").await;
+    assert_eq!(health.status(), 200);
+    let ready = app.get("/readyz").await;
+    assert_eq!(ready.status(), 200);
+    let body: Value = ready.json().await.unwrap();
+    assert_eq!(body["status"], "ready");
+    let version = body["sqlite_version"].as_str().unwrap();
+    assert!(version.starts_with("3."), "{version}");
+}
+
+#[tokio::test]
+async fn every_response_carries_a_request_id_and_a_given_one_is_returned() {
+    let app = spawn_app().await;
+    let made = app.get("/healthz").await;
+    let id = made.headers()["x-request-id"].to_str().unwrap().to_string();
+    assert_eq!(id.len(), 36, "{id}");
+    let other = app.get("/healthz").await;
+    assert_ne!(other.headers()["x-request-id"], id.as_str());
+    // Errors too.
+    let given = app
+        .client
+        .get(app.url("/api/v1/nowhere"))
+        .header("x-request-id", "trace-me-42")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(given.status(), 404);
+    assert_eq!(given.headers()["x-request-id"], "trace-me-42");
+}
