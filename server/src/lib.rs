@@ -5,10 +5,12 @@
 //! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
-//! - [`store`]: SQLite storage (the only place with SQL), migrations from `migrations/`.
+//! - [`store`]: SQLite storage (the only place with SQL), migrations from `migrations/`;
+//! - [`demo`]: the example data of `exofit serve --demo`, added through the API.
 //!
 //! Everything computed comes from the pure `kinematics` crate.
 
+pub mod demo;
 pub mod http;
 pub mod serve;
 pub mod store;

@@ -33,7 +33,8 @@ pub struct ServeArgs {
     /// The page's files, served at `/`.
     #[arg(long, env = "EXOFIT_WEB", default_value = "web", value_name = "DIR")]
     pub web: PathBuf,
-    /// Fill an empty database with an example patient, session and recording.
+    /// Fill an empty database with an example patient, a session and the Winter recording
+    /// (a database with patients is left alone).
     #[arg(long)]
     pub demo: bool,
 }
@@ -46,25 +47,26 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         .build()
         .map_err(|e| format!("cannot start the runtime: {e}"))?;
     runtime.block_on(async {
-        if args.demo {
-            return Err(
-                "--demo is not available yet: it arrives with fits (see issue 8)".to_string(),
-            );
-        }
         let store = Store::open(&args.db).await.map_err(|e| e.to_string())?;
         tracing::info!(
             db = %args.db.display(),
             sqlite = store.sqlite_version(),
             "database open, migrations applied"
         );
-        let listener = TcpListener::bind(args.bind)
-            .await
-            .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
-        tracing::info!(address = %args.bind, web = %args.web.display(), "listening");
         let config = AppConfig {
             web_dir: args.web.clone(),
             ..AppConfig::default()
         };
+        if args.demo && crate::demo::fill_if_empty(&app(store.clone(), &config)).await? {
+            tracing::info!("demo data added: patient DEMO-001, a session, the Winter recording");
+        }
+        let listener = TcpListener::bind(args.bind)
+            .await
+            .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
+        let address = listener
+            .local_addr()
+            .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
+        tracing::info!(%address, web = %args.web.display(), "listening on http://{address}/");
         serve(listener, store, &config, shutdown_signal())
             .await
             .map_err(|e| format!("the server stopped: {e}"))
@@ -120,6 +122,9 @@ async fn shutdown_signal() {
 fn init_logs() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,sqlx=warn"));
-    // A second call (tests) keeps the first subscriber.
-    let _ = tracing_subscriber::fmt().with_env_filter(filter).try_init();
+    // Logs go to stderr, like the command line's messages. A second call keeps the first.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
 }

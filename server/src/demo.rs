@@ -1,0 +1,109 @@
+//! `exofit serve --demo`: an empty database gets an example patient, a session and the
+//! Winter (2009) recording kept in `tests/fixtures/`, so a newcomer sees real data at once.
+//! The data goes in through the API itself (requests to the router, in process), so it is
+//! validated and analysed exactly as a clinic's would be. A database that already has
+//! patients is left alone.
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+/// Winter, D. A. (2009), Biomechanics and Motor Control of Human Movement, Table A.1: a
+/// healthy adult's right leg (see tests/fixtures/recordings/winter2009/).
+const WINTER_CSV: &[u8] =
+    include_bytes!("../../tests/fixtures/recordings/winter2009/sagittal_angles.csv");
+const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
+    &map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+
+/// Fills an empty database; returns whether it did.
+pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
+    let patients = call(router, "GET", "/api/v1/patients?limit=1", None).await?;
+    if patients["items"]
+        .as_array()
+        .is_some_and(|items| !items.is_empty())
+    {
+        return Ok(false);
+    }
+    let patient = call(
+        router,
+        "POST",
+        "/api/v1/patients",
+        Some(json_body(&json!({
+            "identifier": "DEMO-001",
+            "display_name": "Example patient (Winter 2009, healthy adult)",
+            "sex": "unknown",
+            "thigh_mm": 314,
+            "shank_mm": 417,
+            "notes": "Demo data: the thigh and shank are Table A.1's marker distances."
+        }))),
+    )
+    .await?;
+    let session = call(
+        router,
+        "POST",
+        &format!("/api/v1/patients/{}/sessions", id(&patient)?),
+        Some(json_body(&json!({
+            "date": "2009-01-01",
+            "clinician": "Demo",
+            "notes": "The recording is Winter (2009), Table A.1: one stride of the right leg."
+        }))),
+    )
+    .await?;
+    call(
+        router,
+        "POST",
+        &format!(
+            "/api/v1/sessions/{}/recordings?{WINTER_QUERY}",
+            id(&session)?
+        ),
+        Some(("application/octet-stream", Body::from(WINTER_CSV))),
+    )
+    .await?;
+    Ok(true)
+}
+
+fn json_body(value: &Value) -> (&'static str, Body) {
+    ("application/json", Body::from(value.to_string()))
+}
+
+fn id(resource: &Value) -> Result<&str, String> {
+    resource["id"]
+        .as_str()
+        .ok_or_else(|| format!("the demo data has no id: {resource}"))
+}
+
+/// One request to the router; a JSON answer, or what went wrong.
+async fn call(
+    router: &Router,
+    method: &str,
+    uri: &str,
+    body: Option<(&'static str, Body)>,
+) -> Result<Value, String> {
+    let mut request = Request::builder().method(method).uri(uri);
+    let body = match body {
+        Some((content_type, body)) => {
+            request = request.header(header::CONTENT_TYPE, content_type);
+            body
+        }
+        None => Body::empty(),
+    };
+    let request = request.body(body).map_err(|e| e.to_string())?;
+    let response = router
+        .clone()
+        .oneshot(request)
+        .await
+        .map_err(|e| e.to_string())?;
+    let status = response.status();
+    let bytes = axum::body::to_bytes(response.into_body(), usize::MAX)
+        .await
+        .map_err(|e| e.to_string())?;
+    let text = String::from_utf8_lossy(&bytes);
+    if status != StatusCode::OK && status != StatusCode::CREATED {
+        return Err(format!(
+            "cannot add the demo data: {method} {uri}: {status}: {text}"
+        ));
+    }
+    serde_json::from_str(&text).map_err(|e| format!("{method} {uri}: {e}"))
+}
