@@ -26,6 +26,7 @@ mod respond;
 mod sessions;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
@@ -33,6 +34,7 @@ use axum::extract::DefaultBodyLimit;
 use axum::handler::Handler;
 use axum::http::{HeaderName, Request};
 use axum::routing::get;
+use tokio::sync::Semaphore;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::services::ServeDir;
@@ -71,6 +73,9 @@ impl Default for AppConfig {
 #[derive(Debug, Clone)]
 pub struct AppState {
     pub store: Store,
+    /// One permit per core: imports and analyses (CPU work, off the async runtime) wait for
+    /// one, so a burst of uploads queues instead of running hundreds of threads at once.
+    pub analysis_slots: Arc<Semaphore>,
 }
 
 /// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, and the page at `/`.
@@ -108,7 +113,12 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
         .route("/healthz", get(health::healthz))
         .route("/readyz", get(health::readyz))
         .fallback_service(ServeDir::new(&config.web_dir))
-        .with_state(AppState { store })
+        .with_state(AppState {
+            store,
+            analysis_slots: Arc::new(Semaphore::new(
+                std::thread::available_parallelism().map_or(2, |n| n.get()),
+            )),
+        })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.
         .layer(RequestBodyLimitLayer::new(RECORDING_LIMIT))

@@ -91,7 +91,14 @@ pub async fn upload(
     let analysis = AnalysisOptions {
         heel_strikes: params.events.clone(),
     };
+    let slot = state
+        .analysis_slots
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(Problem::internal)?;
     let (content, analysis) = tokio::task::spawn_blocking(move || {
+        let _slot = slot;
         let result = analyse(&content, &import, &analysis);
         (content, result)
     })
@@ -101,7 +108,7 @@ pub async fn upload(
     let new = NewRecording {
         file_name,
         sha256: hex(&Sha256::digest(&content)),
-        content: content.to_vec(),
+        content: content.into(),
         options: options_json.to_string(),
         analysis,
     };
