@@ -36,3 +36,26 @@ async fn every_response_carries_a_request_id_and_a_given_one_is_returned() {
     assert_eq!(given.status(), 404);
     assert_eq!(given.headers()["x-request-id"], "trace-me-42");
 }
+
+#[tokio::test]
+async fn readyz_is_a_503_problem_when_a_migration_is_not_applied() {
+    let app = crate::support::spawn_app().await;
+    let db = app.dir.path().join("exofit.db");
+    // Another connection forgets the first migration behind the server's back.
+    let pool = sqlx::SqlitePool::connect(&format!("sqlite:{}", db.display()))
+        .await
+        .unwrap();
+    sqlx::query("DELETE FROM _sqlx_migrations WHERE version = 1")
+        .execute(&pool)
+        .await
+        .unwrap();
+    pool.close().await;
+    let body = crate::support::problem(app.get("/readyz").await, 503, "unavailable").await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("migrations not applied: 1 initial"),
+        "{detail}"
+    );
+    // The process itself is still up.
+    assert_eq!(app.get("/healthz").await.status(), 200);
+}
