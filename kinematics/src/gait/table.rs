@@ -248,8 +248,13 @@ pub(crate) fn read_rows(
         column: column + 1,
         column_name: names.get(column).cloned().unwrap_or_default(),
     };
-    let mut columns: Vec<Vec<f64>> = wanted.iter().map(|_| Vec::new()).collect();
-    let mut row_lines = Vec::new();
+    // `rows` are lines already in memory (at most the sample limit), not a count from the
+    // file: reserving for them is safe and saves the copies of growing.
+    let mut columns: Vec<Vec<f64>> = wanted
+        .iter()
+        .map(|_| Vec::with_capacity(rows.len()))
+        .collect();
+    let mut row_lines = Vec::with_capacity(rows.len());
     for &(number, line) in rows {
         let mut count = 0;
         let mut last_non_empty = 0;
@@ -310,21 +315,22 @@ fn parse_cell(
     column: usize,
     names: &[String],
 ) -> Result<f64, ImportError> {
-    let column_name = names.get(column).cloned().unwrap_or_default();
+    // The name is cloned only for an error: this runs once per cell of every used column.
+    let column_name = || names.get(column).cloned().unwrap_or_default();
     match parse_number(field, decimal_comma) {
         Some(v) if v.is_finite() => Ok(v),
         Some(_) => Err(ImportError::NotFinite {
             at: Position::Cell {
                 line,
                 column: column + 1,
-                column_name,
+                column_name: column_name(),
             },
             text: cell_text(field),
         }),
         None => Err(ImportError::NotANumber {
             line,
             column: column + 1,
-            column_name,
+            column_name: column_name(),
             text: cell_text(field),
         }),
     }
@@ -343,7 +349,10 @@ fn cell_text(field: &str) -> String {
 /// A number with a decimal point, or a decimal comma when `decimal_comma`. NaN and infinity
 /// parse (so the caller can name them), anything else is None.
 pub(crate) fn parse_number(field: &str, decimal_comma: bool) -> Option<f64> {
-    let field = field.trim().trim_matches('"').trim();
+    let mut field = field.trim();
+    if field.starts_with('"') || field.ends_with('"') {
+        field = field.trim_matches('"').trim();
+    }
     if field.len() > 64 {
         return None;
     }
