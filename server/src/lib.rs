@@ -6,11 +6,14 @@
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
 //! - [`store`]: SQLite storage (the only place with SQL), migrations from `migrations/`;
+//! - [`recording_query`]: `COLUMN=CHANNEL` and heel-strike times as text, parsed alike for
+//!   `--map`/`--events` and the upload's `map=`/`events=`;
 //! - [`demo`]: the example data of `exofit serve --demo`, added through the API.
 //!
 //! Everything computed comes from the pure `kinematics` crate.
 
 pub mod demo;
 pub mod http;
+pub mod recording_query;
 pub mod serve;
 pub mod store;

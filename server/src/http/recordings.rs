@@ -14,7 +14,6 @@ use axum::response::{IntoResponse, Response};
 use kinematics::gait::{
     self, AnalysisOptions, AngleUnits, Channel, Format, HeelStrike, ImportOptions, KneeSign,
 };
-use kinematics::mechanism::Side;
 use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Value, json};
@@ -25,6 +24,7 @@ use super::clinic::Clinic;
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, bad_parameters, pairs};
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
 
 /// The file name used when neither the query nor the multipart part gives one.
@@ -447,48 +447,11 @@ impl UploadParams {
     }
 }
 
-/// `COLUMN=CHANNEL`, as `exofit analyze --map` takes it.
-fn parse_mapping(s: &str) -> Result<(String, Channel), String> {
-    let (column, channel) = s
-        .rsplit_once('=')
-        .ok_or_else(|| format!("expected COLUMN=CHANNEL, got {s:?}"))?;
-    let channel: Channel = channel.parse().map_err(|_| {
-        format!("{channel:?} is not a channel (hip_flexion_left, knee_flexion_right, ...)")
-    })?;
-    if column.trim().is_empty() {
-        return Err(format!("no column before = in {s:?}"));
-    }
-    Ok((column.trim().to_string(), channel))
-}
-
-/// `1.02`, `L:1.02` or `R:1.55`, as `exofit analyze --events` takes each.
-fn parse_heel_strike(s: &str) -> Result<HeelStrike, String> {
-    let s = s.trim();
-    let (side, time) = match s.split_once(':') {
-        Some((foot, time)) => {
-            let side = match foot.trim().to_ascii_lowercase().as_str() {
-                "l" | "left" => Side::Left,
-                "r" | "right" => Side::Right,
-                other => return Err(format!("{other:?} is not a foot: use L or R")),
-            };
-            (Some(side), time)
-        }
-        None => (None, s),
-    };
-    let time_s: f64 = time
-        .trim()
-        .parse()
-        .map_err(|_| format!("{time:?} is not a time in seconds"))?;
-    if !time_s.is_finite() {
-        return Err(format!("{time:?} is not a finite time"));
-    }
-    Ok(HeelStrike { side, time_s })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use kinematics::gait::Joint;
+    use kinematics::mechanism::Side;
 
     #[test]
     fn file_names_keep_their_last_component() {
