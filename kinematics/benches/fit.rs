@@ -7,11 +7,12 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::fit::{
-    self, Adjustable, BodyMeasurements, DeviceProfile, FitRequest, LegTarget, SideChoice,
-};
+use kinematics::fit::{self, BodyMeasurements, FitRequest, LegTarget, SideChoice};
 use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions};
 use kinematics::mechanism::{Dimension, Geometry, Side};
+
+#[path = "../tests/fit_support/mod.rs"]
+mod fit_support;
 
 fn winter_request() -> FitRequest {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -74,38 +75,10 @@ fn model_request() -> FitRequest {
     }
 }
 
-/// Every dimension adjustable: lengths 0.7..1.3 times the reference, pivots 50 mm either way,
-/// FH and HM 250..550 mm, 1 mm steps (the profile of the fit_quality test).
+/// The every-dimension profile of the fit_quality test, on Winter's cycle.
 fn every_dimension_request() -> FitRequest {
-    let base = Geometry::reference();
-    let adjustable = Dimension::ALL
-        .iter()
-        .map(|&dimension| {
-            let v = base.get(dimension);
-            let (min_mm, max_mm) = match dimension {
-                Dimension::FH | Dimension::HM => (250.0, 550.0),
-                Dimension::Ax | Dimension::Ay | Dimension::Ex | Dimension::Ey => {
-                    (v - 50.0, v + 50.0)
-                }
-                _ => (
-                    (0.7 * v * 10.0).round() / 10.0,
-                    (1.3 * v * 10.0).round() / 10.0,
-                ),
-            };
-            Adjustable {
-                dimension,
-                min_mm,
-                max_mm,
-                step_mm: 1.0,
-            }
-        })
-        .collect();
     FitRequest {
-        profile: DeviceProfile {
-            name: "every dimension".into(),
-            base,
-            adjustable,
-        },
+        profile: fit_support::every_dimension_profile(),
         ..winter_request()
     }
 }

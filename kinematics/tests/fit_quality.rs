@@ -13,6 +13,8 @@ use kinematics::fit::{
 use kinematics::gait::{self, AnalysisOptions, Channel, ImportOptions};
 use kinematics::mechanism::{Dimension, Geometry, Point, Side};
 
+mod fit_support;
+
 const FREE: [Dimension; 4] = [Dimension::FG, Dimension::HI, Dimension::DG, Dimension::DI];
 
 fn body(thigh: f64, shank: f64) -> BodyMeasurements {
@@ -654,35 +656,8 @@ fn a_stop_before_anything_feasible_is_an_error_naming_it() {
 /// 600 generations); a deadline or a cancellation from another thread stops it part way.
 #[test]
 fn an_every_dimension_profile_is_bounded_and_can_be_stopped() {
-    let base = Geometry::reference();
-    let adjustable = Dimension::ALL
-        .iter()
-        .map(|&dimension| {
-            let v = base.get(dimension);
-            let (min_mm, max_mm) = match dimension {
-                Dimension::FH | Dimension::HM => (250.0, 550.0),
-                Dimension::Ax | Dimension::Ay | Dimension::Ex | Dimension::Ey => {
-                    (v - 50.0, v + 50.0)
-                }
-                _ => (
-                    (0.7 * v * 10.0).round() / 10.0,
-                    (1.3 * v * 10.0).round() / 10.0,
-                ),
-            };
-            Adjustable {
-                dimension,
-                min_mm,
-                max_mm,
-                step_mm: 1.0,
-            }
-        })
-        .collect();
     let mut r = winter_request(314.0, 417.0, 1);
-    r.profile = DeviceProfile {
-        name: "every dimension".into(),
-        base,
-        adjustable,
-    };
+    r.profile = fit_support::every_dimension_profile();
     let full = fit::fit(&r).unwrap();
     let o = &full.optimizer;
     eprintln!(
