@@ -244,6 +244,34 @@ impl Store {
         &self.reader
     }
 
+    /// Runs a soft delete (`delete_sql`: `?1` id, `?2` clinic, `?3` the expected version or
+    /// NULL) and, when it matched no row, tells why with `state_sql` (see [`state`]).
+    async fn soft_delete(
+        &self,
+        delete_sql: &'static str,
+        state_sql: &'static str,
+        clinic: &ClinicId,
+        id: &str,
+        version: Option<i64>,
+    ) -> Result<Change<()>, StoreError> {
+        let mut tx = self.write().await?;
+        let done = sqlx::query(delete_sql)
+            .bind(id)
+            .bind(&clinic.0)
+            .bind(version)
+            .execute(&mut *tx)
+            .await?
+            .rows_affected()
+            == 1;
+        let change = if done {
+            Change::Done(())
+        } else {
+            state(&mut tx, state_sql, clinic, id).await?.into()
+        };
+        tx.commit().await?;
+        Ok(change)
+    }
+
     /// A write transaction on the one writer connection, taken with `BEGIN IMMEDIATE`.
     async fn write(&self) -> Result<Transaction<'static, Sqlite>, sqlx::Error> {
         self.writer.begin_with("BEGIN IMMEDIATE").await

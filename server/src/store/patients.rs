@@ -161,29 +161,17 @@ impl Store {
         id: &str,
         version: Option<i64>,
     ) -> Result<Change<()>, StoreError> {
-        let mut tx = self.write().await?;
-        let done = sqlx::query(
-            "UPDATE patients SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-             version = version + 1 \
-             WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR version = ?3)",
-        )
-        .bind(id)
-        .bind(&clinic.0)
-        .bind(version)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
-        let change = if done {
-            Change::Done(())
-        } else {
-            state(&mut tx, STATE, clinic, id).await?.into()
-        };
-        tx.commit().await?;
-        Ok(change)
+        self.soft_delete(DELETE_PATIENT, STATE, clinic, id, version)
+            .await
     }
 }
+
+/// Marks the row `?1` of clinic `?2` deleted if it is visible and, when `?3` is given, at that
+/// version.
+const DELETE_PATIENT: &str = "UPDATE patients SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+    version = version + 1 \
+    WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
+    AND (?3 IS NULL OR version = ?3)";
 
 /// Whether a patient is there and not deleted (for [`state`]).
 const STATE: &str = "SELECT deleted_at IS NOT NULL FROM patients WHERE id = ? AND clinic_id = ?";

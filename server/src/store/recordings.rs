@@ -64,6 +64,15 @@ pub enum Upload {
     SessionMissing,
 }
 
+/// Marks the row `?1` of clinic `?2` deleted if it is visible and, when `?3` is given, at that
+/// version.
+const DELETE_RECORDING: &str = "UPDATE recordings SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+    version = version + 1 \
+    WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
+    AND (?3 IS NULL OR version = ?3) \
+    AND session_id IN (SELECT s.id FROM sessions s JOIN patients p \
+    ON p.id = s.patient_id WHERE s.deleted_at IS NULL AND p.deleted_at IS NULL)";
+
 /// Whether a recording is there, and deleted or under something deleted.
 const STATE: &str = "SELECT r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
                      OR p.deleted_at IS NOT NULL \
@@ -208,28 +217,7 @@ impl Store {
         id: &str,
         version: Option<i64>,
     ) -> Result<Change<()>, StoreError> {
-        let mut tx = self.write().await?;
-        let done = sqlx::query(
-            "UPDATE recordings SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-             version = version + 1 \
-             WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR version = ?3) \
-             AND session_id IN (SELECT s.id FROM sessions s JOIN patients p \
-             ON p.id = s.patient_id WHERE s.deleted_at IS NULL AND p.deleted_at IS NULL)",
-        )
-        .bind(id)
-        .bind(&clinic.0)
-        .bind(version)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
-        let change = if done {
-            Change::Done(())
-        } else {
-            state(&mut tx, STATE, clinic, id).await?.into()
-        };
-        tx.commit().await?;
-        Ok(change)
+        self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version)
+            .await
     }
 }

@@ -33,6 +33,14 @@ pub struct Session {
     pub version: i64,
 }
 
+/// Marks the row `?1` of clinic `?2` deleted if it is visible and, when `?3` is given, at that
+/// version.
+const DELETE_SESSION: &str = "UPDATE sessions SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
+    version = version + 1 \
+    WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
+    AND (?3 IS NULL OR version = ?3) \
+    AND patient_id IN (SELECT id FROM patients WHERE deleted_at IS NULL)";
+
 /// Whether a session is there, and deleted or under a deleted patient (for [`state`]).
 pub(super) const STATE: &str = "SELECT s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL \
                      FROM sessions s JOIN patients p ON p.id = s.patient_id \
@@ -169,27 +177,7 @@ impl Store {
         id: &str,
         version: Option<i64>,
     ) -> Result<Change<()>, StoreError> {
-        let mut tx = self.write().await?;
-        let done = sqlx::query(
-            "UPDATE sessions SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-             version = version + 1 \
-             WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR version = ?3) \
-             AND patient_id IN (SELECT id FROM patients WHERE deleted_at IS NULL)",
-        )
-        .bind(id)
-        .bind(&clinic.0)
-        .bind(version)
-        .execute(&mut *tx)
-        .await?
-        .rows_affected()
-            == 1;
-        let change = if done {
-            Change::Done(())
-        } else {
-            state(&mut tx, STATE, clinic, id).await?.into()
-        };
-        tx.commit().await?;
-        Ok(change)
+        self.soft_delete(DELETE_SESSION, STATE, clinic, id, version)
+            .await
     }
 }
