@@ -17,31 +17,13 @@ use kinematics::mechanism::Side;
 #[path = "../tests/gait_support/mod.rs"]
 mod gait_support;
 
-/// Both legs walking Winter's stride with noise and drift; `trend_deg_per_min` of linear drift
-/// (none for hours-long recordings, whose angles it would carry beyond 180 degrees).
-fn walk(rate_hz: f64, duration_s: f64, trend_deg_per_min: f64) -> gait_support::Synthetic {
-    let variation = gait_support::Variation {
-        rate_hz,
-        duration_s,
-        stride_s: 1.1,
-        stride_jitter: 0.03,
-        amplitude: 1.0,
-        amplitude_wobble: 0.1,
-        noise_deg: 0.5,
-        drift_deg: 2.0,
-        trend_deg_per_min,
-        stance_fraction: 0.6,
-    };
-    gait_support::synthetic(variation, 1)
-}
-
 fn ten_minutes_at_1khz() -> String {
-    gait_support::to_csv(&walk(1000.0, 600.0, 0.5))
+    gait_support::to_csv(&gait_support::walk(1000.0, 600.0, 0.5))
 }
 
 /// 2,000,000 samples (the most a recording may have) of both legs at `rate_hz`.
 fn two_million_samples(rate_hz: f64) -> Recording {
-    let s = walk(rate_hz, gait::MAX_SAMPLES as f64 / rate_hz, 0.0);
+    let s = gait_support::walk(rate_hz, gait::MAX_SAMPLES as f64 / rate_hz, 0.0);
     assert_eq!(s.times.len(), gait::MAX_SAMPLES);
     let mut channels = BTreeMap::new();
     for (joint, side, values) in [
@@ -58,7 +40,11 @@ fn two_million_samples(rate_hz: f64) -> Recording {
 fn the_largest_recordings(c: &mut Criterion) {
     let mut group = c.benchmark_group("gait_2m");
     group.sample_size(10);
-    let csv = gait_support::to_csv(&walk(1000.0, gait::MAX_SAMPLES as f64 / 1000.0, 0.0));
+    let csv = gait_support::to_csv(&gait_support::walk(
+        1000.0,
+        gait::MAX_SAMPLES as f64 / 1000.0,
+        0.0,
+    ));
     let options = ImportOptions {
         units: Some(gait::AngleUnits::Degrees),
         ..ImportOptions::default()

@@ -231,3 +231,22 @@ pub fn to_csv(s: &Synthetic) -> String {
     }
     out
 }
+
+/// Both legs walking Winter's stride with noise and drift, as the benchmarks and the service's
+/// load test use it; `trend_deg_per_min` of linear drift (none for hours-long recordings, whose
+/// angles it would carry beyond 180 degrees).
+pub fn walk(rate_hz: f64, duration_s: f64, trend_deg_per_min: f64) -> Synthetic {
+    let variation = Variation {
+        rate_hz,
+        duration_s,
+        stride_s: 1.1,
+        stride_jitter: 0.03,
+        amplitude: 1.0,
+        amplitude_wobble: 0.1,
+        noise_deg: 0.5,
+        drift_deg: 2.0,
+        trend_deg_per_min,
+        stance_fraction: 0.6,
+    };
+    synthetic(variation, 1)
+}
