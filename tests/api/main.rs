@@ -4,6 +4,7 @@
 mod binary;
 mod errors;
 mod health;
+mod openapi;
 mod patients;
 mod recordings;
 mod sessions;

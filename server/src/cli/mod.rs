@@ -1,5 +1,6 @@
 //! Command-line front end: one module per subcommand, each turning its arguments into a call
-//! to the `kinematics` crate and its result into JSON, CSV or a short summary.
+//! to the `kinematics` crate and its result into JSON, CSV or a short summary; `serve` runs
+//! the service and `openapi` prints its OpenAPI document.
 //!
 //! Exit status: 0 on success, 2 for any input the model rejects (with a one-line message on
 //! stderr), as clap does for bad arguments.
@@ -34,6 +35,8 @@ enum Command {
     Fit(fit::Args),
     /// Run the HTTP service (REST API over SQLite, and the page).
     Serve(exofit::serve::ServeArgs),
+    /// Print the service's OpenAPI document (what `openapi/openapi.json` holds).
+    Openapi,
 }
 
 /// Why a subcommand stopped.
@@ -91,6 +94,13 @@ impl From<serde_json::Error> for CliError {
     }
 }
 
+/// `exofit openapi`: the document as committed (`> openapi/openapi.json` regenerates it).
+fn print_openapi() -> Result<(), CliError> {
+    use std::io::Write;
+    std::io::stdout().write_all(exofit::http::openapi::document_json().as_bytes())?;
+    Ok(())
+}
+
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -98,6 +108,7 @@ pub fn run() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),
+        Command::Openapi => print_openapi(),
     };
     match result {
         Ok(()) | Err(CliError::OutputClosed) => ExitCode::SUCCESS,

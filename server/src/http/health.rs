@@ -9,10 +9,35 @@ use serde_json::json;
 use super::AppState;
 use super::problem::{Kind, Problem};
 
+/// `/healthz`'s answer.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[schema(example = json!({"status": "ok"}))]
+pub struct Health {
+    /// Always `ok`.
+    status: String,
+}
+
+/// `/readyz`'s answer.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[schema(example = json!({"status": "ready", "sqlite_version": "3.50.4"}))]
+pub struct Ready {
+    /// Always `ready`.
+    status: String,
+    sqlite_version: String,
+}
+
+/// The process is up.
+#[utoipa::path(get, operation_id = "healthz", path = "/healthz", tag = "health",
+    responses((status = 200, description = "Up", body = Health)))]
 pub async fn healthz() -> Response {
     Json(json!({"status": "ok"})).into_response()
 }
 
+/// The database answers and every migration is applied (503 with the reason otherwise).
+#[utoipa::path(get, operation_id = "readyz", path = "/readyz", tag = "health",
+    responses((status = 200, description = "Ready", body = Ready)))]
 pub async fn readyz(State(state): State<AppState>) -> Result<Response, Problem> {
     state
         .store

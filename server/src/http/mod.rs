@@ -8,7 +8,10 @@
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
 //!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
 //! - `clinic`: the clinic a request acts for (where authentication will plug in);
-//! - `health`: `/healthz`, `/readyz`.
+//! - `health`: `/healthz`, `/readyz`;
+//! - `openapi`: the OpenAPI document, built from [`routes`] (each handler's
+//!   `#[utoipa::path]`), served at `/api/openapi.json` with Swagger UI (vendored) at
+//!   `/api/docs`; its module comment says how to add a route.
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the problem+json guarantee, the time limit, body limits (JSON
@@ -18,6 +21,7 @@ mod body;
 mod clinic;
 mod health;
 mod measurements;
+pub mod openapi;
 mod patients;
 pub mod problem;
 mod query;
@@ -31,15 +35,17 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::handler::Handler;
 use axum::http::{HeaderName, Request};
-use axum::routing::get;
 use tokio::sync::Semaphore;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::services::ServeDir;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+use utoipa_swagger_ui::SwaggerUi;
 
 use crate::store::Store;
 
@@ -78,40 +84,35 @@ pub struct AppState {
     pub analysis_slots: Arc<Semaphore>,
 }
 
-/// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, and the page at `/`.
-pub fn app(store: Store, config: &AppConfig) -> Router {
-    let api = Router::new()
-        .route("/patients", get(patients::list_all).post(patients::create))
-        .route(
-            "/patients/{patient_id}",
-            get(patients::show)
-                .patch(patients::update)
-                .delete(patients::delete),
+/// Every documented operation, each path with its handlers in one `routes!` (the handlers'
+/// `#[utoipa::path]` give the paths; see `openapi` for how to add one). The API's paths are
+/// nested under `/api/v1`.
+pub(crate) fn routes() -> OpenApiRouter<AppState> {
+    let api = OpenApiRouter::new()
+        .routes(routes!(patients::list_all, patients::create))
+        .routes(routes!(patients::show, patients::update, patients::delete))
+        .routes(routes!(sessions::list_all, sessions::create))
+        .routes(routes!(sessions::show, sessions::update, sessions::delete))
+        .merge(
+            // Uploads may be larger than the JSON limit set for everything else.
+            OpenApiRouter::new()
+                .routes(routes!(recordings::list_all, recordings::upload))
+                .layer(DefaultBodyLimit::max(RECORDING_LIMIT)),
         )
-        .route(
-            "/patients/{patient_id}/sessions",
-            get(sessions::list_all).post(sessions::create),
-        )
-        .route(
-            "/sessions/{session_id}",
-            get(sessions::show)
-                .patch(sessions::update)
-                .delete(sessions::delete),
-        )
-        .route(
-            "/sessions/{session_id}/recordings",
-            get(recordings::list_all)
-                .post(recordings::upload.layer(DefaultBodyLimit::max(RECORDING_LIMIT))),
-        )
-        .route(
-            "/recordings/{recording_id}",
-            get(recordings::show).delete(recordings::delete),
-        )
-        .route("/recordings/{recording_id}/file", get(recordings::file));
-    Router::new()
+        .routes(routes!(recordings::show, recordings::delete))
+        .routes(routes!(recordings::file));
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
-        .route("/healthz", get(health::healthz))
-        .route("/readyz", get(health::readyz))
+        .routes(routes!(health::healthz))
+        .routes(routes!(health::readyz))
+}
+
+/// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, the OpenAPI document at
+/// `/api/openapi.json` with Swagger UI at `/api/docs`, and the page at `/`.
+pub fn app(store: Store, config: &AppConfig) -> Router {
+    let (router, doc) = routes().split_for_parts();
+    router
+        .merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)))
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store,

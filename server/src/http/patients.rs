@@ -11,7 +11,12 @@ use super::problem::Problem;
 use super::query::ListParams;
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Change, PatientData};
+use super::openapi::{
+    BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
+    UnsupportedMediaType, Validation,
+};
+use super::query::SearchQuery;
+use crate::store::{Change, Patient, PatientData};
 
 const FIELDS: &[&str] = &[
     "identifier",
@@ -38,6 +43,102 @@ pub fn location(id: &str) -> String {
     format!("{API}/patients/{id}")
 }
 
+/// The body of `POST /patients`: the schema of what [`apply`] accepts (it reads the fields
+/// itself, to name every bad one; a unit test keeps the two lists equal).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"identifier": "P-0042", "display_name": "Example patient",
+    "birth_year": 2012, "sex": "female", "height_m": 1.52, "mass_kg": 41.0,
+    "thigh_mm": 370.0, "shank_mm": 360.0}))]
+pub struct NewPatient {
+    /// A pseudonym or record number, unique within the clinic (stored without surrounding
+    /// spaces).
+    #[schema(min_length = 1, max_length = 100, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    identifier: String,
+    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    display_name: Option<String>,
+    #[schema(minimum = 1900, maximum = 2100)]
+    birth_year: Option<i64>,
+    sex: Option<Sex>,
+    /// Metres (a height of 172 is refused with a hint).
+    #[schema(minimum = 0.5, maximum = 2.5)]
+    height_m: Option<f64>,
+    #[schema(minimum = 10, maximum = 300)]
+    mass_kg: Option<f64>,
+    /// Hip to knee joint centre, mm.
+    #[schema(minimum = 150, maximum = 700)]
+    thigh_mm: Option<f64>,
+    /// Knee to ankle joint centre, mm.
+    #[schema(minimum = 150, maximum = 700)]
+    shank_mm: Option<f64>,
+    /// Free text; line breaks and tabs allowed.
+    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    notes: Option<String>,
+}
+
+/// The body of `PATCH /patients/{patient_id}`: a JSON merge patch (RFC 7396) of
+/// [`NewPatient`]'s fields: a field left out stays, `null` removes it (not `identifier`).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"height_m": 1.55, "notes": null}))]
+pub struct PatientPatch {
+    #[schema(min_length = 1, max_length = 100, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$", nullable = false)]
+    identifier: Option<String>,
+    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    display_name: Option<String>,
+    #[schema(minimum = 1900, maximum = 2100)]
+    birth_year: Option<i64>,
+    sex: Option<Sex>,
+    #[schema(minimum = 0.5, maximum = 2.5)]
+    height_m: Option<f64>,
+    #[schema(minimum = 10, maximum = 300)]
+    mass_kg: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    thigh_mm: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    shank_mm: Option<f64>,
+    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    notes: Option<String>,
+}
+
+/// The values of `sex` (as [`SEXES`]).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Sex {
+    Female,
+    Male,
+    Other,
+    Unknown,
+}
+
+/// A page of patients.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct PatientList {
+    items: Vec<Patient>,
+    /// Pass as `cursor` for the next page; `null` on the last.
+    next_cursor: Option<String>,
+}
+
+/// The patient id in the path.
+const PATIENT_ID: &str = "The patient's id (opaque)";
+
+/// Creates a patient.
+#[utoipa::path(post, operation_id = "create_patient", path = "/patients", tag = "patients",
+    request_body(content = NewPatient, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created", body = Patient, headers(
+            ("Location" = String, description = "The new patient's URL"),
+            ("ETag" = String, description = "Its version"))),
+        (status = 400, response = BadRequest),
+        (status = 409, response = Conflict),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -48,6 +149,12 @@ pub async fn create(
     Ok(created(&location(&patient.id), patient.version, &patient))
 }
 
+/// Lists the clinic's patients, oldest first; `q` searches identifiers and names.
+#[utoipa::path(get, operation_id = "list_patients", path = "/patients", tag = "patients", params(SearchQuery),
+    responses(
+        (status = 200, description = "A page of patients", body = PatientList),
+        (status = 400, response = BadRequest),
+    ))]
 pub async fn list_all(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -66,6 +173,15 @@ pub async fn list_all(
     Ok(list(page, |p| p.clone()))
 }
 
+/// One patient.
+#[utoipa::path(get, operation_id = "get_patient", path = "/patients/{patient_id}", tag = "patients",
+    params(("patient_id" = String, Path, description = PATIENT_ID)),
+    responses(
+        (status = 200, description = "The patient", body = Patient, headers(
+            ("ETag" = String, description = "Its version, for If-Match"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -75,6 +191,22 @@ pub async fn show(
     Ok(entity(patient.version, &patient))
 }
 
+/// Changes a patient (JSON merge patch).
+#[utoipa::path(patch, operation_id = "update_patient", path = "/patients/{patient_id}", tag = "patients",
+    params(("patient_id" = String, Path, description = PATIENT_ID), IfMatch),
+    request_body(content = PatientPatch, content_type = "application/merge-patch+json"),
+    responses(
+        (status = 200, description = "The changed patient", body = Patient, headers(
+            ("ETag" = String, description = "Its new version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 409, response = Conflict),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -102,6 +234,15 @@ pub async fn update(
     Err(Problem::stale())
 }
 
+/// Deletes a patient (soft: it and everything under it answer 410 afterwards).
+#[utoipa::path(delete, operation_id = "delete_patient", path = "/patients/{patient_id}", tag = "patients",
+    params(("patient_id" = String, Path, description = PATIENT_ID), IfMatch),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+    ))]
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,

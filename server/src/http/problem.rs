@@ -10,7 +10,8 @@
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
-use serde_json::{Map, Value, json};
+use serde_json::{Map, Value};
+use utoipa::ToSchema;
 
 pub const CONTENT_TYPE: &str = "application/problem+json";
 
@@ -115,12 +116,20 @@ impl Kind {
 /// One bad field: its name (`identifier`, `height_m`, the query parameter `rate_hz`, or
 /// `file` for the recording's content), a code, a sentence, and any further fields that
 /// place it (`line`, `column`, `channel`...).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[schema(example = json!({"field": "height_m", "code": "out_of_range",
+    "message": "172 m is outside 0.5-2.5 m: it looks like centimetres; height is in metres (172 cm = 1.72 m)"}))]
 pub struct FieldError {
+    /// The body field, the query parameter, or `file` for the recording's content.
     pub field: String,
+    /// What is wrong, for programs: `required`, `out_of_range`, `unknown_field`, or the
+    /// kinematics crate's own code for a recording.
     pub code: String,
+    /// What is wrong, for people.
     pub message: String,
+    /// Where in a recording (`line`, `column`, `channel`...), when the error names a place.
     #[serde(flatten)]
+    #[schema(ignore)]
     pub extra: Map<String, Value>,
 }
 
@@ -207,18 +216,39 @@ impl Problem {
         self.status.unwrap_or(self.kind.status())
     }
 
-    fn body(&self) -> Value {
-        let mut body = json!({
-            "type": format!("urn:exofit:problem:{}", self.kind.slug()),
-            "title": self.kind.title(),
-            "status": self.status().as_u16(),
-            "detail": self.detail,
-        });
-        if !self.errors.is_empty() {
-            body["errors"] = serde_json::to_value(&self.errors).unwrap_or(Value::Null);
+    fn body(&self) -> ProblemBody<'_> {
+        ProblemBody {
+            problem_type: format!("urn:exofit:problem:{}", self.kind.slug()),
+            title: self.kind.title(),
+            status: self.status().as_u16(),
+            detail: &self.detail,
+            errors: &self.errors,
         }
-        body
     }
+}
+
+/// What an error answer's body holds (RFC 9457); the document's `Problem` schema.
+#[derive(Serialize, ToSchema)]
+#[schema(as = Problem, example = json!({
+    "type": "urn:exofit:problem:validation", "title": "Invalid fields", "status": 422,
+    "detail": "height_m: 172 m is outside 0.5-2.5 m",
+    "errors": [{"field": "height_m", "code": "out_of_range", "message": "172 m is outside 0.5-2.5 m"}]}))]
+pub struct ProblemBody<'a> {
+    /// `urn:exofit:problem:<kind>`: stable, one per kind of error.
+    #[serde(rename = "type")]
+    #[schema(pattern = "^urn:exofit:problem:[a-z-]+$")]
+    pub problem_type: String,
+    /// The kind's short summary, the same for every error of the kind.
+    pub title: &'static str,
+    /// The HTTP status, repeated.
+    #[schema(minimum = 400, maximum = 599)]
+    pub status: u16,
+    /// This occurrence, in a sentence.
+    pub detail: &'a str,
+    /// One entry per bad field (validation), or the place in a recording.
+    #[serde(skip_serializing_if = "<[FieldError]>::is_empty")]
+    #[schema(required = false)]
+    pub errors: &'a [FieldError],
 }
 
 impl IntoResponse for Problem {
@@ -226,7 +256,7 @@ impl IntoResponse for Problem {
         let mut response = (
             self.status(),
             [(header::CONTENT_TYPE, HeaderValue::from_static(CONTENT_TYPE))],
-            self.body().to_string(),
+            serde_json::to_string(&self.body()).unwrap_or_default(),
         )
             .into_response();
         for (name, value) in self.headers {

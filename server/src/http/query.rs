@@ -28,6 +28,40 @@ pub fn bad_parameters(errors: Vec<FieldError>) -> Problem {
     }
 }
 
+/// The longest cursor accepted: 18 digits, hex-encoded (this service's rowids never reach
+/// 10^18; the document's pattern says the same, so every cursor it allows decodes).
+const MAX_CURSOR_CHARS: usize = 36;
+
+/// `limit` and `cursor`, for the document (what [`ListParams::parse`] reads).
+#[allow(dead_code)]
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct PageQuery {
+    /// How many items at most (1 to 100; 50 when left out).
+    #[param(minimum = 1, maximum = 100, example = 20)]
+    limit: Option<u32>,
+    /// The `next_cursor` of the previous page, as it was given.
+    #[param(pattern = "^(3[0-9]){1,18}$")]
+    cursor: Option<String>,
+}
+
+/// `q`, `limit` and `cursor`, for the document.
+#[allow(dead_code)]
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct SearchQuery {
+    /// Searches identifiers and display names (case-insensitive, anywhere in the text);
+    /// blank is no search.
+    #[param(max_length = 100, example = "P-00")]
+    q: Option<String>,
+    /// How many items at most (1 to 100; 50 when left out).
+    #[param(minimum = 1, maximum = 100, example = 20)]
+    limit: Option<u32>,
+    /// The `next_cursor` of the previous page, as it was given.
+    #[param(pattern = "^(3[0-9]){1,18}$")]
+    cursor: Option<String>,
+}
+
 /// `limit`, `cursor` and, where the list searches, `q`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ListParams {
@@ -60,7 +94,10 @@ impl ListParams {
                         format!("expected a whole number from 1 to {MAX_LIMIT}"),
                     )),
                 },
-                "cursor" => match Cursor::decode(&value) {
+                "cursor" => match Some(&value)
+                    .filter(|v| v.len() <= MAX_CURSOR_CHARS)
+                    .and_then(|v| Cursor::decode(v))
+                {
                     Some(c) => params.cursor = Some(c),
                     None => errors.push(FieldError::new(
                         "cursor",
@@ -69,8 +106,9 @@ impl ListParams {
                     )),
                 },
                 "q" if searchable => {
+                    // The length as sent (the document's maxLength), then trimmed.
                     let q = value.trim();
-                    if q.chars().count() > 100 {
+                    if value.chars().count() > 100 {
                         errors.push(FieldError::new("q", "too_long", "at most 100 characters"));
                     } else if !q.is_empty() {
                         params.q = Some(q.to_string());

@@ -25,6 +25,11 @@ use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, bad_parameters, pairs};
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
 use crate::recording_query::{parse_heel_strike, parse_mapping};
+use super::openapi::{
+    BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
+    RecordingRejected,
+};
+use super::query::PageQuery;
 use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
 
 /// The file name used when neither the query nor the multipart part gives one.
@@ -36,15 +41,23 @@ pub fn location(id: &str) -> String {
 }
 
 /// A recording as the API shows it: the stored JSON (options, analysis) as it was written.
-#[derive(Serialize)]
+#[derive(Serialize, utoipa::ToSchema)]
+#[schema(as = Recording)]
 struct View<'a> {
     id: &'a str,
     session_id: &'a str,
+    /// The name it was uploaded with (its last path component).
     file_name: &'a str,
     size_bytes: i64,
+    /// Lower-case hex SHA-256 of the bytes.
     sha256: &'a str,
+    /// The options it was imported and analysed with.
+    #[schema(value_type = RecordingOptions)]
     options: &'a RawValue,
+    /// Exactly what `exofit analyze --json` prints for the same file and options; left out
+    /// of lists.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = kinematics::gait::GaitAnalysis, required = false)]
     analysis: Option<&'a RawValue>,
     created_at: &'a str,
     updated_at: &'a str,
@@ -67,6 +80,125 @@ fn view<'a>(meta: &'a RecordingMeta, analysis: Option<&'a str>) -> Result<View<'
     })
 }
 
+/// The options stored with a recording (the upload's query parameters, read).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct RecordingOptions {
+    file_name: String,
+    format: Format,
+    rate_hz: Option<f64>,
+    units: Option<AngleUnits>,
+    map: Vec<StoredMapping>,
+    events: Vec<StoredEvent>,
+    knee_sign: KneeSign,
+}
+
+/// `map=COLUMN=CHANNEL`, stored.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct StoredMapping {
+    column: String,
+    channel: Channel,
+}
+
+/// A heel strike given in `events`, stored.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct StoredEvent {
+    side: Option<kinematics::mechanism::Side>,
+    time_s: f64,
+}
+
+/// A page of recordings (without their analyses).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct RecordingList {
+    items: Vec<View<'static>>,
+    /// Pass as `cursor` for the next page; `null` on the last.
+    next_cursor: Option<String>,
+}
+
+/// The upload's query parameters, for the document (what [`UploadParams::parse`] reads). The
+/// patterns are what the parser accepts, or a little less (`events` times have at most 6
+/// digits each side of the point); the parser also takes other spellings of the enums.
+#[allow(dead_code)]
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct UploadQuery {
+    /// The file's name (its last path component is kept); `recording` when left out and the
+    /// multipart part names none. `.mot`/`.sto`/`.c3d` decide the format when `format=auto`.
+    #[param(max_length = 255, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^/\\\s.\u0000-\u001f\u007f-\u009f][^/\\\u0000-\u001f\u007f-\u009f]*$", example = "trial01.csv")]
+    filename: Option<String>,
+    /// `auto` (default): from the file name, then the content.
+    format: Option<Format>,
+    /// The sample rate, Hz, for files without a time column.
+    #[param(exclusive_minimum = 0)]
+    rate_hz: Option<f64>,
+    /// The angles' units when the file does not say (`deg` or `rad`).
+    #[param(inline)]
+    units: Option<UnitsParam>,
+    /// `COLUMN=CHANNEL`, once per column to map (as `exofit analyze --map`).
+    #[param(value_type = Option<Vec<ColumnMapping>>, inline, style = Form, explode)]
+    map: Option<Vec<String>>,
+    /// Heel strikes, `L:1.02,R:1.55,...` (seconds; the foot is optional), as `--events`.
+    #[param(pattern = r"^[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*(?:,[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*)*$", example = "L:1.02,R:1.55")]
+    events: Option<String>,
+    /// How the file writes knee flexion (`auto`: OpenSim knee coordinates are read off the
+    /// data).
+    knee_sign: Option<KneeSign>,
+}
+
+/// `units=`.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum UnitsParam {
+    Deg,
+    Degrees,
+    Rad,
+    Radians,
+}
+
+/// One `map=` value: a column of the file, `=`, a channel name.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[schema(pattern = r"^[^=\u0000-\u001f\u007f-\u009f]*[A-Za-z0-9_][^=\u0000-\u001f\u007f-\u009f]*=(hip_flexion|knee_flexion|ankle_dorsiflexion)_(left|right)$", example = "knee R=knee_flexion_right")]
+pub struct ColumnMapping(String);
+
+/// The upload as multipart form data: one part, the file.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct UploadForm {
+    /// The recording's bytes; the part's file name is used when `filename` is not given.
+    #[schema(value_type = String, format = Binary)]
+    file: Vec<u8>,
+}
+
+const SESSION_ID: &str = "The session's id (opaque)";
+const RECORDING_ID: &str = "The recording's id (opaque)";
+
+/// Uploads a recording to a session: stores the bytes and their analysis.
+#[utoipa::path(post, operation_id = "upload_recording", path = "/sessions/{session_id}/recordings", tag = "recordings",
+    params(("session_id" = String, Path, description = SESSION_ID), UploadQuery),
+    request_body(
+        description = "The file itself (any content type), or multipart form data with one file part",
+        content(
+            (Vec<u8> = "application/octet-stream"),
+            (UploadForm = "multipart/form-data"),
+        ),
+    ),
+    responses(
+        (status = 201, description = "Stored and analysed", body = View, headers(
+            ("Location" = String, description = "The new recording's URL"),
+            ("ETag" = String, description = "Its version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 409, response = Conflict),
+        (status = 410, response = Gone),
+        (status = 413, response = PayloadTooLarge),
+        (status = 422, response = RecordingRejected),
+    ))]
 pub async fn upload(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -138,6 +270,15 @@ pub async fn upload(
     }
 }
 
+/// Lists a session's recordings, oldest first (without their analyses).
+#[utoipa::path(get, operation_id = "list_recordings", path = "/sessions/{session_id}/recordings", tag = "recordings",
+    params(("session_id" = String, Path, description = SESSION_ID), PageQuery),
+    responses(
+        (status = 200, description = "A page of recordings", body = RecordingList),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn list_all(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -164,6 +305,15 @@ pub async fn list_all(
     ))
 }
 
+/// One recording: its metadata, options and analysis.
+#[utoipa::path(get, operation_id = "get_recording", path = "/recordings/{recording_id}", tag = "recordings",
+    params(("recording_id" = String, Path, description = RECORDING_ID)),
+    responses(
+        (status = 200, description = "The recording", body = View, headers(
+            ("ETag" = String, description = "Its version, for If-Match"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -176,6 +326,17 @@ pub async fn show(
     ))
 }
 
+/// The original bytes, unchanged, with their file name.
+#[utoipa::path(get, operation_id = "get_recording_file", path = "/recordings/{recording_id}/file", tag = "recordings",
+    params(("recording_id" = String, Path, description = RECORDING_ID)),
+    responses(
+        (status = 200, description = "The bytes as uploaded",
+            content((Vec<u8> = "application/octet-stream")),
+            headers(("Content-Disposition" = String,
+                description = "attachment, with the file name (RFC 8187 for non-ASCII)"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn file(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -197,6 +358,15 @@ pub async fn file(
         .into_response())
 }
 
+/// Deletes a recording (soft: it answers 410 afterwards).
+#[utoipa::path(delete, operation_id = "delete_recording", path = "/recordings/{recording_id}", tag = "recordings",
+    params(("recording_id" = String, Path, description = RECORDING_ID), IfMatch),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+    ))]
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -299,22 +469,23 @@ async fn read_file(request: Request) -> Result<(Option<String>, Bytes), Problem>
     })
 }
 
-/// The name to store: the last path component, without control characters, at most 255
-/// characters.
+/// The name to store: the last path component. The whole name is at most 255 characters,
+/// without control characters, and its last component has a character other than dots and
+/// spaces (the document's pattern says the same).
 fn file_name(given: Option<&str>) -> Result<String, Problem> {
     let Some(given) = given else {
         return Ok(DEFAULT_FILE_NAME.to_string());
     };
-    let last = given.rsplit(['/', '\\']).next().unwrap_or("").trim();
     let bad = |message: &str| bad_parameters(vec![FieldError::new("filename", "invalid", message)]);
-    if last.is_empty() || last == "." || last == ".." {
-        return Err(bad("a file name, such as trial01.csv"));
-    }
-    if last.chars().any(char::is_control) {
+    if given.chars().any(char::is_control) {
         return Err(bad("must not contain control characters"));
     }
-    if last.chars().count() > MAX_FILE_NAME_CHARS {
+    if given.chars().count() > MAX_FILE_NAME_CHARS {
         return Err(bad("at most 255 characters"));
+    }
+    let last = given.rsplit(['/', '\\']).next().unwrap_or("").trim();
+    if !last.chars().any(|c| c != '.' && !c.is_whitespace()) {
+        return Err(bad("a file name, such as trial01.csv"));
     }
     Ok(last.to_string())
 }

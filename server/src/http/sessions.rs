@@ -13,7 +13,12 @@ use super::problem::Problem;
 use super::query::ListParams;
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Change, SessionData};
+use super::openapi::{
+    BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
+    UnsupportedMediaType, Validation,
+};
+use super::query::PageQuery;
+use crate::store::{Change, Session, SessionData};
 
 const FIELDS: &[&str] = &[
     "date",
@@ -32,6 +37,82 @@ pub fn location(id: &str) -> String {
     format!("{API}/sessions/{id}")
 }
 
+/// The body of `POST /patients/{patient_id}/sessions`: the schema of what [`apply`] accepts
+/// (a unit test keeps the field lists equal).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"date": "2026-03-14", "clinician": "Dr. Example",
+    "height_m": 1.52, "thigh_mm": 370.0, "shank_mm": 360.0}))]
+pub struct NewSession {
+    /// The visit's date, a calendar date from 1900 to 2100.
+    #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$")]
+    date: String,
+    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    clinician: Option<String>,
+    /// This visit's height, metres: overrides the patient's for fits of its recordings.
+    #[schema(minimum = 0.5, maximum = 2.5)]
+    height_m: Option<f64>,
+    #[schema(minimum = 10, maximum = 300)]
+    mass_kg: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    thigh_mm: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    shank_mm: Option<f64>,
+    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    notes: Option<String>,
+}
+
+/// The body of `PATCH /sessions/{session_id}`: a JSON merge patch (RFC 7396) of
+/// [`NewSession`]'s fields: left out stays, `null` removes (not `date`).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"clinician": "Dr. Other", "notes": null}))]
+pub struct SessionPatch {
+    #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$", nullable = false)]
+    date: Option<String>,
+    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    clinician: Option<String>,
+    #[schema(minimum = 0.5, maximum = 2.5)]
+    height_m: Option<f64>,
+    #[schema(minimum = 10, maximum = 300)]
+    mass_kg: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    thigh_mm: Option<f64>,
+    #[schema(minimum = 150, maximum = 700)]
+    shank_mm: Option<f64>,
+    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    notes: Option<String>,
+}
+
+/// A page of sessions.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct SessionList {
+    items: Vec<Session>,
+    /// Pass as `cursor` for the next page; `null` on the last.
+    next_cursor: Option<String>,
+}
+
+const PATIENT_ID: &str = "The patient's id (opaque)";
+const SESSION_ID: &str = "The session's id (opaque)";
+
+/// Adds a session (a visit) to a patient.
+#[utoipa::path(post, operation_id = "create_session", path = "/patients/{patient_id}/sessions", tag = "sessions",
+    params(("patient_id" = String, Path, description = PATIENT_ID)),
+    request_body(content = NewSession, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created", body = Session, headers(
+            ("Location" = String, description = "The new session's URL"),
+            ("ETag" = String, description = "Its version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -52,6 +133,15 @@ pub async fn create(
     }
 }
 
+/// Lists a patient's sessions, oldest first.
+#[utoipa::path(get, operation_id = "list_sessions", path = "/patients/{patient_id}/sessions", tag = "sessions",
+    params(("patient_id" = String, Path, description = PATIENT_ID), PageQuery),
+    responses(
+        (status = 200, description = "A page of sessions", body = SessionList),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn list_all(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -67,6 +157,15 @@ pub async fn list_all(
     Ok(list(page, |s| s.clone()))
 }
 
+/// One session.
+#[utoipa::path(get, operation_id = "get_session", path = "/sessions/{session_id}", tag = "sessions",
+    params(("session_id" = String, Path, description = SESSION_ID)),
+    responses(
+        (status = 200, description = "The session", body = Session, headers(
+            ("ETag" = String, description = "Its version, for If-Match"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -76,6 +175,21 @@ pub async fn show(
     Ok(entity(session.version, &session))
 }
 
+/// Changes a session (JSON merge patch).
+#[utoipa::path(patch, operation_id = "update_session", path = "/sessions/{session_id}", tag = "sessions",
+    params(("session_id" = String, Path, description = SESSION_ID), IfMatch),
+    request_body(content = SessionPatch, content_type = "application/merge-patch+json"),
+    responses(
+        (status = 200, description = "The changed session", body = Session, headers(
+            ("ETag" = String, description = "Its new version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -103,6 +217,15 @@ pub async fn update(
     Err(Problem::stale())
 }
 
+/// Deletes a session (soft: it and its recordings answer 410 afterwards).
+#[utoipa::path(delete, operation_id = "delete_session", path = "/sessions/{session_id}", tag = "sessions",
+    params(("session_id" = String, Path, description = SESSION_ID), IfMatch),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+    ))]
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,

@@ -8,7 +8,7 @@ use super::{
 };
 
 /// What a client sets on a patient (validated by the HTTP layer before it gets here).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
 pub struct PatientData {
     pub identifier: String,
     pub display_name: Option<String>,
@@ -22,7 +22,7 @@ pub struct PatientData {
 }
 
 /// A stored patient.
-#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
+#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
 pub struct Patient {
     /// The row's place in insertion order (for list cursors); not shown.
     #[serde(skip)]

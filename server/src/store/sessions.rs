@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state};
 
 /// What a client sets on a session (validated by the HTTP layer before it gets here).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
 pub struct SessionData {
     /// The visit's date, `YYYY-MM-DD`.
     pub date: String,
@@ -18,7 +18,7 @@ pub struct SessionData {
 }
 
 /// A stored session.
-#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow)]
+#[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
 pub struct Session {
     /// The row's place in insertion order (for list cursors); not shown.
     #[serde(skip)]

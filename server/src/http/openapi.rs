@@ -1,0 +1,205 @@
+//! # The OpenAPI 3.1 document, built from the routes themselves
+//!
+//! [`super::routes`] registers every operation with `utoipa_axum`'s `routes!`, which takes the
+//! handler's `#[utoipa::path]` annotation and its axum route together: an operation cannot be
+//! served without being documented, or documented at a path it is not served at. [`document`]
+//! is that router's document plus [`ApiDoc`] (info, tags, shared components, the kinematics
+//! crate's schemas) and two rules applied to every operation by [`EveryResponse`]: each
+//! response carries `x-request-id`, and each operation can answer 500 and 503 (a fault; the
+//! time limit). `openapi/openapi.json` is this document, pretty-printed (`exofit openapi`
+//! prints it; `tests/api/openapi.rs` fails when the two differ).
+//!
+//! ## Adding a route (the pattern to copy)
+//!
+//! 1. On the handler, `#[utoipa::path(METHOD, path = "/things/{thing_id}", tag = "things",
+//!    params(...), request_body(...), responses(...))]`. The path is relative to where the
+//!    router is nested (`/api/v1`), written as axum writes it. `params`: path parameters
+//!    (`("thing_id" = String, Path, description = "...")`), query parameters (a struct deriving
+//!    [`utoipa::IntoParams`], or tuples), headers (`IfMatch` from here). `responses`: the
+//!    success with its `body` and `headers` (`ETag`, `Location`), then EVERY error the handler
+//!    can answer as `(status = 404, response = NotFound)`, using the problem responses below
+//!    (they are `application/problem+json` with the [`Problem`] schema). Leave out 500 and 503:
+//!    [`EveryResponse`] adds them.
+//! 2. In [`super::routes`], `.routes(routes!(things::show, things::update, things::delete))`:
+//!    ONE `routes!` per path (handlers of different paths in one `routes!` panic at runtime).
+//! 3. A new schema a body or a response names is found through the annotation; a new tag goes
+//!    in [`ApiDoc`]'s `tags`; a new error response type goes in [`ApiDoc`]'s `responses`.
+//! 4. `cargo run -q -- openapi > openapi/openapi.json`, and `tests/contract/run`.
+//!
+//! [`Problem`]: super::problem::ProblemBody
+
+use utoipa::openapi::header::HeaderBuilder;
+use utoipa::openapi::{ObjectBuilder, OpenApi as Document, RefOr, Type};
+use utoipa::{Modify, OpenApi, ToResponse};
+
+use super::problem::{FieldError, ProblemBody};
+
+/// Info, tags and the components no annotation names directly.
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "exofit",
+        description = "Fits a one-motor seven-link leg exoskeleton to a patient's recorded gait: \
+                       patients, their sessions (visits) and recordings, each recording's gait \
+                       analysis. Errors are RFC 9457 `application/problem+json`.",
+    ),
+    tags(
+        (name = "patients", description = "Patients of the clinic"),
+        (name = "sessions", description = "Visits: date, clinician, that visit's body measurements"),
+        (name = "recordings", description = "Gait recordings, their analysis and their original bytes"),
+        (name = "health", description = "Liveness and readiness"),
+    ),
+    components(
+        schemas(ProblemBody, FieldError),
+        responses(
+            BadRequest,
+            NotFound,
+            Conflict,
+            Gone,
+            PreconditionFailed,
+            PayloadTooLarge,
+            UnsupportedMediaType,
+            Validation,
+            RecordingRejected,
+            Internal,
+            Unavailable,
+        ),
+    ),
+    modifiers(&EveryResponse),
+)]
+pub struct ApiDoc;
+
+/// The whole document: the routes' operations, [`ApiDoc`], and the kinematics schemas.
+pub fn document() -> Document {
+    complete(super::routes().split_for_parts().1)
+}
+
+/// The routes' document with the version and the kinematics schemas added.
+pub fn complete(mut doc: Document) -> Document {
+    doc.info.version = env!("CARGO_PKG_VERSION").to_string();
+    let kinematics = kinematics::schema::KinematicsSchemas::openapi();
+    if let (Some(ours), Some(theirs)) = (doc.components.as_mut(), kinematics.components) {
+        ours.schemas.extend(theirs.schemas);
+    }
+    doc
+}
+
+/// The document as committed: pretty JSON with a final newline (the maps inside utoipa's
+/// document are ordered, so the text is the same from run to run).
+pub fn document_json() -> String {
+    let mut text =
+        serde_json::to_string_pretty(&document()).expect("the document serialises as JSON");
+    text.push('\n');
+    text
+}
+
+/// `If-Match` on a change or a delete.
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Header)]
+pub struct IfMatch {
+    /// The resource's `ETag` as last read (`"3"`), or `*`; absent, the change is unconditional.
+    /// Another version answers 412.
+    #[param(rename = "If-Match", nullable = false, example = "\"1\"")]
+    pub if_match: Option<String>,
+}
+
+/// Adds `x-request-id` to every response and the 500 and 503 every operation can answer.
+pub struct EveryResponse;
+
+impl Modify for EveryResponse {
+    fn modify(&self, doc: &mut Document) {
+        let request_id = HeaderBuilder::new()
+            .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
+            .description(Some(
+                "The request's id: the client's own `x-request-id`, or one made for it; logged \
+                 with every line of the request",
+            ))
+            .build();
+        for item in doc.paths.paths.values_mut() {
+            for operation in [
+                &mut item.get,
+                &mut item.post,
+                &mut item.patch,
+                &mut item.put,
+                &mut item.delete,
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let responses = &mut operation.responses.responses;
+                for (status, name) in [("500", "Internal"), ("503", "Unavailable")] {
+                    responses
+                        .entry(status.to_string())
+                        .or_insert_with(|| RefOr::Ref(utoipa::openapi::Ref::from_response_name(name)));
+                }
+                for response in responses.values_mut() {
+                    if let RefOr::T(response) = response {
+                        response
+                            .headers
+                            .insert("x-request-id".to_string(), RefOr::T(request_id.clone()));
+                    }
+                }
+            }
+        }
+        if let Some(components) = doc.components.as_mut() {
+            for response in components.responses.values_mut() {
+                if let RefOr::T(response) = response {
+                    response
+                        .headers
+                        .insert("x-request-id".to_string(), RefOr::T(request_id.clone()));
+                }
+            }
+        }
+    }
+}
+
+/// Declares a problem response: its component name, description and extra headers.
+macro_rules! problem_responses {
+    ($($name:ident: $description:literal $(, header $header:literal: $header_description:literal)*;)*) => {$(
+        #[doc = $description]
+        pub struct $name;
+
+        impl<'s> ToResponse<'s> for $name {
+            fn response() -> (&'s str, RefOr<utoipa::openapi::Response>) {
+                #[allow(unused_mut)]
+                let mut response = utoipa::openapi::ResponseBuilder::new()
+                    .description($description)
+                    .content(
+                        super::problem::CONTENT_TYPE,
+                        utoipa::openapi::ContentBuilder::new()
+                            .schema(Some(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("Problem"))))
+                            .build(),
+                    );
+                $(
+                    response = response.header(
+                        $header,
+                        HeaderBuilder::new()
+                            .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
+                            .description(Some($header_description))
+                            .build(),
+                    );
+                )*
+                (stringify!($name), response.build().into())
+            }
+        }
+    )*};
+}
+
+problem_responses! {
+    BadRequest: "The body is not valid JSON, or a query parameter is unknown, repeated or wrong \
+                 (`errors` names each)";
+    NotFound: "No such resource in this clinic";
+    Conflict: "A unique rule: the identifier is taken, or the session has a recording with these \
+               bytes (its `Location`)",
+        header "Location": "The existing recording, when the conflict is a duplicate upload";
+    Gone: "The resource, or something it belongs to, was deleted";
+    PreconditionFailed: "`If-Match` does not name the current version";
+    PayloadTooLarge: "The body is larger than the route accepts (JSON 1 MiB, recordings 64 MiB)";
+    UnsupportedMediaType: "The body's content type is not one the route reads";
+    Validation: "Fields with wrong values: `errors` names each (`field`, `code`, `message`)";
+    RecordingRejected: "The recording cannot be imported or analysed: `errors[0]` names the place \
+                        (`line`, `column`, `channel`...) when the file has one";
+    Internal: "A fault of the service, logged with the request id";
+    Unavailable: "Not ready, or the request took longer than its time limit",
+        header "Retry-After": "Seconds to wait before retrying, when the service is overloaded";
+}

@@ -1,0 +1,101 @@
+//! The OpenAPI document: the committed `openapi/openapi.json` is what the code generates, the
+//! server serves it with Swagger UI, and it names every route the server answers.
+
+use serde_json::Value;
+
+use crate::support::{repository, spawn_app};
+
+/// The command that rewrites the committed file from the code.
+const REGENERATE: &str = "cargo run -q -- openapi > openapi/openapi.json";
+
+#[test]
+fn the_committed_document_is_what_the_code_generates() {
+    let path = repository().join("openapi/openapi.json");
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    let generated = exofit::http::openapi::document_json();
+    if committed != generated {
+        let line = committed
+            .lines()
+            .zip(generated.lines())
+            .position(|(a, b)| a != b)
+            .map_or(committed.lines().count().min(generated.lines().count()), |n| n)
+            + 1;
+        panic!(
+            "{} differs from the document the code generates (first at line {line}); \
+             regenerate it from the repository root with:\n    {REGENERATE}",
+            path.display()
+        );
+    }
+}
+
+#[tokio::test]
+async fn the_server_serves_the_document_and_swagger_ui() {
+    let app = spawn_app().await;
+    let served = app.get("/api/openapi.json").await;
+    assert_eq!(served.status(), 200);
+    let served: Value = served.json().await.unwrap();
+    let generated = serde_json::to_value(exofit::http::openapi::document()).unwrap();
+    assert_eq!(served, generated);
+    assert_eq!(served["openapi"], "3.1.0");
+    assert_eq!(served["info"]["version"], env!("CARGO_PKG_VERSION"));
+    let ui = app.get("/api/docs/").await;
+    assert_eq!(ui.status(), 200);
+    let html = ui.text().await.unwrap();
+    assert!(html.contains("swagger"), "{html}");
+    // Vendored: the page's script is served by us, not a CDN.
+    let script = app.get("/api/docs/swagger-ui-bundle.js").await;
+    assert_eq!(script.status(), 200);
+    assert!(!html.contains("https://"), "Swagger UI loads from the network: {html}");
+}
+
+#[test]
+fn every_operation_has_a_unique_id_a_tag_and_documented_errors() {
+    let doc = serde_json::to_value(exofit::http::openapi::document()).unwrap();
+    let mut ids = Vec::new();
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            let id = op["operationId"].as_str().unwrap().to_string();
+            assert!(!ids.contains(&id), "{id} twice");
+            ids.push(id);
+            assert!(op["tags"].as_array().is_some_and(|t| !t.is_empty()), "{method} {path}");
+            let responses = op["responses"].as_object().unwrap();
+            for status in ["500", "503"] {
+                assert!(responses.contains_key(status), "{method} {path}: no {status}");
+            }
+            if path.contains('{') {
+                for status in ["404", "410"] {
+                    assert!(responses.contains_key(status), "{method} {path}: no {status}");
+                }
+            }
+        }
+    }
+    // Every problem response is problem+json with the Problem schema.
+    for (name, response) in doc["components"]["responses"].as_object().unwrap() {
+        assert_eq!(
+            response["content"]["application/problem+json"]["schema"]["$ref"],
+            "#/components/schemas/Problem",
+            "{name}"
+        );
+    }
+    assert!(doc["components"]["schemas"]["GaitAnalysis"].is_object());
+}
+
+#[tokio::test]
+async fn a_documented_path_with_an_undocumented_method_is_405_with_allow_as_problem_json() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .put(app.url("/api/v1/patients"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 405);
+    let allow = response.headers()["allow"].to_str().unwrap().to_string();
+    assert!(allow.contains("GET") && allow.contains("POST"), "{allow}");
+    assert!(
+        response.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("application/problem+json")
+    );
+}
