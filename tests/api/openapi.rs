@@ -18,7 +18,10 @@ fn the_committed_document_is_what_the_code_generates() {
             .lines()
             .zip(generated.lines())
             .position(|(a, b)| a != b)
-            .map_or(committed.lines().count().min(generated.lines().count()), |n| n)
+            .map_or(
+                committed.lines().count().min(generated.lines().count()),
+                |n| n,
+            )
             + 1;
         panic!(
             "{} differs from the document the code generates (first at line {line}); \
@@ -45,7 +48,10 @@ async fn the_server_serves_the_document_and_swagger_ui() {
     // Vendored: the page's script is served by us, not a CDN.
     let script = app.get("/api/docs/swagger-ui-bundle.js").await;
     assert_eq!(script.status(), 200);
-    assert!(!html.contains("https://"), "Swagger UI loads from the network: {html}");
+    assert!(
+        !html.contains("https://"),
+        "Swagger UI loads from the network: {html}"
+    );
 }
 
 #[test]
@@ -57,14 +63,23 @@ fn every_operation_has_a_unique_id_a_tag_and_documented_errors() {
             let id = op["operationId"].as_str().unwrap().to_string();
             assert!(!ids.contains(&id), "{id} twice");
             ids.push(id);
-            assert!(op["tags"].as_array().is_some_and(|t| !t.is_empty()), "{method} {path}");
+            assert!(
+                op["tags"].as_array().is_some_and(|t| !t.is_empty()),
+                "{method} {path}"
+            );
             let responses = op["responses"].as_object().unwrap();
             for status in ["500", "503"] {
-                assert!(responses.contains_key(status), "{method} {path}: no {status}");
+                assert!(
+                    responses.contains_key(status),
+                    "{method} {path}: no {status}"
+                );
             }
             if path.contains('{') {
                 for status in ["404", "410"] {
-                    assert!(responses.contains_key(status), "{method} {path}: no {status}");
+                    assert!(
+                        responses.contains_key(status),
+                        "{method} {path}: no {status}"
+                    );
                 }
             }
         }

@@ -189,7 +189,13 @@ impl Fields {
     /// A whole number.
     pub fn integer(&mut self, name: &str) -> Patch<i64> {
         match self.take(name) {
-            Patch::Set(Value::Number(n)) => match n.as_i64() {
+            // JSON has one number type: `2012.0` is the whole number 2012 (as JSON Schema's
+            // `integer` says), within the range where floats hold whole numbers exactly.
+            Patch::Set(Value::Number(n)) => match n.as_i64().or_else(|| {
+                n.as_f64()
+                    .filter(|f| f.fract() == 0.0 && f.abs() <= 9_007_199_254_740_992.0)
+                    .map(|f| f as i64)
+            }) {
                 Some(v) => Patch::Set(v),
                 None => {
                     self.error(name, "wrong_type", "expected a whole number");

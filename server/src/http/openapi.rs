@@ -128,9 +128,9 @@ impl Modify for EveryResponse {
             {
                 let responses = &mut operation.responses.responses;
                 for (status, name) in [("500", "Internal"), ("503", "Unavailable")] {
-                    responses
-                        .entry(status.to_string())
-                        .or_insert_with(|| RefOr::Ref(utoipa::openapi::Ref::from_response_name(name)));
+                    responses.entry(status.to_string()).or_insert_with(|| {
+                        RefOr::Ref(utoipa::openapi::Ref::from_response_name(name))
+                    });
                 }
                 for response in responses.values_mut() {
                     if let RefOr::T(response) = response {

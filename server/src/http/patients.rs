@@ -7,15 +7,15 @@ use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
-use super::problem::Problem;
-use super::query::ListParams;
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
-use super::{AppState, measurements};
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType, Validation,
 };
+use super::problem::Problem;
+use super::query::ListParams;
 use super::query::SearchQuery;
+use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::{AppState, measurements};
 use crate::store::{Change, Patient, PatientData};
 
 const FIELDS: &[&str] = &[
@@ -54,9 +54,17 @@ pub fn location(id: &str) -> String {
 pub struct NewPatient {
     /// A pseudonym or record number, unique within the clinic (stored without surrounding
     /// spaces).
-    #[schema(min_length = 1, max_length = 100, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     identifier: String,
-    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 200,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     display_name: Option<String>,
     #[schema(minimum = 1900, maximum = 2100)]
     birth_year: Option<i64>,
@@ -73,7 +81,11 @@ pub struct NewPatient {
     #[schema(minimum = 150, maximum = 700)]
     shank_mm: Option<f64>,
     /// Free text; line breaks and tabs allowed.
-    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 10000,
+        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
+    )]
     notes: Option<String>,
 }
 
@@ -84,9 +96,18 @@ pub struct NewPatient {
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"height_m": 1.55, "notes": null}))]
 pub struct PatientPatch {
-    #[schema(min_length = 1, max_length = 100, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$", nullable = false)]
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$",
+        nullable = false
+    )]
     identifier: Option<String>,
-    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 200,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     display_name: Option<String>,
     #[schema(minimum = 1900, maximum = 2100)]
     birth_year: Option<i64>,
@@ -99,7 +120,11 @@ pub struct PatientPatch {
     thigh_mm: Option<f64>,
     #[schema(minimum = 150, maximum = 700)]
     shank_mm: Option<f64>,
-    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 10000,
+        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
+    )]
     notes: Option<String>,
 }
 

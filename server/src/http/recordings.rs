@@ -21,15 +21,15 @@ use sha2::{Digest, Sha256};
 
 use super::AppState;
 use super::clinic::Clinic;
-use super::problem::{FieldError, Kind, Problem};
-use super::query::{ListParams, bad_parameters, pairs};
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
-use crate::recording_query::{parse_heel_strike, parse_mapping};
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     RecordingRejected,
 };
+use super::problem::{FieldError, Kind, Problem};
 use super::query::PageQuery;
+use super::query::{ListParams, bad_parameters, pairs};
+use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
 
 /// The file name used when neither the query nor the multipart part gives one.
@@ -127,7 +127,11 @@ pub struct RecordingList {
 pub struct UploadQuery {
     /// The file's name (its last path component is kept); `recording` when left out and the
     /// multipart part names none. `.mot`/`.sto`/`.c3d` decide the format when `format=auto`.
-    #[param(max_length = 255, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^/\\\s.\u0000-\u001f\u007f-\u009f][^/\\\u0000-\u001f\u007f-\u009f]*$", example = "trial01.csv")]
+    #[param(
+        max_length = 255,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^/\\\s.\u0000-\u001f\u007f-\u009f][^/\\\u0000-\u001f\u007f-\u009f]*$",
+        example = "trial01.csv"
+    )]
     filename: Option<String>,
     /// `auto` (default): from the file name, then the content.
     format: Option<Format>,
@@ -141,7 +145,10 @@ pub struct UploadQuery {
     #[param(value_type = Option<Vec<ColumnMapping>>, inline, style = Form, explode)]
     map: Option<Vec<String>>,
     /// Heel strikes, `L:1.02,R:1.55,...` (seconds; the foot is optional), as `--events`.
-    #[param(pattern = r"^[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*(?:,[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*)*$", example = "L:1.02,R:1.55")]
+    #[param(
+        pattern = r"^[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*(?:,[ \t]*(?:(?:[LlRr]|[Ll]eft|[Rr]ight)[ \t]*:[ \t]*)?[0-9]{1,6}(?:\.[0-9]{1,6})?[ \t]*)*$",
+        example = "L:1.02,R:1.55"
+    )]
     events: Option<String>,
     /// How the file writes knee flexion (`auto`: OpenSim knee coordinates are read off the
     /// data).
@@ -162,7 +169,10 @@ pub enum UnitsParam {
 /// One `map=` value: a column of the file, `=`, a channel name.
 #[allow(dead_code)]
 #[derive(utoipa::ToSchema)]
-#[schema(pattern = r"^[^=\u0000-\u001f\u007f-\u009f]*[A-Za-z0-9_][^=\u0000-\u001f\u007f-\u009f]*=(hip_flexion|knee_flexion|ankle_dorsiflexion)_(left|right)$", example = "knee R=knee_flexion_right")]
+#[schema(
+    pattern = r"^[^=\u0000-\u001f\u007f-\u009f]*[A-Za-z0-9_][^=\u0000-\u001f\u007f-\u009f]*=(hip_flexion|knee_flexion|ankle_dorsiflexion)_(left|right)$",
+    example = "knee R=knee_flexion_right"
+)]
 pub struct ColumnMapping(String);
 
 /// The upload as multipart form data: one part, the file.

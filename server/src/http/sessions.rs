@@ -9,15 +9,15 @@ use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
+use super::openapi::{
+    BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed, UnsupportedMediaType,
+    Validation,
+};
 use super::problem::Problem;
 use super::query::ListParams;
+use super::query::PageQuery;
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
 use super::{AppState, measurements};
-use super::openapi::{
-    BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
-    UnsupportedMediaType, Validation,
-};
-use super::query::PageQuery;
 use crate::store::{Change, Session, SessionData};
 
 const FIELDS: &[&str] = &[
@@ -48,7 +48,11 @@ pub struct NewSession {
     /// The visit's date, a calendar date from 1900 to 2100.
     #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$")]
     date: String,
-    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 200,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     clinician: Option<String>,
     /// This visit's height, metres: overrides the patient's for fits of its recordings.
     #[schema(minimum = 0.5, maximum = 2.5)]
@@ -59,7 +63,11 @@ pub struct NewSession {
     thigh_mm: Option<f64>,
     #[schema(minimum = 150, maximum = 700)]
     shank_mm: Option<f64>,
-    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 10000,
+        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
+    )]
     notes: Option<String>,
 }
 
@@ -72,7 +80,11 @@ pub struct NewSession {
 pub struct SessionPatch {
     #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$", nullable = false)]
     date: Option<String>,
-    #[schema(min_length = 1, max_length = 200, pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 200,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     clinician: Option<String>,
     #[schema(minimum = 0.5, maximum = 2.5)]
     height_m: Option<f64>,
@@ -82,7 +94,11 @@ pub struct SessionPatch {
     thigh_mm: Option<f64>,
     #[schema(minimum = 150, maximum = 700)]
     shank_mm: Option<f64>,
-    #[schema(min_length = 1, max_length = 10000, pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$")]
+    #[schema(
+        min_length = 1,
+        max_length = 10000,
+        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
+    )]
     notes: Option<String>,
 }
 
