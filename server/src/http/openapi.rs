@@ -22,9 +22,11 @@
 //!    [`EveryResponse`] adds them.
 //! 2. In [`super::routes`], `.routes(routes!(things::show, things::update, things::delete))`:
 //!    ONE `routes!` per path (handlers of different paths in one `routes!` panic at runtime).
-//! 3. A new schema a body or a response names is found through the annotation; a new tag goes
+//! 3. If the operation answers with an id another operation takes, add a row to [`LINKS`]
+//!    (schemathesis follows links to chain requests: create, then read, change, delete).
+//! 4. A new schema a body or a response names is found through the annotation; a new tag goes
 //!    in [`ApiDoc`]'s `tags`; a new error response type goes in [`ApiDoc`]'s `responses`.
-//! 4. `cargo run -q -- openapi > openapi/openapi.json`, and `tests/contract/run`.
+//! 5. `cargo run -q -- openapi > openapi/openapi.json`, and `tests/contract/run`.
 //!
 //! [`Problem`]: super::problem::ProblemBody
 
@@ -65,7 +67,6 @@ use super::problem::{FieldError, ProblemBody};
             Unavailable,
         ),
     ),
-    modifiers(&EveryResponse),
 )]
 pub struct ApiDoc;
 
@@ -76,6 +77,9 @@ pub fn document() -> Document {
 
 /// The routes' document with the version and the kinematics schemas added.
 pub fn complete(mut doc: Document) -> Document {
+    // After the routes are in: a derive's `modifiers` would run before them.
+    EveryResponse.modify(&mut doc);
+    Links.modify(&mut doc);
     doc.info.version = env!("CARGO_PKG_VERSION").to_string();
     let kinematics = kinematics::schema::KinematicsSchemas::openapi();
     if let (Some(ours), Some(theirs)) = (doc.components.as_mut(), kinematics.components) {
@@ -148,6 +152,69 @@ impl Modify for EveryResponse {
                         .headers
                         .insert("x-request-id".to_string(), RefOr::T(request_id.clone()));
                 }
+            }
+        }
+    }
+}
+
+/// OpenAPI links: (operation, status, link to operation, its path parameter, the runtime
+/// expression giving the value). Lists link their first item, so a client (or schemathesis)
+/// can walk from `GET /patients` to the demo's recording.
+pub const LINKS: &[(&str, &str, &str, &str, &str)] = &[
+    ("create_patient", "201", "get_patient", "patient_id", "$response.body#/id"),
+    ("create_patient", "201", "update_patient", "patient_id", "$response.body#/id"),
+    ("create_patient", "201", "delete_patient", "patient_id", "$response.body#/id"),
+    ("create_patient", "201", "create_session", "patient_id", "$response.body#/id"),
+    ("create_patient", "201", "list_sessions", "patient_id", "$response.body#/id"),
+    ("list_patients", "200", "get_patient", "patient_id", "$response.body#/items/0/id"),
+    ("list_patients", "200", "list_sessions", "patient_id", "$response.body#/items/0/id"),
+    ("create_session", "201", "get_session", "session_id", "$response.body#/id"),
+    ("create_session", "201", "update_session", "session_id", "$response.body#/id"),
+    ("create_session", "201", "delete_session", "session_id", "$response.body#/id"),
+    ("create_session", "201", "upload_recording", "session_id", "$response.body#/id"),
+    ("create_session", "201", "list_recordings", "session_id", "$response.body#/id"),
+    ("list_sessions", "200", "get_session", "session_id", "$response.body#/items/0/id"),
+    ("list_sessions", "200", "list_recordings", "session_id", "$response.body#/items/0/id"),
+    ("upload_recording", "201", "get_recording", "recording_id", "$response.body#/id"),
+    ("upload_recording", "201", "get_recording_file", "recording_id", "$response.body#/id"),
+    ("upload_recording", "201", "delete_recording", "recording_id", "$response.body#/id"),
+    ("list_recordings", "200", "get_recording", "recording_id", "$response.body#/items/0/id"),
+    ("list_recordings", "200", "get_recording_file", "recording_id", "$response.body#/items/0/id"),
+];
+
+/// Adds [`LINKS`] to the responses they start from.
+pub struct Links;
+
+impl Modify for Links {
+    fn modify(&self, doc: &mut Document) {
+        for &(from, status, to, parameter, expression) in LINKS {
+            let response = doc
+                .paths
+                .paths
+                .values_mut()
+                .flat_map(|item| {
+                    [
+                        &mut item.get,
+                        &mut item.post,
+                        &mut item.patch,
+                        &mut item.put,
+                        &mut item.delete,
+                    ]
+                })
+                .flatten()
+                .filter(|op| op.operation_id.as_deref() == Some(from))
+                .find_map(|op| op.responses.responses.get_mut(status));
+            let Some(RefOr::T(response)) = response else {
+                panic!("LINKS: no response {status} of {from}");
+            };
+            {
+                let link = utoipa::openapi::link::Link::builder()
+                    .operation_id(to)
+                    .parameter(parameter, expression)
+                    .build();
+                response
+                    .links
+                    .insert(to.to_string(), RefOr::T(link));
             }
         }
     }
