@@ -93,6 +93,11 @@ fn every_operation_has_a_unique_id_a_tag_and_documented_errors() {
         );
     }
     assert!(doc["components"]["schemas"]["GaitAnalysis"].is_object());
+    // Every link names an operation that exists.
+    for (from, _, to, _, _) in exofit::http::openapi::LINKS {
+        assert!(ids.iter().any(|id| id == from), "link from {from}");
+        assert!(ids.iter().any(|id| id == to), "link to {to}");
+    }
 }
 
 #[tokio::test]

@@ -220,3 +220,31 @@ impl Fields {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+
+    #[test]
+    fn whole_numbers_written_with_a_point_are_integers_and_fractions_are_not() {
+        let body = json!({"a": 2012.0, "b": 2012.5, "c": 1e300, "d": 7});
+        let Value::Object(map) = body else {
+            unreachable!()
+        };
+        let mut f = Fields::new(map, &["a", "b", "c", "d"]);
+        assert_eq!(f.integer("a"), Patch::Set(2012));
+        assert_eq!(f.integer("b"), Patch::Absent);
+        assert_eq!(f.integer("c"), Patch::Absent);
+        assert_eq!(f.integer("d"), Patch::Set(7));
+        let fields: Vec<String> = f
+            .finish()
+            .unwrap_err()
+            .errors
+            .into_iter()
+            .map(|e| e.field)
+            .collect();
+        assert_eq!(fields, ["b", "c"]);
+    }
+}

@@ -161,25 +161,139 @@ impl Modify for EveryResponse {
 /// expression giving the value). Lists link their first item, so a client (or schemathesis)
 /// can walk from `GET /patients` to the demo's recording.
 pub const LINKS: &[(&str, &str, &str, &str, &str)] = &[
-    ("create_patient", "201", "get_patient", "patient_id", "$response.body#/id"),
-    ("create_patient", "201", "update_patient", "patient_id", "$response.body#/id"),
-    ("create_patient", "201", "delete_patient", "patient_id", "$response.body#/id"),
-    ("create_patient", "201", "create_session", "patient_id", "$response.body#/id"),
-    ("create_patient", "201", "list_sessions", "patient_id", "$response.body#/id"),
-    ("list_patients", "200", "get_patient", "patient_id", "$response.body#/items/0/id"),
-    ("list_patients", "200", "list_sessions", "patient_id", "$response.body#/items/0/id"),
-    ("create_session", "201", "get_session", "session_id", "$response.body#/id"),
-    ("create_session", "201", "update_session", "session_id", "$response.body#/id"),
-    ("create_session", "201", "delete_session", "session_id", "$response.body#/id"),
-    ("create_session", "201", "upload_recording", "session_id", "$response.body#/id"),
-    ("create_session", "201", "list_recordings", "session_id", "$response.body#/id"),
-    ("list_sessions", "200", "get_session", "session_id", "$response.body#/items/0/id"),
-    ("list_sessions", "200", "list_recordings", "session_id", "$response.body#/items/0/id"),
-    ("upload_recording", "201", "get_recording", "recording_id", "$response.body#/id"),
-    ("upload_recording", "201", "get_recording_file", "recording_id", "$response.body#/id"),
-    ("upload_recording", "201", "delete_recording", "recording_id", "$response.body#/id"),
-    ("list_recordings", "200", "get_recording", "recording_id", "$response.body#/items/0/id"),
-    ("list_recordings", "200", "get_recording_file", "recording_id", "$response.body#/items/0/id"),
+    (
+        "create_patient",
+        "201",
+        "get_patient",
+        "patient_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_patient",
+        "201",
+        "update_patient",
+        "patient_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_patient",
+        "201",
+        "delete_patient",
+        "patient_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_patient",
+        "201",
+        "create_session",
+        "patient_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_patient",
+        "201",
+        "list_sessions",
+        "patient_id",
+        "$response.body#/id",
+    ),
+    (
+        "list_patients",
+        "200",
+        "get_patient",
+        "patient_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_patients",
+        "200",
+        "list_sessions",
+        "patient_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "create_session",
+        "201",
+        "get_session",
+        "session_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_session",
+        "201",
+        "update_session",
+        "session_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_session",
+        "201",
+        "delete_session",
+        "session_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_session",
+        "201",
+        "upload_recording",
+        "session_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_session",
+        "201",
+        "list_recordings",
+        "session_id",
+        "$response.body#/id",
+    ),
+    (
+        "list_sessions",
+        "200",
+        "get_session",
+        "session_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_sessions",
+        "200",
+        "list_recordings",
+        "session_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "upload_recording",
+        "201",
+        "get_recording",
+        "recording_id",
+        "$response.body#/id",
+    ),
+    (
+        "upload_recording",
+        "201",
+        "get_recording_file",
+        "recording_id",
+        "$response.body#/id",
+    ),
+    (
+        "upload_recording",
+        "201",
+        "delete_recording",
+        "recording_id",
+        "$response.body#/id",
+    ),
+    (
+        "list_recordings",
+        "200",
+        "get_recording",
+        "recording_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_recordings",
+        "200",
+        "get_recording_file",
+        "recording_id",
+        "$response.body#/items/0/id",
+    ),
 ];
 
 /// Adds [`LINKS`] to the responses they start from.
@@ -212,9 +326,7 @@ impl Modify for Links {
                     .operation_id(to)
                     .parameter(parameter, expression)
                     .build();
-                response
-                    .links
-                    .insert(to.to_string(), RefOr::T(link));
+                response.links.insert(to.to_string(), RefOr::T(link));
             }
         }
     }

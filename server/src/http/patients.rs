@@ -340,3 +340,33 @@ fn apply(
     f.finish()?;
     Ok(data)
 }
+
+#[cfg(test)]
+mod tests {
+    use utoipa::PartialSchema;
+
+    use super::*;
+
+    /// The property names of a derived object schema.
+    fn properties<T: PartialSchema>() -> Vec<String> {
+        let schema = serde_json::to_value(T::schema()).unwrap();
+        let mut names: Vec<String> = schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
+        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
+        fields.sort();
+        assert_eq!(properties::<NewPatient>(), fields);
+        assert_eq!(properties::<PatientPatch>(), fields);
+        let sexes = serde_json::to_value(Sex::schema()).unwrap();
+        assert_eq!(sexes["enum"], serde_json::json!(SEXES));
+    }
+}

@@ -135,3 +135,20 @@ impl ListParams {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cursors_beyond_eighteen_digits_and_long_searches_are_refused() {
+        let ok = ListParams::parse(Some(&format!("cursor={}", "31".repeat(18))), false);
+        assert_eq!(ok.unwrap().cursor.unwrap().seq, 111_111_111_111_111_111);
+        assert!(ListParams::parse(Some(&format!("cursor={}", "31".repeat(19))), false).is_err());
+        // The length as sent counts, as the document's maxLength does.
+        let padded = format!("q={}x", "%20".repeat(100));
+        assert!(ListParams::parse(Some(&padded), true).is_err());
+        let q = ListParams::parse(Some("q=%20ab%20"), true).unwrap().q;
+        assert_eq!(q.as_deref(), Some("ab"));
+    }
+}

@@ -644,6 +644,24 @@ mod tests {
         assert_eq!(file_name(None).unwrap(), "recording");
         assert!(file_name(Some("dir/")).is_err());
         assert!(file_name(Some("a\nb")).is_err());
+        assert!(file_name(Some("dir\t/trial.csv")).is_err());
+        assert!(file_name(Some("a/ .. ")).is_err());
+        assert_eq!(file_name(Some("...csv")).unwrap(), "...csv");
+        let long = format!("{}/{}", "d".repeat(200), "t".repeat(60));
+        assert!(file_name(Some(&long)).is_err());
+    }
+
+    #[test]
+    fn the_documented_parameters_are_the_ones_parse_reads() {
+        use utoipa::IntoParams;
+        let mut documented: Vec<String> = UploadQuery::into_params(|| None)
+            .into_iter()
+            .map(|p| p.name)
+            .collect();
+        documented.sort();
+        let mut read: Vec<String> = UPLOAD_PARAMETERS.split(", ").map(str::to_string).collect();
+        read.sort();
+        assert_eq!(documented, read);
     }
 
     #[test]

@@ -329,7 +329,29 @@ fn check_date(text: &str) -> Result<(), String> {
 
 #[cfg(test)]
 mod tests {
-    use super::check_date;
+    use utoipa::PartialSchema;
+
+    use super::*;
+
+    fn properties<T: PartialSchema>() -> Vec<String> {
+        let schema = serde_json::to_value(T::schema()).unwrap();
+        let mut names: Vec<String> = schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
+        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
+        fields.sort();
+        assert_eq!(properties::<NewSession>(), fields);
+        assert_eq!(properties::<SessionPatch>(), fields);
+    }
 
     #[test]
     fn dates_are_calendar_dates() {
