@@ -3,30 +3,39 @@
 //! [`super::routes`] registers every operation with `utoipa_axum`'s `routes!`, which takes the
 //! handler's `#[utoipa::path]` annotation and its axum route together: an operation cannot be
 //! served without being documented, or documented at a path it is not served at. [`document`]
-//! is that router's document plus [`ApiDoc`] (info, tags, shared components, the kinematics
-//! crate's schemas) and two rules applied to every operation by [`EveryResponse`]: each
-//! response carries `x-request-id`, and each operation can answer 500 and 503 (a fault; the
-//! time limit). `openapi/openapi.json` is this document, pretty-printed (`exofit openapi`
-//! prints it; `tests/api/openapi.rs` fails when the two differ).
+//! is that router's document plus [`ApiDoc`] (info, tags, the problem responses), the
+//! kinematics crate's schemas, and what [`complete`] applies to every operation: each
+//! response carries `x-request-id`, each operation can answer 500 and 503 ([`EveryResponse`]),
+//! and the [`LINKS`] between operations. `openapi/openapi.json` is this document,
+//! pretty-printed (`exofit openapi` prints it; `tests/api/openapi.rs` fails when they differ).
 //!
 //! ## Adding a route (the pattern to copy)
 //!
-//! 1. On the handler, `#[utoipa::path(METHOD, path = "/things/{thing_id}", tag = "things",
-//!    params(...), request_body(...), responses(...))]`. The path is relative to where the
-//!    router is nested (`/api/v1`), written as axum writes it. `params`: path parameters
-//!    (`("thing_id" = String, Path, description = "...")`), query parameters (a struct deriving
-//!    [`utoipa::IntoParams`], or tuples), headers (`IfMatch` from here). `responses`: the
-//!    success with its `body` and `headers` (`ETag`, `Location`), then EVERY error the handler
-//!    can answer as `(status = 404, response = NotFound)`, using the problem responses below
-//!    (they are `application/problem+json` with the [`Problem`] schema). Leave out 500 and 503:
-//!    [`EveryResponse`] adds them.
+//! 1. On the handler (see `sessions.rs`):
+//!    `#[utoipa::path(get, operation_id = "get_thing", path = "/things/{thing_id}",
+//!    tag = "things", params(...), request_body(...), responses(...))]`.
+//!    - `operation_id`: unique, `verb_noun` (the default, the function name, repeats).
+//!    - `path`: relative to where the router is nested (`/api/v1`), as axum writes it.
+//!    - `params`: path parameters `("thing_id" = String, Path, description = THING_ID)`; query
+//!      parameters as a struct deriving [`utoipa::IntoParams`] (`query::PageQuery` for lists);
+//!      `IfMatch` (from here) on PATCH and DELETE.
+//!    - `request_body(content = NewThing, content_type = "application/json")`: a schema of
+//!      exactly what the handler accepts (a doc-only struct deriving `ToSchema` with
+//!      `#[serde(deny_unknown_fields)]`, its lengths, ranges and patterns the handler's own
+//!      rules, and a unit test that its fields are the handler's list); merge patches with
+//!      `content_type = "application/merge-patch+json"`.
+//!    - `responses`: the success with its `body` and `headers` (`ETag`, `Location`), then
+//!      EVERY error the handler can answer, as `(status = 404, response = NotFound)` with the
+//!      problem responses below (`application/problem+json`, the [`Problem`] schema). Leave
+//!      out 500 and 503: [`EveryResponse`] adds them.
 //! 2. In [`super::routes`], `.routes(routes!(things::show, things::update, things::delete))`:
 //!    ONE `routes!` per path (handlers of different paths in one `routes!` panic at runtime).
-//! 3. If the operation answers with an id another operation takes, add a row to [`LINKS`]
+//!    A route needing its own layer (a body limit) goes in its own `OpenApiRouter`, merged.
+//! 3. If the operation answers with an id another operation takes, add rows to [`LINKS`]
 //!    (schemathesis follows links to chain requests: create, then read, change, delete).
-//! 4. A new schema a body or a response names is found through the annotation; a new tag goes
-//!    in [`ApiDoc`]'s `tags`; a new error response type goes in [`ApiDoc`]'s `responses`.
-//! 5. `cargo run -q -- openapi > openapi/openapi.json`, and `tests/contract/run`.
+//! 4. Schemas named in an annotation are collected with it; a new tag goes in [`ApiDoc`]'s
+//!    `tags`, a new problem response in `problem_responses!` and [`ApiDoc`]'s `responses`.
+//! 5. `cargo run -q -- openapi > openapi/openapi.json`, then `tests/contract/run`.
 //!
 //! [`Problem`]: super::problem::ProblemBody
 

@@ -23,6 +23,11 @@ pub struct PatientData {
 
 /// A stored patient.
 #[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
+#[schema(example = json!({"id": "0b6f3c1e-8d0c-4f59-9a43-3f1f5e2a7c11", "identifier": "P-0042",
+    "display_name": "Example patient", "birth_year": 2012, "sex": "female", "height_m": 1.52,
+    "mass_kg": 41.0, "thigh_mm": 370.0, "shank_mm": 360.0, "notes": null,
+    "created_at": "2026-03-14T09:30:00.000Z", "updated_at": "2026-03-14T09:30:00.000Z",
+    "version": 1}))]
 pub struct Patient {
     /// The row's place in insertion order (for list cursors); not shown.
     #[serde(skip)]

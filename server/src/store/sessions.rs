@@ -19,6 +19,11 @@ pub struct SessionData {
 
 /// A stored session.
 #[derive(Debug, Clone, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
+#[schema(example = json!({"id": "5d2a9e40-1c7b-4e8a-b0d5-8f6c2a1e9b33",
+    "patient_id": "0b6f3c1e-8d0c-4f59-9a43-3f1f5e2a7c11", "date": "2026-03-14",
+    "clinician": "Dr. Example", "height_m": 1.52, "mass_kg": null, "thigh_mm": 370.0,
+    "shank_mm": 360.0, "notes": null, "created_at": "2026-03-14T09:31:00.000Z",
+    "updated_at": "2026-03-14T09:31:00.000Z", "version": 1}))]
 pub struct Session {
     /// The row's place in insertion order (for list cursors); not shown.
     #[serde(skip)]
