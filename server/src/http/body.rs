@@ -189,7 +189,13 @@ impl Fields {
     /// A whole number.
     pub fn integer(&mut self, name: &str) -> Patch<i64> {
         match self.take(name) {
-            Patch::Set(Value::Number(n)) => match n.as_i64() {
+            // JSON has one number type: `2012.0` is the whole number 2012 (as JSON Schema's
+            // `integer` says), within the range where floats hold whole numbers exactly.
+            Patch::Set(Value::Number(n)) => match n.as_i64().or_else(|| {
+                n.as_f64()
+                    .filter(|f| f.fract() == 0.0 && f.abs() <= 9_007_199_254_740_992.0)
+                    .map(|f| f as i64)
+            }) {
                 Some(v) => Patch::Set(v),
                 None => {
                     self.error(name, "wrong_type", "expected a whole number");
@@ -212,5 +218,33 @@ impl Fields {
         } else {
             Err(Problem::validation(self.errors))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+
+    #[test]
+    fn whole_numbers_written_with_a_point_are_integers_and_fractions_are_not() {
+        let body = json!({"a": 2012.0, "b": 2012.5, "c": 1e300, "d": 7});
+        let Value::Object(map) = body else {
+            unreachable!()
+        };
+        let mut f = Fields::new(map, &["a", "b", "c", "d"]);
+        assert_eq!(f.integer("a"), Patch::Set(2012));
+        assert_eq!(f.integer("b"), Patch::Absent);
+        assert_eq!(f.integer("c"), Patch::Absent);
+        assert_eq!(f.integer("d"), Patch::Set(7));
+        let fields: Vec<String> = f
+            .finish()
+            .unwrap_err()
+            .errors
+            .into_iter()
+            .map(|e| e.field)
+            .collect();
+        assert_eq!(fields, ["b", "c"]);
     }
 }
