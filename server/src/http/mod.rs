@@ -1,8 +1,9 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`), each handler parsing
-//! its input, calling one [`Store`] method and answering; shared pieces:
+//! it). One file per resource (`patients`, `sessions`, `recordings`, `profiles`), each handler
+//! parsing its input, calling one [`Store`] method and answering (`simulate` runs the linkage
+//! and stores nothing); shared pieces:
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
@@ -20,10 +21,12 @@ mod health;
 mod measurements;
 mod patients;
 pub mod problem;
+mod profiles;
 mod query;
 mod recordings;
 mod respond;
 mod sessions;
+mod simulate;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -107,7 +110,15 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
             "/recordings/{recording_id}",
             get(recordings::show).delete(recordings::delete),
         )
-        .route("/recordings/{recording_id}/file", get(recordings::file));
+        .route("/recordings/{recording_id}/file", get(recordings::file))
+        .route("/profiles", get(profiles::list_all).post(profiles::create))
+        .route(
+            "/profiles/{profile_id}",
+            get(profiles::show)
+                .patch(profiles::update)
+                .delete(profiles::delete),
+        )
+        .route("/simulate", axum::routing::post(simulate::simulate));
     Router::new()
         .nest("/api/v1", api)
         .route("/healthz", get(health::healthz))

@@ -1,7 +1,7 @@
 //! # Storage: SQLite through sqlx
 //!
 //! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`) and see domain rows and [`StoreError`], never a
+//! `patients`, `sessions`, `recordings`, `profiles`) and see domain rows and [`StoreError`], never a
 //! connection, so a PostgreSQL store can be added later behind the same methods.
 //!
 //! - Two pools on one file: readers (read-only connections, as many as there are cores) and
@@ -16,6 +16,7 @@
 //!   clone builds with no database); the API tests cover every query.
 
 mod patients;
+mod profiles;
 mod recordings;
 mod sessions;
 
@@ -29,6 +30,7 @@ use sqlx::sqlite::{
 use sqlx::{Sqlite, Transaction};
 
 pub use patients::{Patient, PatientData};
+pub use profiles::ProfileRow;
 pub use recordings::{NewRecording, Recording, RecordingFile, RecordingMeta, Upload};
 pub use sessions::{Session, SessionData};
 

@@ -1,0 +1,457 @@
+//! `/api/v1/profiles` and `/api/v1/profiles/{profile_id}`: device profiles, the built-in
+//! `default` (the kinematics crate's `DeviceProfile::default()`, read-only) and the clinic's
+//! own (create, read, JSON merge patch, soft delete).
+//!
+//! A profile resource is the kinematics `DeviceProfile` (`name`, `base`, `adjustable`) with
+//! the resource's `id`, `built_in`, `created_at`, `updated_at` and `version`, so that what a
+//! client reads here can be sent as a fit's inline `profile`. A body is read as `exofit fit
+//! --profile FILE` reads its file (a field left out takes the default profile's value, an
+//! unknown one is refused) and checked by `DeviceProfile::validate`, every error naming its
+//! field (`adjustable[2]`, `base.FG`) and carrying the kinematics error's `code`. The stored
+//! profile is the whole profile, every field written out, so a later change of the defaults
+//! does not change it. [`resolve`] gives the fits the profile an id names.
+
+use axum::Json;
+use axum::extract::{Path, RawQuery, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use kinematics::excerpt::excerpt;
+use kinematics::fit::{Adjustable, DeviceProfile};
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use super::AppState;
+use super::body::{Fields, JsonObject, Patch};
+use super::clinic::Clinic;
+use super::problem::{FieldError, Kind, Problem};
+use super::query::ListParams;
+use super::respond::{API, changed, check_if_match, created, entity, found};
+use super::simulate::{kinematics_error, read_geometry};
+use crate::store::{Change, ClinicId, Cursor, ProfileRow};
+
+/// The built-in profile's id.
+pub const BUILT_IN_ID: &str = "default";
+
+/// The built-in profile's version and the time it last changed: when
+/// `DeviceProfile::default()` changes, the test `the_built_in_profile_is_pinned` fails, and
+/// both must move on (so that an ETag a client holds no longer matches).
+const BUILT_IN_VERSION: i64 = 1;
+const BUILT_IN_CHANGED_AT: &str = "2026-12-13T12:14:48.000Z";
+
+/// What a profile body may hold: the fields of a `DeviceProfile`.
+const FIELDS: &[&str] = &["name", "base", "adjustable"];
+
+/// The `name` column's limit; the kinematics crate's own (100 characters) is checked after.
+const MAX_NAME_COLUMN_CHARS: usize = 200;
+
+/// See `patients::UNCONDITIONAL_ATTEMPTS`.
+const UNCONDITIONAL_ATTEMPTS: usize = 3;
+
+pub fn location(id: &str) -> String {
+    format!("{API}/profiles/{id}")
+}
+
+/// A device profile as the API shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct Profile {
+    /// `default` for the built-in profile, else an opaque UUID.
+    pub id: String,
+    /// Whether this is the built-in profile (read-only: PATCH and DELETE answer 405).
+    pub built_in: bool,
+    /// The profile: `name` (unique within the clinic), `base` (every dimension, mm) and
+    /// `adjustable` (the dimensions the clinic can set, with their ranges and steps).
+    #[serde(flatten)]
+    pub profile: DeviceProfile,
+    /// When it was created (RFC 3339, UTC); for the built-in profile, when it last changed.
+    pub created_at: String,
+    /// When it last changed (RFC 3339, UTC).
+    pub updated_at: String,
+    /// Grows by one with every change: the `ETag`.
+    pub version: i64,
+}
+
+/// A page of profiles: the built-in one first, then the clinic's own, oldest first.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct ProfileList {
+    pub items: Vec<Profile>,
+    /// Pass it back as `cursor` for the next page; `null` on the last page.
+    pub next_cursor: Option<String>,
+}
+
+fn built_in() -> Profile {
+    Profile {
+        id: BUILT_IN_ID.to_string(),
+        built_in: true,
+        profile: DeviceProfile::default(),
+        created_at: BUILT_IN_CHANGED_AT.to_string(),
+        updated_at: BUILT_IN_CHANGED_AT.to_string(),
+        version: BUILT_IN_VERSION,
+    }
+}
+
+/// The device profile `id` names for `clinic`: `default` is the built-in one; an unknown id
+/// is 404, a deleted profile 410.
+#[allow(
+    dead_code,
+    reason = "the fits' handlers call it (merged from their own branch)"
+)]
+pub async fn resolve(
+    state: &AppState,
+    clinic: &ClinicId,
+    id: &str,
+) -> Result<DeviceProfile, Problem> {
+    if id == BUILT_IN_ID {
+        return Ok(DeviceProfile::default());
+    }
+    let row = found(state.store.profile(clinic, id).await?, "profile")?;
+    stored_profile(&row)
+}
+
+fn stored_profile(row: &ProfileRow) -> Result<DeviceProfile, Problem> {
+    serde_json::from_str(&row.profile).map_err(Problem::internal)
+}
+
+fn view(row: ProfileRow) -> Result<Profile, Problem> {
+    Ok(Profile {
+        profile: stored_profile(&row)?,
+        id: row.id,
+        built_in: false,
+        created_at: row.created_at,
+        updated_at: row.updated_at,
+        version: row.version,
+    })
+}
+
+pub async fn create(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let profile = read_profile(body)?;
+    let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
+    let row = state
+        .store
+        .create_profile(&clinic, &profile.name, &json)
+        .await?;
+    let at = location(&row.id);
+    let version = row.version;
+    Ok(created(&at, version, view(row)?))
+}
+
+pub async fn list_all(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    RawQuery(query): RawQuery,
+) -> Result<Response, Problem> {
+    let params = ListParams::parse(query.as_deref(), false)?;
+    // The built-in profile is the first item, before every row: a cursor at sequence 0
+    // (rowids start at 1) is the place just after it.
+    let first_page = params.cursor.is_none();
+    let mut items = Vec::new();
+    let next = if first_page && params.limit == 1 {
+        items.push(built_in());
+        let rest = state.store.profiles(&clinic, 1, None).await?;
+        (!rest.items.is_empty()).then_some(Cursor { seq: 0 })
+    } else {
+        if first_page {
+            items.push(built_in());
+        }
+        let limit = params.limit - u32::from(first_page);
+        let page = state
+            .store
+            .profiles(&clinic, limit, params.cursor.as_ref())
+            .await?;
+        for row in page.items {
+            items.push(view(row)?);
+        }
+        page.next
+    };
+    Ok(Json(ProfileList {
+        items,
+        next_cursor: next.map(|c| c.encode()),
+    })
+    .into_response())
+}
+
+pub async fn show(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    if id == BUILT_IN_ID {
+        return Ok(entity(BUILT_IN_VERSION, built_in()));
+    }
+    let row = found(state.store.profile(&clinic, &id).await?, "profile")?;
+    Ok(entity(row.version, view(row)?))
+}
+
+pub async fn update(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    // Read after the id, so that the built-in profile answers 405 whatever the body.
+    body: Result<JsonObject, Problem>,
+) -> Result<Response, Problem> {
+    if id == BUILT_IN_ID {
+        return Err(read_only());
+    }
+    let JsonObject(patch) = body?;
+    let conditional = headers.contains_key(header::IF_MATCH);
+    for _ in 0..UNCONDITIONAL_ATTEMPTS {
+        let current = found(state.store.profile(&clinic, &id).await?, "profile")?;
+        check_if_match(&headers, current.version)?;
+        let mut merged =
+            serde_json::to_value(stored_profile(&current)?).map_err(Problem::internal)?;
+        merge_patch(&mut merged, Value::Object(patch.clone()));
+        let Value::Object(merged) = merged else {
+            unreachable!("a merge patch that is an object leaves an object");
+        };
+        let profile = read_profile(merged)?;
+        let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
+        match state
+            .store
+            .update_profile(&clinic, &id, current.version, &profile.name, &json)
+            .await?
+        {
+            Change::Stale if !conditional => continue,
+            change => {
+                let row = changed(change, "profile")?;
+                return Ok(entity(row.version, view(row)?));
+            }
+        }
+    }
+    Err(Problem::stale())
+}
+
+pub async fn delete(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    if id == BUILT_IN_ID {
+        return Err(read_only());
+    }
+    let current = found(state.store.profile(&clinic, &id).await?, "profile")?;
+    check_if_match(&headers, current.version)?;
+    changed(
+        state
+            .store
+            .delete_profile(&clinic, &id, Some(current.version))
+            .await?,
+        "profile",
+    )?;
+    Ok(StatusCode::NO_CONTENT.into_response())
+}
+
+/// 405 for a change of the built-in profile: its URI only reads.
+fn read_only() -> Problem {
+    Problem::new(
+        Kind::MethodNotAllowed,
+        format!(
+            "the profile `{BUILT_IN_ID}` is built in and read-only: to change its values, create \
+             a profile of your own with them (POST {API}/profiles)"
+        ),
+    )
+    .with_header(header::ALLOW, HeaderValue::from_static("GET,HEAD"))
+}
+
+/// RFC 7396: members of an object patch are merged into the target recursively, `null`
+/// removes one, anything else replaces.
+fn merge_patch(target: &mut Value, patch: Value) {
+    let Value::Object(patch) = patch else {
+        *target = patch;
+        return;
+    };
+    if !target.is_object() {
+        *target = Value::Object(Map::new());
+    }
+    let Value::Object(map) = target else {
+        unreachable!("made an object above")
+    };
+    for (key, value) in patch {
+        if value.is_null() {
+            map.remove(&key);
+        } else {
+            merge_patch(map.entry(key).or_insert(Value::Null), value);
+        }
+    }
+}
+
+/// A profile body, read as `exofit fit --profile FILE` reads its file (a field left out, or
+/// removed by a merge patch, takes the default profile's value; unknown fields are refused)
+/// except that `name` is required, then checked by `DeviceProfile::validate`. Every error is
+/// collected and names its field.
+fn read_profile(mut body: Map<String, Value>) -> Result<DeviceProfile, Problem> {
+    let defaults = DeviceProfile::default();
+    let base = body.remove("base");
+    let adjustable = body.remove("adjustable");
+    let mut f = Fields::new(body, FIELDS);
+    let name = match f.text("name", MAX_NAME_COLUMN_CHARS, false) {
+        Patch::Set(name) => Some(name.trim().to_string()),
+        Patch::Null | Patch::Absent => {
+            if !f.has_error("name") {
+                f.error(
+                    "name",
+                    "required",
+                    "a profile needs a name, unique within the clinic",
+                );
+            }
+            None
+        }
+    };
+    let mut errors = f.finish().err().map(|p| p.errors).unwrap_or_default();
+    let base = read_geometry("base", base).unwrap_or_else(|mut e| {
+        errors.append(&mut e);
+        defaults.base
+    });
+    let adjustable = match adjustable {
+        None | Some(Value::Null) => defaults.adjustable,
+        Some(Value::Array(items)) => items
+            .into_iter()
+            .enumerate()
+            .filter_map(
+                |(k, item)| match serde_json::from_value::<Adjustable>(item) {
+                    Ok(a) => Some(a),
+                    Err(e) => {
+                        errors.push(FieldError::new(
+                            format!("adjustable[{k}]"),
+                            "invalid",
+                            serde_message(&e),
+                        ));
+                        None
+                    }
+                },
+            )
+            .collect(),
+        Some(_) => {
+            errors.push(FieldError::new(
+                "adjustable",
+                "wrong_type",
+                "expected a list of {\"dimension\", \"min_mm\", \"max_mm\", \"step_mm\"}",
+            ));
+            Vec::new()
+        }
+    };
+    let (Some(name), true) = (name, errors.is_empty()) else {
+        return Err(Problem::validation(errors));
+    };
+    let profile = DeviceProfile {
+        name,
+        base,
+        adjustable,
+    };
+    profile.validate().map_err(|e| {
+        // The crate names the field as a fit request holds it (`profile.adjustable[2]`);
+        // here the profile is the whole body.
+        let field = e.field();
+        let field = field.strip_prefix("profile.").unwrap_or(field).to_string();
+        Problem::validation(vec![kinematics_error(&field, e.to_string(), &e)])
+    })?;
+    if profile.name == defaults.name {
+        return Err(Problem::from(crate::store::StoreError::Conflict {
+            field: "name",
+        }));
+    }
+    Ok(profile)
+}
+
+/// serde's message, or an escaped excerpt of it when it is long or not plain text (it quotes
+/// the offending value).
+fn serde_message(e: &serde_json::Error) -> String {
+    let message = e.to_string();
+    if message.chars().count() <= 200 && !message.chars().any(char::is_control) {
+        message
+    } else {
+        excerpt(&message)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn the_built_in_profile_is_pinned() {
+        // If this fails, DeviceProfile::default() changed: move BUILT_IN_VERSION on by one and
+        // BUILT_IN_CHANGED_AT to now, then update this copy.
+        let expected = json!({
+            "name": "reference design of Geonea & Rinderu 2019",
+            "base": {"AB": 12.5, "BC": 45.0, "BD": 82.0, "EC": 69.0, "DG": 250.0, "DI": 312.0,
+                     "FG": 90.0, "FH": 450.0, "HI": 150.0, "HM": 440.0, "Ax": 182.27,
+                     "Ay": -247.36, "Ex": 108.97, "Ey": -217.40},
+            "adjustable": [
+                {"dimension": "FG", "min_mm": 60.0, "max_mm": 200.0, "step_mm": 1.0},
+                {"dimension": "HI", "min_mm": 60.0, "max_mm": 300.0, "step_mm": 1.0},
+                {"dimension": "DG", "min_mm": 200.0, "max_mm": 320.0, "step_mm": 1.0},
+                {"dimension": "DI", "min_mm": 250.0, "max_mm": 400.0, "step_mm": 1.0},
+            ],
+        });
+        assert_eq!(
+            serde_json::to_value(DeviceProfile::default()).unwrap(),
+            expected
+        );
+        assert_eq!(
+            (BUILT_IN_VERSION, BUILT_IN_CHANGED_AT),
+            (1, "2026-12-13T12:14:48.000Z")
+        );
+    }
+
+    #[test]
+    fn merge_patches_merge_objects_and_null_removes() {
+        let mut target = json!({"name": "a", "base": {"FG": 90.0, "HI": 150.0}, "adjustable": [1]});
+        merge_patch(
+            &mut target,
+            json!({"base": {"FG": 100, "HI": null}, "adjustable": [], "extra": {"x": null}}),
+        );
+        assert_eq!(
+            target,
+            json!({"name": "a", "base": {"FG": 100}, "adjustable": [], "extra": {}})
+        );
+    }
+
+    fn read(body: Value) -> Result<DeviceProfile, Problem> {
+        match body {
+            Value::Object(map) => read_profile(map),
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn a_profile_reads_like_the_command_lines_file() {
+        let p = read(json!({"name": " Small frame ", "base": {"FG": 80}})).unwrap();
+        let defaults = DeviceProfile::default();
+        assert_eq!(p.name, "Small frame");
+        assert_eq!(p.adjustable, defaults.adjustable);
+        assert_eq!(
+            p.base,
+            defaults
+                .base
+                .with(kinematics::mechanism::Dimension::FG, 80.0)
+                .unwrap()
+        );
+        let file: DeviceProfile =
+            serde_json::from_value(json!({"name": "Small frame", "base": {"FG": 80}})).unwrap();
+        assert_eq!(p, file);
+    }
+
+    #[test]
+    fn errors_name_fields_and_keep_the_kinematics_code() {
+        let e =
+            read(json!({"base": {"FQ": 1}, "adjustable": [{"dimension": "XX"}], "adjustible": []}))
+                .unwrap_err();
+        let mut fields: Vec<&str> = e.errors.iter().map(|e| e.field.as_str()).collect();
+        fields.sort();
+        assert_eq!(fields, ["adjustable[0]", "adjustible", "base.FQ", "name"]);
+        let e = read(json!({"name": "p", "adjustable": [
+            {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 1},
+            {"dimension": "DG", "min_mm": 400, "max_mm": 300, "step_mm": 1}]}))
+        .unwrap_err();
+        assert_eq!(e.errors.len(), 1);
+        assert_eq!(e.errors[0].field, "adjustable[1]");
+        assert_eq!(e.errors[0].code, "profile");
+        assert_eq!(e.errors[0].extra["dimension"], "DG");
+    }
+}

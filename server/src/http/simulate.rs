@@ -1,0 +1,273 @@
+//! `POST /api/v1/simulate`: the linkage over a crank turn, exactly what `exofit simulate
+//! --format json` prints for the same settings (the kinematics crate's `Sweep`).
+//!
+//! Also the reading of a geometry given as dimension name → mm ([`read_geometry`], which
+//! device profiles use for their `base`) and the turning of a kinematics error into a
+//! [`FieldError`] that keeps its `code` and fields ([`kinematics_error`]).
+
+use axum::extract::State;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use kinematics::mechanism::{
+    Dimension, Geometry, GeometryError, MAX_SWEEP_SAMPLES, Side, SweepError,
+};
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use super::AppState;
+use super::body::{Fields, JsonObject, Patch};
+use super::problem::{FieldError, Problem};
+
+const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side"];
+
+/// A simulation: which linkage, how finely, how fast, which leg. Every field may be left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimulateRequest {
+    /// The linkage, dimension name (AB, BC, BD, EC, DG, DI, FG, FH, HI, HM, Ax, Ay, Ex, Ey) →
+    /// mm. A dimension left out keeps the reference design's value, so `{}` is the reference
+    /// design and `{"FG": 100}` is what `exofit simulate --set FG=100` sweeps; all fourteen
+    /// give a whole geometry.
+    pub geometry: Geometry,
+    /// Equally spaced crank angles over the turn, sample k at 360 k / N degrees; 2 to 36000.
+    #[schema(minimum = 2, maximum = 36000, default = 360)]
+    pub samples: usize,
+    /// Crank speed, rad/s; negative is clockwise, the walking direction.
+    #[schema(default = -2.0)]
+    pub crank_speed: f64,
+    /// Which leg: the right crank is half a turn from the left.
+    pub side: Side,
+}
+
+impl Default for SimulateRequest {
+    /// `exofit simulate`'s defaults.
+    fn default() -> SimulateRequest {
+        SimulateRequest {
+            geometry: Geometry::reference(),
+            samples: 360,
+            crank_speed: -2.0,
+            side: Side::Left,
+        }
+    }
+}
+
+pub async fn simulate(
+    State(state): State<AppState>,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let request = read_request(body)?;
+    // A 36000-sample sweep takes a noticeable time and its JSON is tens of MB: both happen
+    // off the async runtime, one per analysis slot like recording analyses.
+    let slot = state
+        .analysis_slots
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(Problem::internal)?;
+    let answer = tokio::task::spawn_blocking(move || {
+        let _slot = slot;
+        request
+            .geometry
+            .sweep(request.side, request.samples, request.crank_speed)
+            .map(|sweep| serde_json::to_vec(&sweep))
+    })
+    .await
+    .map_err(Problem::internal)?;
+    let json = answer.map_err(sweep_refused)?.map_err(Problem::internal)?;
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        json,
+    )
+        .into_response())
+}
+
+/// The body's fields, each checked for its type; the ranges are the sweep's own (checked by
+/// the kinematics crate when it runs).
+fn read_request(mut body: Map<String, Value>) -> Result<SimulateRequest, Problem> {
+    let mut request = SimulateRequest::default();
+    let geometry = body.remove("geometry");
+    let mut f = Fields::new(body, FIELDS);
+    match f.integer("samples") {
+        Patch::Set(n) => match usize::try_from(n) {
+            Ok(n) => request.samples = n,
+            Err(_) => f.error(
+                "samples",
+                "wrong_type",
+                format!("expected a whole number of crank angles from 2 to {MAX_SWEEP_SAMPLES}"),
+            ),
+        },
+        Patch::Null | Patch::Absent => {}
+    }
+    if let Patch::Set(speed) = f.number("crank_speed") {
+        request.crank_speed = speed;
+    }
+    match f.text("side", 10, false) {
+        Patch::Set(side) => match side.as_str() {
+            "left" => request.side = Side::Left,
+            "right" => request.side = Side::Right,
+            _ => f.error("side", "invalid", "expected left or right"),
+        },
+        Patch::Null | Patch::Absent => {}
+    }
+    let mut errors = f.finish().err().map(|p| p.errors).unwrap_or_default();
+    match read_geometry("geometry", geometry) {
+        Ok(g) => request.geometry = g,
+        Err(mut e) => errors.append(&mut e),
+    }
+    if errors.is_empty() {
+        Ok(request)
+    } else {
+        Err(Problem::validation(errors))
+    }
+}
+
+/// A 422 for a sweep the kinematics crate refused, naming the request field it is about.
+fn sweep_refused(error: SweepError) -> Problem {
+    let field = match &error {
+        SweepError::TooFewSamples { .. } | SweepError::TooManySamples { .. } => "samples",
+        SweepError::CrankSpeedOutOfRange { .. } | SweepError::CrankAtRest => "crank_speed",
+        SweepError::Assembly(_) => "geometry",
+    };
+    Problem::validation(vec![kinematics_error(field, error.to_string(), &error)])
+}
+
+/// A geometry given as an object of dimension name → mm over the reference design (`None` or
+/// `null`: the reference design), validated by the kinematics crate. Errors name
+/// `FIELD.DIMENSION` when they are about one dimension, else `FIELD`.
+pub(super) fn read_geometry(
+    field: &str,
+    value: Option<Value>,
+) -> Result<Geometry, Vec<FieldError>> {
+    let map = match value {
+        None | Some(Value::Null) => return Ok(Geometry::reference()),
+        Some(Value::Object(map)) => map,
+        Some(_) => {
+            return Err(vec![FieldError::new(
+                field,
+                "wrong_type",
+                "expected an object of dimension name to mm, such as {\"FG\": 100}",
+            )]);
+        }
+    };
+    let mut errors = Vec::new();
+    let mut changes = Vec::new();
+    for (name, value) in map {
+        let at = format!("{field}.{name}");
+        // Names as they are written everywhere else in JSON: exactly (`FG`, `Ax`).
+        let Some(dimension) = Dimension::ALL.into_iter().find(|d| d.name() == name) else {
+            let e = GeometryError::UnknownDimension { name: name.clone() };
+            let mut message = e.to_string();
+            if let Ok(d) = name.parse::<Dimension>() {
+                message = format!("{message} (did you mean {d}?)");
+            }
+            errors.push(kinematics_error(&at, message, &e));
+            continue;
+        };
+        match value.as_f64() {
+            // JSON numbers are finite (serde_json refuses those that overflow).
+            Some(mm) => changes.push((dimension, mm)),
+            _ => errors.push(FieldError::new(at, "wrong_type", "expected a number (mm)")),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Geometry::reference().with_values(changes).map_err(|e| {
+        let at = match dimension_of(&e) {
+            Some(d) => format!("{field}.{d}"),
+            None => field.to_string(),
+        };
+        vec![kinematics_error(&at, e.to_string(), &e)]
+    })
+}
+
+fn dimension_of(e: &GeometryError) -> Option<Dimension> {
+    match e {
+        GeometryError::NotFinite { dimension, .. }
+        | GeometryError::NotPositive { dimension, .. }
+        | GeometryError::TooLarge { dimension, .. }
+        | GeometryError::AttachmentBeyondLink { dimension, .. } => Some(*dimension),
+        GeometryError::CouplerTooShort { .. } => Some(Dimension::BD),
+        GeometryError::UnknownDimension { .. } => None,
+    }
+}
+
+/// An entry of `errors` for a kinematics error: its `code`, its `message` when it has one
+/// (else `message`, its whole sentence) and machine-readable fields (the dimension, the crank
+/// ranges where a dyad fails...) as the crate serialises them, under the request field
+/// `field`.
+pub(super) fn kinematics_error(field: &str, message: String, error: &impl Serialize) -> FieldError {
+    let mut entry = FieldError::new(field, "invalid", message);
+    if let Ok(Value::Object(fields)) = serde_json::to_value(error) {
+        for (key, value) in fields {
+            match (key.as_str(), value) {
+                ("code", Value::String(code)) => entry.code = code,
+                // The error's own sentence, without the field it names (the entry names it).
+                ("message", Value::String(message)) => entry.message = message,
+                ("field", _) => {}
+                (_, value) => {
+                    entry.extra.insert(key, value);
+                }
+            }
+        }
+    }
+    entry
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn read(body: Value) -> Result<SimulateRequest, Problem> {
+        match body {
+            Value::Object(map) => read_request(map),
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn an_empty_body_is_the_command_lines_defaults() {
+        assert_eq!(read(json!({})).unwrap(), SimulateRequest::default());
+    }
+
+    #[test]
+    fn geometry_overrides_the_reference_and_errors_name_the_dimension() {
+        let r = read(json!({"geometry": {"FG": 100, "HI": 160.5}})).unwrap();
+        let expected = Geometry::reference()
+            .with_values([(Dimension::FG, 100.0), (Dimension::HI, 160.5)])
+            .unwrap();
+        assert_eq!(r.geometry, expected);
+        let e = read(json!({"geometry": {"fg": 100, "FQ": 1, "AB": "x"}})).unwrap_err();
+        let fields: Vec<(&str, &str)> = e
+            .errors
+            .iter()
+            .map(|e| (e.field.as_str(), e.code.as_str()))
+            .collect();
+        assert_eq!(
+            fields,
+            [
+                ("geometry.AB", "wrong_type"),
+                ("geometry.FQ", "unknown_dimension"),
+                ("geometry.fg", "unknown_dimension"),
+            ]
+        );
+        assert!(e.errors[2].message.contains("did you mean FG"), "{e:?}");
+        let e = read(json!({"geometry": {"FG": 500}})).unwrap_err();
+        assert_eq!(e.errors[0].field, "geometry.FG");
+        assert_eq!(e.errors[0].code, "attachment_beyond_link");
+        assert_eq!(e.errors[0].extra["of"], "FH");
+    }
+
+    #[test]
+    fn types_are_checked_field_by_field() {
+        let e = read(json!({"samples": -3, "crank_speed": "fast", "side": "both", "x": 1}))
+            .unwrap_err();
+        let mut fields: Vec<&str> = e.errors.iter().map(|e| e.field.as_str()).collect();
+        fields.sort();
+        assert_eq!(fields, ["crank_speed", "samples", "side", "x"]);
+    }
+}
