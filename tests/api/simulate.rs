@@ -213,3 +213,18 @@ async fn bodies_too_large_not_json_or_malformed_and_other_methods_are_refused() 
     assert_eq!(response.headers()["allow"], "POST");
     problem(response, 405, "method-not-allowed").await;
 }
+
+#[tokio::test]
+async fn the_largest_sweep_is_answered_whole() {
+    let app = spawn_app().await;
+    let response = app
+        .post_json(SIMULATE, &json!({"samples": 36_000, "side": "right"}))
+        .await;
+    assert_eq!(response.status(), 200);
+    let sweep: Value = response.json().await.unwrap();
+    let samples = sweep["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 36_000);
+    // Sample k is at 360 k / N degrees: 0.01 degree apart.
+    assert_eq!(samples[1].get("crank_deg"), Some(&json!(0.01)));
+    assert_eq!(samples[35_999]["crank_deg"], 359.99);
+}
