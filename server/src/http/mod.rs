@@ -1,8 +1,9 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`), each handler parsing
-//! its input, calling one [`Store`] method and answering; shared pieces:
+//! it). One file per resource (`patients`, `sessions`, `recordings`, `profiles`), each handler
+//! parsing its input, calling one [`Store`] method and answering (`simulate` runs the linkage
+//! and stores nothing); shared pieces:
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
@@ -24,10 +25,12 @@ mod measurements;
 pub mod openapi;
 mod patients;
 pub mod problem;
+mod profiles;
 mod query;
 mod recordings;
 mod respond;
 mod sessions;
+mod simulate;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -36,6 +39,7 @@ use std::time::Duration;
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request};
+use axum::routing::get;
 use tokio::sync::Semaphore;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -100,7 +104,16 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
                 .layer(DefaultBodyLimit::max(RECORDING_LIMIT)),
         )
         .routes(routes!(recordings::show, recordings::delete))
-        .routes(routes!(recordings::file));
+        .routes(routes!(recordings::file))
+        // Not yet annotated for the document (next commit).
+        .route("/profiles", get(profiles::list_all).post(profiles::create))
+        .route(
+            "/profiles/{profile_id}",
+            get(profiles::show)
+                .patch(profiles::update)
+                .delete(profiles::delete),
+        )
+        .route("/simulate", axum::routing::post(simulate::simulate));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))
