@@ -1,5 +1,6 @@
-//! `exofit serve --demo`: an empty database gets an example patient, a session and the
-//! Winter (2009) recording kept in `tests/fixtures/`, so a newcomer sees real data at once.
+//! `exofit serve --demo`: an empty database gets an example patient, a session, the Winter
+//! (2009) recording kept in `tests/fixtures/` and its fit (the right leg, the default
+//! profile), so a newcomer sees real data at once.
 //! The data goes in through the API itself (requests to the router, in process), so it is
 //! validated and analysed exactly as a clinic's would be. A database that already has
 //! patients is left alone.
@@ -51,7 +52,7 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
         }))),
     )
     .await?;
-    call(
+    let recording = call(
         router,
         "POST",
         &format!(
@@ -59,6 +60,15 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
             id(&session)?
         ),
         Some(("application/octet-stream", Body::from(WINTER_CSV))),
+    )
+    .await?;
+    // The right leg (the one recorded) with the built-in profile; the thigh and shank come
+    // from the patient.
+    call(
+        router,
+        "POST",
+        &format!("/api/v1/recordings/{}/fits", id(&recording)?),
+        Some(json_body(&json!({"side": "right", "profile_id": "default"}))),
     )
     .await?;
     Ok(true)

@@ -1,13 +1,16 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`), each handler parsing
+//! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`), each handler parsing
 //! its input, calling one [`Store`] method and answering; shared pieces:
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
 //!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
 //! - `clinic`: the clinic a request acts for (where authentication will plug in);
+//! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core);
+//! - `exports`: a fit's curves as CSV and OpenSim `.mot`;
+//! - `profiles`: device profiles, as a fit's `profile_id` names them;
 //! - `health`: `/healthz`, `/readyz`.
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
@@ -16,10 +19,14 @@
 
 mod body;
 mod clinic;
+mod exports;
+pub mod fit_pool;
+mod fits;
 mod health;
 mod measurements;
 mod patients;
 pub mod problem;
+mod profiles;
 mod query;
 mod recordings;
 mod respond;
@@ -58,6 +65,10 @@ pub struct AppConfig {
     pub web_dir: PathBuf,
     /// Every request's time limit (503 beyond).
     pub request_timeout: Duration,
+    /// Fits that run at once (CPU work: one per core by default).
+    pub fit_workers: usize,
+    /// Fits that may wait for a worker; more answer 503 with `Retry-After`.
+    pub fit_queue: usize,
 }
 
 impl Default for AppConfig {
@@ -65,8 +76,14 @@ impl Default for AppConfig {
         AppConfig {
             web_dir: PathBuf::from("web"),
             request_timeout: Duration::from_secs(60),
+            fit_workers: cores(),
+            fit_queue: 4 * cores(),
         }
     }
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(2, |n| n.get())
 }
 
 /// What every handler can reach.
@@ -76,6 +93,10 @@ pub struct AppState {
     /// One permit per core: imports and analyses (CPU work, off the async runtime) wait for
     /// one, so a burst of uploads queues instead of running hundreds of threads at once.
     pub analysis_slots: Arc<Semaphore>,
+    /// Where fits run: at most `fit_workers` at a time, `fit_queue` waiting.
+    pub fit_pool: fit_pool::FitPool,
+    /// The longest time limit a fit may ask for: the request's own.
+    pub max_fit_time: Duration,
 }
 
 /// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, and the page at `/`.
@@ -107,7 +128,14 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
             "/recordings/{recording_id}",
             get(recordings::show).delete(recordings::delete),
         )
-        .route("/recordings/{recording_id}/file", get(recordings::file));
+        .route("/recordings/{recording_id}/file", get(recordings::file))
+        .route(
+            "/recordings/{recording_id}/fits",
+            get(fits::list_all).post(fits::create),
+        )
+        .route("/fits/{fit_id}", get(fits::show).delete(fits::delete))
+        .route("/fits/{fit_id}/curves.csv", get(exports::curves_csv))
+        .route("/fits/{fit_id}/curves.mot", get(exports::curves_mot));
     Router::new()
         .nest("/api/v1", api)
         .route("/healthz", get(health::healthz))
@@ -115,9 +143,9 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store,
-            analysis_slots: Arc::new(Semaphore::new(
-                std::thread::available_parallelism().map_or(2, |n| n.get()),
-            )),
+            analysis_slots: Arc::new(Semaphore::new(cores())),
+            fit_pool: fit_pool::FitPool::new(config.fit_workers, config.fit_queue),
+            max_fit_time: config.request_timeout,
         })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.

@@ -37,6 +37,9 @@ pub enum Kind {
     Validation,
     /// 422: the recording cannot be imported or analysed; `errors` names the place.
     RecordingRejected,
+    /// 422: the fit cannot be done (no feasible setting, the side not recorded...);
+    /// `errors[0]` carries the fit error's `code` and fields.
+    FitRejected,
     /// 500: a fault of the service (logged with the request id).
     Internal,
     /// 503: not ready, overloaded, or the request took longer than its time limit.
@@ -56,6 +59,7 @@ impl Kind {
             Kind::UnsupportedMediaType => "unsupported-media-type",
             Kind::Validation => "validation",
             Kind::RecordingRejected => "recording-rejected",
+            Kind::FitRejected => "fit-rejected",
             Kind::Internal => "internal",
             Kind::Unavailable => "unavailable",
         }
@@ -71,7 +75,9 @@ impl Kind {
             Kind::PreconditionFailed => StatusCode::PRECONDITION_FAILED,
             Kind::PayloadTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
             Kind::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            Kind::Validation | Kind::RecordingRejected => StatusCode::UNPROCESSABLE_ENTITY,
+            Kind::Validation | Kind::RecordingRejected | Kind::FitRejected => {
+                StatusCode::UNPROCESSABLE_ENTITY
+            }
             Kind::Internal => StatusCode::INTERNAL_SERVER_ERROR,
             Kind::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
         }
@@ -89,6 +95,7 @@ impl Kind {
             Kind::UnsupportedMediaType => "Unsupported content type",
             Kind::Validation => "Invalid fields",
             Kind::RecordingRejected => "The recording cannot be used",
+            Kind::FitRejected => "The device cannot be fitted",
             Kind::Internal => "Internal error",
             Kind::Unavailable => "Service unavailable",
         }

@@ -1,7 +1,7 @@
 //! # Storage: SQLite through sqlx
 //!
 //! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`) and see domain rows and [`StoreError`], never a
+//! `patients`, `sessions`, `recordings`, `fits`) and see domain rows and [`StoreError`], never a
 //! connection, so a PostgreSQL store can be added later behind the same methods.
 //!
 //! - Two pools on one file: readers (read-only connections, as many as there are cores) and
@@ -15,6 +15,7 @@
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+mod fits;
 mod patients;
 mod recordings;
 mod sessions;
@@ -28,6 +29,7 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use fits::{Fit, FitMeta, NewFit};
 pub use patients::{Patient, PatientData};
 pub use recordings::{NewRecording, Recording, RecordingFile, RecordingMeta, Upload};
 pub use sessions::{Session, SessionData};

@@ -1,0 +1,181 @@
+//! `GET /api/v1/fits/{fit_id}/curves.csv` and `/curves.mot`: a stored fit's target (the
+//! recorded mean cycle) and predicted (what the device imposes) hip and knee flexion, one
+//! row per percent of the gait cycle (0..100, 101 rows), four columns per fitted leg, in
+//! degrees. Each leg's percent is of its own cycle, from its own heel strike, as in the
+//! fit's result.
+//!
+//! - [`csv`]: a header row `percent_gait_cycle,hip_flexion_right_recorded_deg,...`, then the
+//!   numbers exactly as the stored result has them (shortest text that reads back as the same
+//!   number).
+//! - [`mot`]: an OpenSim motion file that OpenSim's own readers (`Storage`,
+//!   `TimeSeriesTable`) accept: the header (`name`, `version=1`, `nRows`, `nColumns`,
+//!   `inDegrees=yes`, `endheader`), then tab-separated columns whose first is `time`, the
+//!   time within the cycle in seconds (percent times the fit's cycle time), and
+//!   `percent_gait_cycle` among the others. `tests/contract/check_mot.py` checks it with
+//!   OpenSim.
+
+use axum::extract::{Path, State};
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use kinematics::fit::{RecordingFit, SideFit};
+use kinematics::mechanism::CYCLE_POINTS;
+
+use super::AppState;
+use super::clinic::Clinic;
+use super::problem::Problem;
+use super::respond::{etag, found};
+
+/// The curves' columns and rows, without the time: shared by both writers.
+struct Table {
+    /// `percent_gait_cycle` first.
+    labels: Vec<String>,
+    /// `CYCLE_POINTS` rows, each `labels.len()` numbers.
+    rows: Vec<Vec<f64>>,
+}
+
+/// `None` when a curve is not 101 points (a fit's always are: never written with a gap).
+fn table(fit: &RecordingFit) -> Option<Table> {
+    let mut labels = vec!["percent_gait_cycle".to_string()];
+    let mut columns: Vec<&[f64]> = Vec::new();
+    for leg in &fit.fit.legs {
+        for (label, values) in leg_columns(leg) {
+            labels.push(label);
+            columns.push(values);
+        }
+    }
+    if columns.iter().any(|c| c.len() != CYCLE_POINTS) {
+        return None;
+    }
+    let rows = (0..CYCLE_POINTS)
+        .map(|j| {
+            std::iter::once(j as f64)
+                .chain(columns.iter().map(|c| c[j]))
+                .collect()
+        })
+        .collect();
+    Some(Table { labels, rows })
+}
+
+fn leg_columns(leg: &SideFit) -> [(String, &[f64]); 4] {
+    let side = leg.side;
+    [
+        (
+            format!("hip_flexion_{side}_recorded_deg"),
+            &leg.target_cycle.hip_flexion_deg,
+        ),
+        (
+            format!("hip_flexion_{side}_device_deg"),
+            &leg.predicted_cycle.hip_flexion_deg,
+        ),
+        (
+            format!("knee_flexion_{side}_recorded_deg"),
+            &leg.target_cycle.knee_flexion_deg,
+        ),
+        (
+            format!("knee_flexion_{side}_device_deg"),
+            &leg.predicted_cycle.knee_flexion_deg,
+        ),
+    ]
+}
+
+/// The curves as CSV (comma-separated, a header row, `\n` line ends).
+pub fn csv(fit: &RecordingFit) -> Option<String> {
+    let t = table(fit)?;
+    let mut out = t.labels.join(",");
+    out.push('\n');
+    for row in &t.rows {
+        let cells: Vec<String> = row.iter().map(|v| v.to_string()).collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    Some(out)
+}
+
+/// The curves as an OpenSim `.mot` named `name`, `time` in seconds within the cycle.
+pub fn mot(fit: &RecordingFit, name: &str) -> Option<String> {
+    let t = table(fit)?;
+    let cycle_s = fit.fit.cycle_time_s;
+    let mut out = format!(
+        "{name}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=yes\nendheader\ntime\t{}\n",
+        t.rows.len(),
+        t.labels.len() + 1,
+        t.labels.join("\t")
+    );
+    for row in &t.rows {
+        let time = row[0] / 100.0 * cycle_s;
+        let cells: Vec<String> = std::iter::once(time)
+            .chain(row.iter().copied())
+            .map(|v| v.to_string())
+            .collect();
+        out.push_str(&cells.join("\t"));
+        out.push('\n');
+    }
+    Some(out)
+}
+
+pub async fn curves_csv(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let (fit, version) = stored(&state, &clinic, &id).await?;
+    answer(
+        "text/csv; charset=utf-8",
+        &format!("fit-{id}-curves.csv"),
+        version,
+        csv(&fit).ok_or_else(not_101)?,
+    )
+}
+
+pub async fn curves_mot(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let (fit, version) = stored(&state, &clinic, &id).await?;
+    answer(
+        "text/plain; charset=utf-8",
+        &format!("fit-{id}-curves.mot"),
+        version,
+        mot(
+            &fit,
+            &format!("exofit fit {id}: hip and knee flexion, recorded and device"),
+        )
+        .ok_or_else(not_101)?,
+    )
+}
+
+fn not_101() -> Problem {
+    Problem::internal("a stored fit has a curve that is not 101 points")
+}
+
+/// The stored fit's result, read back, and its version.
+async fn stored(
+    state: &AppState,
+    clinic: &crate::store::ClinicId,
+    id: &str,
+) -> Result<(RecordingFit, i64), Problem> {
+    let fit = found(state.store.fit(clinic, id).await?, "fit")?;
+    let result = serde_json::from_str(&fit.result).map_err(Problem::internal)?;
+    Ok((result, fit.meta.version))
+}
+
+fn answer(
+    content_type: &'static str,
+    file_name: &str,
+    version: i64,
+    body: String,
+) -> Result<Response, Problem> {
+    // The id is a UUID (the lookup found it), so the name is plain ASCII.
+    let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{file_name}\""))
+        .map_err(Problem::internal)?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, HeaderValue::from_static(content_type)),
+            (header::CONTENT_DISPOSITION, disposition),
+            (header::ETAG, etag(version)),
+        ],
+        body,
+    )
+        .into_response())
+}
