@@ -58,7 +58,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             ..AppConfig::default()
         };
         if args.demo && crate::demo::fill_if_empty(&app(store.clone(), &config)).await? {
-            tracing::info!("demo data added: patient DEMO-001, a session, the Winter recording and its fit");
+            tracing::info!("demo data added: patient DEMO-001, a session, the Winter recording");
         }
         let listener = TcpListener::bind(args.bind)
             .await
