@@ -3,6 +3,8 @@
 
 mod binary;
 mod errors;
+mod exports;
+mod fits;
 mod health;
 mod patients;
 mod recordings;
