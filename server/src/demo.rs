@@ -68,7 +68,9 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
         router,
         "POST",
         &format!("/api/v1/recordings/{}/fits", id(&recording)?),
-        Some(json_body(&json!({"side": "right", "profile_id": "default"}))),
+        Some(json_body(
+            &json!({"side": "right", "profile_id": "default"}),
+        )),
     )
     .await?;
     Ok(true)

@@ -48,7 +48,10 @@ fn parse(text: &str, separator: char) -> (Vec<String>, Vec<Vec<f64>>) {
     let rows = lines
         .map(|line| {
             line.split(separator)
-                .map(|cell| cell.parse::<f64>().unwrap_or_else(|e| panic!("{cell:?}: {e}")))
+                .map(|cell| {
+                    cell.parse::<f64>()
+                        .unwrap_or_else(|e| panic!("{cell:?}: {e}"))
+                })
                 .collect()
         })
         .collect();
@@ -68,10 +71,14 @@ async fn check_exports(app: &TestApp, at: &str, result: &Value) {
 
     let response = app.get(&format!("{at}/curves.csv")).await;
     assert_eq!(response.status(), 200);
-    assert_eq!(response.headers()["content-type"], "text/csv; charset=utf-8");
+    assert_eq!(
+        response.headers()["content-type"],
+        "text/csv; charset=utf-8"
+    );
     let disposition = response.headers()["content-disposition"].to_str().unwrap();
     assert!(
-        disposition.starts_with("attachment; filename=\"fit-") && disposition.ends_with("-curves.csv\""),
+        disposition.starts_with("attachment; filename=\"fit-")
+            && disposition.ends_with("-curves.csv\""),
         "{disposition}"
     );
     let (header, rows) = parse(&response.text().await.unwrap(), ',');
@@ -110,7 +117,10 @@ async fn check_exports(app: &TestApp, at: &str, result: &Value) {
     let cycle_s = result["fit"]["cycle_time_s"].as_f64().unwrap();
     let time = column(&header, &rows, "time");
     for (j, t) in time.iter().enumerate() {
-        assert!((t - j as f64 / 100.0 * cycle_s).abs() < 1e-12, "row {j}: {t}");
+        assert!(
+            (t - j as f64 / 100.0 * cycle_s).abs() < 1e-12,
+            "row {j}: {t}"
+        );
     }
     assert_eq!(time[100], cycle_s);
 }

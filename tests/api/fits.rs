@@ -145,8 +145,14 @@ async fn a_one_leg_fit_is_what_the_command_line_prints_with_the_measurements_it_
         ]
         .concat(),
     );
-    assert_eq!(without_timing(created["result"].clone()), without_timing(cli));
-    assert_eq!(created["recording_id"], recording.rsplit('/').next().unwrap());
+    assert_eq!(
+        without_timing(created["result"].clone()),
+        without_timing(cli)
+    );
+    assert_eq!(
+        created["recording_id"],
+        recording.rsplit('/').next().unwrap()
+    );
     let request = &created["request"];
     assert_eq!(request["given"], json!({"side": "right"}));
     assert_eq!(
@@ -279,7 +285,12 @@ async fn fits_are_listed_by_cursor_and_deleted_softly() {
 
     // Delete: a stale If-Match is 412, the current one 204, then 410 everywhere.
     let tag = etag(&app.get(&first).await);
-    problem(app.delete(&first, Some("\"999\"")).await, 412, "precondition-failed").await;
+    problem(
+        app.delete(&first, Some("\"999\"")).await,
+        412,
+        "precondition-failed",
+    )
+    .await;
     assert_eq!(app.delete(&first, Some(&tag)).await.status(), 204);
     problem(app.get(&first).await, 410, "gone").await;
     problem(app.get(&format!("{first}/curves.csv")).await, 410, "gone").await;
@@ -304,7 +315,8 @@ async fn fits_are_listed_by_cursor_and_deleted_softly() {
     problem(app.get(&second).await, 410, "gone").await;
     problem(app.get(&format!("{recording}/fits")).await, 410, "gone").await;
     problem(
-        app.post_json(&format!("{recording}/fits"), &json!({})).await,
+        app.post_json(&format!("{recording}/fits"), &json!({}))
+            .await,
         410,
         "gone",
     )
@@ -337,11 +349,26 @@ async fn unknown_ids_are_404() {
     let app = spawn_app().await;
     let nobody = "/api/v1/fits/00000000-0000-4000-8000-00000000abcd";
     problem(app.get(nobody).await, 404, "not-found").await;
-    problem(app.get(&format!("{nobody}/curves.csv")).await, 404, "not-found").await;
-    problem(app.get(&format!("{nobody}/curves.mot")).await, 404, "not-found").await;
+    problem(
+        app.get(&format!("{nobody}/curves.csv")).await,
+        404,
+        "not-found",
+    )
+    .await;
+    problem(
+        app.get(&format!("{nobody}/curves.mot")).await,
+        404,
+        "not-found",
+    )
+    .await;
     problem(app.delete(nobody, None).await, 404, "not-found").await;
     let no_recording = "/api/v1/recordings/00000000-0000-4000-8000-00000000abcd/fits";
-    problem(app.post_json(no_recording, &json!({})).await, 404, "not-found").await;
+    problem(
+        app.post_json(no_recording, &json!({})).await,
+        404,
+        "not-found",
+    )
+    .await;
     problem(app.get(no_recording).await, 404, "not-found").await;
     let recording = winter_recording(&app, "W1").await;
     let body = problem(
@@ -354,7 +381,10 @@ async fn unknown_ids_are_404() {
         "not-found",
     )
     .await;
-    assert!(body["detail"].as_str().unwrap().contains("profile"), "{body}");
+    assert!(
+        body["detail"].as_str().unwrap().contains("profile"),
+        "{body}"
+    );
 }
 
 /// The recording's fit list is empty: a refused fit stores nothing.
@@ -388,7 +418,14 @@ async fn bad_bodies_are_422_naming_each_field_like_the_command_line() {
     fields.sort();
     assert_eq!(
         fields,
-        ["height_m", "min_transmision_deg", "profile", "seed", "side", "time_limit_s"]
+        [
+            "height_m",
+            "min_transmision_deg",
+            "profile",
+            "seed",
+            "side",
+            "time_limit_s"
+        ]
     );
     let height = body["errors"]
         .as_array()
@@ -397,7 +434,10 @@ async fn bad_bodies_are_422_naming_each_field_like_the_command_line() {
         .find(|e| e["field"] == "height_m")
         .unwrap();
     assert!(
-        height["message"].as_str().unwrap().contains("looks like centimetres"),
+        height["message"]
+            .as_str()
+            .unwrap()
+            .contains("looks like centimetres"),
         "{height}"
     );
     // Both a profile id and an inline profile.
@@ -411,8 +451,11 @@ async fn bad_bodies_are_422_naming_each_field_like_the_command_line() {
     assert_eq!(error_fields(&body), ["profile_id"]);
     // A profile that is not one: serde's message, under `profile`.
     let body = problem(
-        app.post_json(&fits, &json!({"profile": {"adjustable": [{"dimension": "ZZ"}]}}))
-            .await,
+        app.post_json(
+            &fits,
+            &json!({"profile": {"adjustable": [{"dimension": "ZZ"}]}}),
+        )
+        .await,
         422,
         "validation",
     )
@@ -475,7 +518,10 @@ async fn a_fit_that_cannot_be_done_is_422_with_the_fit_error_and_stores_nothing(
     assert_eq!(error_fields(&body), ["thigh_mm"]);
     assert_eq!(body["errors"][0]["code"], "measurement");
     assert!(
-        body["errors"][0]["message"].as_str().unwrap().contains("session"),
+        body["errors"][0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("session"),
         "{body}"
     );
     assert_no_fit(&app, &bare).await;
@@ -493,7 +539,8 @@ async fn a_fit_that_cannot_be_done_is_422_with_the_fit_error_and_stores_nothing(
     assert_eq!(body["errors"][0]["code"], "target");
     // No setting keeps 89 degrees of transmission.
     let body = problem(
-        app.post_json(&fits, &json!({"min_transmission_deg": 89})).await,
+        app.post_json(&fits, &json!({"min_transmission_deg": 89}))
+            .await,
         422,
         "fit-rejected",
     )
@@ -538,12 +585,18 @@ async fn a_full_fit_queue_is_503_with_retry_after_and_reads_answer_while_a_fit_r
     let recording = winter_recording(&app, "W1").await;
     let meta: Value = app.get(&recording).await.json().await.unwrap();
     let session: Value = app
-        .get(&format!("/api/v1/sessions/{}", meta["session_id"].as_str().unwrap()))
+        .get(&format!(
+            "/api/v1/sessions/{}",
+            meta["session_id"].as_str().unwrap()
+        ))
         .await
         .json()
         .await
         .unwrap();
-    let patient = format!("/api/v1/patients/{}", session["patient_id"].as_str().unwrap());
+    let patient = format!(
+        "/api/v1/patients/{}",
+        session["patient_id"].as_str().unwrap()
+    );
     let fits = format!("{recording}/fits");
 
     // The slow fit takes the one worker (retrying if a probe below held it at that moment).
@@ -593,7 +646,12 @@ async fn a_stored_fit_reads_back_after_a_restart() {
     let app = spawn_app().await;
     let recording = winter_recording(&app, "W1").await;
     let (at, created) = fit(&app, &recording, json!({"side": "right"})).await;
-    let csv = app.get(&format!("{at}/curves.csv")).await.text().await.unwrap();
+    let csv = app
+        .get(&format!("{at}/curves.csv"))
+        .await
+        .text()
+        .await
+        .unwrap();
     let dir = app.stop().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
     let shown: Value = app.get(&at).await.json().await.unwrap();
@@ -603,7 +661,11 @@ async fn a_stored_fit_reads_back_after_a_restart() {
         serde_json::from_value(shown["result"].clone()).unwrap();
     assert_eq!(serde_json::to_value(&back).unwrap(), shown["result"]);
     assert_eq!(
-        app.get(&format!("{at}/curves.csv")).await.text().await.unwrap(),
+        app.get(&format!("{at}/curves.csv"))
+            .await
+            .text()
+            .await
+            .unwrap(),
         csv
     );
 }
@@ -645,7 +707,10 @@ async fn the_demo_data_includes_a_fit_of_the_winter_recording() {
     assert_eq!(items[0]["request"]["profile_id"], "default");
     assert_eq!(items[0]["request"]["resolved"]["side"], "right");
     let shown: Value = app
-        .get(&format!("/api/v1/fits/{}", items[0]["id"].as_str().unwrap()))
+        .get(&format!(
+            "/api/v1/fits/{}",
+            items[0]["id"].as_str().unwrap()
+        ))
         .await
         .json()
         .await

@@ -311,7 +311,10 @@ pub async fn show(
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     let fit = found(state.store.fit(&clinic, &id).await?, "fit")?;
-    Ok(entity(fit.meta.version, view(&fit.meta, Some(&fit.result))?))
+    Ok(entity(
+        fit.meta.version,
+        view(&fit.meta, Some(&fit.result))?,
+    ))
 }
 
 pub async fn delete(
@@ -355,9 +358,7 @@ fn pool_problem(e: PoolError) -> Problem {
     match e {
         PoolError::Full => Problem::new(
             Kind::Unavailable,
-            format!(
-                "every fit worker is busy and the queue is full: retry in {RETRY_AFTER_S} s"
-            ),
+            format!("every fit worker is busy and the queue is full: retry in {RETRY_AFTER_S} s"),
         )
         .with_header(header::RETRY_AFTER, HeaderValue::from_static(RETRY_AFTER_S)),
         PoolError::Failed(message) => Problem::internal(message),
@@ -380,7 +381,10 @@ fn parse(mut body: Map<String, Value>, max_time: Duration) -> Result<FitBody, Pr
             _ => f.error(
                 "side",
                 "invalid",
-                format!("{} is not a side: left, right, both or auto", excerpt(&side)),
+                format!(
+                    "{} is not a side: left, right, both or auto",
+                    excerpt(&side)
+                ),
             ),
         }
     }
@@ -469,13 +473,13 @@ fn resolve_measurements(
     session: &SessionData,
     patient: &PatientData,
 ) -> (BodyMeasurements, MeasurementSources) {
-    let pick = |request: Option<f64>, session: Option<f64>, patient: Option<f64>| {
-        match (request, session, patient) {
-            (Some(v), _, _) => (Some(v), Some(MeasurementSource::Request)),
-            (None, Some(v), _) => (Some(v), Some(MeasurementSource::Session)),
-            (None, None, Some(v)) => (Some(v), Some(MeasurementSource::Patient)),
-            (None, None, None) => (None, None),
-        }
+    let pick = |request: Option<f64>, session: Option<f64>, patient: Option<f64>| match (
+        request, session, patient,
+    ) {
+        (Some(v), _, _) => (Some(v), Some(MeasurementSource::Request)),
+        (None, Some(v), _) => (Some(v), Some(MeasurementSource::Session)),
+        (None, None, Some(v)) => (Some(v), Some(MeasurementSource::Patient)),
+        (None, None, None) => (None, None),
     };
     let height = pick(given.height_m, session.height_m, patient.height_m);
     let mass = pick(given.mass_kg, session.mass_kg, patient.mass_kg);
@@ -525,7 +529,9 @@ pub fn fit_problem(e: &FitError) -> Problem {
         _ => e.to_string(),
     };
     let message = match e {
-        FitError::Measurement { field, .. } if field == "thigh_mm" && message.contains("required") => {
+        FitError::Measurement { field, .. }
+            if field == "thigh_mm" && message.contains("required") =>
+        {
             format!("{message}; neither the fit's body nor the session nor the patient has them")
         }
         _ => message,
@@ -566,8 +572,10 @@ mod tests {
     #[test]
     fn the_body_is_read_like_the_command_line_flags() {
         let given = parse(
-            body(json!({"side": "both", "height_m": 1.72, "seed": u64::MAX, "hip_weight": 2,
-                        "time_limit_s": 5, "profile": {"name": "p"}})),
+            body(
+                json!({"side": "both", "height_m": 1.72, "seed": u64::MAX, "hip_weight": 2,
+                        "time_limit_s": 5, "profile": {"name": "p"}}),
+            ),
             Duration::from_secs(60),
         )
         .unwrap();
@@ -577,8 +585,10 @@ mod tests {
         assert_eq!(given.hip_weight, Some(2.0));
         assert_eq!(given.profile.as_ref().map(|p| p.name.as_str()), Some("p"));
         let e = parse(
-            body(json!({"side": "up", "height_m": 172, "seed": -1, "time_limit_s": 61,
-                        "min_transmision_deg": 3, "profile": [], "profile_id": "default"})),
+            body(
+                json!({"side": "up", "height_m": 172, "seed": -1, "time_limit_s": 61,
+                        "min_transmision_deg": 3, "profile": [], "profile_id": "default"}),
+            ),
             Duration::from_secs(60),
         )
         .unwrap_err();
@@ -640,6 +650,9 @@ mod tests {
             message: "no left".into(),
         });
         assert_eq!(p.kind, Kind::FitRejected);
-        assert_eq!((p.errors[0].field.as_str(), p.errors[0].code.as_str()), ("side", "target"));
+        assert_eq!(
+            (p.errors[0].field.as_str(), p.errors[0].code.as_str()),
+            ("side", "target")
+        );
     }
 }
