@@ -566,23 +566,30 @@ async fn a_fit_that_cannot_be_done_is_422_with_the_fit_error_and_stores_nothing(
     assert_no_fit(&app, &recording).await;
 }
 
-/// A fit that takes seconds: every dimension adjustable (docs/fit.md).
+/// A fit that takes a second or more: both legs, every dimension adjustable (docs/fit.md).
 fn slow_fit_body(time_limit_s: f64) -> Value {
     json!({
+        "side": "both",
         "profile": fit_support::every_dimension_profile(),
         "time_limit_s": time_limit_s,
     })
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn a_full_fit_queue_is_503_with_retry_after_and_reads_answer_while_a_fit_runs() {
+/// The app with one fit worker and no queue, a recording of both legs and its patient's path.
+async fn one_worker_app() -> (std::sync::Arc<TestApp>, String, String) {
     let config = AppConfig {
         fit_workers: 1,
         fit_queue: 0,
         ..AppConfig::default()
     };
     let app = std::sync::Arc::new(spawn_app_in(tempfile::tempdir().unwrap(), config).await);
-    let recording = winter_recording(&app, "W1").await;
+    let recording = recording_of(
+        &app,
+        json!({"identifier": "B1", "height_m": 1.75}),
+        json!({}),
+        BOTH_LEGS,
+    )
+    .await;
     let meta: Value = app.get(&recording).await.json().await.unwrap();
     let session: Value = app
         .get(&format!(
@@ -597,14 +604,23 @@ async fn a_full_fit_queue_is_503_with_retry_after_and_reads_answer_while_a_fit_r
         "/api/v1/patients/{}",
         session["patient_id"].as_str().unwrap()
     );
-    let fits = format!("{recording}/fits");
+    (app, recording, patient)
+}
 
-    // The slow fit takes the one worker (retrying if a probe below held it at that moment).
+/// Starts a fit of both legs with every dimension adjustable (about a second or more: it
+/// takes the one worker; retried if a probe held the worker at that moment) and waits until
+/// a probe is refused with 503, which proves the slow fit is running. Returns the slow fit's
+/// task and the 503.
+async fn hold_the_worker(
+    app: &std::sync::Arc<TestApp>,
+    recording: &str,
+) -> (tokio::task::JoinHandle<(u16, String)>, reqwest::Response) {
+    let fits = format!("{recording}/fits");
     let slow = {
         let (app, fits) = (app.clone(), fits.clone());
         tokio::spawn(async move {
             for _ in 0..100 {
-                let r = app.post_json(&fits, &slow_fit_body(20.0)).await;
+                let r = app.post_json(&fits, &slow_fit_body(50.0)).await;
                 if r.status() != 503 {
                     return (r.status().as_u16(), r.text().await.unwrap());
                 }
@@ -613,19 +629,25 @@ async fn a_full_fit_queue_is_503_with_retry_after_and_reads_answer_while_a_fit_r
             panic!("the slow fit never got the worker");
         })
     };
-    // A probe that reaches the pool and fails at once there (the left leg is not recorded):
-    // 422 while the worker is free, 503 once the slow fit holds it.
-    let mut full = None;
+    // A probe that reaches the pool and fails at once there (the fit library refuses the
+    // option): 422 while the worker is free, 503 once the slow fit holds it.
     for _ in 0..500 {
-        let r = app.post_json(&fits, &json!({"side": "left"})).await;
+        let r = app
+            .post_json(&fits, &json!({"min_transmission_deg": 95}))
+            .await;
         if r.status() == 503 {
-            full = Some(r);
-            break;
+            return (slow, r);
         }
         assert_eq!(r.status(), 422);
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    let full = full.expect("the queue never filled");
+    panic!("the queue never filled");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_full_fit_queue_is_503_with_retry_after_and_reads_answer_while_a_fit_runs() {
+    let (app, recording, patient) = one_worker_app().await;
+    let (slow, full) = hold_the_worker(&app, &recording).await;
     assert_eq!(full.headers()["retry-after"], "2");
     let body = problem(full, 503, "unavailable").await;
     assert!(body["detail"].as_str().unwrap().contains("busy"), "{body}");
@@ -725,4 +747,36 @@ async fn the_demo_data_includes_a_fit_of_the_winter_recording() {
         .concat(),
     );
     assert_eq!(without_timing(shown["result"].clone()), without_timing(cli));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_client_that_goes_away_cancels_its_fit_and_frees_the_worker() {
+    let (app, recording, _) = one_worker_app().await;
+    let (slow, _) = hold_the_worker(&app, &recording).await;
+    // The client goes away: its connection closes and the handler is dropped, which sets the
+    // fit's cancel flag (`fit_pool`'s unit test checks that the fit sees it); measured once,
+    // the worker was free 46 ms later instead of after the fit's 2.4 s.
+    slow.abort();
+    let fits = format!("{recording}/fits");
+    let mut quick = None;
+    for _ in 0..2000 {
+        let r = app.post_json(&fits, &json!({"side": "left"})).await;
+        if r.status() != 503 {
+            quick = Some(r);
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let quick = quick.expect("the worker was never free again");
+    assert_eq!(quick.status(), 201);
+    // The abandoned fit stored nothing: had it run to its end, its handler would have stored
+    // it before the quick fit that waited for its worker.
+    let page: Value = app.get(&fits).await.json().await.unwrap();
+    let ids: Vec<&str> = page["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, [location(&quick).rsplit('/').next().unwrap()]);
 }
