@@ -239,7 +239,7 @@ async fn an_inline_profile_is_used_and_recorded() {
     // The reference design with FG in 5 mm steps only.
     let profile = json!({"name": "slotted", "adjustable": [
         {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5}]});
-    let (_, created) = fit(&app, &recording, json!({"profile": profile})).await;
+    let (_, created) = fit(&app, &recording, json!({"profile": profile.clone()})).await;
     let leg = &created["result"]["fit"]["legs"][0];
     let fg = leg["setting"]["FG"].as_f64().unwrap();
     assert_eq!((fg - 60.0) % 5.0, 0.0, "{fg}");
@@ -247,7 +247,13 @@ async fn an_inline_profile_is_used_and_recorded() {
     assert_eq!(created["result"]["fit"]["profile"], "slotted");
     assert_eq!(created["request"]["profile_id"], Value::Null);
     assert_eq!(created["request"]["resolved"]["profile"]["name"], "slotted");
-    assert_eq!(created["request"]["given"]["profile"]["name"], "slotted");
+    // Given as sent; resolved with the reference design's base filled in.
+    assert_eq!(created["request"]["given"]["profile"], profile);
+    assert_eq!(
+        created["request"]["resolved"]["profile"]["adjustable"][0]["step_mm"],
+        5.0
+    );
+    assert!(created["request"]["resolved"]["profile"]["base"]["FG"].is_number());
 }
 
 #[tokio::test]

@@ -90,9 +90,11 @@ pub struct FitBody {
     /// A device profile by id (`default` is the built-in one). Not with `profile`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub profile_id: Option<String>,
-    /// A device profile given inline. Not with `profile_id`; neither means `default`.
+    /// A device profile given inline (fields left out take the default profile's). Not with
+    /// `profile_id`; neither means `default`. Stored as sent.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub profile: Option<DeviceProfile>,
+    #[schema(value_type = Option<DeviceProfile>)]
+    pub profile: Option<Value>,
     /// Weight of the hip's squared error (0, or 0.01-100). Default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hip_weight: Option<f64>,
@@ -198,7 +200,7 @@ pub async fn create(
         state.store.recording(&clinic, &recording_id).await?,
         "recording",
     )?;
-    let given = parse(body, state.max_fit_time)?;
+    let (given, inline_profile) = parse(body, state.max_fit_time)?;
     let session = found(
         state
             .store
@@ -213,12 +215,12 @@ pub async fn create(
     let (body, measurement_sources) = resolve_measurements(&given, &session.data, &patient.data);
     // No thigh or shank anywhere (nor a height to estimate them): refused before queueing.
     body.segments().map_err(|e| fit_problem(&e))?;
-    let (profile_id, profile) = match (&given.profile_id, &given.profile) {
+    let (profile_id, profile) = match (&given.profile_id, inline_profile) {
         (Some(id), _) => (
             Some(id.clone()),
             profiles::resolve(&state, &clinic, id).await?,
         ),
-        (None, Some(inline)) => (None, inline.clone()),
+        (None, Some(inline)) => (None, inline),
         (None, None) => (
             Some(DEFAULT_PROFILE_ID.to_string()),
             DeviceProfile::default(),
@@ -365,8 +367,11 @@ fn pool_problem(e: PoolError) -> Problem {
     }
 }
 
-/// Reads the body; every bad field is named.
-fn parse(mut body: Map<String, Value>, max_time: Duration) -> Result<FitBody, Problem> {
+/// Reads the body, and the inline profile it holds; every bad field is named.
+fn parse(
+    mut body: Map<String, Value>,
+    max_time: Duration,
+) -> Result<(FitBody, Option<DeviceProfile>), Problem> {
     // Read here rather than by `Fields`: a u64 and a JSON object.
     let seed = body.remove("seed");
     let profile = body.remove("profile");
@@ -433,12 +438,16 @@ fn parse(mut body: Map<String, Value>, max_time: Duration) -> Result<FitBody, Pr
     if let Patch::Set(id) = f.text("profile_id", 100, false) {
         given.profile_id = Some(id);
     }
+    let mut inline_profile = None;
     match profile {
         None | Some(Value::Null) => {}
-        Some(value @ Value::Object(_)) => match serde_json::from_value::<DeviceProfile>(value) {
-            Ok(p) => given.profile = Some(p),
-            Err(e) => f.error("profile", "invalid", quoted(&e)),
-        },
+        Some(value @ Value::Object(_)) => {
+            match serde_json::from_value::<DeviceProfile>(value.clone()) {
+                Ok(p) => inline_profile = Some(p),
+                Err(e) => f.error("profile", "invalid", quoted(&e)),
+            }
+            given.profile = Some(value);
+        }
         Some(_) => f.error(
             "profile",
             "wrong_type",
@@ -453,7 +462,7 @@ fn parse(mut body: Map<String, Value>, max_time: Duration) -> Result<FitBody, Pr
         );
     }
     f.finish()?;
-    Ok(given)
+    Ok((given, inline_profile))
 }
 
 /// serde's message quotes the offending value: a long one or one that is not plain text is
@@ -571,7 +580,7 @@ mod tests {
 
     #[test]
     fn the_body_is_read_like_the_command_line_flags() {
-        let given = parse(
+        let (given, profile) = parse(
             body(
                 json!({"side": "both", "height_m": 1.72, "seed": u64::MAX, "hip_weight": 2,
                         "time_limit_s": 5, "profile": {"name": "p"}}),
@@ -583,7 +592,11 @@ mod tests {
         assert_eq!(given.height_m, Some(1.72));
         assert_eq!(given.seed, Some(u64::MAX));
         assert_eq!(given.hip_weight, Some(2.0));
-        assert_eq!(given.profile.as_ref().map(|p| p.name.as_str()), Some("p"));
+        // The profile as sent, and as read (with the default profile's base and ranges).
+        assert_eq!(given.profile, Some(json!({"name": "p"})));
+        let profile = profile.unwrap();
+        assert_eq!(profile.name, "p");
+        assert_eq!(profile.adjustable, DeviceProfile::default().adjustable);
         let e = parse(
             body(
                 json!({"side": "up", "height_m": 172, "seed": -1, "time_limit_s": 61,
