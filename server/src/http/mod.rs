@@ -1,8 +1,8 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`), each handler parsing
-//! its input, calling one [`Store`] method and answering; shared pieces:
+//! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`), each handler
+//! parsing its input, calling one [`Store`] method and answering; shared pieces:
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
@@ -82,6 +82,7 @@ impl Default for AppConfig {
     }
 }
 
+/// The fits' default pool size.
 fn cores() -> usize {
     std::thread::available_parallelism().map_or(2, |n| n.get())
 }
@@ -143,7 +144,9 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store,
-            analysis_slots: Arc::new(Semaphore::new(cores())),
+            analysis_slots: Arc::new(Semaphore::new(
+                std::thread::available_parallelism().map_or(2, |n| n.get()),
+            )),
             fit_pool: fit_pool::FitPool::new(config.fit_workers, config.fit_queue),
             max_fit_time: config.request_timeout,
         })

@@ -1,8 +1,8 @@
 //! # Storage: SQLite through sqlx
 //!
 //! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`, `fits`) and see domain rows and [`StoreError`], never a
-//! connection, so a PostgreSQL store can be added later behind the same methods.
+//! `patients`, `sessions`, `recordings`, `fits`) and see domain rows and [`StoreError`],
+//! never a connection, so a PostgreSQL store can be added later behind the same methods.
 //!
 //! - Two pools on one file: readers (read-only connections, as many as there are cores) and
 //!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
