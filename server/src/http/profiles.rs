@@ -91,10 +91,6 @@ fn built_in() -> Profile {
 
 /// The device profile `id` names for `clinic`: `default` is the built-in one; an unknown id
 /// is 404, a deleted profile 410.
-#[allow(
-    dead_code,
-    reason = "the fits' handlers call it (merged from their own branch)"
-)]
 pub async fn resolve(
     state: &AppState,
     clinic: &ClinicId,

@@ -1,8 +1,9 @@
 //! # Storage: SQLite through sqlx
 //!
 //! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`, `profiles`) and see domain rows and [`StoreError`], never a
-//! connection, so a PostgreSQL store can be added later behind the same methods.
+//! `patients`, `sessions`, `recordings`, `fits`, `profiles`) and see domain rows and
+//! [`StoreError`], never a connection, so a PostgreSQL store can be added later behind the
+//! same methods.
 //!
 //! - Two pools on one file: readers (read-only connections, as many as there are cores) and
 //!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
@@ -15,6 +16,7 @@
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+mod fits;
 mod patients;
 mod profiles;
 mod recordings;
@@ -29,6 +31,7 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use fits::{Fit, FitMeta, NewFit};
 pub use patients::{Patient, PatientData};
 pub use profiles::ProfileRow;
 pub use recordings::{NewRecording, Recording, RecordingFile, RecordingMeta, Upload};
