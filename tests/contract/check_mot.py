@@ -107,6 +107,8 @@ def main(argv):
     except ImportError as e:
         print(f"check_mot.py: cannot import opensim ({e}): pip install -r tests/contract/requirements.txt", file=sys.stderr)
         return 2
+    # OpenSim logs to opensim.log in the working directory by default: keep the tree clean.
+    opensim.Logger.removeFileSink()
     problems = []
     try:
         expected = check_table(path, opensim, problems)
