@@ -59,3 +59,21 @@ async fn readyz_is_a_503_problem_when_a_migration_is_not_applied() {
     // The process itself is still up.
     assert_eq!(app.get("/healthz").await.status(), 200);
 }
+
+#[tokio::test]
+async fn the_root_serves_the_page_with_links_to_the_api_docs() {
+    let app = spawn_app().await;
+    let page = app.get("/").await;
+    assert_eq!(page.status(), 200);
+    assert!(
+        page.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("text/html")
+    );
+    let html = page.text().await.unwrap();
+    for link in ["/api/docs/", "/api/openapi.json"] {
+        assert!(html.contains(&format!("href=\"{link}\"")), "{link} in {html}");
+        assert_eq!(app.get(link).await.status(), 200, "{link}");
+    }
+}

@@ -239,17 +239,19 @@ pub async fn upload(
         .acquire_owned()
         .await
         .map_err(Problem::internal)?;
-    let (content, analysis) = tokio::task::spawn_blocking(move || {
+    // Hashing tens of MB is CPU work too: off the async runtime with the analysis.
+    let (content, sha256, analysis) = tokio::task::spawn_blocking(move || {
         let _slot = slot;
         let result = analyse(&content, &import, &analysis);
-        (content, result)
+        let sha256 = hex(&Sha256::digest(&content));
+        (content, sha256, result)
     })
     .await
     .map_err(Problem::internal)?;
     let analysis = analysis?;
     let new = NewRecording {
         file_name,
-        sha256: hex(&Sha256::digest(&content)),
+        sha256,
         content: content.into(),
         options: options_json.to_string(),
         analysis,
