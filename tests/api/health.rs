@@ -73,7 +73,10 @@ async fn the_root_serves_the_page_with_links_to_the_api_docs() {
     );
     let html = page.text().await.unwrap();
     for link in ["/api/docs/", "/api/openapi.json"] {
-        assert!(html.contains(&format!("href=\"{link}\"")), "{link} in {html}");
+        assert!(
+            html.contains(&format!("href=\"{link}\"")),
+            "{link} in {html}"
+        );
         assert_eq!(app.get(link).await.status(), 200, "{link}");
     }
 }

@@ -1,8 +1,8 @@
 //! `/api/v1/patients`: create, list and search, read, change (JSON merge patch), delete.
 
 use axum::extract::{Path, RawQuery, State};
-use axum::http::{HeaderMap, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::HeaderMap;
+use axum::response::Response;
 use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
@@ -14,9 +14,9 @@ use super::openapi::{
 use super::problem::Problem;
 use super::query::ListParams;
 use super::query::SearchQuery;
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Change, Patient, PatientData};
+use crate::store::{Patient, PatientData};
 
 const FIELDS: &[&str] = &[
     "identifier",
@@ -34,10 +34,6 @@ const SEXES: &[&str] = &["female", "male", "other", "unknown"];
 
 /// The earliest and latest birth year accepted (the table's CHECK says the same).
 const BIRTH_YEARS: (i64, i64) = (1900, 2100);
-
-/// How many times a PATCH without `If-Match` re-reads and retries when another change
-/// landed between its read and its write.
-const UNCONDITIONAL_ATTEMPTS: usize = 3;
 
 pub fn location(id: &str) -> String {
     format!("{API}/patients/{id}")
@@ -239,24 +235,16 @@ pub async fn update(
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let conditional = headers.contains_key(header::IF_MATCH);
-    for _ in 0..UNCONDITIONAL_ATTEMPTS {
-        let current = found(state.store.patient(&clinic, &id).await?, "patient")?;
-        check_if_match(&headers, current.version)?;
-        let data = apply(body.clone(), current.data, false)?;
-        match state
-            .store
-            .update_patient(&clinic, &id, current.version, &data)
-            .await?
-        {
-            Change::Stale if !conditional => continue,
-            change => {
-                let patient = changed(change, "patient")?;
-                return Ok(entity(patient.version, &patient));
-            }
-        }
-    }
-    Err(Problem::stale())
+    let (store, clinic, id) = (&state.store, &clinic, &id);
+    super::respond::patch(
+        &headers,
+        "patient",
+        |patient: &Patient| patient.version,
+        || store.patient(clinic, id),
+        |current| apply(body.clone(), current.data, false),
+        |version, data| async move { store.update_patient(clinic, id, version, &data).await },
+    )
+    .await
 }
 
 /// Deletes a patient (soft: it and everything under it answer 410 afterwards).
@@ -274,16 +262,14 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    let current = found(state.store.patient(&clinic, &id).await?, "patient")?;
-    check_if_match(&headers, current.version)?;
-    changed(
-        state
-            .store
-            .delete_patient(&clinic, &id, Some(current.version))
-            .await?,
+    super::respond::delete(
+        &headers,
         "patient",
-    )?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+        state.store.patient(&clinic, &id).await?,
+        |patient| patient.version,
+        |version| state.store.delete_patient(&clinic, &id, Some(version)),
+    )
+    .await
 }
 
 /// Applies a create body (`creating`) or a merge patch to `data` and validates the result.

@@ -28,7 +28,7 @@ use super::openapi::{
 use super::problem::{FieldError, Kind, Problem};
 use super::query::PageQuery;
 use super::query::{ListParams, bad_parameters, pairs};
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::respond::{API, created, entity, found, list};
 use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
 
@@ -385,16 +385,14 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    let current = found(state.store.recording(&clinic, &id).await?, "recording")?;
-    check_if_match(&headers, current.meta.version)?;
-    changed(
-        state
-            .store
-            .delete_recording(&clinic, &id, Some(current.meta.version))
-            .await?,
+    super::respond::delete(
+        &headers,
         "recording",
-    )?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+        state.store.recording(&clinic, &id).await?,
+        |recording| recording.meta.version,
+        |version| state.store.delete_recording(&clinic, &id, Some(version)),
+    )
+    .await
 }
 
 /// Imports and analyses; the analysis as JSON text, or a 422 naming the place in the file.

@@ -1,5 +1,6 @@
 //! What the handlers share: ETags and `If-Match`, the answers for a created, read or listed
-//! resource, and the problems for a lookup or a conditional change that failed.
+//! resource, the problems for a lookup or a conditional change that failed, and the two
+//! conditional changes every versioned resource makes the same way ([`patch`], [`delete`]).
 
 use axum::Json;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
@@ -8,7 +9,7 @@ use serde::Serialize;
 use serde_json::json;
 
 use super::problem::Problem;
-use crate::store::{Change, Lookup, Page};
+use crate::store::{Change, Lookup, Page, StoreError};
 
 /// The prefix of every resource path.
 pub const API: &str = "/api/v1";
@@ -81,4 +82,63 @@ pub fn changed<T>(change: Change<T>, what: &str) -> Result<T, Problem> {
         Change::Gone => Err(Problem::gone(what)),
         Change::Missing => Err(Problem::not_found(what)),
     }
+}
+
+/// How many times a PATCH without `If-Match` re-reads and retries when another change landed
+/// between its read and its write.
+const UNCONDITIONAL_ATTEMPTS: usize = 3;
+
+/// A PATCH of the resource `what`: reads it, checks `If-Match` against its `version`, makes the
+/// new data from it (`apply`), and writes that data only if the row is still at the version
+/// read. With `If-Match` a write that lost the race is 412; without, the client asked for no
+/// particular version, so the patch is applied again to the newer row (a few times). 200 with
+/// the changed resource and its new ETag.
+///
+/// `read` and `write` are plain closures returning futures (not async closures, whose futures
+/// axum's handlers cannot prove `Send` today); they capture references to what they need.
+pub async fn patch<T: Serialize, D, R, W>(
+    headers: &HeaderMap,
+    what: &str,
+    version: impl Fn(&T) -> i64,
+    read: impl Fn() -> R,
+    apply: impl Fn(T) -> Result<D, Problem>,
+    write: impl Fn(i64, D) -> W,
+) -> Result<Response, Problem>
+where
+    R: Future<Output = Result<Lookup<T>, StoreError>>,
+    W: Future<Output = Result<Change<T>, StoreError>>,
+{
+    let conditional = headers.contains_key(header::IF_MATCH);
+    for _ in 0..UNCONDITIONAL_ATTEMPTS {
+        let current = found(read().await?, what)?;
+        let read_version = version(&current);
+        check_if_match(headers, read_version)?;
+        match write(read_version, apply(current)?).await? {
+            Change::Stale if !conditional => continue,
+            change => {
+                let row = changed(change, what)?;
+                return Ok(entity(version(&row), &row));
+            }
+        }
+    }
+    Err(Problem::stale())
+}
+
+/// A soft DELETE of the resource `what`: 404 or 410 unless it is there, 412 unless `If-Match`
+/// (when given) names its `version`, then the delete of exactly that version (a change in
+/// between is 412 too). 204.
+pub async fn delete<T, F>(
+    headers: &HeaderMap,
+    what: &str,
+    current: Lookup<T>,
+    version: impl Fn(&T) -> i64,
+    remove: impl FnOnce(i64) -> F,
+) -> Result<Response, Problem>
+where
+    F: Future<Output = Result<Change<()>, StoreError>>,
+{
+    let current = version(&found(current, what)?);
+    check_if_match(headers, current)?;
+    changed(remove(current).await?, what)?;
+    Ok(StatusCode::NO_CONTENT.into_response())
 }

@@ -3,8 +3,8 @@
 //! its recordings: children grow) and notes.
 
 use axum::extract::{Path, RawQuery, State};
-use axum::http::{HeaderMap, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::HeaderMap;
+use axum::response::Response;
 use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
@@ -16,9 +16,9 @@ use super::openapi::{
 use super::problem::Problem;
 use super::query::ListParams;
 use super::query::PageQuery;
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Change, Session, SessionData};
+use crate::store::{Session, SessionData};
 
 const FIELDS: &[&str] = &[
     "date",
@@ -29,9 +29,6 @@ const FIELDS: &[&str] = &[
     "shank_mm",
     "notes",
 ];
-
-/// See `patients::UNCONDITIONAL_ATTEMPTS`.
-const UNCONDITIONAL_ATTEMPTS: usize = 3;
 
 pub fn location(id: &str) -> String {
     format!("{API}/sessions/{id}")
@@ -213,24 +210,16 @@ pub async fn update(
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let conditional = headers.contains_key(header::IF_MATCH);
-    for _ in 0..UNCONDITIONAL_ATTEMPTS {
-        let current = found(state.store.session(&clinic, &id).await?, "session")?;
-        check_if_match(&headers, current.version)?;
-        let data = apply(body.clone(), current.data, false)?;
-        match state
-            .store
-            .update_session(&clinic, &id, current.version, &data)
-            .await?
-        {
-            Change::Stale if !conditional => continue,
-            change => {
-                let session = changed(change, "session")?;
-                return Ok(entity(session.version, &session));
-            }
-        }
-    }
-    Err(Problem::stale())
+    let (store, clinic, id) = (&state.store, &clinic, &id);
+    super::respond::patch(
+        &headers,
+        "session",
+        |session: &Session| session.version,
+        || store.session(clinic, id),
+        |current| apply(body.clone(), current.data, false),
+        |version, data| async move { store.update_session(clinic, id, version, &data).await },
+    )
+    .await
 }
 
 /// Deletes a session (soft: it and its recordings answer 410 afterwards).
@@ -248,16 +237,14 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    let current = found(state.store.session(&clinic, &id).await?, "session")?;
-    check_if_match(&headers, current.version)?;
-    changed(
-        state
-            .store
-            .delete_session(&clinic, &id, Some(current.version))
-            .await?,
+    super::respond::delete(
+        &headers,
         "session",
-    )?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+        state.store.session(&clinic, &id).await?,
+        |session| session.version,
+        |version| state.store.delete_session(&clinic, &id, Some(version)),
+    )
+    .await
 }
 
 fn apply(
