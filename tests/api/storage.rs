@@ -49,12 +49,28 @@ async fn a_restart_on_the_same_file_loses_nothing() {
     assert_eq!(file.to_vec(), bytes);
 }
 
+const WINTER_QUERY: &str = "filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn many_clients_at_once_all_get_their_201_and_nothing_is_locked() {
     let app = std::sync::Arc::new(spawn_app().await);
     let session = app.create_session("uploads").await;
     let winter = read(&fixture("winter2009/sagittal_angles.csv"));
+    let fitted = app.upload(&session, WINTER_QUERY, winter.clone()).await;
+    assert_eq!(fitted.status(), 201);
+    let fitted: Value = fitted.json().await.unwrap();
+    let fits_path = format!("/api/v1/recordings/{}/fits", fitted["id"].as_str().unwrap());
     let mut tasks = Vec::new();
+    // Fewer fits than the pool holds (one running per core, four per core waiting): all 201.
+    for seed in 0..6 {
+        let app = app.clone();
+        let fits_path = fits_path.clone();
+        tasks.push(tokio::spawn(async move {
+            let body = json!({"side": "right", "thigh_mm": 314, "shank_mm": 417, "seed": seed});
+            let r = app.post_json(&fits_path, &body).await;
+            (r.status().as_u16(), r.text().await.unwrap())
+        }));
+    }
     for i in 0..32 {
         let app = app.clone();
         tasks.push(tokio::spawn(async move {
@@ -74,13 +90,7 @@ async fn many_clients_at_once_all_get_their_201_and_nothing_is_locked() {
         let mut bytes = winter.clone();
         bytes.extend_from_slice("\n".repeat(i + 1).as_bytes());
         tasks.push(tokio::spawn(async move {
-            let r = app
-                .upload(
-                    &session,
-                    "filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right",
-                    bytes,
-                )
-                .await;
+            let r = app.upload(&session, WINTER_QUERY, bytes).await;
             (r.status().as_u16(), r.text().await.unwrap())
         }));
     }
@@ -116,11 +126,21 @@ async fn many_clients_at_once_all_get_their_201_and_nothing_is_locked() {
         .iter()
         .map(|r| r["id"].as_str().unwrap())
         .collect();
+    let fits: Value = app.get(&fits_path).await.json().await.unwrap();
+    let listed_fits: Vec<&str> = fits["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["id"].as_str().unwrap())
+        .collect();
     assert_eq!(listed.len(), 33);
-    assert_eq!(listed_recordings.len(), 8);
+    assert_eq!(listed_recordings.len(), 9);
+    assert_eq!(listed_fits.len(), 6);
     for id in &created {
         assert!(
-            listed.contains(&id.as_str()) || listed_recordings.contains(&id.as_str()),
+            [&listed, &listed_recordings, &listed_fits]
+                .iter()
+                .any(|ids| ids.contains(&id.as_str())),
             "{id} answered 201 but is not listed"
         );
     }
