@@ -22,6 +22,7 @@ use kinematics::mechanism::CYCLE_POINTS;
 
 use super::AppState;
 use super::clinic::Clinic;
+use super::openapi::{Gone, NotFound};
 use super::problem::Problem;
 use super::respond::{etag, found};
 
@@ -113,6 +114,21 @@ pub fn mot(fit: &RecordingFit, name: &str) -> Option<String> {
     Some(out)
 }
 
+const FIT_ID: &str = "The fit's id (opaque)";
+
+/// The fit's target and predicted curves as CSV.
+#[utoipa::path(get, operation_id = "get_fit_curves_csv", path = "/fits/{fit_id}/curves.csv", tag = "fits",
+    params(("fit_id" = String, Path, description = FIT_ID)),
+    responses(
+        (status = 200, description = "A header row `percent_gait_cycle,hip_flexion_SIDE_recorded_deg,...`, \
+            then 101 rows (0 to 100 % of the gait cycle), four columns per fitted leg, degrees",
+            content((String = "text/csv")),
+            headers(
+                ("Content-Disposition" = String, description = "attachment; filename=\"fit-ID-curves.csv\""),
+                ("ETag" = String, description = "The fit's version"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn curves_csv(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -127,6 +143,20 @@ pub async fn curves_csv(
     )
 }
 
+/// The fit's target and predicted curves as an OpenSim motion file (`.mot`).
+#[utoipa::path(get, operation_id = "get_fit_curves_mot", path = "/fits/{fit_id}/curves.mot", tag = "fits",
+    params(("fit_id" = String, Path, description = FIT_ID)),
+    responses(
+        (status = 200, description = "OpenSim's motion format (`version=1`, `inDegrees=yes`, \
+            `endheader`), tab-separated: `time` (seconds within the cycle), `percent_gait_cycle`, \
+            then four columns per fitted leg; 101 rows",
+            content((String = "text/plain")),
+            headers(
+                ("Content-Disposition" = String, description = "attachment; filename=\"fit-ID-curves.mot\""),
+                ("ETag" = String, description = "The fit's version"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn curves_mot(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,

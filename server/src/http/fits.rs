@@ -28,8 +28,12 @@ use serde_json::{Map, Value};
 use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
 use super::fit_pool::PoolError;
+use super::openapi::{
+    BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge,
+    PreconditionFailed, UnsupportedMediaType,
+};
 use super::problem::{FieldError, Kind, Problem};
-use super::query::ListParams;
+use super::query::{ListParams, PageQuery};
 use super::respond::{API, changed, check_if_match, created, entity, found, list};
 use super::{AppState, measurements, profiles};
 use crate::store::{FitMeta, NewFit, PatientData, SessionData};
@@ -69,6 +73,8 @@ pub fn location(id: &str) -> String {
 /// The body of `POST /recordings/{recording_id}/fits`: what `exofit fit` takes, every field
 /// optional. Stored as given in [`StoredFitRequest::given`] (fields left out are absent).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"side": "both", "thigh_mm": 420.0, "shank_mm": 410.0, "seed": 7}))]
 pub struct FitBody {
     /// Which legs to fit: `left`, `right`, `both`, or `auto` (the left when it is recorded,
     /// else the right). Default `auto`.
@@ -77,18 +83,27 @@ pub struct FitBody {
     /// Thigh length, hip to knee joint centre, mm (150-700). Default: the session's, then the
     /// patient's; estimated from height when none has it.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 150, maximum = 700)]
     pub thigh_mm: Option<f64>,
     /// Shank length, knee to ankle joint centre, mm (150-700). Default as for `thigh_mm`.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 150, maximum = 700)]
     pub shank_mm: Option<f64>,
     /// Height, m (0.5-2.5): estimates a thigh or shank length that no one gives.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.5, maximum = 2.5)]
     pub height_m: Option<f64>,
     /// Body mass, kg (10-300): recorded with the fit; the kinematic fit does not use it.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 10, maximum = 300)]
     pub mass_kg: Option<f64>,
     /// A device profile by id (`default` is the built-in one). Not with `profile`.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
     pub profile_id: Option<String>,
     /// A device profile given inline (fields left out take the default profile's). Not with
     /// `profile_id`; neither means `default`. Stored as sent.
@@ -97,16 +112,20 @@ pub struct FitBody {
     pub profile: Option<Value>,
     /// Weight of the hip's squared error (0, or 0.01-100). Default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, maximum = 100)]
     pub hip_weight: Option<f64>,
     /// Weight of the knee's squared error (0, or 0.01-100). Default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, maximum = 100)]
     pub knee_weight: Option<f64>,
     /// Smallest transmission angle every dyad keeps over the whole turn, degrees [0, 90).
     /// Default 30.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, exclusive_maximum = 90)]
     pub min_transmission_deg: Option<f64>,
     /// Smallest closure margin every dyad keeps over the whole turn, mm (>= 0). Default 2.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0)]
     pub min_margin_mm: Option<f64>,
     /// Seed of the global search: the same seed gives the same fit. Default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -115,6 +134,7 @@ pub struct FitBody {
     /// service's request time limit) and keep the best setting found by then, marked as
     /// stopped early. Default 30.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0, maximum = 600)]
     pub time_limit_s: Option<f64>,
 }
 
@@ -189,6 +209,34 @@ fn view(meta: &FitMeta, result: Option<&str>) -> Result<FitView, Problem> {
     })
 }
 
+/// A page of a recording's fits (each without its `result`: read one fit for it).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+pub struct FitList {
+    items: Vec<FitView>,
+    /// Pass as `cursor` for the next page; `null` on the last.
+    next_cursor: Option<String>,
+}
+
+const RECORDING_ID: &str = "The recording's id (opaque)";
+const FIT_ID: &str = "The fit's id (opaque)";
+
+/// Fits the device to a recording and stores the fit: what `exofit fit --json` gives.
+#[utoipa::path(post, operation_id = "create_fit", path = "/recordings/{recording_id}/fits", tag = "fits",
+    params(("recording_id" = String, Path, description = RECORDING_ID)),
+    request_body(content = FitBody, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Fitted and stored", body = FitView, headers(
+            ("Location" = String, description = "The new fit's URL"),
+            ("ETag" = String, description = "Its version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = FitRejected),
+        (status = 503, response = FitBusy),
+    ))]
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -278,6 +326,15 @@ pub async fn create(
     }
 }
 
+/// Lists a recording's fits, oldest first, without their results.
+#[utoipa::path(get, operation_id = "list_fits", path = "/recordings/{recording_id}/fits", tag = "fits",
+    params(("recording_id" = String, Path, description = RECORDING_ID), PageQuery),
+    responses(
+        (status = 200, description = "A page of fits", body = FitList),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn list_all(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -307,6 +364,15 @@ pub async fn list_all(
     ))
 }
 
+/// One fit: its request and its result.
+#[utoipa::path(get, operation_id = "get_fit", path = "/fits/{fit_id}", tag = "fits",
+    params(("fit_id" = String, Path, description = FIT_ID)),
+    responses(
+        (status = 200, description = "The fit", body = FitView, headers(
+            ("ETag" = String, description = "Its version, for If-Match"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -319,6 +385,15 @@ pub async fn show(
     ))
 }
 
+/// Deletes a fit (soft: it answers 410 afterwards).
+#[utoipa::path(delete, operation_id = "delete_fit", path = "/fits/{fit_id}", tag = "fits",
+    params(("fit_id" = String, Path, description = FIT_ID), IfMatch),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+    ))]
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -576,6 +651,26 @@ mod tests {
 
     fn body(value: Value) -> Map<String, Value> {
         value.as_object().unwrap().clone()
+    }
+
+    #[test]
+    fn the_documented_body_has_exactly_the_fields_parse_reads() {
+        let schema = serde_json::to_value(<FitBody as utoipa::PartialSchema>::schema()).unwrap();
+        let mut names: Vec<&str> = schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        names.sort();
+        let mut fields = FIELDS.to_vec();
+        fields.sort();
+        assert_eq!(names, fields);
+        assert_eq!(schema["additionalProperties"], false);
+        assert_eq!(
+            schema["properties"]["time_limit_s"]["maximum"],
+            MAX_TIME_LIMIT_S
+        );
     }
 
     #[test]

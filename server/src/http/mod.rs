@@ -45,7 +45,6 @@ use std::time::Duration;
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request};
-use axum::routing::get;
 use tokio::sync::Semaphore;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -126,22 +125,13 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         )
         .routes(routes!(recordings::show, recordings::delete))
         .routes(routes!(recordings::file))
-        // Not yet annotated for the document (next commit).
-        .route("/profiles", get(profiles::list_all).post(profiles::create))
-        .route(
-            "/profiles/{profile_id}",
-            get(profiles::show)
-                .patch(profiles::update)
-                .delete(profiles::delete),
-        )
-        .route("/simulate", axum::routing::post(simulate::simulate))
-        .route(
-            "/recordings/{recording_id}/fits",
-            get(fits::list_all).post(fits::create),
-        )
-        .route("/fits/{fit_id}", get(fits::show).delete(fits::delete))
-        .route("/fits/{fit_id}/curves.csv", get(exports::curves_csv))
-        .route("/fits/{fit_id}/curves.mot", get(exports::curves_mot));
+        .routes(routes!(fits::list_all, fits::create))
+        .routes(routes!(fits::show, fits::delete))
+        .routes(routes!(exports::curves_csv))
+        .routes(routes!(exports::curves_mot))
+        .routes(routes!(profiles::list_all, profiles::create))
+        .routes(routes!(profiles::show, profiles::update, profiles::delete))
+        .routes(routes!(simulate::simulate));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))

@@ -52,12 +52,15 @@ use super::problem::{FieldError, ProblemBody};
         title = "exofit",
         description = "Fits a one-motor seven-link leg exoskeleton to a patient's recorded gait: \
                        patients, their sessions (visits) and recordings, each recording's gait \
-                       analysis. Errors are RFC 9457 `application/problem+json`.",
+                       analysis and fits, device profiles, the linkage's simulation. Errors are RFC 9457 `application/problem+json`.",
     ),
     tags(
         (name = "patients", description = "Patients of the clinic"),
         (name = "sessions", description = "Visits: date, clinician, that visit's body measurements"),
         (name = "recordings", description = "Gait recordings, their analysis and their original bytes"),
+        (name = "fits", description = "Fits of the device to a recording, and their curves as CSV and OpenSim .mot"),
+        (name = "profiles", description = "Device profiles: the built-in `default` (read-only) and the clinic's own"),
+        (name = "simulate", description = "The linkage over a crank turn, for a geometry"),
         (name = "health", description = "Liveness and readiness"),
     ),
     components(
@@ -65,6 +68,7 @@ use super::problem::{FieldError, ProblemBody};
         responses(
             BadRequest,
             NotFound,
+            MethodNotAllowed,
             Conflict,
             Gone,
             PreconditionFailed,
@@ -72,6 +76,8 @@ use super::problem::{FieldError, ProblemBody};
             UnsupportedMediaType,
             Validation,
             RecordingRejected,
+            FitRejected,
+            FitBusy,
             Internal,
             Unavailable,
         ),
@@ -168,7 +174,7 @@ impl Modify for EveryResponse {
 
 /// OpenAPI links: (operation, status, link to operation, its path parameter, the runtime
 /// expression giving the value). Lists link their first item, so a client (or schemathesis)
-/// can walk from `GET /patients` to the demo's recording.
+/// can walk from `GET /patients` to the demo's recording, and from it to its fits.
 pub const LINKS: &[(&str, &str, &str, &str, &str)] = &[
     (
         "create_patient",
@@ -302,6 +308,103 @@ pub const LINKS: &[(&str, &str, &str, &str, &str)] = &[
         "get_recording_file",
         "recording_id",
         "$response.body#/items/0/id",
+    ),    (
+        "create_profile",
+        "201",
+        "get_profile",
+        "profile_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_profile",
+        "201",
+        "update_profile",
+        "profile_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_profile",
+        "201",
+        "delete_profile",
+        "profile_id",
+        "$response.body#/id",
+    ),
+    (
+        "list_profiles",
+        "200",
+        "get_profile",
+        "profile_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_recordings",
+        "200",
+        "list_fits",
+        "recording_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "get_recording",
+        "200",
+        "list_fits",
+        "recording_id",
+        "$response.body#/id",
+    ),
+    (
+        "get_recording",
+        "200",
+        "create_fit",
+        "recording_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_fit",
+        "201",
+        "get_fit",
+        "fit_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_fit",
+        "201",
+        "get_fit_curves_csv",
+        "fit_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_fit",
+        "201",
+        "get_fit_curves_mot",
+        "fit_id",
+        "$response.body#/id",
+    ),
+    (
+        "create_fit",
+        "201",
+        "delete_fit",
+        "fit_id",
+        "$response.body#/id",
+    ),
+    (
+        "list_fits",
+        "200",
+        "get_fit",
+        "fit_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_fits",
+        "200",
+        "get_fit_curves_csv",
+        "fit_id",
+        "$response.body#/items/0/id",
+    ),
+    (
+        "list_fits",
+        "200",
+        "get_fit_curves_mot",
+        "fit_id",
+        "$response.body#/items/0/id",
     ),
 ];
 
@@ -377,8 +480,10 @@ problem_responses! {
     BadRequest: "The body is not valid JSON, or a query parameter is unknown, repeated or wrong \
                  (`errors` names each)";
     NotFound: "No such resource in this clinic";
-    Conflict: "A unique rule: the identifier is taken, or the session has a recording with these \
-               bytes (its `Location`)",
+    MethodNotAllowed: "The resource does not take this method: the built-in profile is read-only",
+        header "Allow": "The methods it takes";
+    Conflict: "A unique rule: the identifier or the profile name is taken, or the session has a \
+               recording with these bytes (its `Location`)",
         header "Location": "The existing recording, when the conflict is a duplicate upload";
     Gone: "The resource, or something it belongs to, was deleted";
     PreconditionFailed: "`If-Match` does not name the current version";
@@ -387,6 +492,13 @@ problem_responses! {
     Validation: "Fields with wrong values: `errors` names each (`field`, `code`, `message`)";
     RecordingRejected: "The recording cannot be imported or analysed: `errors[0]` names the place \
                         (`line`, `column`, `channel`...) when the file has one";
+    FitRejected: "Fields with wrong values (`validation`: measurements, options, the profile), \
+                  or a fit that cannot be done for this recording and device (`fit-rejected`: \
+                  the side is not recorded, no setting is feasible...): `errors[0]` carries \
+                  the fit error's `code` and fields";
+    FitBusy: "Every fit worker is busy and the fit queue is full, or the request took longer \
+              than its time limit",
+        header "Retry-After": "Seconds to wait before retrying, when the queue is full";
     Internal: "A fault of the service, logged with the request id";
     Unavailable: "Not ready, or the request took longer than its time limit",
         header "Retry-After": "Seconds to wait before retrying, when the service is overloaded";

@@ -17,14 +17,19 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{Adjustable, DeviceProfile};
+use kinematics::mechanism::Geometry;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
+use super::openapi::{
+    BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
+    PreconditionFailed, UnsupportedMediaType, Validation,
+};
 use super::problem::{FieldError, Kind, Problem};
-use super::query::ListParams;
+use super::query::{ListParams, PageQuery};
 use super::respond::{API, changed, check_if_match, created, entity, found};
 use super::simulate::{kinematics_error, read_geometry};
 use crate::store::{Change, ClinicId, Cursor, ProfileRow};
@@ -78,6 +83,73 @@ pub struct ProfileList {
     pub next_cursor: Option<String>,
 }
 
+/// The body of `POST /profiles`: the schema of what [`read_profile`] accepts (a unit test
+/// keeps the field lists equal). A field left out, or `null`, takes the default profile's
+/// value; `DeviceProfile::validate` then checks the whole (ranges within the base's limits,
+/// a linkage that assembles...), which no schema can say: such errors are 422 too.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "Small frame", "base": {"FG": 80.0},
+    "adjustable": [{"dimension": "FG", "min_mm": 60.0, "max_mm": 120.0, "step_mm": 1.0}]}))]
+pub struct NewProfile {
+    /// Unique within the clinic, and not the built-in profile's (stored without surrounding
+    /// spaces).
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    name: String,
+    /// The linkage, dimension name → mm; a dimension left out keeps the default profile's.
+    base: Option<Geometry>,
+    /// The dimensions the clinic can set, each with its range and step.
+    adjustable: Option<Vec<Adjustable>>,
+}
+
+/// The body of `PATCH /profiles/{profile_id}`: a JSON merge patch (RFC 7396) of the stored
+/// profile: `base` merges dimension by dimension (`null` puts the default's back),
+/// `adjustable` is replaced whole (`null`: the default's). The result is checked as a new
+/// profile is.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"base": {"FG": 85.0, "HI": null}}))]
+pub struct ProfilePatch {
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$",
+        nullable = false
+    )]
+    name: Option<String>,
+    base: Option<GeometryPatch>,
+    adjustable: Option<Vec<Adjustable>>,
+}
+
+/// A merge patch of a geometry: dimension name → mm, or `null` for the default profile's.
+#[allow(dead_code, non_snake_case)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryPatch {
+    AB: Option<f64>,
+    BC: Option<f64>,
+    BD: Option<f64>,
+    EC: Option<f64>,
+    DG: Option<f64>,
+    DI: Option<f64>,
+    FG: Option<f64>,
+    FH: Option<f64>,
+    HI: Option<f64>,
+    HM: Option<f64>,
+    Ax: Option<f64>,
+    Ay: Option<f64>,
+    Ex: Option<f64>,
+    Ey: Option<f64>,
+}
+
+const PROFILE_ID: &str = "The profile's id: `default` (the built-in profile) or an opaque id";
+
 fn built_in() -> Profile {
     Profile {
         id: BUILT_IN_ID.to_string(),
@@ -118,6 +190,19 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
     })
 }
 
+/// Creates a device profile of the clinic's own.
+#[utoipa::path(post, operation_id = "create_profile", path = "/profiles", tag = "profiles",
+    request_body(content = NewProfile, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created", body = Profile, headers(
+            ("Location" = String, description = "The new profile's URL"),
+            ("ETag" = String, description = "Its version"))),
+        (status = 400, response = BadRequest),
+        (status = 409, response = Conflict),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -134,6 +219,13 @@ pub async fn create(
     Ok(created(&at, version, view(row)?))
 }
 
+/// Lists the device profiles: the built-in one first, then the clinic's own, oldest first.
+#[utoipa::path(get, operation_id = "list_profiles", path = "/profiles", tag = "profiles",
+    params(PageQuery),
+    responses(
+        (status = 200, description = "A page of profiles", body = ProfileList),
+        (status = 400, response = BadRequest),
+    ))]
 pub async fn list_all(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -169,6 +261,15 @@ pub async fn list_all(
     .into_response())
 }
 
+/// One device profile (`default`: the built-in one).
+#[utoipa::path(get, operation_id = "get_profile", path = "/profiles/{profile_id}", tag = "profiles",
+    params(("profile_id" = String, Path, description = PROFILE_ID)),
+    responses(
+        (status = 200, description = "The profile", body = Profile, headers(
+            ("ETag" = String, description = "Its version, for If-Match"))),
+        (status = 404, response = NotFound),
+        (status = 410, response = Gone),
+    ))]
 pub async fn show(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -181,6 +282,23 @@ pub async fn show(
     Ok(entity(row.version, view(row)?))
 }
 
+/// Changes a profile of the clinic's (JSON merge patch); the built-in one answers 405.
+#[utoipa::path(patch, operation_id = "update_profile", path = "/profiles/{profile_id}", tag = "profiles",
+    params(("profile_id" = String, Path, description = PROFILE_ID), IfMatch),
+    request_body(content = ProfilePatch, content_type = "application/merge-patch+json"),
+    responses(
+        (status = 200, description = "The changed profile", body = Profile, headers(
+            ("ETag" = String, description = "Its new version"))),
+        (status = 400, response = BadRequest),
+        (status = 404, response = NotFound),
+        (status = 405, response = MethodNotAllowed),
+        (status = 409, response = Conflict),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -220,6 +338,17 @@ pub async fn update(
     Err(Problem::stale())
 }
 
+/// Deletes a profile of the clinic's (soft: it answers 410 afterwards; fits made with it
+/// keep their copy); the built-in one answers 405.
+#[utoipa::path(delete, operation_id = "delete_profile", path = "/profiles/{profile_id}", tag = "profiles",
+    params(("profile_id" = String, Path, description = PROFILE_ID), IfMatch),
+    responses(
+        (status = 204, description = "Deleted"),
+        (status = 404, response = NotFound),
+        (status = 405, response = MethodNotAllowed),
+        (status = 410, response = Gone),
+        (status = 412, response = PreconditionFailed),
+    ))]
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
@@ -368,6 +497,32 @@ fn serde_message(e: &serde_json::Error) -> String {
 mod tests {
     use super::*;
     use serde_json::json;
+
+    fn properties<T: utoipa::PartialSchema>() -> Vec<String> {
+        let schema = serde_json::to_value(T::schema()).unwrap();
+        let mut names: Vec<String> = schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn the_documented_bodies_have_exactly_the_fields_read_profile_reads() {
+        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
+        fields.sort();
+        assert_eq!(properties::<NewProfile>(), fields);
+        assert_eq!(properties::<ProfilePatch>(), fields);
+        let mut dimensions: Vec<String> = kinematics::mechanism::Dimension::ALL
+            .iter()
+            .map(|d| d.name().to_string())
+            .collect();
+        dimensions.sort();
+        assert_eq!(properties::<GeometryPatch>(), dimensions);
+    }
 
     #[test]
     fn the_built_in_profile_is_pinned() {

@@ -9,13 +9,14 @@ use axum::extract::State;
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use kinematics::mechanism::{
-    Dimension, Geometry, GeometryError, MAX_SWEEP_SAMPLES, Side, SweepError,
+    Dimension, Geometry, GeometryError, MAX_SWEEP_SAMPLES, Side, Sweep, SweepError,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
+use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
 use super::problem::{FieldError, Problem};
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side"];
@@ -51,6 +52,38 @@ impl Default for SimulateRequest {
     }
 }
 
+/// The body of `POST /simulate`: the schema of what [`read_request`] accepts (a unit test
+/// keeps the field lists equal). Every field may be left out or `null` (the default). The
+/// kinematics crate checks the rest when it runs: a crank speed of 0, a linkage that does not
+/// assemble over the whole turn are 422 too.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"geometry": {"FG": 100.0}, "samples": 72, "side": "left"}))]
+pub struct SimulateBody {
+    /// The linkage, dimension name → mm over the reference design: `{}` or left out is the
+    /// reference design, `{"FG": 100}` is what `exofit simulate --set FG=100` sweeps.
+    geometry: Option<Geometry>,
+    /// Equally spaced crank angles over the turn, sample k at 360 k / N degrees. Default 360.
+    #[schema(minimum = 2, maximum = 36000)]
+    samples: Option<u32>,
+    /// Crank speed, rad/s, not 0; negative is clockwise, the walking direction. Default -2.
+    #[schema(minimum = -1000, maximum = 1000)]
+    crank_speed: Option<f64>,
+    /// Which leg: the right crank is half a turn from the left. Default left.
+    side: Option<Side>,
+}
+
+/// The linkage over a crank turn: what `exofit simulate --format json` prints.
+#[utoipa::path(post, operation_id = "simulate", path = "/simulate", tag = "simulate",
+    request_body(content = SimulateBody, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The sweep: every joint's position and angle at each crank angle", body = Sweep),
+        (status = 400, response = BadRequest),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
 pub async fn simulate(
     State(state): State<AppState>,
     JsonObject(body): JsonObject,
@@ -227,6 +260,22 @@ mod tests {
             Value::Object(map) => read_request(map),
             _ => unreachable!(),
         }
+    }
+
+    #[test]
+    fn the_documented_body_has_exactly_the_fields_read_request_reads() {
+        let schema = serde_json::to_value(<SimulateBody as utoipa::PartialSchema>::schema()).unwrap();
+        let mut names: Vec<&str> = schema["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        names.sort();
+        let mut fields = FIELDS.to_vec();
+        fields.sort();
+        assert_eq!(names, fields);
+        assert_eq!(schema["properties"]["samples"]["maximum"], MAX_SWEEP_SAMPLES);
     }
 
     #[test]
