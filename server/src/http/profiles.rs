@@ -56,8 +56,9 @@ pub fn location(id: &str) -> String {
     format!("{API}/profiles/{id}")
 }
 
-/// A device profile as the API shows it.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+/// A device profile as the API shows it (its schema is [`ProfileSchema`]'s: a flattened
+/// `DeviceProfile` would keep that schema's `additionalProperties: false`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Profile {
     /// `default` for the built-in profile, else an opaque UUID.
     pub id: String,
@@ -75,9 +76,34 @@ pub struct Profile {
     pub version: i64,
 }
 
+/// The document's `Profile`: [`Profile`] as it serialises, field by field (a unit test keeps
+/// the two the same).
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[schema(as = Profile)]
+pub struct ProfileSchema {
+    /// `default` for the built-in profile, else an opaque UUID.
+    id: String,
+    /// Whether this is the built-in profile (read-only: PATCH and DELETE answer 405).
+    built_in: bool,
+    /// Unique within the clinic.
+    name: String,
+    /// Every dimension of the linkage, mm.
+    base: Geometry,
+    /// The dimensions the clinic can set, with their ranges and steps.
+    adjustable: Vec<Adjustable>,
+    /// When it was created (RFC 3339, UTC); for the built-in profile, when it last changed.
+    created_at: String,
+    /// When it last changed (RFC 3339, UTC).
+    updated_at: String,
+    /// Grows by one with every change: the `ETag`.
+    version: i64,
+}
+
 /// A page of profiles: the built-in one first, then the clinic's own, oldest first.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct ProfileList {
+    #[schema(value_type = Vec<ProfileSchema>)]
     pub items: Vec<Profile>,
     /// Pass it back as `cursor` for the next page; `null` on the last page.
     pub next_cursor: Option<String>,
@@ -194,7 +220,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
 #[utoipa::path(post, operation_id = "create_profile", path = "/profiles", tag = "profiles",
     request_body(content = NewProfile, content_type = "application/json"),
     responses(
-        (status = 201, description = "Created", body = Profile, headers(
+        (status = 201, description = "Created", body = ProfileSchema, headers(
             ("Location" = String, description = "The new profile's URL"),
             ("ETag" = String, description = "Its version"))),
         (status = 400, response = BadRequest),
@@ -265,7 +291,7 @@ pub async fn list_all(
 #[utoipa::path(get, operation_id = "get_profile", path = "/profiles/{profile_id}", tag = "profiles",
     params(("profile_id" = String, Path, description = PROFILE_ID)),
     responses(
-        (status = 200, description = "The profile", body = Profile, headers(
+        (status = 200, description = "The profile", body = ProfileSchema, headers(
             ("ETag" = String, description = "Its version, for If-Match"))),
         (status = 404, response = NotFound),
         (status = 410, response = Gone),
@@ -287,7 +313,7 @@ pub async fn show(
     params(("profile_id" = String, Path, description = PROFILE_ID), IfMatch),
     request_body(content = ProfilePatch, content_type = "application/merge-patch+json"),
     responses(
-        (status = 200, description = "The changed profile", body = Profile, headers(
+        (status = 200, description = "The changed profile", body = ProfileSchema, headers(
             ("ETag" = String, description = "Its new version"))),
         (status = 400, response = BadRequest),
         (status = 404, response = NotFound),
@@ -522,6 +548,19 @@ mod tests {
             .collect();
         dimensions.sort();
         assert_eq!(properties::<GeometryPatch>(), dimensions);
+    }
+
+    #[test]
+    fn the_documented_profile_has_exactly_the_fields_a_profile_serialises() {
+        let mut keys: Vec<String> = serde_json::to_value(built_in())
+            .unwrap()
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
+        keys.sort();
+        assert_eq!(properties::<ProfileSchema>(), keys);
     }
 
     #[test]
