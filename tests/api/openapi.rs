@@ -100,6 +100,69 @@ fn every_operation_has_a_unique_id_a_tag_and_documented_errors() {
     }
 }
 
+#[test]
+fn every_route_of_the_issue_is_in_the_document() {
+    let doc = serde_json::to_value(exofit::http::openapi::document()).unwrap();
+    let mut operations: Vec<String> = doc["paths"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .flat_map(|(path, item)| {
+            item.as_object()
+                .unwrap()
+                .keys()
+                .map(move |method| format!("{} {path}", method.to_uppercase()))
+        })
+        .collect();
+    operations.sort();
+    let mut expected = vec![
+        "GET /healthz",
+        "GET /readyz",
+        "GET /api/v1/patients",
+        "POST /api/v1/patients",
+        "GET /api/v1/patients/{patient_id}",
+        "PATCH /api/v1/patients/{patient_id}",
+        "DELETE /api/v1/patients/{patient_id}",
+        "GET /api/v1/patients/{patient_id}/sessions",
+        "POST /api/v1/patients/{patient_id}/sessions",
+        "GET /api/v1/sessions/{session_id}",
+        "PATCH /api/v1/sessions/{session_id}",
+        "DELETE /api/v1/sessions/{session_id}",
+        "GET /api/v1/sessions/{session_id}/recordings",
+        "POST /api/v1/sessions/{session_id}/recordings",
+        "GET /api/v1/recordings/{recording_id}",
+        "DELETE /api/v1/recordings/{recording_id}",
+        "GET /api/v1/recordings/{recording_id}/file",
+        "GET /api/v1/recordings/{recording_id}/fits",
+        "POST /api/v1/recordings/{recording_id}/fits",
+        "GET /api/v1/fits/{fit_id}",
+        "DELETE /api/v1/fits/{fit_id}",
+        "GET /api/v1/fits/{fit_id}/curves.csv",
+        "GET /api/v1/fits/{fit_id}/curves.mot",
+        "GET /api/v1/profiles",
+        "POST /api/v1/profiles",
+        "GET /api/v1/profiles/{profile_id}",
+        "PATCH /api/v1/profiles/{profile_id}",
+        "DELETE /api/v1/profiles/{profile_id}",
+        "POST /api/v1/simulate",
+    ];
+    expected.sort();
+    assert_eq!(operations, expected);
+    // The fit's queue-full answer says when to retry; the built-in profile's 405 says Allow.
+    let fit = &doc["paths"]["/api/v1/recordings/{recording_id}/fits"]["post"]["responses"];
+    assert_eq!(fit["503"]["$ref"], "#/components/responses/FitBusy");
+    assert!(doc["components"]["responses"]["FitBusy"]["headers"]["Retry-After"].is_object());
+    let delete = &doc["paths"]["/api/v1/profiles/{profile_id}"]["delete"]["responses"];
+    assert_eq!(
+        delete["405"]["$ref"],
+        "#/components/responses/MethodNotAllowed"
+    );
+    assert!(doc["components"]["responses"]["MethodNotAllowed"]["headers"]["Allow"].is_object());
+    let csv = &doc["paths"]["/api/v1/fits/{fit_id}/curves.csv"]["get"]["responses"]["200"];
+    assert!(csv["content"]["text/csv"].is_object());
+    assert!(csv["headers"]["Content-Disposition"].is_object());
+}
+
 #[tokio::test]
 async fn a_documented_path_with_an_undocumented_method_is_405_with_allow_as_problem_json() {
     let app = spawn_app().await;

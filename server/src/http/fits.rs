@@ -29,8 +29,8 @@ use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
 use super::fit_pool::PoolError;
 use super::openapi::{
-    BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge,
-    PreconditionFailed, UnsupportedMediaType,
+    BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
+    UnsupportedMediaType,
 };
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};

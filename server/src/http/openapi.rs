@@ -308,7 +308,8 @@ pub const LINKS: &[(&str, &str, &str, &str, &str)] = &[
         "get_recording_file",
         "recording_id",
         "$response.body#/items/0/id",
-    ),    (
+    ),
+    (
         "create_profile",
         "201",
         "get_profile",

@@ -264,7 +264,8 @@ mod tests {
 
     #[test]
     fn the_documented_body_has_exactly_the_fields_read_request_reads() {
-        let schema = serde_json::to_value(<SimulateBody as utoipa::PartialSchema>::schema()).unwrap();
+        let schema =
+            serde_json::to_value(<SimulateBody as utoipa::PartialSchema>::schema()).unwrap();
         let mut names: Vec<&str> = schema["properties"]
             .as_object()
             .unwrap()
@@ -275,7 +276,10 @@ mod tests {
         let mut fields = FIELDS.to_vec();
         fields.sort();
         assert_eq!(names, fields);
-        assert_eq!(schema["properties"]["samples"]["maximum"], MAX_SWEEP_SAMPLES);
+        assert_eq!(
+            schema["properties"]["samples"]["maximum"],
+            MAX_SWEEP_SAMPLES
+        );
     }
 
     #[test]
