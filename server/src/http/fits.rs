@@ -13,8 +13,8 @@
 use std::time::Duration;
 
 use axum::extract::{Path, RawQuery, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::Response;
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{
     self, BodyMeasurements, DeviceProfile, FitError, FitOptions, JointWeights, RecordingFit,
@@ -34,7 +34,7 @@ use super::openapi::{
 };
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
-use super::respond::{API, changed, check_if_match, created, entity, found, list};
+use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements, profiles};
 use crate::store::{FitMeta, NewFit, PatientData, SessionData};
 
@@ -400,16 +400,14 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    let current = found(state.store.fit(&clinic, &id).await?, "fit")?;
-    check_if_match(&headers, current.meta.version)?;
-    changed(
-        state
-            .store
-            .delete_fit(&clinic, &id, Some(current.meta.version))
-            .await?,
+    super::respond::delete(
+        &headers,
         "fit",
-    )?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+        state.store.fit(&clinic, &id).await?,
+        |fit| fit.meta.version,
+        |version| state.store.delete_fit(&clinic, &id, Some(version)),
+    )
+    .await
 }
 
 /// On a pool thread: reads the stored analysis, fits, and writes the result as JSON text,
@@ -655,17 +653,7 @@ mod tests {
 
     #[test]
     fn the_documented_body_has_exactly_the_fields_parse_reads() {
-        let schema = serde_json::to_value(<FitBody as utoipa::PartialSchema>::schema()).unwrap();
-        let mut names: Vec<&str> = schema["properties"]
-            .as_object()
-            .unwrap()
-            .keys()
-            .map(String::as_str)
-            .collect();
-        names.sort();
-        let mut fields = FIELDS.to_vec();
-        fields.sort();
-        assert_eq!(names, fields);
+        let schema = crate::http::openapi::assert_properties::<FitBody>(FIELDS);
         assert_eq!(schema["additionalProperties"], false);
         assert_eq!(
             schema["properties"]["time_limit_s"]["maximum"],

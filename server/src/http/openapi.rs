@@ -504,3 +504,22 @@ problem_responses! {
     Unavailable: "Not ready, or the request took longer than its time limit",
         header "Retry-After": "Seconds to wait before retrying, when the service is overloaded";
 }
+
+/// Test support: asserts that the schema of `T` (a documented body) has exactly `fields` as its
+/// properties, the handler's own list, so the document and the handler cannot drift apart;
+/// returns the schema for further checks.
+#[cfg(test)]
+pub(crate) fn assert_properties<T: utoipa::PartialSchema>(fields: &[&str]) -> serde_json::Value {
+    let schema = serde_json::to_value(T::schema()).expect("a schema is JSON");
+    let mut names: Vec<&str> = schema["properties"]
+        .as_object()
+        .expect("an object schema")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    names.sort_unstable();
+    let mut expected = fields.to_vec();
+    expected.sort_unstable();
+    assert_eq!(names, expected, "{}", std::any::type_name::<T>());
+    schema
+}

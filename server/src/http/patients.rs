@@ -236,7 +236,7 @@ pub async fn update(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let (store, clinic, id) = (&state.store, &clinic, &id);
-    super::respond::patch(
+    let patient = super::respond::patch(
         &headers,
         "patient",
         |patient: &Patient| patient.version,
@@ -244,7 +244,8 @@ pub async fn update(
         |current| apply(body.clone(), current.data, false),
         |version, data| async move { store.update_patient(clinic, id, version, &data).await },
     )
-    .await
+    .await?;
+    Ok(entity(patient.version, &patient))
 }
 
 /// Deletes a patient (soft: it and everything under it answer 410 afterwards).
@@ -332,26 +333,12 @@ mod tests {
     use utoipa::PartialSchema;
 
     use super::*;
-
-    /// The property names of a derived object schema.
-    fn properties<T: PartialSchema>() -> Vec<String> {
-        let schema = serde_json::to_value(T::schema()).unwrap();
-        let mut names: Vec<String> = schema["properties"]
-            .as_object()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect();
-        names.sort();
-        names
-    }
+    use crate::http::openapi::assert_properties;
 
     #[test]
     fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
-        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
-        fields.sort();
-        assert_eq!(properties::<NewPatient>(), fields);
-        assert_eq!(properties::<PatientPatch>(), fields);
+        assert_properties::<NewPatient>(FIELDS);
+        assert_properties::<PatientPatch>(FIELDS);
         let sexes = serde_json::to_value(Sex::schema()).unwrap();
         assert_eq!(sexes["enum"], serde_json::json!(SEXES));
     }

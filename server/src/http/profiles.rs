@@ -13,7 +13,7 @@
 
 use axum::Json;
 use axum::extract::{Path, RawQuery, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{Adjustable, DeviceProfile};
@@ -30,9 +30,9 @@ use super::openapi::{
 };
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
-use super::respond::{API, changed, check_if_match, created, entity, found};
+use super::respond::{API, created, entity, found};
 use super::simulate::{kinematics_error, read_geometry};
-use crate::store::{Change, ClinicId, Cursor, ProfileRow};
+use crate::store::{ClinicId, Cursor, ProfileRow};
 
 /// The built-in profile's id.
 pub const BUILT_IN_ID: &str = "default";
@@ -48,9 +48,6 @@ const FIELDS: &[&str] = &["name", "base", "adjustable"];
 
 /// The `name` column's limit; the kinematics crate's own (100 characters) is checked after.
 const MAX_NAME_COLUMN_CHARS: usize = 200;
-
-/// See `patients::UNCONDITIONAL_ATTEMPTS`.
-const UNCONDITIONAL_ATTEMPTS: usize = 3;
 
 pub fn location(id: &str) -> String {
     format!("{API}/profiles/{id}")
@@ -337,31 +334,31 @@ pub async fn update(
         return Err(read_only());
     }
     let JsonObject(patch) = body?;
-    let conditional = headers.contains_key(header::IF_MATCH);
-    for _ in 0..UNCONDITIONAL_ATTEMPTS {
-        let current = found(state.store.profile(&clinic, &id).await?, "profile")?;
-        check_if_match(&headers, current.version)?;
-        let mut merged =
-            serde_json::to_value(stored_profile(&current)?).map_err(Problem::internal)?;
-        merge_patch(&mut merged, Value::Object(patch.clone()));
-        let Value::Object(merged) = merged else {
-            unreachable!("a merge patch that is an object leaves an object");
-        };
-        let profile = read_profile(merged)?;
-        let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
-        match state
-            .store
-            .update_profile(&clinic, &id, current.version, &profile.name, &json)
-            .await?
-        {
-            Change::Stale if !conditional => continue,
-            change => {
-                let row = changed(change, "profile")?;
-                return Ok(entity(row.version, view(row)?));
-            }
-        }
-    }
-    Err(Problem::stale())
+    let (store, clinic, id) = (&state.store, &clinic, &id);
+    let row = super::respond::patch(
+        &headers,
+        "profile",
+        |row: &ProfileRow| row.version,
+        || store.profile(clinic, id),
+        |current| {
+            let mut merged =
+                serde_json::to_value(stored_profile(&current)?).map_err(Problem::internal)?;
+            merge_patch(&mut merged, Value::Object(patch.clone()));
+            let Value::Object(merged) = merged else {
+                unreachable!("a merge patch that is an object leaves an object");
+            };
+            let profile = read_profile(merged)?;
+            let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
+            Ok((profile.name, json))
+        },
+        |version, (name, json)| async move {
+            store
+                .update_profile(clinic, id, version, &name, &json)
+                .await
+        },
+    )
+    .await?;
+    Ok(entity(row.version, view(row)?))
 }
 
 /// Deletes a profile of the clinic's (soft: it answers 410 afterwards; fits made with it
@@ -384,16 +381,14 @@ pub async fn delete(
     if id == BUILT_IN_ID {
         return Err(read_only());
     }
-    let current = found(state.store.profile(&clinic, &id).await?, "profile")?;
-    check_if_match(&headers, current.version)?;
-    changed(
-        state
-            .store
-            .delete_profile(&clinic, &id, Some(current.version))
-            .await?,
+    super::respond::delete(
+        &headers,
         "profile",
-    )?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+        state.store.profile(&clinic, &id).await?,
+        |profile| profile.version,
+        |version| state.store.delete_profile(&clinic, &id, Some(version)),
+    )
+    .await
 }
 
 /// 405 for a change of the built-in profile: its URI only reads.
@@ -522,45 +517,30 @@ fn serde_message(e: &serde_json::Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::http::openapi::assert_properties;
     use serde_json::json;
-
-    fn properties<T: utoipa::PartialSchema>() -> Vec<String> {
-        let schema = serde_json::to_value(T::schema()).unwrap();
-        let mut names: Vec<String> = schema["properties"]
-            .as_object()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect();
-        names.sort();
-        names
-    }
 
     #[test]
     fn the_documented_bodies_have_exactly_the_fields_read_profile_reads() {
-        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
-        fields.sort();
-        assert_eq!(properties::<NewProfile>(), fields);
-        assert_eq!(properties::<ProfilePatch>(), fields);
-        let mut dimensions: Vec<String> = kinematics::mechanism::Dimension::ALL
+        assert_properties::<NewProfile>(FIELDS);
+        assert_properties::<ProfilePatch>(FIELDS);
+        let dimensions: Vec<&str> = kinematics::mechanism::Dimension::ALL
             .iter()
-            .map(|d| d.name().to_string())
+            .map(|d| d.name())
             .collect();
-        dimensions.sort();
-        assert_eq!(properties::<GeometryPatch>(), dimensions);
+        assert_properties::<GeometryPatch>(&dimensions);
     }
 
     #[test]
     fn the_documented_profile_has_exactly_the_fields_a_profile_serialises() {
-        let mut keys: Vec<String> = serde_json::to_value(built_in())
-            .unwrap()
+        let profile = serde_json::to_value(built_in()).unwrap();
+        let keys: Vec<&str> = profile
             .as_object()
             .unwrap()
             .keys()
-            .cloned()
+            .map(String::as_str)
             .collect();
-        keys.sort();
-        assert_eq!(properties::<ProfileSchema>(), keys);
+        assert_properties::<ProfileSchema>(&keys);
     }
 
     #[test]

@@ -91,19 +91,19 @@ const UNCONDITIONAL_ATTEMPTS: usize = 3;
 /// A PATCH of the resource `what`: reads it, checks `If-Match` against its `version`, makes the
 /// new data from it (`apply`), and writes that data only if the row is still at the version
 /// read. With `If-Match` a write that lost the race is 412; without, the client asked for no
-/// particular version, so the patch is applied again to the newer row (a few times). 200 with
-/// the changed resource and its new ETag.
+/// particular version, so the patch is applied again to the newer row (a few times). The
+/// changed row.
 ///
 /// `read` and `write` are plain closures returning futures (not async closures, whose futures
 /// axum's handlers cannot prove `Send` today); they capture references to what they need.
-pub async fn patch<T: Serialize, D, R, W>(
+pub async fn patch<T, D, R, W>(
     headers: &HeaderMap,
     what: &str,
     version: impl Fn(&T) -> i64,
     read: impl Fn() -> R,
     apply: impl Fn(T) -> Result<D, Problem>,
     write: impl Fn(i64, D) -> W,
-) -> Result<Response, Problem>
+) -> Result<T, Problem>
 where
     R: Future<Output = Result<Lookup<T>, StoreError>>,
     W: Future<Output = Result<Change<T>, StoreError>>,
@@ -115,10 +115,7 @@ where
         check_if_match(headers, read_version)?;
         match write(read_version, apply(current)?).await? {
             Change::Stale if !conditional => continue,
-            change => {
-                let row = changed(change, what)?;
-                return Ok(entity(version(&row), &row));
-            }
+            change => return changed(change, what),
         }
     }
     Err(Problem::stale())

@@ -211,7 +211,7 @@ pub async fn update(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let (store, clinic, id) = (&state.store, &clinic, &id);
-    super::respond::patch(
+    let session = super::respond::patch(
         &headers,
         "session",
         |session: &Session| session.version,
@@ -219,7 +219,8 @@ pub async fn update(
         |current| apply(body.clone(), current.data, false),
         |version, data| async move { store.update_session(clinic, id, version, &data).await },
     )
-    .await
+    .await?;
+    Ok(entity(session.version, &session))
 }
 
 /// Deletes a session (soft: it and its recordings answer 410 afterwards).
@@ -316,28 +317,13 @@ fn check_date(text: &str) -> Result<(), String> {
 
 #[cfg(test)]
 mod tests {
-    use utoipa::PartialSchema;
-
     use super::*;
-
-    fn properties<T: PartialSchema>() -> Vec<String> {
-        let schema = serde_json::to_value(T::schema()).unwrap();
-        let mut names: Vec<String> = schema["properties"]
-            .as_object()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect();
-        names.sort();
-        names
-    }
+    use crate::http::openapi::assert_properties;
 
     #[test]
     fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
-        let mut fields: Vec<String> = FIELDS.iter().map(|f| f.to_string()).collect();
-        fields.sort();
-        assert_eq!(properties::<NewSession>(), fields);
-        assert_eq!(properties::<SessionPatch>(), fields);
+        assert_properties::<NewSession>(FIELDS);
+        assert_properties::<SessionPatch>(FIELDS);
     }
 
     #[test]

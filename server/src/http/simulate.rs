@@ -264,18 +264,7 @@ mod tests {
 
     #[test]
     fn the_documented_body_has_exactly_the_fields_read_request_reads() {
-        let schema =
-            serde_json::to_value(<SimulateBody as utoipa::PartialSchema>::schema()).unwrap();
-        let mut names: Vec<&str> = schema["properties"]
-            .as_object()
-            .unwrap()
-            .keys()
-            .map(String::as_str)
-            .collect();
-        names.sort();
-        let mut fields = FIELDS.to_vec();
-        fields.sort();
-        assert_eq!(names, fields);
+        let schema = crate::http::openapi::assert_properties::<SimulateBody>(FIELDS);
         assert_eq!(
             schema["properties"]["samples"]["maximum"],
             MAX_SWEEP_SAMPLES
