@@ -54,10 +54,11 @@ const FIELDS: &[&str] = &[
     "time_limit_s",
 ];
 
-/// `exofit fit --time-limit-s`'s default and upper bound. The service also keeps a fit within
-/// its request time limit (60 s by default), so a longer fit is one for the command line.
+/// A fit's time limit: by default `exofit fit --time-limit-s`'s; at most what the default
+/// request time limit (60 s) leaves after `FIT_ANSWER_MARGIN` (a longer fit is one for the
+/// command line, which allows 600 s). A service with a shorter request limit allows less.
 pub const DEFAULT_TIME_LIMIT_S: f64 = 30.0;
-pub const MAX_TIME_LIMIT_S: f64 = 600.0;
+pub const MAX_TIME_LIMIT_S: f64 = 50.0;
 
 /// What a 503 for a full fit queue tells the client to wait: a typical fit takes tens of
 /// milliseconds, a wide profile a few seconds.
@@ -130,11 +131,12 @@ pub struct FitBody {
     /// Seed of the global search: the same seed gives the same fit. Default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
-    /// Stop the search after this many seconds (more than 0, at most 600 and at most the
-    /// service's request time limit) and keep the best setting found by then, marked as
-    /// stopped early. Default 30.
+    /// Stop the search after this many seconds (more than 0, at most 50: the service's 60 s
+    /// request time limit less the time to store and answer) and keep the best setting found
+    /// by then, marked as stopped early. Default 30. Longer fits are for the command line's
+    /// `--time-limit-s` (up to 600).
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0, maximum = 600)]
+    #[schema(exclusive_minimum = 0, maximum = 50)]
     pub time_limit_s: Option<f64>,
 }
 
@@ -494,7 +496,8 @@ fn parse(
                 "out_of_range",
                 format!(
                     "{t} is not a time in seconds within 0..{max} (the service's request time \
-                     limit; longer fits are for the command line's --time-limit-s)"
+                     limit less the time to answer; longer fits are for the command line's \
+                     --time-limit-s)"
                 ),
             );
         }

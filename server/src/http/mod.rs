@@ -63,6 +63,9 @@ pub const JSON_LIMIT: usize = 1024 * 1024;
 /// The largest recording upload accepted (a 10-minute 1 kHz multi-channel export is a few
 /// MiB; C3D files with analog data are larger).
 pub const RECORDING_LIMIT: usize = 64 * 1024 * 1024;
+/// What a fit's time limit leaves of the request's: a fit stopped at its deadline still has
+/// its result to store and send before the request's own limit answers 503 instead.
+pub const FIT_ANSWER_MARGIN: Duration = Duration::from_secs(10);
 /// The request id header, set on the request when the client sent none and returned.
 pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
 
@@ -104,7 +107,7 @@ pub struct AppState {
     pub analysis_slots: Arc<Semaphore>,
     /// Where fits run: at most `fit_workers` at a time, `fit_queue` waiting.
     pub fit_pool: fit_pool::FitPool,
-    /// The longest time limit a fit may ask for: the request's own.
+    /// The longest time limit a fit may ask for: the request's own less [`FIT_ANSWER_MARGIN`].
     pub max_fit_time: Duration,
 }
 
@@ -151,7 +154,11 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 std::thread::available_parallelism().map_or(2, |n| n.get()),
             )),
             fit_pool: fit_pool::FitPool::new(config.fit_workers, config.fit_queue),
-            max_fit_time: config.request_timeout,
+            // Half of a short request time limit (tests set a few seconds).
+            max_fit_time: config
+                .request_timeout
+                .saturating_sub(FIT_ANSWER_MARGIN)
+                .max(config.request_timeout / 2),
         })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.
