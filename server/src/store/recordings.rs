@@ -112,7 +112,9 @@ impl Store {
         if let Some((id,)) = existing {
             return Ok(Upload::Duplicate(id));
         }
-        let created = sqlx::query_as::<_, Recording>(
+        // The row returned without its analysis: reading 4 MB back that is in memory anyway
+        // would cost as much as writing it.
+        let created = sqlx::query_as::<_, RecordingMeta>(
             "INSERT INTO recordings (id, clinic_id, session_id, file_name, content, size_bytes, \
              sha256, options, analysis, created_at, updated_at) \
              SELECT ?1, ?2, s.id, ?3, ?4, length(?4), ?5, ?6, ?7, \
@@ -120,7 +122,7 @@ impl Store {
              FROM sessions s JOIN patients p ON p.id = s.patient_id \
              WHERE s.id = ?8 AND s.clinic_id = ?2 AND s.deleted_at IS NULL \
              AND p.deleted_at IS NULL \
-             RETURNING rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, analysis, \
+             RETURNING rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, \
              created_at, updated_at, version",
         )
         .bind(new_id())
@@ -134,9 +136,12 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await?;
         // The writer is the only connection that writes, and the session was present above.
-        let created = created.ok_or(sqlx::Error::RowNotFound)?;
+        let meta = created.ok_or(sqlx::Error::RowNotFound)?;
         tx.commit().await?;
-        Ok(Upload::Created(created))
+        Ok(Upload::Created(Recording {
+            meta,
+            analysis: new.analysis.clone(),
+        }))
     }
 
     pub async fn recording(
