@@ -168,6 +168,12 @@ async fn soft_deletion_keeps_the_rows_and_the_file_has_its_settings() {
         .await
         .unwrap();
     assert_eq!(journal, "wal");
+    // So is the page size, chosen for MB-sized recordings.
+    let (page_size,): (i64,) = sqlx::query_as("PRAGMA page_size")
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+    assert_eq!(page_size, 16384);
     // Every patient row belongs to the default clinic.
     let (clinic,): (String,) = sqlx::query_as("SELECT clinic_id FROM patients")
         .fetch_one(&pool)
