@@ -58,7 +58,9 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             ..AppConfig::default()
         };
         if args.demo && crate::demo::fill_if_empty(&app(store.clone(), &config)).await? {
-            tracing::info!("demo data added: patient DEMO-001, a session, the Winter recording");
+            tracing::info!(
+                "demo data added: patient DEMO-001, a session, the Winter recording and its fit"
+            );
         }
         let listener = TcpListener::bind(args.bind)
             .await
@@ -67,6 +69,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             .local_addr()
             .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
         tracing::info!(%address, web = %args.web.display(), "listening on http://{address}/");
+        tracing::info!("API docs: http://{address}/api/docs/ (the document: /api/openapi.json)");
         serve(listener, store, &config, shutdown_signal())
             .await
             .map_err(|e| format!("the server stopped: {e}"))
