@@ -118,3 +118,15 @@ fn serve_refuses_a_database_it_cannot_open_with_its_path() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("missing/dir/x.db"), "{stderr}");
 }
+
+#[test]
+fn a_sigterm_as_soon_as_it_listens_stops_it_cleanly() {
+    // The signal handlers are registered before the database opens: a SIGTERM sent the moment
+    // the server logs its address is a clean stop (exit 0), not the default action's kill.
+    let dir = tempfile::tempdir().unwrap();
+    for _ in 0..3 {
+        let (child, _) = start(&dir.path().join("exofit.db"), &[]);
+        let status = terminate(child);
+        assert!(status.success(), "{status:?}");
+    }
+}
