@@ -1,6 +1,6 @@
 //! Command-line front end: one module per subcommand, each turning its arguments into a call
 //! to the `kinematics` crate and its result into JSON, CSV or a short summary; `serve` runs
-//! the service and `openapi` prints its OpenAPI document.
+//! the service, `backup` copies its database and `openapi` prints its OpenAPI document.
 //!
 //! Exit status: 0 on success, 2 for any input the model rejects (with a one-line message on
 //! stderr), as clap does for bad arguments.
@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod backup;
 mod fit;
 mod recording_args;
 mod simulate;
@@ -35,6 +36,8 @@ enum Command {
     Fit(fit::Args),
     /// Run the HTTP service (REST API over SQLite, and the page).
     Serve(exofit::serve::ServeArgs),
+    /// Write a checked copy of the database, safe while the server runs.
+    Backup(backup::Args),
     /// Print the service's OpenAPI document (what `openapi/openapi.json` holds).
     Openapi,
 }
@@ -108,6 +111,7 @@ pub fn run() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),
+        Command::Backup(args) => backup::run(args),
         Command::Openapi => print_openapi(),
     };
     match result {

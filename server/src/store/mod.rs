@@ -13,9 +13,12 @@
 //! - [`Store::open`] creates the file, applies the embedded migrations (`migrations/`) and
 //!   refuses to start unless the journal is WAL, `synchronous` is FULL, foreign keys are
 //!   enforced and SQLite is recent enough for STRICT tables.
+//! - [`backup_into`] (`backup`) writes a consistent copy of the live file with
+//!   `VACUUM INTO` and checks it.
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+mod backup;
 mod fits;
 mod patients;
 mod profiles;
@@ -31,6 +34,7 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitMeta, NewFit};
 pub use patients::{Patient, PatientData};
 pub use profiles::ProfileRow;
@@ -168,6 +172,50 @@ pub struct Store {
     reader: SqlitePool,
     writer: SqlitePool,
     sqlite_version: String,
+    /// `None` always, except in the crash test's broken variant (see
+    /// [`Store::acknowledging_before_commit_for_crash_test`]).
+    late_commit: Option<Duration>,
+}
+
+/// How late the broken variant commits: long enough that a SIGKILL under load nearly always
+/// lands between an answer and its commit.
+const LATE_COMMIT: Duration = Duration::from_millis(200);
+
+/// A write transaction on the one writer connection ([`Store::write`]): the connection through
+/// `Deref`, [`WriteTx::commit`] to commit, rolled back when dropped.
+struct WriteTx {
+    tx: Transaction<'static, Sqlite>,
+    late_commit: Option<Duration>,
+}
+
+impl WriteTx {
+    /// Commits; the caller answers only after this returns. In the crash test's broken
+    /// variant it returns at once and commits [`LATE_COMMIT`] later.
+    async fn commit(self) -> Result<(), sqlx::Error> {
+        match self.late_commit {
+            None => self.tx.commit().await,
+            Some(delay) => {
+                tokio::spawn(async move {
+                    tokio::time::sleep(delay).await;
+                    let _ = self.tx.commit().await;
+                });
+                Ok(())
+            }
+        }
+    }
+}
+
+impl std::ops::Deref for WriteTx {
+    type Target = sqlx::SqliteConnection;
+    fn deref(&self) -> &sqlx::SqliteConnection {
+        &self.tx
+    }
+}
+
+impl std::ops::DerefMut for WriteTx {
+    fn deref_mut(&mut self) -> &mut sqlx::SqliteConnection {
+        &mut self.tx
+    }
 }
 
 /// The page size of a new database file: 16 KiB instead of SQLite's 4 KiB, because most of
@@ -216,7 +264,18 @@ impl Store {
             reader,
             writer,
             sqlite_version,
+            late_commit: None,
         })
+    }
+
+    /// TEST ONLY, deliberately broken: this store answers every write before committing it
+    /// (the commit follows [`LATE_COMMIT`] later), so a crash loses writes it acknowledged.
+    /// It exists for the crash test's self-check (`tests/crash/`), which must detect those
+    /// losses. A library call only: no flag, variable or setting of `exofit serve` reaches it.
+    #[doc(hidden)]
+    pub fn acknowledging_before_commit_for_crash_test(mut self) -> Store {
+        self.late_commit = Some(LATE_COMMIT);
+        self
     }
 
     /// The SQLite library's version, as `sqlite_version()` reports it.
@@ -284,8 +343,11 @@ impl Store {
     }
 
     /// A write transaction on the one writer connection, taken with `BEGIN IMMEDIATE`.
-    async fn write(&self) -> Result<Transaction<'static, Sqlite>, sqlx::Error> {
-        self.writer.begin_with("BEGIN IMMEDIATE").await
+    async fn write(&self) -> Result<WriteTx, sqlx::Error> {
+        Ok(WriteTx {
+            tx: self.writer.begin_with("BEGIN IMMEDIATE").await?,
+            late_commit: self.late_commit,
+        })
     }
 }
 
