@@ -8,7 +8,12 @@ use super::CliError;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The database file `exofit serve` uses.
-    #[arg(long, env = "EXOFIT_DB", default_value = "exofit.db", value_name = "PATH")]
+    #[arg(
+        long,
+        env = "EXOFIT_DB",
+        default_value = "exofit.db",
+        value_name = "PATH"
+    )]
     pub db: PathBuf,
     /// The new file to write (an existing file is never overwritten).
     #[arg(value_name = "OUT")]

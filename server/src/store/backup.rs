@@ -127,9 +127,11 @@ async fn check(out: &Path, source_migrations: &[(i64, Vec<u8>)]) -> Result<Backu
 
 /// The applied migrations: version and checksum.
 async fn migrations(conn: &mut SqliteConnection) -> Result<Vec<(i64, Vec<u8>)>, sqlx::Error> {
-    sqlx::query_as("SELECT version, checksum FROM _sqlx_migrations WHERE success = 1 ORDER BY version")
-        .fetch_all(conn)
-        .await
+    sqlx::query_as(
+        "SELECT version, checksum FROM _sqlx_migrations WHERE success = 1 ORDER BY version",
+    )
+    .fetch_all(conn)
+    .await
 }
 
 async fn open_read_only(path: &Path) -> Result<SqliteConnection, sqlx::Error> {

@@ -1,0 +1,1 @@
+//! `exofit backup`: tested in a later commit.
