@@ -4,8 +4,8 @@
 //! library, `lib.rs`: `serve`, `http`, `store`). Everything computed comes from the pure
 //! `kinematics` crate; this crate reads files, parses arguments, stores and answers.
 //!
-//! - `cli`: one module per subcommand (`simulate`, `analyze`, `fit`, `serve`, `backup`), the recording
-//!   options `analyze` and `fit` share (`cli::recording_args`), and the exit-status policy
+//! - `cli`: one module per subcommand (`simulate`, `analyze`, `fit`, `serve`, `backup`), the
+//!   recording options `analyze` and `fit` share (`cli::recording_args`), and the exit-status policy
 //!   (0, or 2 with a one-line message for input the model rejects).
 
 use std::process::ExitCode;
