@@ -17,16 +17,24 @@
 //!   `#[utoipa::path]`), served at `/api/openapi.json` with Swagger UI (vendored) at
 //!   `/api/docs`; its module comment says how to add a route.
 //!
+//! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
+//! - `content_encoding`: compressed request bodies refused (415);
+//! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
+//!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
-//! tracing span per request, the problem+json guarantee, the time limit, body limits (JSON
-//! 1 MiB, recordings 64 MiB; 413 beyond). The page in `web/` is served at `/`.
+//! tracing span per request, the security headers, the problem+json guarantee, the time
+//! limit, body limits (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without
+//! Content-Length), compressed bodies refused, then per route the idempotency guard. The page
+//! in `web/` is served at `/`.
 
 mod body;
 mod clinic;
+mod content_encoding;
 mod exports;
 pub mod fit_pool;
 mod fits;
 mod health;
+mod idempotency;
 mod measurements;
 pub mod openapi;
 mod patients;
@@ -35,6 +43,7 @@ mod profiles;
 mod query;
 mod recordings;
 mod respond;
+mod security_headers;
 mod sessions;
 mod simulate;
 
@@ -42,9 +51,10 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use axum::Router;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request};
+use axum::middleware::{from_fn, from_fn_with_state};
+use axum::{Extension, Router};
 use tokio::sync::Semaphore;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -115,24 +125,35 @@ pub struct AppState {
 /// `#[utoipa::path]` give the paths; see `openapi` for how to add one). The API's paths are
 /// nested under `/api/v1`.
 pub(crate) fn routes() -> OpenApiRouter<AppState> {
-    let api = OpenApiRouter::new()
+    // The POSTs that create take an `Idempotency-Key` (the guard passes other methods by).
+    let creates = OpenApiRouter::new()
         .routes(routes!(patients::list_all, patients::create))
-        .routes(routes!(patients::show, patients::update, patients::delete))
         .routes(routes!(sessions::list_all, sessions::create))
+        .routes(routes!(fits::list_all, fits::create))
+        .routes(routes!(profiles::list_all, profiles::create))
+        .layer(from_fn_with_state(
+            idempotency::BodyLimit(JSON_LIMIT),
+            idempotency::guard,
+        ));
+    let api = OpenApiRouter::new()
+        .merge(creates)
+        .routes(routes!(patients::show, patients::update, patients::delete))
         .routes(routes!(sessions::show, sessions::update, sessions::delete))
         .merge(
             // Uploads may be larger than the JSON limit set for everything else.
             OpenApiRouter::new()
                 .routes(routes!(recordings::list_all, recordings::upload))
+                .layer(from_fn_with_state(
+                    idempotency::BodyLimit(RECORDING_LIMIT),
+                    idempotency::guard,
+                ))
                 .layer(DefaultBodyLimit::max(RECORDING_LIMIT)),
         )
         .routes(routes!(recordings::show, recordings::delete))
         .routes(routes!(recordings::file))
-        .routes(routes!(fits::list_all, fits::create))
         .routes(routes!(fits::show, fits::delete))
         .routes(routes!(exports::curves_csv))
         .routes(routes!(exports::curves_mot))
-        .routes(routes!(profiles::list_all, profiles::create))
         .routes(routes!(profiles::show, profiles::update, profiles::delete))
         .routes(routes!(simulate::simulate));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
@@ -149,7 +170,7 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
         .merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)))
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
-            store,
+            store: store.clone(),
             analysis_slots: Arc::new(Semaphore::new(
                 std::thread::available_parallelism().map_or(2, |n| n.get()),
             )),
@@ -161,6 +182,9 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .max(config.request_timeout / 2),
         })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
+        .layer(from_fn(content_encoding::refuse_encoded))
+        // The idempotency guard's store.
+        .layer(Extension(store))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.
         .layer(RequestBodyLimitLayer::new(RECORDING_LIMIT))
         .layer(TimeoutLayer::with_status_code(
@@ -168,6 +192,7 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
             config.request_timeout,
         ))
         .layer(axum::middleware::map_response(problem::ensure_problem))
+        .layer(from_fn(security_headers::add))
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
         .layer(
             TraceLayer::new_for_http()

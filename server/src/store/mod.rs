@@ -17,6 +17,7 @@
 //!   clone builds with no database); the API tests cover every query.
 
 mod fits;
+mod idempotency;
 mod patients;
 mod profiles;
 mod recordings;
@@ -32,6 +33,7 @@ use sqlx::sqlite::{
 use sqlx::{Sqlite, Transaction};
 
 pub use fits::{Fit, FitMeta, NewFit};
+pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
 pub use patients::{Patient, PatientData};
 pub use profiles::ProfileRow;
 pub use recordings::{NewRecording, Recording, RecordingFile, RecordingMeta, Upload};
@@ -203,6 +205,9 @@ impl Store {
                 path: path.to_path_buf(),
                 source,
             })?;
+        idempotency::forget_interrupted(&mut *writer.acquire().await.map_err(connect_error)?)
+            .await
+            .map_err(connect_error)?;
         let readers = std::thread::available_parallelism().map_or(2, |n| n.get()) as u32;
         let reader = SqlitePoolOptions::new()
             .max_connections(readers.max(2))
