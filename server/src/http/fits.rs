@@ -225,7 +225,7 @@ const FIT_ID: &str = "The fit's id (opaque)";
 
 /// Fits the device to a recording and stores the fit: what `exofit fit --json` gives.
 #[utoipa::path(post, operation_id = "create_fit", path = "/recordings/{recording_id}/fits", tag = "fits",
-    params(("recording_id" = String, Path, description = RECORDING_ID)),
+    params(("recording_id" = String, Path, description = RECORDING_ID), super::openapi::IdempotencyKey),
     request_body(content = FitBody, content_type = "application/json"),
     responses(
         (status = 201, description = "Fitted and stored", body = FitView, headers(

@@ -18,7 +18,9 @@
 //!    - `path`: relative to where the router is nested (`/api/v1`), as axum writes it.
 //!    - `params`: path parameters `("thing_id" = String, Path, description = THING_ID)`; query
 //!      parameters as a struct deriving [`utoipa::IntoParams`] (`query::PageQuery` for lists);
-//!      `IfMatch` (from here) on PATCH and DELETE.
+//!      `IfMatch` (from here) on PATCH and DELETE; `IdempotencyKey` (from here) on a POST that
+//!      creates, which also goes under `super::idempotency::guard` in [`super::routes`]
+//!      ([`Idempotency`] adds the answers the guard can give).
 //!    - `request_body(content = NewThing, content_type = "application/json")`: a schema of
 //!      exactly what the handler accepts (a doc-only struct deriving `ToSchema` with
 //!      `#[serde(deny_unknown_fields)]`, its lengths, ranges and patterns the handler's own
@@ -94,6 +96,8 @@ pub fn document() -> Document {
 pub fn complete(mut doc: Document) -> Document {
     // After the routes are in: a derive's `modifiers` would run before them.
     EveryResponse.modify(&mut doc);
+    Idempotency.modify(&mut doc);
+    CompressedBodies.modify(&mut doc);
     Links.modify(&mut doc);
     doc.info.version = env!("CARGO_PKG_VERSION").to_string();
     let kinematics = kinematics::schema::KinematicsSchemas::openapi();
@@ -120,6 +124,86 @@ pub struct IfMatch {
     /// Another version answers 412.
     #[param(rename = "If-Match", nullable = false, example = "\"1\"")]
     pub if_match: Option<String>,
+}
+
+/// `Idempotency-Key` on a POST that creates (`super::idempotency` reads it).
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Header)]
+pub struct IdempotencyKey {
+    /// Any 1 to 255 printable ASCII characters (a UUID is a good key), new for each new
+    /// request: a retry with the same key and request (query and body) answers the first
+    /// answer again (`Idempotent-Replayed: true`) and creates nothing; another request with the
+    /// key answers 422, and a retry while the first still runs 409. Keys are the clinic's own,
+    /// per route, kept 24 hours; 5xx answers are not kept (a retry runs again).
+    #[param(
+        rename = "Idempotency-Key",
+        nullable = false,
+        min_length = 1,
+        max_length = 255,
+        pattern = r"^[\x20-\x7e]*[\x21-\x7e][\x20-\x7e]*$",
+        example = "5f0c2a54-3f4e-4d0b-9a57-0d7d6c1e4b21"
+    )]
+    pub idempotency_key: Option<String>,
+}
+
+/// The answers an operation taking `Idempotency-Key` may get from the guard: 400 (a
+/// malformed key), 409 (the key's first request still runs), 413 (the body read to hash it),
+/// 422 (the key was used for another request).
+pub struct Idempotency;
+
+impl Modify for Idempotency {
+    fn modify(&self, doc: &mut Document) {
+        for item in doc.paths.paths.values_mut() {
+            let Some(operation) = item.post.as_mut() else {
+                continue;
+            };
+            let takes_key = operation.parameters.iter().flatten().any(|p| {
+                matches!(p, RefOr::T(p) if p.name == "Idempotency-Key"
+                    && p.parameter_in == utoipa::openapi::path::ParameterIn::Header)
+            });
+            if !takes_key {
+                continue;
+            }
+            for (status, name) in [
+                ("400", "BadRequest"),
+                ("409", "Conflict"),
+                ("413", "PayloadTooLarge"),
+                ("422", "Validation"),
+            ] {
+                operation
+                    .responses
+                    .responses
+                    .entry(status.to_string())
+                    .or_insert_with(|| RefOr::Ref(utoipa::openapi::Ref::from_response_name(name)));
+            }
+        }
+    }
+}
+
+/// 415 on every operation with a body: a compressed body (`Content-Encoding`) is refused
+/// (`super::content_encoding`).
+pub struct CompressedBodies;
+
+impl Modify for CompressedBodies {
+    fn modify(&self, doc: &mut Document) {
+        for item in doc.paths.paths.values_mut() {
+            for operation in [&mut item.post, &mut item.patch, &mut item.put]
+                .into_iter()
+                .flatten()
+                .filter(|op| op.request_body.is_some())
+            {
+                operation
+                    .responses
+                    .responses
+                    .entry("415".to_string())
+                    .or_insert_with(|| {
+                        RefOr::Ref(utoipa::openapi::Ref::from_response_name(
+                            "UnsupportedMediaType",
+                        ))
+                    });
+            }
+        }
+    }
 }
 
 /// Adds `x-request-id` to every response and the 500 and 503 every operation can answer.

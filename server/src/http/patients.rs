@@ -149,6 +149,7 @@ const PATIENT_ID: &str = "The patient's id (opaque)";
 
 /// Creates a patient.
 #[utoipa::path(post, operation_id = "create_patient", path = "/patients", tag = "patients",
+    params(super::openapi::IdempotencyKey),
     request_body(content = NewPatient, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = Patient, headers(

@@ -215,6 +215,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
 
 /// Creates a device profile of the clinic's own.
 #[utoipa::path(post, operation_id = "create_profile", path = "/profiles", tag = "profiles",
+    params(super::openapi::IdempotencyKey),
     request_body(content = NewProfile, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = ProfileSchema, headers(

@@ -190,7 +190,7 @@ const RECORDING_ID: &str = "The recording's id (opaque)";
 
 /// Uploads a recording to a session: stores the bytes and their analysis.
 #[utoipa::path(post, operation_id = "upload_recording", path = "/sessions/{session_id}/recordings", tag = "recordings",
-    params(("session_id" = String, Path, description = SESSION_ID), UploadQuery),
+    params(("session_id" = String, Path, description = SESSION_ID), UploadQuery, super::openapi::IdempotencyKey),
     request_body(
         description = "The file itself (any content type), or multipart form data with one file part",
         content(

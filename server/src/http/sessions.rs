@@ -113,7 +113,7 @@ const SESSION_ID: &str = "The session's id (opaque)";
 
 /// Adds a session (a visit) to a patient.
 #[utoipa::path(post, operation_id = "create_session", path = "/patients/{patient_id}/sessions", tag = "sessions",
-    params(("patient_id" = String, Path, description = PATIENT_ID)),
+    params(("patient_id" = String, Path, description = PATIENT_ID), super::openapi::IdempotencyKey),
     request_body(content = NewSession, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = Session, headers(
