@@ -6,6 +6,8 @@ mod errors;
 mod exports;
 mod fits;
 mod health;
+mod idempotency;
+mod limits;
 mod openapi;
 mod patients;
 mod profiles;

@@ -69,6 +69,8 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await?;
         let claim = match existing {
+            // Still running: 409 whatever the request (a retry of it may well follow).
+            Some(Row { status: None, .. }) => Claim::InProgress,
             Some(row) if row.request_hash != request_hash.as_slice() => Claim::OtherRequest,
             Some(Row {
                 status: Some(status),
