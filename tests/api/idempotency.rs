@@ -7,7 +7,9 @@ use exofit::store::{Claim, ClinicId, Store};
 use reqwest::Response;
 use serde_json::{Value, json};
 
-use crate::support::{TestApp, error_fields, fixture, location, problem, read, spawn_app, spawn_app_in};
+use crate::support::{
+    TestApp, error_fields, fixture, location, problem, read, spawn_app, spawn_app_in,
+};
 
 const KEY: &str = "5f0c2a54-3f4e-4d0b-9a57-0d7d6c1e4b21";
 
@@ -29,9 +31,16 @@ async fn answer(response: Response) -> (u16, Option<String>, Option<String>, Str
             .get(name)
             .map(|v| v.to_str().unwrap().to_string())
     };
-    let (location, etag, content_type) = (header("location"), header("etag"), header("content-type"));
+    let (location, etag, content_type) =
+        (header("location"), header("etag"), header("content-type"));
     let status = response.status().as_u16();
-    (status, location, etag, content_type.unwrap_or_default(), response.text().await.unwrap())
+    (
+        status,
+        location,
+        etag,
+        content_type.unwrap_or_default(),
+        response.text().await.unwrap(),
+    )
 }
 
 async fn count(app: &TestApp, path: &str) -> usize {
@@ -49,15 +58,17 @@ async fn a_retry_with_the_key_replays_the_first_answer_and_creates_nothing() {
     let first = answer(first).await;
     for _ in 0..2 {
         let retry = post_with_key(&app, "/api/v1/patients", KEY, &body).await;
-        assert_eq!(
-            retry.headers().get("idempotent-replayed").unwrap(),
-            "true"
-        );
+        assert_eq!(retry.headers().get("idempotent-replayed").unwrap(), "true");
         assert_eq!(answer(retry).await, first);
     }
     assert_eq!(count(&app, "/api/v1/patients").await, 1);
     // Without a key the same body is a new request: the identifier is taken.
-    problem(app.post_json("/api/v1/patients", &body).await, 409, "conflict").await;
+    problem(
+        app.post_json("/api/v1/patients", &body).await,
+        409,
+        "conflict",
+    )
+    .await;
 }
 
 #[tokio::test]
@@ -123,7 +134,10 @@ async fn an_upload_retried_with_its_key_is_replayed_not_a_duplicate() {
     assert_eq!(count(&app, &format!("{session}/recordings")).await, 1);
     // The same bytes with other options (the query) are another request.
     let other = upload("filename=other.csv").await.unwrap();
-    assert_eq!(error_fields(&problem(other, 422, "validation").await), ["Idempotency-Key"]);
+    assert_eq!(
+        error_fields(&problem(other, 422, "validation").await),
+        ["Idempotency-Key"]
+    );
 }
 
 #[tokio::test]
@@ -135,7 +149,10 @@ async fn malformed_keys_are_400_and_create_nothing() {
         let response = app
             .client
             .post(app.url("/api/v1/patients"))
-            .header("idempotency-key", reqwest::header::HeaderValue::from_bytes(key).unwrap())
+            .header(
+                "idempotency-key",
+                reqwest::header::HeaderValue::from_bytes(key).unwrap(),
+            )
             .json(&body)
             .send()
             .await
@@ -156,7 +173,12 @@ async fn malformed_keys_are_400_and_create_nothing() {
     assert_eq!(count(&app, "/api/v1/patients").await, 0);
     // The longest key is fine.
     let longest = "k".repeat(255);
-    assert_eq!(post_with_key(&app, "/api/v1/patients", &longest, &body).await.status(), 201);
+    assert_eq!(
+        post_with_key(&app, "/api/v1/patients", &longest, &body)
+            .await
+            .status(),
+        201
+    );
 }
 
 #[tokio::test]
@@ -164,7 +186,9 @@ async fn a_key_whose_first_request_still_runs_is_409_with_retry_after() {
     let app = spawn_app().await;
     // A second handle on the server's database plays the first request, still running: it
     // holds the key's claim.
-    let store = Store::open(&app.dir.path().join("exofit.db")).await.unwrap();
+    let store = Store::open(&app.dir.path().join("exofit.db"))
+        .await
+        .unwrap();
     let clinic = ClinicId::default_clinic();
     let route = "POST /api/v1/patients";
     let claim = store
@@ -174,11 +198,20 @@ async fn a_key_whose_first_request_still_runs_is_409_with_retry_after() {
     assert_eq!(claim, Claim::Claimed);
     let body = json!({"identifier": "P-1"});
     let busy = post_with_key(&app, "/api/v1/patients", KEY, &body).await;
-    assert_eq!(busy.headers().get("retry-after").unwrap(), "1");
+    assert_eq!(
+        busy.headers()
+            .get("retry-after")
+            .map(|v| v.to_str().unwrap()),
+        Some("1"),
+        "{busy:?}"
+    );
     problem(busy, 409, "conflict").await;
     assert_eq!(count(&app, "/api/v1/patients").await, 0);
     // The first request failed (a 5xx releases its key): a retry now runs.
-    store.release_idempotency_key(&clinic, route, KEY).await.unwrap();
+    store
+        .release_idempotency_key(&clinic, route, KEY)
+        .await
+        .unwrap();
     let retry = post_with_key(&app, "/api/v1/patients", KEY, &body).await;
     assert_eq!(retry.status(), 201);
     assert_eq!(count(&app, "/api/v1/patients").await, 1);
@@ -192,7 +225,9 @@ async fn answers_survive_a_restart_and_unfinished_claims_do_not() {
     let first = answer(post_with_key(&app, "/api/v1/patients", KEY, &body).await).await;
     assert_eq!(first.0, 201);
     // A claim left by a request a crash interrupted.
-    let store = Store::open(&app.dir.path().join("exofit.db")).await.unwrap();
+    let store = Store::open(&app.dir.path().join("exofit.db"))
+        .await
+        .unwrap();
     let route = "POST /api/v1/profiles";
     store
         .claim_idempotency_key(&ClinicId::default_clinic(), route, KEY, &[0; 32])

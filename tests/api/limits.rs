@@ -28,7 +28,11 @@ fn assert_security_headers(response: &reqwest::Response, what: &str) {
         ("referrer-policy", "no-referrer"),
         ("cross-origin-opener-policy", "same-origin"),
     ] {
-        assert_eq!(header(response, name).as_deref(), Some(value), "{what}: {name}");
+        assert_eq!(
+            header(response, name).as_deref(),
+            Some(value),
+            "{what}: {name}"
+        );
     }
 }
 
@@ -40,7 +44,10 @@ fn inline_code(html: &str) -> Vec<String> {
     while let Some(at) = rest.find("<script") {
         let tag_end = rest[at..].find('>').map(|e| at + e).unwrap();
         let tag = &rest[at..=tag_end];
-        let close = rest[tag_end..].find("</script>").map(|c| tag_end + c).unwrap();
+        let close = rest[tag_end..]
+            .find("</script>")
+            .map(|c| tag_end + c)
+            .unwrap();
         let content = rest[tag_end + 1..close].trim();
         if !tag.contains(" src=") || !content.is_empty() {
             found.push(format!("{tag}{content}"));
@@ -76,7 +83,11 @@ async fn every_kind_of_answer_carries_the_security_headers() {
     let style = app.get("/style.css").await;
     assert_eq!(style.status(), 200);
     assert_security_headers(&style, "a static file");
-    assert!(header(&style, "content-type").unwrap().starts_with("text/css"));
+    assert!(
+        header(&style, "content-type")
+            .unwrap()
+            .starts_with("text/css")
+    );
 
     let page = app.get("/").await;
     assert_security_headers(&page, "the page");
@@ -94,7 +105,13 @@ async fn every_kind_of_answer_carries_the_security_headers() {
     let initializer = app.get("/api/docs/swagger-initializer.js").await;
     assert_eq!(initializer.status(), 200);
     assert_security_headers(&initializer, "Swagger UI's initializer");
-    assert!(initializer.text().await.unwrap().contains("/api/openapi.json"));
+    assert!(
+        initializer
+            .text()
+            .await
+            .unwrap()
+            .contains("/api/openapi.json")
+    );
 
     let document = app.get("/api/openapi.json").await;
     assert_eq!(document.status(), 200);
@@ -164,7 +181,10 @@ fn send_chunked(
             "{head}"
         );
     }
-    (status, serde_json::from_str(body.trim()).unwrap_or(Value::Null))
+    (
+        status,
+        serde_json::from_str(body.trim()).unwrap_or(Value::Null),
+    )
 }
 
 #[tokio::test(flavor = "multi_thread")]
@@ -174,9 +194,8 @@ async fn a_chunked_json_body_over_1_mib_is_413() {
     let chunk = vec![b' '; 64 * 1024];
     let path = "/api/v1/patients";
     let total = exofit::http::JSON_LIMIT + 1;
-    let (status, body) = tokio::task::block_in_place(|| {
-        send_chunked(&app, path, "application/json", &chunk, total)
-    });
+    let (status, body) =
+        tokio::task::block_in_place(|| send_chunked(&app, path, "application/json", &chunk, total));
     assert_eq!(status, 413, "{body}");
     assert_eq!(body["type"], "urn:exofit:problem:payload-too-large");
     let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
@@ -209,7 +228,13 @@ async fn a_chunked_body_within_the_limit_is_read() {
     let app = spawn_app().await;
     let body = br#"{"identifier": "P-chunked"}"#;
     let (status, answer) = tokio::task::block_in_place(|| {
-        send_chunked(&app, "/api/v1/patients", "application/json", body, body.len())
+        send_chunked(
+            &app,
+            "/api/v1/patients",
+            "application/json",
+            body,
+            body.len(),
+        )
     });
     assert_eq!(status, 201, "{answer}");
 }

@@ -19,7 +19,7 @@
 //!   ([`crate::store::KEEP_SECONDS`]). Without the header nothing changes.
 
 use axum::body::{Body, Bytes};
-use axum::extract::{Request, State};
+use axum::extract::{OriginalUri, Request, State};
 use axum::http::{HeaderMap, HeaderName, HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
@@ -70,7 +70,12 @@ async fn run(limit: usize, request: Request, next: Next) -> Result<Response, Pro
         .get::<ClinicId>()
         .cloned()
         .unwrap_or_else(ClinicId::default_clinic);
-    let route = format!("POST {}", request.uri().path());
+    // The whole path: inside `nest` the request's own URI has lost `/api/v1`.
+    let path = request
+        .extensions()
+        .get::<OriginalUri>()
+        .map_or_else(|| request.uri().path(), |uri| uri.path());
+    let route = format!("POST {path}");
     let (parts, body) = request.into_parts();
     let bytes = axum::body::to_bytes(body, limit)
         .await
