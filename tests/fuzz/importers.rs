@@ -145,7 +145,10 @@ fn mutate(bytes: &mut Vec<u8>, mutation: &Mutation) {
             let mut lines = split_lines(bytes);
             let k = i.index(lines.len());
             let line = lines[k].clone();
-            for _ in 0..*n {
+            // At most 8 MiB more: a recording's size is bounded by the upload limit, and
+            // doubling a 1 MB line 2000 times would test only this test's own memory.
+            let n = (*n).min((8 << 20) / line.len().max(1));
+            for _ in 0..n {
                 lines.insert(k, line.clone());
             }
             *bytes = lines.concat();

@@ -1,12 +1,13 @@
 //! # Fuzzing: every importer and every JSON body, arbitrary and mutated input
 //!
-//! The engine is proptest, with fixed seeds: the test command (`cargo test --workspace`, on
-//! the stable toolchain) runs a short, reproducible run of every property here. Coverage-guided
-//! engines were tried and set aside: cargo-fuzz needs a nightly compiler (`-Zsanitizer`) and
-//! its own crate outside `cargo test`, so it cannot be part of the test command on stable, and
-//! cargo-afl needs AFL++ built from source with an LLVM plugin. proptest runs anywhere the
-//! workspace builds, shrinks what it finds to a small input, and the structure it knows (real
-//! files, the bodies' own field names) reaches deeper than random bytes would.
+//! Engines. The test command (`cargo test --workspace`, stable toolchain) runs this binary:
+//! proptest with fixed seeds, a short reproducible run of every property. proptest runs in
+//! process with the rest of the suite, drives the async router and asserts on its answers,
+//! and shrinks what it finds; the structure it is given (the real files, the bodies' own field
+//! names) reaches deeper than random bytes. Coverage-guided fuzzing runs beside it, outside the
+//! test command: `tests/fuzz/afl/run SECONDS` (cargo-afl, AFL++, on the stable toolchain) fuzzes
+//! the importers and the kinematics request types from the real recordings. cargo-fuzz was set
+//! aside: it needs a nightly compiler (`-Zsanitizer`), which the test command does not use.
 //!
 //! - `importers`: the real recordings of `tests/fixtures/recordings/` (real, layouts,
 //!   winter2009) with random mutations (bytes flipped, the file cut, two files spliced, lines
@@ -26,7 +27,7 @@
 //!
 //! Case counts: each property's default keeps the whole binary under a minute on two cores;
 //! `EXOFIT_FUZZ_CASES=N` runs N cases per property, and `EXOFIT_FUZZ_SEED=S` another seed,
-//! for long runs (`EXOFIT_FUZZ_CASES=20000 cargo test -p exofit --release --test fuzz`).
+//! for long runs (`EXOFIT_FUZZ_CASES=20000 EXOFIT_FUZZ_SEED=7 cargo test -p exofit --test fuzz`).
 //! Every failure found is kept as a named regression test beside the property that found it
 //! (inputs too large to write inline are files in `tests/fuzz/regressions/`).
 
