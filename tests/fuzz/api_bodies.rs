@@ -11,7 +11,7 @@
 //! - no non-finite number is in the database (every REAL cell is checked after each case).
 
 use std::path::PathBuf;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 use std::time::Duration;
 
 use axum::Router;
@@ -180,6 +180,9 @@ struct Fixture {
     db: SqlitePool,
     /// Each table and its columns.
     tables: Vec<(String, Vec<String>)>,
+    /// Held for a whole case: the properties run in parallel and patch the same resources, so
+    /// without it another case's PATCH could land between a PATCH and its read-back.
+    one_case_at_a_time: Mutex<()>,
 }
 
 fn fixture() -> &'static Fixture {
@@ -235,6 +238,7 @@ fn fixture() -> &'static Fixture {
             ids,
             db,
             tables,
+            one_case_at_a_time: Mutex::new(()),
         }
     })
 }
@@ -351,6 +355,10 @@ async fn send(
 /// Sends `body` to `target` and checks the answer, the read-back and the database.
 fn run(target: Target, body: Vec<u8>) -> Result<(StatusCode, String), TestCaseError> {
     let fixture = fixture();
+    let _alone = fixture
+        .one_case_at_a_time
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     fixture.runtime.block_on(async {
         let (method, uri, content_type) = target.request(&fixture.ids);
         let given: Value = serde_json::from_slice(&body).unwrap_or(Value::Null);
@@ -499,11 +507,11 @@ async fn check_database(fixture: &Fixture) -> Result<(), TestCaseError> {
 /// A body for a target: JSON text of `value`, with a fit's time limit bounded (see
 /// [`FUZZ_FIT_TIME_LIMIT_S`]).
 fn body_of(target: Target, mut value: Value) -> Vec<u8> {
-    if target == Target::CreateFit {
-        if let Value::Object(map) = &mut value {
-            map.entry("time_limit_s")
-                .or_insert(json!(FUZZ_FIT_TIME_LIMIT_S));
-        }
+    if target == Target::CreateFit
+        && let Value::Object(map) = &mut value
+    {
+        map.entry("time_limit_s")
+            .or_insert(json!(FUZZ_FIT_TIME_LIMIT_S));
     }
     value.to_string().into_bytes()
 }
