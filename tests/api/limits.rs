@@ -1,5 +1,5 @@
 //! Limits: the security headers on every kind of answer, the body limits without
-//! Content-Length (chunked), and compressed bodies refused.
+//! Content-Length (chunked), and compressed bodies read decompressed within the same limits.
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -239,47 +239,137 @@ async fn a_chunked_body_within_the_limit_is_read() {
     assert_eq!(status, 201, "{answer}");
 }
 
-/// `gzip -c </dev/null`: what a compressed body starts with (its content is never read).
-const GZIP_OF_NOTHING: &[u8] = &[
-    0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-];
+fn gzip(bytes: &[u8]) -> Vec<u8> {
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(bytes).unwrap();
+    encoder.finish().unwrap()
+}
 
-#[tokio::test]
-async fn a_compressed_body_is_415_with_accept_encoding_identity() {
-    let app = spawn_app().await;
-    let session = app.create_session("P1").await;
-    for (path, content_type) in [
-        ("/api/v1/patients".to_string(), "application/json"),
-        (format!("{session}/recordings"), "application/octet-stream"),
-    ] {
-        for encoding in ["gzip", "deflate, gzip", "br"] {
-            let response = app
-                .client
-                .post(app.url(&path))
-                .header("content-type", content_type)
-                .header("content-encoding", encoding)
-                .body(GZIP_OF_NOTHING)
-                .send()
-                .await
-                .unwrap();
-            assert_eq!(
-                header(&response, "accept-encoding").as_deref(),
-                Some("identity")
-            );
-            problem(response, 415, "unsupported-media-type").await;
-        }
-    }
-    // `identity` is no compression: read as usual.
-    let response = app
-        .client
-        .post(app.url("/api/v1/patients"))
-        .header("content-type", "application/json")
-        .header("content-encoding", "identity")
-        .body(r#"{"identifier": "P2"}"#)
+fn zlib(bytes: &[u8]) -> Vec<u8> {
+    let mut encoder = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(bytes).unwrap();
+    encoder.finish().unwrap()
+}
+
+async fn post_encoded(
+    app: &TestApp,
+    path: &str,
+    content_type: &str,
+    encoding: &str,
+    body: Vec<u8>,
+) -> reqwest::Response {
+    app.client
+        .post(app.url(path))
+        .header("content-type", content_type)
+        .header("content-encoding", encoding)
+        .body(body)
         .send()
         .await
+        .unwrap()
+}
+
+#[tokio::test]
+async fn gzip_and_deflate_bodies_are_read_decompressed() {
+    let app = spawn_app().await;
+    let created = post_encoded(
+        &app,
+        "/api/v1/patients",
+        "application/json",
+        "gzip",
+        gzip(br#"{"identifier": "P-gzip", "height_m": 1.6}"#),
+    )
+    .await;
+    assert_eq!(created.status(), 201);
+    let created: Value = created.json().await.unwrap();
+    assert_eq!(created["identifier"], "P-gzip");
+    assert_eq!(created["height_m"], 1.6);
+    let created = post_encoded(
+        &app,
+        "/api/v1/patients",
+        "application/json",
+        "deflate",
+        zlib(br#"{"identifier": "P-deflate"}"#),
+    )
+    .await;
+    assert_eq!(created.status(), 201);
+    // A recording: its stored bytes are the file, not its transport coding.
+    let session = app.create_session("P1").await;
+    let winter = std::fs::read(crate::support::fixture("winter2009/sagittal_angles.csv")).unwrap();
+    let uploaded = post_encoded(
+        &app,
+        &format!(
+            "{session}/recordings?filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right\
+             &map=knee_flex_filt6Hz_deg%3Dknee_flexion_right"
+        ),
+        "text/csv",
+        "gzip",
+        gzip(&winter),
+    )
+    .await;
+    assert_eq!(uploaded.status(), 201);
+    let uploaded: Value = uploaded.json().await.unwrap();
+    let file = app
+        .get(&format!(
+            "/api/v1/recordings/{}/file",
+            uploaded["id"].as_str().unwrap()
+        ))
+        .await
+        .bytes()
+        .await
         .unwrap();
-    assert_eq!(response.status(), 201);
+    assert_eq!(file.to_vec(), winter);
+}
+
+#[tokio::test]
+async fn a_small_compressed_body_that_expands_beyond_the_limit_is_413() {
+    let app = spawn_app().await;
+    // 2 MiB of JSON (over the 1 MiB limit) in a few KiB of gzip.
+    let mut json = br#"{"identifier": "P-bomb", "notes": ""#.to_vec();
+    json.extend(std::iter::repeat_n(b'a', 2 << 20));
+    json.extend(br#""}"#);
+    let bomb = gzip(&json);
+    assert!(bomb.len() < 16 << 10, "{}", bomb.len());
+    let answer = post_encoded(&app, "/api/v1/patients", "application/json", "gzip", bomb).await;
+    problem(answer, 413, "payload-too-large").await;
+    // 65 MiB of recording (over the 64 MiB limit) in well under 1 MiB of gzip.
+    let session = app.create_session("P2").await;
+    let bomb = gzip(&vec![b'0'; 65 << 20]);
+    assert!(bomb.len() < 1 << 20, "{}", bomb.len());
+    let answer = post_encoded(
+        &app,
+        &format!("{session}/recordings?filename=bomb.csv"),
+        "text/csv",
+        "gzip",
+        bomb,
+    )
+    .await;
+    problem(answer, 413, "payload-too-large").await;
     let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
-    assert_eq!(list["items"].as_array().unwrap().len(), 2);
+    assert_eq!(list["items"].as_array().unwrap().len(), 1, "{list}");
+}
+
+#[tokio::test]
+async fn another_content_coding_is_415() {
+    let app = spawn_app().await;
+    for encoding in ["br", "zstd", "compress"] {
+        let answer = post_encoded(
+            &app,
+            "/api/v1/patients",
+            "application/json",
+            encoding,
+            b"\x1f\x8b".to_vec(),
+        )
+        .await;
+        problem(answer, 415, "unsupported-media-type").await;
+    }
+    // `identity` is no coding: read as usual.
+    let answer = post_encoded(
+        &app,
+        "/api/v1/patients",
+        "application/json",
+        "identity",
+        br#"{"identifier": "P3"}"#.to_vec(),
+    )
+    .await;
+    assert_eq!(answer.status(), 201);
 }

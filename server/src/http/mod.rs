@@ -18,18 +18,16 @@
 //!   `/api/docs`; its module comment says how to add a route.
 //!
 //! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
-//! - `content_encoding`: compressed request bodies refused (415);
 //! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
-//! limit, body limits (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without
-//! Content-Length), compressed bodies refused, then per route the idempotency guard. The page
-//! in `web/` is served at `/`.
+//! limit, gzip and deflate bodies decompressed, body limits counting the decompressed bytes
+//! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), then per
+//! route the idempotency guard. The page in `web/` is served at `/`.
 
 mod body;
 mod clinic;
-mod content_encoding;
 mod exports;
 pub mod fit_pool;
 mod fits;
@@ -56,6 +54,7 @@ use axum::http::{HeaderName, Request};
 use axum::middleware::{from_fn, from_fn_with_state};
 use axum::{Extension, Router};
 use tokio::sync::Semaphore;
+use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::services::ServeDir;
@@ -182,11 +181,15 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .max(config.request_timeout / 2),
         })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
-        .layer(from_fn(content_encoding::refuse_encoded))
         // The idempotency guard's store.
         .layer(Extension(store))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.
         .layer(RequestBodyLimitLayer::new(RECORDING_LIMIT))
+        // A gzip or deflate body is decompressed as it is read, outside every cap above, so
+        // each counts decompressed bytes (JSON 1 MiB, recordings 64 MiB): a small body that
+        // expands beyond them is a 413 like any other, and memory stays bounded (the body is
+        // a stream). Other codings are 415.
+        .layer(RequestDecompressionLayer::new())
         .layer(TimeoutLayer::with_status_code(
             axum::http::StatusCode::SERVICE_UNAVAILABLE,
             config.request_timeout,

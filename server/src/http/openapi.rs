@@ -180,8 +180,9 @@ impl Modify for Idempotency {
     }
 }
 
-/// 415 on every operation with a body: a compressed body (`Content-Encoding`) is refused
-/// (`super::content_encoding`).
+/// 415 on every operation with a body: a body in a `Content-Encoding` other than `gzip`,
+/// `deflate` or `identity` is refused (gzip and deflate are decompressed, the body limits
+/// counting the decompressed bytes).
 pub struct CompressedBodies;
 
 impl Modify for CompressedBodies {
@@ -573,7 +574,8 @@ problem_responses! {
     Gone: "The resource, or something it belongs to, was deleted";
     PreconditionFailed: "`If-Match` does not name the current version";
     PayloadTooLarge: "The body is larger than the route accepts (JSON 1 MiB, recordings 64 MiB)";
-    UnsupportedMediaType: "The body's content type is not one the route reads";
+    UnsupportedMediaType: "The body's content type is not one the route reads, or its content \
+        coding is not gzip, deflate or identity";
     Validation: "Fields with wrong values: `errors` names each (`field`, `code`, `message`)";
     RecordingRejected: "The recording cannot be imported or analysed: `errors[0]` names the place \
                         (`line`, `column`, `channel`...) when the file has one";
