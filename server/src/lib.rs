@@ -2,6 +2,7 @@
 //!
 //! The binary (`main.rs`, the command line in `cli/`) and the API tests (`tests/api/`) share
 //! what is here:
+//! - [`access`]: roles, principals and actors (who a request acts as);
 //! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
@@ -12,6 +13,7 @@
 //!
 //! Everything computed comes from the pure `kinematics` crate.
 
+pub mod access;
 pub mod demo;
 pub mod http;
 pub mod recording_query;

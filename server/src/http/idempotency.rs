@@ -65,11 +65,7 @@ async fn run(limit: usize, request: Request, next: Next) -> Result<Response, Pro
         .get::<Store>()
         .cloned()
         .ok_or_else(|| Problem::internal("the idempotency guard has no store"))?;
-    let clinic = request
-        .extensions()
-        .get::<ClinicId>()
-        .cloned()
-        .unwrap_or_else(ClinicId::default_clinic);
+    let clinic = super::clinic::of_request(request.extensions());
     // The whole path: inside `nest` the request's own URI has lost `/api/v1`.
     let path = request
         .extensions()
