@@ -86,9 +86,14 @@ pub async fn serve(
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
     let router = app(store.clone(), config);
-    let served = axum::serve(listener, router)
-        .with_graceful_shutdown(shutdown)
-        .await;
+    // The client's address reaches handlers (`ConnectInfo`): sign-in limits and the audit
+    // trail record it. Requests run in process (`oneshot`: the demo data, tests) have none.
+    let served = axum::serve(
+        listener,
+        router.into_make_service_with_connect_info::<std::net::SocketAddr>(),
+    )
+    .with_graceful_shutdown(shutdown)
+    .await;
     store.close().await;
     tracing::info!("stopped; database closed");
     served
