@@ -26,6 +26,7 @@ use serde_json::value::RawValue;
 use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
+use super::audit::audited;
 use super::clinic::Clinic;
 use super::fit_pool::PoolError;
 use super::openapi::{
@@ -36,7 +37,7 @@ use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
 use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements, profiles};
-use crate::store::{FitMeta, NewFit, PatientData, SessionData};
+use crate::store::{Caller, FitMeta, NewFit, PatientData, SessionData};
 
 const FIELDS: &[&str] = &[
     "side",
@@ -242,6 +243,7 @@ const FIT_ID: &str = "The fit's id (opaque)";
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(recording_id): Path<String>,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
@@ -314,14 +316,14 @@ pub async fn create(
     let request = serde_json::to_string(&stored).map_err(Problem::internal)?;
     match state
         .store
-        .create_fit(&clinic, &recording_id, &request, &result)
+        .create_fit(&clinic, &recording_id, &request, &result, &caller)
         .await?
     {
-        NewFit::Created(fit) => Ok(created(
+        NewFit::Created(fit) => Ok(audited(created(
             &location(&fit.meta.id),
             fit.meta.version,
             view(&fit.meta, Some(&fit.result))?,
-        )),
+        ))),
         // Deleted while the fit ran.
         NewFit::RecordingGone => Err(Problem::gone("recording")),
         NewFit::RecordingMissing => Err(Problem::not_found("recording")),
@@ -399,6 +401,7 @@ pub async fn show(
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
@@ -407,9 +410,10 @@ pub async fn delete(
         "fit",
         state.store.fit(&clinic, &id).await?,
         |fit| fit.meta.version,
-        |version| state.store.delete_fit(&clinic, &id, Some(version)),
+        |version| state.store.delete_fit(&clinic, &id, Some(version), &caller),
     )
     .await
+    .map(audited)
 }
 
 /// On a pool thread: reads the stored analysis, fits, and writes the result as JSON text,

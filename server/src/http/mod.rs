@@ -19,13 +19,16 @@
 //!
 //! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
 //! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
+//! - `audit`: the audit trail: a row for every `/api/v1` request not already recorded in
+//!   its change's transaction, and `GET /api/v1/audit`.
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
 //! limit, gzip and deflate bodies decompressed, body limits counting the decompressed bytes
-//! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), then per
-//! route the idempotency guard. The page in `web/` is served at `/`.
+//! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), the audit
+//! trail, then per route the idempotency guard. The page in `web/` is served at `/`.
 
+pub mod audit;
 mod body;
 mod clinic;
 mod exports;
@@ -154,7 +157,8 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(exports::curves_csv))
         .routes(routes!(exports::curves_mot))
         .routes(routes!(profiles::show, profiles::update, profiles::delete))
-        .routes(routes!(simulate::simulate));
+        .routes(routes!(simulate::simulate))
+        .routes(routes!(audit::list));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))
@@ -180,6 +184,9 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .saturating_sub(FIT_ANSWER_MARGIN)
                 .max(config.request_timeout / 2),
         })
+        // One audit row for every /api/v1 request its handler did not record in its own
+        // transaction (outside the authentication layer, inside the body limits).
+        .layer(from_fn_with_state(store.clone(), audit::record))
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // The idempotency guard's store.
         .layer(Extension(store))

@@ -6,6 +6,7 @@ use axum::response::Response;
 use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
+use super::audit::audited;
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
@@ -16,7 +17,7 @@ use super::query::ListParams;
 use super::query::SearchQuery;
 use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Patient, PatientData};
+use crate::store::{Caller, Patient, PatientData};
 
 const FIELDS: &[&str] = &[
     "identifier",
@@ -164,11 +165,16 @@ const PATIENT_ID: &str = "The patient's id (opaque)";
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let data = apply(body, PatientData::default(), true)?;
-    let patient = state.store.create_patient(&clinic, &data).await?;
-    Ok(created(&location(&patient.id), patient.version, &patient))
+    let patient = state.store.create_patient(&clinic, &data, &caller).await?;
+    Ok(audited(created(
+        &location(&patient.id),
+        patient.version,
+        &patient,
+    )))
 }
 
 /// Lists the clinic's patients, oldest first; `q` searches identifiers and names.
@@ -232,21 +238,26 @@ pub async fn show(
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let (store, clinic, id) = (&state.store, &clinic, &id);
+    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
     let patient = super::respond::patch(
         &headers,
         "patient",
         |patient: &Patient| patient.version,
         || store.patient(clinic, id),
         |current| apply(body.clone(), current.data, false),
-        |version, data| async move { store.update_patient(clinic, id, version, &data).await },
+        |version, data| async move {
+            store
+                .update_patient(clinic, id, version, &data, caller)
+                .await
+        },
     )
     .await?;
-    Ok(entity(patient.version, &patient))
+    Ok(audited(entity(patient.version, &patient)))
 }
 
 /// Deletes a patient (soft: it and everything under it answer 410 afterwards).
@@ -261,6 +272,7 @@ pub async fn update(
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
@@ -269,9 +281,14 @@ pub async fn delete(
         "patient",
         state.store.patient(&clinic, &id).await?,
         |patient| patient.version,
-        |version| state.store.delete_patient(&clinic, &id, Some(version)),
+        |version| {
+            state
+                .store
+                .delete_patient(&clinic, &id, Some(version), &caller)
+        },
     )
     .await
+    .map(audited)
 }
 
 /// Applies a create body (`creating`) or a merge patch to `data` and validates the result.

@@ -23,6 +23,7 @@ use serde_json::{Map, Value};
 
 use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
+use super::audit::audited;
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
@@ -32,7 +33,7 @@ use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
 use super::respond::{API, created, entity, found};
 use super::simulate::{kinematics_error, read_geometry};
-use crate::store::{ClinicId, Cursor, ProfileRow};
+use crate::store::{Caller, ClinicId, Cursor, ProfileRow};
 
 /// The built-in profile's id.
 pub const BUILT_IN_ID: &str = "default";
@@ -230,17 +231,18 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let profile = read_profile(body)?;
     let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
     let row = state
         .store
-        .create_profile(&clinic, &profile.name, &json)
+        .create_profile(&clinic, &profile.name, &json, &caller)
         .await?;
     let at = location(&row.id);
     let version = row.version;
-    Ok(created(&at, version, view(row)?))
+    Ok(audited(created(&at, version, view(row)?)))
 }
 
 /// Lists the device profiles: the built-in one first, then the clinic's own, oldest first.
@@ -326,6 +328,7 @@ pub async fn show(
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
     // Read after the id, so that the built-in profile answers 405 whatever the body.
@@ -335,7 +338,7 @@ pub async fn update(
         return Err(read_only());
     }
     let JsonObject(patch) = body?;
-    let (store, clinic, id) = (&state.store, &clinic, &id);
+    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
     let row = super::respond::patch(
         &headers,
         "profile",
@@ -354,12 +357,12 @@ pub async fn update(
         },
         |version, (name, json)| async move {
             store
-                .update_profile(clinic, id, version, &name, &json)
+                .update_profile(clinic, id, version, (&name, &json), caller)
                 .await
         },
     )
     .await?;
-    Ok(entity(row.version, view(row)?))
+    Ok(audited(entity(row.version, view(row)?)))
 }
 
 /// Deletes a profile of the clinic's (soft: it answers 410 afterwards; fits made with it
@@ -376,6 +379,7 @@ pub async fn update(
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
@@ -387,9 +391,14 @@ pub async fn delete(
         "profile",
         state.store.profile(&clinic, &id).await?,
         |profile| profile.version,
-        |version| state.store.delete_profile(&clinic, &id, Some(version)),
+        |version| {
+            state
+                .store
+                .delete_profile(&clinic, &id, Some(version), &caller)
+        },
     )
     .await
+    .map(audited)
 }
 
 /// 405 for a change of the built-in profile: its URI only reads.

@@ -20,6 +20,7 @@ use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 
 use super::AppState;
+use super::audit::audited;
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
@@ -30,7 +31,7 @@ use super::query::PageQuery;
 use super::query::{ListParams, bad_parameters, pairs};
 use super::respond::{API, created, entity, found, list};
 use crate::recording_query::{parse_heel_strike, parse_mapping};
-use crate::store::{NewRecording, Recording, RecordingMeta, Upload};
+use crate::store::{Caller, NewRecording, Recording, RecordingMeta, Upload};
 
 /// The file name used when neither the query nor the multipart part gives one.
 const DEFAULT_FILE_NAME: &str = "recording";
@@ -212,6 +213,7 @@ const RECORDING_ID: &str = "The recording's id (opaque)";
 pub async fn upload(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(session_id): Path<String>,
     RawQuery(query): RawQuery,
     request: Request,
@@ -258,14 +260,14 @@ pub async fn upload(
     };
     match state
         .store
-        .create_recording(&clinic, &session_id, &new)
+        .create_recording(&clinic, &session_id, &new, &caller)
         .await?
     {
-        Upload::Created(recording) => Ok(created(
+        Upload::Created(recording) => Ok(audited(created(
             &location(&recording.meta.id),
             recording.meta.version,
             view(&recording.meta, Some(&recording.analysis))?,
-        )),
+        ))),
         Upload::Duplicate(id) => {
             let at = location(&id);
             Err(Problem::new(
@@ -382,6 +384,7 @@ pub async fn file(
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
@@ -390,9 +393,14 @@ pub async fn delete(
         "recording",
         state.store.recording(&clinic, &id).await?,
         |recording| recording.meta.version,
-        |version| state.store.delete_recording(&clinic, &id, Some(version)),
+        |version| {
+            state
+                .store
+                .delete_recording(&clinic, &id, Some(version), &caller)
+        },
     )
     .await
+    .map(audited)
 }
 
 /// Imports and analyses; the analysis as JSON text, or a 422 naming the place in the file.

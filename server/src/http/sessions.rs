@@ -8,6 +8,7 @@ use axum::response::Response;
 use serde_json::{Map, Value};
 
 use super::body::{Fields, JsonObject, Patch};
+use super::audit::audited;
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed, UnsupportedMediaType,
@@ -18,7 +19,7 @@ use super::query::ListParams;
 use super::query::PageQuery;
 use super::respond::{API, created, entity, found, list};
 use super::{AppState, measurements};
-use crate::store::{Session, SessionData};
+use crate::store::{Caller, Session, SessionData};
 
 const FIELDS: &[&str] = &[
     "date",
@@ -129,6 +130,7 @@ const SESSION_ID: &str = "The session's id (opaque)";
 pub async fn create(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(patient_id): Path<String>,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
@@ -137,10 +139,14 @@ pub async fn create(
     let data = apply(body, SessionData::default(), true)?;
     match state
         .store
-        .create_session(&clinic, &patient_id, &data)
+        .create_session(&clinic, &patient_id, &data, &caller)
         .await?
     {
-        Some(session) => Ok(created(&location(&session.id), session.version, &session)),
+        Some(session) => Ok(audited(created(
+            &location(&session.id),
+            session.version,
+            &session,
+        ))),
         // Deleted since the check above.
         None => Err(Problem::gone("patient")),
     }
@@ -206,21 +212,26 @@ pub async fn show(
 pub async fn update(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let (store, clinic, id) = (&state.store, &clinic, &id);
+    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
     let session = super::respond::patch(
         &headers,
         "session",
         |session: &Session| session.version,
         || store.session(clinic, id),
         |current| apply(body.clone(), current.data, false),
-        |version, data| async move { store.update_session(clinic, id, version, &data).await },
+        |version, data| async move {
+            store
+                .update_session(clinic, id, version, &data, caller)
+                .await
+        },
     )
     .await?;
-    Ok(entity(session.version, &session))
+    Ok(audited(entity(session.version, &session)))
 }
 
 /// Deletes a session (soft: it and its recordings answer 410 afterwards).
@@ -235,6 +246,7 @@ pub async fn update(
 pub async fn delete(
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
+    caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
@@ -243,9 +255,14 @@ pub async fn delete(
         "session",
         state.store.session(&clinic, &id).await?,
         |session| session.version,
-        |version| state.store.delete_session(&clinic, &id, Some(version)),
+        |version| {
+            state
+                .store
+                .delete_session(&clinic, &id, Some(version), &caller)
+        },
     )
     .await
+    .map(audited)
 }
 
 fn apply(

@@ -2,6 +2,7 @@
 //! JSON text written by the HTTP layer. A fit under a deleted recording, session or patient is
 //! gone too.
 
+use super::audit::{self, Caller, resource_path};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, state,
 };
@@ -68,13 +69,15 @@ struct Row {
 }
 
 impl Store {
-    /// Stores a fit of a recording that is still there (checked in the same transaction).
+    /// Stores a fit of a recording that is still there (checked in the same transaction),
+    /// with its audit row (`fit.create`) in that transaction too.
     pub async fn create_fit(
         &self,
         clinic: &ClinicId,
         recording_id: &str,
         request: &str,
         result: &str,
+        caller: &Caller,
     ) -> Result<NewFit, StoreError> {
         let mut tx = self.write().await?;
         match state(&mut tx, RECORDING_STATE, clinic, recording_id).await? {
@@ -97,6 +100,8 @@ impl Store {
         .bind(result)
         .fetch_one(&mut *tx)
         .await?;
+        let resource = resource_path("fits", &fit.meta.id);
+        audit::append(&mut tx, &caller.entry(clinic, "fit.create", resource, 201)).await?;
         tx.commit().await?;
         Ok(NewFit::Created(fit))
     }
@@ -141,14 +146,16 @@ impl Store {
         Ok(page(rows, limit, |f| Cursor { seq: f.seq }))
     }
 
-    /// Marks the fit deleted.
+    /// Marks the fit deleted, with its audit row (`fit.delete`) in the same transaction.
     pub async fn delete_fit(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        self.soft_delete(DELETE_FIT, STATE, clinic, id, version)
+        let audit = ("fit.delete", "fits");
+        self.soft_delete(DELETE_FIT, STATE, clinic, id, version, caller, audit)
             .await
     }
 }

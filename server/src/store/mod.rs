@@ -13,11 +13,14 @@
 //! - [`Store::open`] creates the file, applies the embedded migrations (`migrations/`) and
 //!   refuses to start unless the journal is WAL, `synchronous` is FULL, foreign keys are
 //!   enforced and SQLite is recent enough for STRICT tables.
+//! - `audit`: the audit trail, append-only; every write method takes the [`Caller`] and
+//!   writes its row in its own transaction; rows of reads are written in batches.
 //! - [`backup_into`] (`backup`) writes a consistent copy of the live file with
 //!   `VACUUM INTO` and checks it.
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+pub mod audit;
 mod backup;
 mod fits;
 mod idempotency;
@@ -35,6 +38,7 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
@@ -177,6 +181,9 @@ pub struct Store {
     /// `None` always, except in the crash test's broken variant (see
     /// [`Store::acknowledging_before_commit_for_crash_test`]).
     late_commit: Option<Duration>,
+    /// Where audit rows written on their own wait to be written in a batch; `None` in the
+    /// writer of those batches itself.
+    audit_queue: Option<audit::Queue>,
 }
 
 /// How late the broken variant commits: long enough that a SIGKILL under load nearly always
@@ -265,12 +272,15 @@ impl Store {
             .map_err(connect_error)?;
         let sqlite_version = check_settings(path, &writer).await?;
         check_settings(path, &reader).await?;
-        Ok(Store {
+        let mut store = Store {
             reader,
             writer,
             sqlite_version,
             late_commit: None,
-        })
+            audit_queue: None,
+        };
+        store.audit_queue = Some(audit::Queue::start(store.clone()));
+        Ok(store)
     }
 
     /// TEST ONLY, deliberately broken: this store answers every write before committing it
@@ -280,6 +290,9 @@ impl Store {
     #[doc(hidden)]
     pub fn acknowledging_before_commit_for_crash_test(mut self) -> Store {
         self.late_commit = Some(LATE_COMMIT);
+        let mut batches = self.clone();
+        batches.audit_queue = None;
+        self.audit_queue = Some(audit::Queue::start(batches));
         self
     }
 
@@ -321,6 +334,9 @@ impl Store {
 
     /// Runs a soft delete (`delete_sql`: `?1` id, `?2` clinic, `?3` the expected version or
     /// NULL) and, when it matched no row, tells why with `state_sql` (see [`state`]).
+    /// A deletion done writes its audit row (`action` on `collection`/`id`, 204) in the same
+    /// transaction.
+    #[allow(clippy::too_many_arguments)]
     async fn soft_delete(
         &self,
         delete_sql: &'static str,
@@ -328,6 +344,8 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
+        (action, collection): (&str, &str),
     ) -> Result<Change<()>, StoreError> {
         let mut tx = self.write().await?;
         let done = sqlx::query(delete_sql)
@@ -339,6 +357,8 @@ impl Store {
             .rows_affected()
             == 1;
         let change = if done {
+            let resource = audit::resource_path(collection, id);
+            audit::append(&mut tx, &caller.entry(clinic, action, resource, 204)).await?;
             Change::Done(())
         } else {
             state(&mut tx, state_sql, clinic, id).await?.into()

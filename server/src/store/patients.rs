@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use super::audit::{self, Caller, resource_path};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, contains_pattern, new_id, page,
     state, unique_violation,
@@ -42,10 +43,12 @@ pub struct Patient {
 }
 
 impl Store {
+    /// A new patient, and its audit row (`patient.create`) in the same transaction.
     pub async fn create_patient(
         &self,
         clinic: &ClinicId,
         data: &PatientData,
+        caller: &Caller,
     ) -> Result<Patient, StoreError> {
         let mut tx = self.write().await?;
         let patient = sqlx::query_as::<_, Patient>(
@@ -70,6 +73,8 @@ impl Store {
         .fetch_one(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
+        let resource = resource_path("patients", &patient.id);
+        audit::append(&mut tx, &caller.entry(clinic, "patient.create", resource, 201)).await?;
         tx.commit().await?;
         Ok(patient)
     }
@@ -118,13 +123,15 @@ impl Store {
         Ok(page(rows, limit, |p| Cursor { seq: p.seq }))
     }
 
-    /// Replaces the patient's data if its version is still `version`.
+    /// Replaces the patient's data if its version is still `version`, with its audit row
+    /// (`patient.update`) in the same transaction.
     pub async fn update_patient(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: i64,
         data: &PatientData,
+        caller: &Caller,
     ) -> Result<Change<Patient>, StoreError> {
         let mut tx = self.write().await?;
         let updated = sqlx::query_as::<_, Patient>(
@@ -151,7 +158,12 @@ impl Store {
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
         let change = match updated {
-            Some(p) => Change::Done(p),
+            Some(p) => {
+                let resource = resource_path("patients", id);
+                audit::append(&mut tx, &caller.entry(clinic, "patient.update", resource, 200))
+                    .await?;
+                Change::Done(p)
+            }
             None => state(&mut tx, STATE, clinic, id).await?.into(),
         };
         tx.commit().await?;
@@ -159,14 +171,17 @@ impl Store {
     }
 
     /// Marks the patient deleted (its sessions and recordings are hidden with it). `version`
-    /// is the one the caller expects, if it said.
+    /// is the one the caller expects, if it said. The audit row (`patient.delete`) goes in
+    /// the same transaction.
     pub async fn delete_patient(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        self.soft_delete(DELETE_PATIENT, STATE, clinic, id, version)
+        let audit = ("patient.delete", "patients");
+        self.soft_delete(DELETE_PATIENT, STATE, clinic, id, version, caller, audit)
             .await
     }
 }

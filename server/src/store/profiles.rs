@@ -3,6 +3,7 @@
 //! also a column, so that it is unique within the clinic among profiles not deleted. The
 //! built-in profile is not a row: the HTTP layer answers for it.
 
+use super::audit::{self, Caller, resource_path};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state,
     unique_violation,
@@ -47,12 +48,14 @@ struct Row {
 }
 
 impl Store {
-    /// A new profile; [`StoreError::Conflict`] on `name` when a live profile has it.
+    /// A new profile, with its audit row (`profile.create`) in the same transaction;
+    /// [`StoreError::Conflict`] on `name` when a live profile has it.
     pub async fn create_profile(
         &self,
         clinic: &ClinicId,
         name: &str,
         profile_json: &str,
+        caller: &Caller,
     ) -> Result<ProfileRow, StoreError> {
         let mut tx = self.write().await?;
         let row = sqlx::query_as::<_, ProfileRow>(concat!(
@@ -68,6 +71,8 @@ impl Store {
         .fetch_one(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "name"))?;
+        let resource = resource_path("profiles", &row.id);
+        audit::append(&mut tx, &caller.entry(clinic, "profile.create", resource, 201)).await?;
         tx.commit().await?;
         Ok(row)
     }
@@ -111,14 +116,15 @@ impl Store {
         Ok(page(rows, limit, |p| Cursor { seq: p.seq }))
     }
 
-    /// Replaces the profile's name and content if its version is still `version`.
+    /// Replaces the profile's name and content if its version is still `version`, with its
+    /// audit row (`profile.update`) in the same transaction.
     pub async fn update_profile(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: i64,
-        name: &str,
-        profile_json: &str,
+        (name, profile_json): (&str, &str),
+        caller: &Caller,
     ) -> Result<Change<ProfileRow>, StoreError> {
         let mut tx = self.write().await?;
         let updated = sqlx::query_as::<_, ProfileRow>(concat!(
@@ -137,7 +143,12 @@ impl Store {
         .await
         .map_err(|e| unique_violation(e, "name"))?;
         let change = match updated {
-            Some(p) => Change::Done(p),
+            Some(p) => {
+                let resource = resource_path("profiles", id);
+                audit::append(&mut tx, &caller.entry(clinic, "profile.update", resource, 200))
+                    .await?;
+                Change::Done(p)
+            }
             None => state(&mut tx, STATE, clinic, id).await?.into(),
         };
         tx.commit().await?;
@@ -145,14 +156,17 @@ impl Store {
     }
 
     /// Marks the profile deleted; its name is free again. Fits that used it keep the profile
-    /// they resolved to (in their stored request).
+    /// they resolved to (in their stored request). The audit row (`profile.delete`) goes in
+    /// the same transaction.
     pub async fn delete_profile(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        self.soft_delete(DELETE_PROFILE, STATE, clinic, id, version)
+        let audit = ("profile.delete", "profiles");
+        self.soft_delete(DELETE_PROFILE, STATE, clinic, id, version, caller, audit)
             .await
     }
 }

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::audit::{self, Caller, resource_path};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, sessions,
     state,
@@ -88,11 +89,13 @@ struct Row {
 }
 
 impl Store {
+    /// Stores an upload, with its audit row (`recording.upload`) in the same transaction.
     pub async fn create_recording(
         &self,
         clinic: &ClinicId,
         session_id: &str,
         new: &NewRecording,
+        caller: &Caller,
     ) -> Result<Upload, StoreError> {
         let mut tx = self.write().await?;
         match state(&mut tx, sessions::STATE, clinic, session_id).await? {
@@ -137,6 +140,8 @@ impl Store {
         .await?;
         // The writer is the only connection that writes, and the session was present above.
         let meta = created.ok_or(sqlx::Error::RowNotFound)?;
+        let resource = resource_path("recordings", &meta.id);
+        audit::append(&mut tx, &caller.entry(clinic, "recording.upload", resource, 201)).await?;
         tx.commit().await?;
         Ok(Upload::Created(Recording {
             meta,
@@ -215,14 +220,17 @@ impl Store {
         Ok(page(rows, limit, |r| Cursor { seq: r.seq }))
     }
 
-    /// Marks the recording deleted.
+    /// Marks the recording deleted, with its audit row (`recording.delete`) in the same
+    /// transaction.
     pub async fn delete_recording(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version)
+        let audit = ("recording.delete", "recordings");
+        self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version, caller, audit)
             .await
     }
 }

@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use super::audit::{self, Caller, resource_path};
 use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state};
 
 /// What a client sets on a session (validated by the HTTP layer before it gets here).
@@ -59,12 +60,14 @@ struct Row {
 }
 
 impl Store {
-    /// A new session of a patient; `None` when the patient is not there (or deleted).
+    /// A new session of a patient, with its audit row (`session.create`) in the same
+    /// transaction; `None` when the patient is not there (or deleted).
     pub async fn create_session(
         &self,
         clinic: &ClinicId,
         patient_id: &str,
         data: &SessionData,
+        caller: &Caller,
     ) -> Result<Option<Session>, StoreError> {
         let mut tx = self.write().await?;
         let session = sqlx::query_as::<_, Session>(
@@ -89,6 +92,11 @@ impl Store {
         .bind(&clinic.0)
         .fetch_optional(&mut *tx)
         .await?;
+        if let Some(session) = &session {
+            let resource = resource_path("sessions", &session.id);
+            audit::append(&mut tx, &caller.entry(clinic, "session.create", resource, 201))
+                .await?;
+        }
         tx.commit().await?;
         Ok(session)
     }
@@ -137,13 +145,14 @@ impl Store {
     }
 
     /// Replaces the session's data if its version is still `version` and its patient is
-    /// not deleted.
+    /// not deleted, with its audit row (`session.update`) in the same transaction.
     pub async fn update_session(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: i64,
         data: &SessionData,
+        caller: &Caller,
     ) -> Result<Change<Session>, StoreError> {
         let mut tx = self.write().await?;
         let updated = sqlx::query_as::<_, Session>(
@@ -168,21 +177,29 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await?;
         let change = match updated {
-            Some(s) => Change::Done(s),
+            Some(s) => {
+                let resource = resource_path("sessions", id);
+                audit::append(&mut tx, &caller.entry(clinic, "session.update", resource, 200))
+                    .await?;
+                Change::Done(s)
+            }
             None => state(&mut tx, STATE, clinic, id).await?.into(),
         };
         tx.commit().await?;
         Ok(change)
     }
 
-    /// Marks the session deleted (its recordings are hidden with it).
+    /// Marks the session deleted (its recordings are hidden with it), with its audit row
+    /// (`session.delete`) in the same transaction.
     pub async fn delete_session(
         &self,
         clinic: &ClinicId,
         id: &str,
         version: Option<i64>,
+        caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        self.soft_delete(DELETE_SESSION, STATE, clinic, id, version)
+        let audit = ("session.delete", "sessions");
+        self.soft_delete(DELETE_SESSION, STATE, clinic, id, version, caller, audit)
             .await
     }
 }

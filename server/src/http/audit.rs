@@ -1,0 +1,594 @@
+//! The audit trail over HTTP: [`record`], the middleware that writes one row for every
+//! request under `/api/v1` that its handler did not already audit in its own transaction,
+//! and [`list`], `GET /api/v1/audit` for a clinic's admins.
+//!
+//! - A handler whose change of patient data wrote its row in the change's transaction (the
+//!   store's write methods take a `store::Caller` for that) marks its answer
+//!   [`AuditedInTransaction`] (with [`audited`]); the middleware then writes nothing more.
+//!   Everything else gets its row here, after the inner service answered and before the
+//!   answer leaves: reads, lists, searches, exports, file downloads, `simulate`, requests that
+//!   failed (a 404, a 422, a write that lost to another), denied attempts (401, 403) and
+//!   sign-ins.
+//! - The actor is the one the authentication layer (`http::auth`) put in the answer's
+//!   extensions, or the one its `Denied` names; a request without one is `anonymous` (see
+//!   [`unknown_actor_clinic`] for its clinic).
+//! - **A request whose row cannot be written is not answered**: the client gets 503 instead
+//!   of the answer (every access is recorded, so a read that cannot be recorded is not
+//!   served; nothing was changed either, since a change writes its row in its own
+//!   transaction). The row of such a 503 is the one that failed.
+//! - Rows of reads are written by the store in batches (one transaction for the rows of
+//!   every request waiting at that moment, each request answered only once its row
+//!   committed): see `store::audit`.
+//! - The middleware sits outside the authentication layer (which answers 401 and 403 itself)
+//!   and inside the body limits; the time limit is outside it too, so a request stopped by
+//!   the time limit or refused for its size before reaching it has no row (nothing was read
+//!   or changed).
+//!
+//! ## Actions
+//!
+//! `KIND.VERB` from the method and the path ([`action`]): `patient.list` / `patient.create`
+//! (`/patients`), `patient.read` / `patient.update` / `patient.delete` (`/patients/{id}`), the
+//! same for sessions, recordings, fits and profiles, and `recording.upload` (a POST of a
+//! session's recordings), `recording.file` (the original bytes), `fit.export` (a fit's
+//! curves), `simulation.run`, `audit.list`, `auth.sign_in` and the other `auth.*`, `user.*`,
+//! `token.*`; a path no route has is `api.METHOD`.
+
+use axum::extract::{RawQuery, Request, State};
+use axum::http::{HeaderValue, Method, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Serialize;
+
+use super::AppState;
+use super::clinic::{Clinic, actor_names, caller};
+use super::problem::{FieldError, Kind, Problem};
+use super::query::{DEFAULT_LIMIT, MAX_LIMIT, bad_parameters, pairs};
+use crate::access::Actor;
+use crate::store::{AuditFilter, AuditRow, ClinicId, Cursor, Entry, Outcome, Store};
+
+/// On an answer whose handler wrote its audit row in its own transaction: the middleware
+/// writes none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AuditedInTransaction;
+
+/// `response`, marked [`AuditedInTransaction`].
+pub fn audited(mut response: Response) -> Response {
+    response.extensions_mut().insert(AuditedInTransaction);
+    response
+}
+
+/// The prefix of the paths the trail records.
+const API_PREFIX: &str = "/api/v1/";
+
+/// The middleware: see the module comment.
+pub async fn record(State(store): State<Store>, request: Request, next: Next) -> Response {
+    let path = request.uri().path();
+    if !path.starts_with(API_PREFIX) {
+        return next.run(request).await;
+    }
+    let method = request.method().clone();
+    let action = action(&method, path);
+    let resource = request
+        .uri()
+        .path_and_query()
+        .map_or_else(|| path.to_string(), |pq| pq.as_str().to_string());
+    // The request id and the client's address, read before the request is handed on.
+    let anonymous = caller(None, request.extensions(), request.headers());
+    let clinic_as_today = super::clinic::of_request(request.extensions());
+
+    let response = next.run(request).await;
+    if response.extensions().get::<AuditedInTransaction>().is_some() {
+        return response;
+    }
+    let status = response.status().as_u16();
+    let (denied_actor, detail) = what_the_gate_and_sign_in_said(response.extensions());
+    let actor = response.extensions().get::<Actor>().cloned().or(denied_actor);
+    let clinic = match &actor {
+        Some(actor) => Some(actor.clinic.clone()),
+        None => unknown_actor_clinic(status, clinic_as_today),
+    };
+    let mut who = anonymous;
+    (who.actor, who.actor_name) = actor_names(actor.as_ref());
+    let entry = Entry {
+        clinic,
+        caller: who,
+        action,
+        resource,
+        status,
+        detail,
+    };
+    match store.append_audit(&entry).await {
+        Ok(()) => response,
+        Err(error) => {
+            tracing::error!(%error, action = %entry.action, resource = %entry.resource,
+                "an access could not be recorded in the audit trail: answering 503 instead");
+            Problem::new(
+                Kind::Unavailable,
+                "this access could not be recorded in the audit trail, so it was not \
+                 answered: retry in a moment",
+            )
+            .with_header(header::RETRY_AFTER, HeaderValue::from_static("1"))
+            .into_response()
+        }
+    }
+}
+
+/// The clinic of a row whose request has no actor. Until the authentication layer exists,
+/// every request acts for the default clinic (`http::clinic`), and the row says so; a denied
+/// request (401, 403) without an actor is from someone unknown, for no known clinic.
+///
+/// MERGE with the authentication layer (`h-gate`): once every `/api/v1` request but sign-in
+/// and setup carries an actor, a row without one is for no known clinic: return `None`.
+fn unknown_actor_clinic(status: u16, clinic_as_today: ClinicId) -> Option<ClinicId> {
+    (Outcome::of_status(status) != Outcome::Denied).then_some(clinic_as_today)
+}
+
+/// What the authentication layer and the sign-in handler put in an answer's extensions
+/// (CONTRACT9, interface 4): the actor a denial names, and the row's `detail` (why it was
+/// denied; the user name a failed sign-in tried).
+///
+/// MERGE with `h-gate` and `h-accounts` (their types are not on this branch yet): replace the
+/// body with
+/// ```ignore
+/// let denied = extensions.get::<super::auth::Denied>();
+/// let tried = extensions.get::<super::accounts::SignInName>();
+/// let detail = match (denied, tried) {
+///     (Some(d), Some(super::accounts::SignInName(name))) => Some(format!("{}; user name {name:?}", d.reason)),
+///     (Some(d), None) => Some(d.reason.to_string()),
+///     (None, Some(super::accounts::SignInName(name))) => Some(format!("user name {name:?}")),
+///     (None, None) => None,
+/// };
+/// (denied.and_then(|d| d.actor.clone()), detail)
+/// ```
+fn what_the_gate_and_sign_in_said(
+    _extensions: &axum::http::Extensions,
+) -> (Option<Actor>, Option<String>) {
+    (None, None)
+}
+
+/// The singular names of the API's collections, for [`action`].
+const KINDS: &[(&str, &str)] = &[
+    ("patients", "patient"),
+    ("sessions", "session"),
+    ("recordings", "recording"),
+    ("fits", "fit"),
+    ("profiles", "profile"),
+    ("users", "user"),
+    ("tokens", "token"),
+];
+
+/// The action of a request: `KIND.VERB` (see the module comment).
+pub fn action(method: &Method, path: &str) -> String {
+    let segments: Vec<&str> = path
+        .trim_start_matches(API_PREFIX)
+        .trim_end_matches('/')
+        .split('/')
+        .collect();
+    let kind = |collection: &str| {
+        KINDS
+            .iter()
+            .find(|(plural, _)| *plural == collection)
+            .map(|(_, singular)| *singular)
+    };
+    let reads = matches!(*method, Method::GET | Method::HEAD);
+    let verb = |on_item: bool| -> Option<&'static str> {
+        Some(match (method.clone(), on_item) {
+            (_, false) if reads => "list",
+            (Method::POST, false) => "create",
+            (_, true) if reads => "read",
+            (Method::PATCH | Method::PUT, true) => "update",
+            (Method::DELETE, true) => "delete",
+            _ => return None,
+        })
+    };
+    let named = match segments.as_slice() {
+        ["simulate"] => Some("simulation.run".to_string()),
+        ["audit"] => reads.then(|| "audit.list".to_string()),
+        ["auth", operation] => operation_name(operation).map(|op| format!("auth.{op}")),
+        ["sessions", _, "recordings"] if *method == Method::POST => {
+            Some("recording.upload".to_string())
+        }
+        ["recordings", _, "file"] if reads => Some("recording.file".to_string()),
+        ["fits", _, "curves.csv" | "curves.mot"] if reads => Some("fit.export".to_string()),
+        [collection] => kind(collection).zip(verb(false)).map(|(k, v)| format!("{k}.{v}")),
+        [collection, _] => kind(collection).zip(verb(true)).map(|(k, v)| format!("{k}.{v}")),
+        // A collection under an item (a patient's sessions, a recording's fits).
+        [parent, _, collection] if kind(parent).is_some() && kind(collection).is_some() => {
+            kind(collection).zip(verb(false)).map(|(k, v)| format!("{k}.{v}"))
+        }
+        // An operation on an item (a token's `revoke`...).
+        [collection, _, operation] => kind(collection)
+            .zip(operation_name(operation))
+            .map(|(k, op)| format!("{k}.{op}")),
+        _ => None,
+    };
+    named.unwrap_or_else(|| format!("api.{}", method.as_str().to_ascii_lowercase()))
+}
+
+/// A path segment as an action's verb: lower-case letters with `-` or `_` (as `_`), at most
+/// 32; anything else is not an operation this service names.
+fn operation_name(segment: &str) -> Option<String> {
+    let ok = !segment.is_empty()
+        && segment.len() <= 32
+        && segment.starts_with(|c: char| c.is_ascii_lowercase())
+        && segment
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c == '-' || c == '_');
+    ok.then(|| segment.replace('-', "_"))
+}
+
+/// The query parameters of `GET /api/v1/audit`, for the document (what [`AuditParams::parse`]
+/// reads).
+#[allow(dead_code)]
+#[derive(utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct AuditQuery {
+    /// Rows about exactly this resource: an API path, such as `/api/v1/patients/ID`, or for
+    /// a list the path with its query string.
+    #[param(min_length = 1, max_length = 4096, example = "/api/v1/patients/0b6f3c1e-8d0c-4f59-9a43-3f1f5e2a7c11")]
+    resource: Option<String>,
+    /// Rows about resources whose path starts with this (`/api/v1/fits/ID` for a fit and its
+    /// exports, `/api/v1/patients?` for every patient list and search).
+    #[param(min_length = 1, max_length = 4096, example = "/api/v1/fits/")]
+    resource_prefix: Option<String>,
+    /// Rows of this actor: `user:ID`, `token:ID` or `anonymous`.
+    #[param(min_length = 1, max_length = 300, example = "anonymous")]
+    actor: Option<String>,
+    /// Rows at or after this time (RFC 3339, with `Z` or an offset).
+    #[param(example = "2026-03-14T09:00:00Z", format = DateTime)]
+    since: Option<String>,
+    /// Rows of this action (`patient.read`, `fit.export`, `auth.sign_in`...).
+    #[param(min_length = 1, max_length = 64, example = "patient.read")]
+    action: Option<String>,
+    /// Rows with this outcome.
+    #[param(inline)]
+    outcome: Option<Outcome>,
+    /// How many rows at most (1 to 100; 50 when left out).
+    #[param(minimum = 1, maximum = 100, example = 20)]
+    limit: Option<u32>,
+    /// The `next_cursor` of the previous page, as it was given.
+    #[param(pattern = "^(3[0-9]){1,18}$")]
+    cursor: Option<String>,
+}
+
+/// The filters, the page size and the cursor of `GET /api/v1/audit`, read and checked.
+#[derive(Debug, Clone, PartialEq)]
+struct AuditParams {
+    filter: AuditFilter,
+    limit: u32,
+    cursor: Option<Cursor>,
+}
+
+const PARAMETERS: &str =
+    "resource, resource_prefix, actor, since, action, outcome, limit, cursor";
+
+impl AuditParams {
+    fn parse(raw: Option<&str>) -> Result<AuditParams, Problem> {
+        let mut params = AuditParams {
+            filter: AuditFilter::default(),
+            limit: DEFAULT_LIMIT,
+            cursor: None,
+        };
+        let mut errors = Vec::new();
+        let mut seen: Vec<String> = Vec::new();
+        for (name, value) in pairs(raw) {
+            if seen.contains(&name) {
+                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+                continue;
+            }
+            seen.push(name.clone());
+            let mut text = |max: usize| -> Option<String> {
+                let length = value.chars().count();
+                if length == 0 || length > max {
+                    errors.push(FieldError::new(
+                        &name,
+                        "invalid_length",
+                        format!("1 to {max} characters"),
+                    ));
+                    None
+                } else {
+                    Some(value.clone())
+                }
+            };
+            match name.as_str() {
+                "resource" => params.filter.resource = text(4096),
+                "resource_prefix" => params.filter.resource_prefix = text(4096),
+                "actor" => params.filter.actor = text(300),
+                "action" => params.filter.action = text(64),
+                "since" => match utc_millis(&value) {
+                    Some(at) => params.filter.since = Some(at),
+                    None => errors.push(FieldError::new(
+                        "since",
+                        "invalid",
+                        "expected an RFC 3339 time such as 2026-03-14T09:00:00Z or \
+                         2026-03-14T10:00:00+01:00",
+                    )),
+                },
+                "outcome" => match Outcome::parse(&value) {
+                    Some(outcome) => params.filter.outcome = Some(outcome),
+                    None => errors.push(FieldError::new(
+                        "outcome",
+                        "invalid",
+                        "expected ok, denied or failed",
+                    )),
+                },
+                "limit" => match value.parse::<u32>() {
+                    Ok(n) if (1..=MAX_LIMIT).contains(&n) => params.limit = n,
+                    _ => errors.push(FieldError::new(
+                        "limit",
+                        "out_of_range",
+                        format!("expected a whole number from 1 to {MAX_LIMIT}"),
+                    )),
+                },
+                "cursor" => match Some(&value)
+                    .filter(|v| v.len() <= 36)
+                    .and_then(|v| Cursor::decode(v))
+                {
+                    Some(c) => params.cursor = Some(c),
+                    None => errors.push(FieldError::new(
+                        "cursor",
+                        "invalid",
+                        "not a cursor this service gave (use next_cursor as it is)",
+                    )),
+                },
+                _ => errors.push(FieldError::new(
+                    &name,
+                    "unknown_parameter",
+                    format!("no such parameter; the parameters are {PARAMETERS}"),
+                )),
+            }
+        }
+        if errors.is_empty() {
+            Ok(params)
+        } else {
+            Err(bad_parameters(errors))
+        }
+    }
+}
+
+/// An RFC 3339 time (`YYYY-MM-DDTHH:MM:SS`, optional fraction, `Z` or `±HH:MM`) as UTC in
+/// the audit table's own form, `YYYY-MM-DDTHH:MM:SS.sssZ`; a fraction beyond milliseconds
+/// rounds up (the rows at or after it are the rows at or after the rounded time). `None` for
+/// anything else, a date that does not exist (February 30) included.
+fn utc_millis(text: &str) -> Option<String> {
+    let b = text.as_bytes();
+    let digits = |range: std::ops::Range<usize>| -> Option<i64> {
+        let part = b.get(range)?;
+        part.iter()
+            .all(u8::is_ascii_digit)
+            .then(|| std::str::from_utf8(part).ok()?.parse().ok())
+            .flatten()
+    };
+    let at = |i: usize, c: u8| b.get(i).is_some_and(|x| x.eq_ignore_ascii_case(&c));
+    if !(at(4, b'-') && at(7, b'-') && at(10, b'T') && at(13, b':') && at(16, b':')) {
+        return None;
+    }
+    let (year, month, day) = (digits(0..4)?, digits(5..7)?, digits(8..10)?);
+    let (hour, minute, second) = (digits(11..13)?, digits(14..16)?, digits(17..19)?);
+    if !(1..=12).contains(&month)
+        || !(1..=days_in_month(year, month)).contains(&day)
+        || hour > 23
+        || minute > 59
+        || second > 59
+    {
+        return None;
+    }
+    let mut i = 19;
+    let mut millis = 0;
+    if at(i, b'.') {
+        let start = i + 1;
+        let end = start + b[start..].iter().take_while(|c| c.is_ascii_digit()).count();
+        if end == start {
+            return None;
+        }
+        let fraction = &text[start..end];
+        let first3: String = fraction.chars().chain("000".chars()).take(3).collect();
+        millis = first3.parse::<i64>().ok()?;
+        if fraction.len() > 3 && fraction[3..].bytes().any(|c| c != b'0') {
+            millis += 1;
+        }
+        i = end;
+    }
+    let offset_minutes = match b.get(i..)? {
+        [b'Z' | b'z'] => 0,
+        [sign @ (b'+' | b'-'), _, _, b':', _, _] => {
+            let hours = digits(i + 1..i + 3)?;
+            let minutes = digits(i + 4..i + 6)?;
+            if hours > 23 || minutes > 59 {
+                return None;
+            }
+            let total = hours * 60 + minutes;
+            if *sign == b'-' { -total } else { total }
+        }
+        _ => return None,
+    };
+    let local_ms = ((days_from_civil(year, month, day) * 24 + hour) * 60 + minute) * 60_000
+        + second * 1000
+        + millis;
+    let utc_ms = local_ms - offset_minutes * 60_000;
+    let (days, ms_of_day) = (utc_ms.div_euclid(86_400_000), utc_ms.rem_euclid(86_400_000));
+    let (year, month, day) = civil_from_days(days);
+    if !(0..=9999).contains(&year) {
+        return None;
+    }
+    Some(format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}.{:03}Z",
+        ms_of_day / 3_600_000,
+        ms_of_day / 60_000 % 60,
+        ms_of_day / 1000 % 60,
+        ms_of_day % 1000
+    ))
+}
+
+fn days_in_month(year: i64, month: i64) -> i64 {
+    match month {
+        2 if (year % 4 == 0 && year % 100 != 0) || year % 400 == 0 => 29,
+        2 => 28,
+        4 | 6 | 9 | 11 => 30,
+        _ => 31,
+    }
+}
+
+/// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's `days_from_civil`).
+fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
+    let y = if month <= 2 { year - 1 } else { year };
+    let era = y.div_euclid(400);
+    let yoe = y - era * 400;
+    let mp = (month + 9) % 12;
+    let doy = (153 * mp + 2) / 5 + day - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    era * 146_097 + doe - 719_468
+}
+
+/// The date `days` after 1970-01-01 (the inverse of [`days_from_civil`]).
+fn civil_from_days(days: i64) -> (i64, i64, i64) {
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    (yoe + era * 400 + i64::from(month <= 2), month, day)
+}
+
+/// A page of audit rows.
+#[allow(dead_code)]
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct AuditList {
+    items: Vec<AuditRow>,
+    /// Pass as `cursor` for the next page; `null` on the last.
+    next_cursor: Option<String>,
+}
+
+/// Lists the clinic's audit trail, oldest first, filtered (admins only).
+#[utoipa::path(get, operation_id = "list_audit", path = "/audit", tag = "audit",
+    params(AuditQuery),
+    responses(
+        (status = 200, description = "A page of audit rows", body = AuditList),
+        (status = 400, response = super::openapi::BadRequest),
+    ))]
+pub async fn list(
+    State(state): State<AppState>,
+    Clinic(clinic): Clinic,
+    RawQuery(query): RawQuery,
+) -> Result<Response, Problem> {
+    let params = AuditParams::parse(query.as_deref())?;
+    let page = state
+        .store
+        .audit_log(&clinic, &params.filter, params.limit, params.cursor.as_ref())
+        .await?;
+    Ok(Json(AuditList {
+        next_cursor: page.next.map(|c| c.encode()),
+        items: page.items,
+    })
+    .into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn actions_are_named_from_the_method_and_the_path() {
+        let cases = [
+            (Method::GET, "/api/v1/patients", "patient.list"),
+            (Method::POST, "/api/v1/patients", "patient.create"),
+            (Method::GET, "/api/v1/patients/p1", "patient.read"),
+            (Method::HEAD, "/api/v1/patients/p1", "patient.read"),
+            (Method::PATCH, "/api/v1/patients/p1", "patient.update"),
+            (Method::DELETE, "/api/v1/patients/p1", "patient.delete"),
+            (Method::GET, "/api/v1/patients/p1/sessions", "session.list"),
+            (Method::POST, "/api/v1/patients/p1/sessions", "session.create"),
+            (Method::GET, "/api/v1/sessions/s1", "session.read"),
+            (Method::GET, "/api/v1/sessions/s1/recordings", "recording.list"),
+            (Method::POST, "/api/v1/sessions/s1/recordings", "recording.upload"),
+            (Method::GET, "/api/v1/recordings/r1", "recording.read"),
+            (Method::GET, "/api/v1/recordings/r1/file", "recording.file"),
+            (Method::GET, "/api/v1/recordings/r1/fits", "fit.list"),
+            (Method::POST, "/api/v1/recordings/r1/fits", "fit.create"),
+            (Method::DELETE, "/api/v1/fits/f1", "fit.delete"),
+            (Method::GET, "/api/v1/fits/f1/curves.csv", "fit.export"),
+            (Method::GET, "/api/v1/fits/f1/curves.mot", "fit.export"),
+            (Method::PATCH, "/api/v1/profiles/x", "profile.update"),
+            (Method::POST, "/api/v1/simulate", "simulation.run"),
+            (Method::GET, "/api/v1/audit", "audit.list"),
+            (Method::POST, "/api/v1/auth/sign-in", "auth.sign_in"),
+            (Method::POST, "/api/v1/auth/sign-out", "auth.sign_out"),
+            (Method::POST, "/api/v1/tokens/t1/revoke", "token.revoke"),
+            (Method::GET, "/api/v1/users", "user.list"),
+            (Method::GET, "/api/v1/nonsense", "api.get"),
+            (Method::PUT, "/api/v1/patients", "api.put"),
+            (Method::GET, "/api/v1/fits/f1/Weird%20", "api.get"),
+            (Method::GET, "/api/v1/a/b/c/d", "api.get"),
+        ];
+        for (method, path, expected) in cases {
+            assert_eq!(action(&method, path), expected, "{method} {path}");
+        }
+    }
+
+    #[test]
+    fn times_become_utc_milliseconds_and_impossible_ones_are_refused() {
+        let cases = [
+            ("2026-03-14T09:00:00Z", "2026-03-14T09:00:00.000Z"),
+            ("2026-03-14t09:00:00z", "2026-03-14T09:00:00.000Z"),
+            ("2026-03-14T09:00:00.5Z", "2026-03-14T09:00:00.500Z"),
+            ("2026-03-14T09:00:00.123Z", "2026-03-14T09:00:00.123Z"),
+            ("2026-03-14T09:00:00.1230Z", "2026-03-14T09:00:00.123Z"),
+            ("2026-03-14T09:00:00.1231Z", "2026-03-14T09:00:00.124Z"),
+            ("2026-03-14T10:30:00+01:30", "2026-03-14T09:00:00.000Z"),
+            ("2026-03-14T01:00:00-09:00", "2026-03-14T10:00:00.000Z"),
+            ("2026-01-01T00:30:00+01:00", "2025-12-31T23:30:00.000Z"),
+            ("2024-02-29T23:59:59.999-00:01", "2024-03-01T00:00:59.999Z"),
+            ("1970-01-01T00:00:00Z", "1970-01-01T00:00:00.000Z"),
+        ];
+        for (given, expected) in cases {
+            assert_eq!(utc_millis(given).as_deref(), Some(expected), "{given}");
+        }
+        for bad in [
+            "",
+            "2026-03-14",
+            "2026-03-14T09:00:00",
+            "2026-03-14 09:00:00Z",
+            "2026-02-29T09:00:00Z",
+            "2026-13-01T09:00:00Z",
+            "2026-03-14T24:00:00Z",
+            "2026-03-14T09:60:00Z",
+            "2026-03-14T09:00:00.Z",
+            "2026-03-14T09:00:00+0100",
+            "2026-03-14T09:00:00+24:00",
+            "0000-01-01T00:30:00+01:00",
+            "２026-03-14T09:00:00Z",
+            "yesterday",
+        ] {
+            assert_eq!(utc_millis(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn parameters_are_checked_and_named() {
+        let ok = AuditParams::parse(Some(
+            "resource=%2Fapi%2Fv1%2Fpatients%2Fp1&actor=anonymous&outcome=denied&limit=5",
+        ))
+        .unwrap();
+        assert_eq!(ok.filter.resource.as_deref(), Some("/api/v1/patients/p1"));
+        assert_eq!(ok.filter.actor.as_deref(), Some("anonymous"));
+        assert_eq!(ok.filter.outcome, Some(Outcome::Denied));
+        assert_eq!(ok.limit, 5);
+        for (query, field) in [
+            ("since=now", "since"),
+            ("outcome=maybe", "outcome"),
+            ("limit=0", "limit"),
+            ("cursor=zz", "cursor"),
+            ("resource=", "resource"),
+            ("who=me", "who"),
+            ("actor=a&actor=b", "actor"),
+        ] {
+            let problem = AuditParams::parse(Some(query)).unwrap_err();
+            assert_eq!(problem.kind, Kind::BadRequest, "{query}");
+            assert_eq!(problem.errors[0].field, field, "{query}");
+        }
+    }
+}
