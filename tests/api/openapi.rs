@@ -145,6 +145,7 @@ fn every_route_of_the_issue_is_in_the_document() {
         "PATCH /api/v1/profiles/{profile_id}",
         "DELETE /api/v1/profiles/{profile_id}",
         "POST /api/v1/simulate",
+        "GET /api/v1/audit",
     ];
     expected.sort();
     assert_eq!(operations, expected);

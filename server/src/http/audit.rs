@@ -349,8 +349,10 @@ impl AuditParams {
 
 /// An RFC 3339 time (`YYYY-MM-DDTHH:MM:SS`, optional fraction, `Z` or `±HH:MM`) as UTC in
 /// the audit table's own form, `YYYY-MM-DDTHH:MM:SS.sssZ`; a fraction beyond milliseconds
-/// rounds up (the rows at or after it are the rows at or after the rounded time). `None` for
-/// anything else, a date that does not exist (February 30) included.
+/// rounds up (the rows at or after it are the rows at or after the rounded time), a leap
+/// second (`:60`) counts as the last millisecond before the next minute, and a time that
+/// the offset moves outside the years 0000-9999 is the first or last millisecond of them.
+/// `None` for anything else, a date that does not exist (February 30) included.
 fn utc_millis(text: &str) -> Option<String> {
     let b = text.as_bytes();
     let digits = |range: std::ops::Range<usize>| -> Option<i64> {
@@ -370,7 +372,7 @@ fn utc_millis(text: &str) -> Option<String> {
         || !(1..=days_in_month(year, month)).contains(&day)
         || hour > 23
         || minute > 59
-        || second > 59
+        || second > 60
     {
         return None;
     }
@@ -403,14 +405,21 @@ fn utc_millis(text: &str) -> Option<String> {
         }
         _ => return None,
     };
-    let local_ms = ((days_from_civil(year, month, day) * 24 + hour) * 60 + minute) * 60_000
-        + second * 1000
-        + millis;
+    let local_ms = if second == 60 {
+        ((days_from_civil(year, month, day) * 24 + hour) * 60 + minute + 1) * 60_000 - 1
+    } else {
+        ((days_from_civil(year, month, day) * 24 + hour) * 60 + minute) * 60_000
+            + second * 1000
+            + millis
+    };
     let utc_ms = local_ms - offset_minutes * 60_000;
     let (days, ms_of_day) = (utc_ms.div_euclid(86_400_000), utc_ms.rem_euclid(86_400_000));
     let (year, month, day) = civil_from_days(days);
-    if !(0..=9999).contains(&year) {
-        return None;
+    if year < 0 {
+        return Some("0000-01-01T00:00:00.000Z".to_string());
+    }
+    if year > 9999 {
+        return Some("9999-12-31T23:59:59.999Z".to_string());
     }
     Some(format!(
         "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}.{:03}Z",
@@ -543,6 +552,9 @@ mod tests {
             ("2026-01-01T00:30:00+01:00", "2025-12-31T23:30:00.000Z"),
             ("2024-02-29T23:59:59.999-00:01", "2024-03-01T00:00:59.999Z"),
             ("1970-01-01T00:00:00Z", "1970-01-01T00:00:00.000Z"),
+            ("2016-12-31T23:59:60Z", "2016-12-31T23:59:59.999Z"),
+            ("0000-01-01T00:30:00+01:00", "0000-01-01T00:00:00.000Z"),
+            ("9999-12-31T23:30:00-01:00", "9999-12-31T23:59:59.999Z"),
         ];
         for (given, expected) in cases {
             assert_eq!(utc_millis(given).as_deref(), Some(expected), "{given}");
@@ -559,7 +571,8 @@ mod tests {
             "2026-03-14T09:00:00.Z",
             "2026-03-14T09:00:00+0100",
             "2026-03-14T09:00:00+24:00",
-            "0000-01-01T00:30:00+01:00",
+            "2026-03-14T09:00:61Z",
+            "2026-03-14T09:00:00+01:00:30",
             "２026-03-14T09:00:00Z",
             "yesterday",
         ] {
