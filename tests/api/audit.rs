@@ -2,8 +2,9 @@
 //! outcome and request id; changes and their rows committed together; the table refuses
 //! UPDATE and DELETE; `GET /api/v1/audit` filters and pages, within the clinic.
 //!
-//! Until the authentication layer is merged, requests act as `anonymous` for the default
-//! clinic.
+//! The tests' requests all act as one actor of the default clinic (`anonymous` until the
+//! authentication layer is merged; the harness's token after): [`the_actor`] checks that
+//! every row names the same one, and that it is a name the trail uses.
 
 use exofit::store::{AuditFilter, Caller, ClinicId, Entry, Store};
 use reqwest::StatusCode;
@@ -52,6 +53,19 @@ async fn all_rows(app: &TestApp, query: &str) -> Vec<Value> {
             None => return rows,
         }
     }
+}
+
+/// The one actor every row of `rows` names (`anonymous`, `user:ID` or `token:ID`).
+fn the_actor(rows: &[Value]) -> String {
+    let actor = rows[0]["actor"].as_str().unwrap().to_string();
+    assert!(
+        actor == "anonymous" || actor.starts_with("token:") || actor.starts_with("user:"),
+        "{actor}"
+    );
+    for r in rows {
+        assert_eq!(r["actor"], actor.as_str(), "{r}");
+    }
+    actor
 }
 
 /// (action, resource, outcome, status, request id) of each row.
@@ -196,8 +210,8 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
             row("fit.read", &fit, "failed", 410, "r16"),
         ]
     );
+    the_actor(&rows);
     for r in &rows {
-        assert_eq!(r["actor"], "anonymous", "{r}");
         assert_eq!(r["clinic_id"], DEFAULT_CLINIC, "{r}");
         assert_eq!(r["client"], "127.0.0.1", "{r}");
         let at = r["at"].as_str().unwrap();
@@ -210,6 +224,83 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
     let listed = all_rows(&app, "action=audit.list").await;
     assert_eq!(listed.len(), 1);
     assert_eq!(listed[0]["resource"], "/api/v1/audit?");
+}
+
+/// The other writes (each recorded in its own transaction) and a replayed create.
+#[tokio::test]
+async fn every_write_of_patient_data_has_its_row() {
+    use reqwest::Method;
+    let app = spawn_app().await;
+    let session = app.create_session("P1").await;
+    let patient: Value = app.get(&session).await.json().await.unwrap();
+    let patient = format!("/api/v1/patients/{}", patient["patient_id"].as_str().unwrap());
+    let upload = app
+        .upload(&session, "filename=t.mot", read(&fixture("layouts/opencap_rajagopal.mot")))
+        .await;
+    assert_eq!(upload.status(), 201);
+    let recording = location(&upload);
+    let profile = send(
+        &app,
+        Method::POST,
+        "/api/v1/profiles",
+        "w1",
+        Some(json!({"name": "slotted", "adjustable": [
+            {"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5}]})),
+    )
+    .await;
+    assert_eq!(profile.status(), 201, "{:?}", profile.text().await);
+    let profile = location(&profile);
+    let patch = |path: &str, id: &str, body: Value| {
+        app.client
+            .patch(app.url(path))
+            .header("x-request-id", id)
+            .header("content-type", "application/merge-patch+json")
+            .body(body.to_string())
+            .send()
+    };
+    assert_eq!(patch(&profile, "w2", json!({"name": "wide"})).await.unwrap().status(), 200);
+    assert_eq!(patch(&session, "w3", json!({"notes": "n"})).await.unwrap().status(), 200);
+    let replayed = || {
+        app.client
+            .post(app.url("/api/v1/patients"))
+            .header("x-request-id", "w4")
+            .header("idempotency-key", "k-1")
+            .json(&json!({"identifier": "P2"}))
+            .send()
+    };
+    let first = replayed().await.unwrap();
+    assert_eq!(first.status(), 201);
+    let second = location(&first);
+    let again = replayed().await.unwrap();
+    assert_eq!(again.headers()["idempotent-replayed"], "true");
+    for (path, id) in [
+        (&profile, "w5"),
+        (&recording, "w6"),
+        (&session, "w7"),
+        (&patient, "w8"),
+    ] {
+        assert_eq!(send(&app, Method::DELETE, path, id, None).await.status(), 204);
+    }
+    let rows = all_rows(&app, "outcome=ok").await;
+    let rows: Vec<_> = summary(&rows)
+        .into_iter()
+        .filter(|r| r.4.starts_with('w'))
+        .collect();
+    assert_eq!(
+        rows,
+        vec![
+            row("profile.create", &profile, "ok", 201, "w1"),
+            row("profile.update", &profile, "ok", 200, "w2"),
+            row("session.update", &session, "ok", 200, "w3"),
+            row("patient.create", &second, "ok", 201, "w4"),
+            // The replay read the first answer again: recorded as an access to the route.
+            row("patient.create", "/api/v1/patients", "ok", 201, "w4"),
+            row("profile.delete", &profile, "ok", 204, "w5"),
+            row("recording.delete", &recording, "ok", 204, "w6"),
+            row("session.delete", &session, "ok", 204, "w7"),
+            row("patient.delete", &patient, "ok", 204, "w8"),
+        ]
+    );
 }
 
 #[tokio::test]
@@ -246,10 +337,11 @@ async fn filters_select_rows_and_pages_cover_them_once() {
     assert_eq!(all_rows(&app, "resource_prefix=/api/v1/sessions").await.len(), 0);
     assert_eq!(all_rows(&app, "actor=user:nobody").await.len(), 0);
     assert_eq!(all_rows(&app, "outcome=failed").await.len(), 0);
-    let anonymous = all_rows(&app, "actor=anonymous").await;
+    let actor = the_actor(&everything);
+    let of_actor = all_rows(&app, &format!("actor={actor}")).await;
     let now = all_rows(&app, "").await;
-    assert_eq!(now.len(), anonymous.len() + 1, "the first listing's own row");
-    assert_eq!(&now[..anonymous.len()], &anonymous[..]);
+    assert_eq!(now.len(), of_actor.len() + 1, "the first listing's own row");
+    assert_eq!(&now[..of_actor.len()], &of_actor[..]);
 
     // `since`: the rows at or after a row's own time; an offset counts.
     let third_at = everything[2]["at"].as_str().unwrap().to_string();
