@@ -122,9 +122,17 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
     )
     .await;
     assert_eq!(duplicate.status(), 409);
-    assert_eq!(send(&app, Method::GET, &patient, "r03", None).await.status(), 200);
+    assert_eq!(
+        send(&app, Method::GET, &patient, "r03", None)
+            .await
+            .status(),
+        200
+    );
     let search = "/api/v1/patients?q=P&limit=5";
-    assert_eq!(send(&app, Method::GET, search, "r04", None).await.status(), 200);
+    assert_eq!(
+        send(&app, Method::GET, search, "r04", None).await.status(),
+        200
+    );
     let patched = send(&app, Method::PATCH, &patient, "r05", None).await;
     assert_eq!(patched.status(), 415);
     let patched = app
@@ -138,7 +146,10 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
         .unwrap();
     assert_eq!(patched.status(), 200);
     let missing = "/api/v1/patients/00000000-0000-4000-8000-0000000000ff";
-    assert_eq!(send(&app, Method::GET, missing, "r07", None).await.status(), 404);
+    assert_eq!(
+        send(&app, Method::GET, missing, "r07", None).await.status(),
+        404
+    );
     let session = send(
         &app,
         Method::POST,
@@ -159,9 +170,17 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
         .unwrap();
     assert_eq!(upload.status(), 201);
     let recording = location(&upload);
-    assert_eq!(send(&app, Method::GET, &recording, "r10", None).await.status(), 200);
+    assert_eq!(
+        send(&app, Method::GET, &recording, "r10", None)
+            .await
+            .status(),
+        200
+    );
     let file = format!("{recording}/file");
-    assert_eq!(send(&app, Method::GET, &file, "r11", None).await.status(), 200);
+    assert_eq!(
+        send(&app, Method::GET, &file, "r11", None).await.status(),
+        200
+    );
     let fit = send(
         &app,
         Method::POST,
@@ -173,7 +192,10 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
     assert_eq!(fit.status(), 201);
     let fit = location(&fit);
     let csv = format!("{fit}/curves.csv");
-    assert_eq!(send(&app, Method::GET, &csv, "r13", None).await.status(), 200);
+    assert_eq!(
+        send(&app, Method::GET, &csv, "r13", None).await.status(),
+        200
+    );
     let simulated = send(
         &app,
         Method::POST,
@@ -183,8 +205,14 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
     )
     .await;
     assert_eq!(simulated.status(), 200);
-    assert_eq!(send(&app, Method::DELETE, &fit, "r15", None).await.status(), 204);
-    assert_eq!(send(&app, Method::GET, &fit, "r16", None).await.status(), 410);
+    assert_eq!(
+        send(&app, Method::DELETE, &fit, "r15", None).await.status(),
+        204
+    );
+    assert_eq!(
+        send(&app, Method::GET, &fit, "r16", None).await.status(),
+        410
+    );
     // Outside /api/v1: not recorded.
     assert_eq!(app.get("/healthz").await.status(), 200);
 
@@ -233,9 +261,16 @@ async fn every_write_of_patient_data_has_its_row() {
     let app = spawn_app().await;
     let session = app.create_session("P1").await;
     let patient: Value = app.get(&session).await.json().await.unwrap();
-    let patient = format!("/api/v1/patients/{}", patient["patient_id"].as_str().unwrap());
+    let patient = format!(
+        "/api/v1/patients/{}",
+        patient["patient_id"].as_str().unwrap()
+    );
     let upload = app
-        .upload(&session, "filename=t.mot", read(&fixture("layouts/opencap_rajagopal.mot")))
+        .upload(
+            &session,
+            "filename=t.mot",
+            read(&fixture("layouts/opencap_rajagopal.mot")),
+        )
         .await;
     assert_eq!(upload.status(), 201);
     let recording = location(&upload);
@@ -258,8 +293,20 @@ async fn every_write_of_patient_data_has_its_row() {
             .body(body.to_string())
             .send()
     };
-    assert_eq!(patch(&profile, "w2", json!({"name": "wide"})).await.unwrap().status(), 200);
-    assert_eq!(patch(&session, "w3", json!({"notes": "n"})).await.unwrap().status(), 200);
+    assert_eq!(
+        patch(&profile, "w2", json!({"name": "wide"}))
+            .await
+            .unwrap()
+            .status(),
+        200
+    );
+    assert_eq!(
+        patch(&session, "w3", json!({"notes": "n"}))
+            .await
+            .unwrap()
+            .status(),
+        200
+    );
     let replayed = || {
         app.client
             .post(app.url("/api/v1/patients"))
@@ -279,7 +326,10 @@ async fn every_write_of_patient_data_has_its_row() {
         (&session, "w7"),
         (&patient, "w8"),
     ] {
-        assert_eq!(send(&app, Method::DELETE, path, id, None).await.status(), 204);
+        assert_eq!(
+            send(&app, Method::DELETE, path, id, None).await.status(),
+            204
+        );
     }
     let rows = all_rows(&app, "outcome=ok").await;
     let rows: Vec<_> = summary(&rows)
@@ -307,7 +357,10 @@ async fn every_write_of_patient_data_has_its_row() {
 async fn a_request_without_an_id_gets_one_and_its_row_has_it() {
     let app = spawn_app().await;
     let answer = app.get("/api/v1/patients").await;
-    let given = answer.headers()["x-request-id"].to_str().unwrap().to_string();
+    let given = answer.headers()["x-request-id"]
+        .to_str()
+        .unwrap()
+        .to_string();
     assert!(!given.is_empty());
     let rows = all_rows(&app, "action=patient.list").await;
     assert_eq!(rows.len(), 1);
@@ -327,14 +380,22 @@ async fn filters_select_rows_and_pages_cover_them_once() {
 
     let exact = all_rows(&app, &format!("resource={a}")).await;
     assert_eq!(
-        summary(&exact).iter().map(|r| r.0.as_str()).collect::<Vec<_>>(),
+        summary(&exact)
+            .iter()
+            .map(|r| r.0.as_str())
+            .collect::<Vec<_>>(),
         ["patient.create", "patient.read", "patient.read"]
     );
     let prefix = all_rows(&app, &format!("resource_prefix={a}")).await;
     assert_eq!(prefix.len(), 4, "the patient and its sessions' list");
     assert_eq!(prefix[3]["resource"], format!("{a}/sessions"));
     assert_eq!(all_rows(&app, "action=patient.read").await.len(), 3);
-    assert_eq!(all_rows(&app, "resource_prefix=/api/v1/sessions").await.len(), 0);
+    assert_eq!(
+        all_rows(&app, "resource_prefix=/api/v1/sessions")
+            .await
+            .len(),
+        0
+    );
     assert_eq!(all_rows(&app, "actor=user:nobody").await.len(), 0);
     assert_eq!(all_rows(&app, "outcome=failed").await.len(), 0);
     let actor = the_actor(&everything);
@@ -349,14 +410,24 @@ async fn filters_select_rows_and_pages_cover_them_once() {
     assert_eq!(since, everything[2..5].to_vec());
     let far = all_rows(&app, "since=2999-01-01T00:00:00%2B01:00").await;
     assert!(far.is_empty());
-    let long_ago = all_rows(&app, "since=2000-01-01T00:00:00-05:00&action=patient.create").await;
+    let long_ago = all_rows(
+        &app,
+        "since=2000-01-01T00:00:00-05:00&action=patient.create",
+    )
+    .await;
     assert_eq!(long_ago, everything[..2].to_vec());
 
     // Pages of 1 and of 4 give the same rows as one page, each once, in order.
     let patients = "resource_prefix=/api/v1/patients";
     assert_eq!(all_rows(&app, patients).await, everything);
-    assert_eq!(all_rows(&app, &format!("limit=1&{patients}")).await, everything);
-    assert_eq!(all_rows(&app, &format!("limit=4&{patients}")).await, everything);
+    assert_eq!(
+        all_rows(&app, &format!("limit=1&{patients}")).await,
+        everything
+    );
+    assert_eq!(
+        all_rows(&app, &format!("limit=4&{patients}")).await,
+        everything
+    );
 
     for (query, field) in [
         ("since=yesterday", "since"),
@@ -372,7 +443,12 @@ async fn filters_select_rows_and_pages_cover_them_once() {
         assert_eq!(error_fields(&body), [field], "{query}");
     }
     // Each refused listing is recorded too.
-    assert_eq!(all_rows(&app, "action=audit.list&outcome=failed").await.len(), 7);
+    assert_eq!(
+        all_rows(&app, "action=audit.list&outcome=failed")
+            .await
+            .len(),
+        7
+    );
 }
 
 /// A change and its audit row are one transaction: when the row cannot be written (a trigger
@@ -400,7 +476,11 @@ async fn a_change_and_its_row_commit_together_or_not_at_all() {
     // The change failed with its row, and the failure's own row could not be written: 503.
     problem(refused, 503, "unavailable").await;
     let patients: Value = app.get("/api/v1/patients").await.json().await.unwrap();
-    assert_eq!(patients["items"], json!([]), "the patient went with its row");
+    assert_eq!(
+        patients["items"],
+        json!([]),
+        "the patient went with its row"
+    );
     let (count,): (i64,) = sqlx::query_as("SELECT count(*) FROM patients")
         .fetch_one(&db)
         .await
@@ -452,7 +532,10 @@ async fn the_database_refuses_to_change_or_delete_audit_rows() {
             "UPDATE audit_log SET resource = '/elsewhere'",
             "rows cannot be changed",
         ),
-        ("DELETE FROM audit_log WHERE seq = 1", "rows cannot be deleted"),
+        (
+            "DELETE FROM audit_log WHERE seq = 1",
+            "rows cannot be deleted",
+        ),
         ("DELETE FROM audit_log", "rows cannot be deleted"),
     ] {
         let error = sqlx::query(sql).execute(&db).await.unwrap_err();
@@ -481,7 +564,9 @@ async fn a_clinic_sees_only_its_own_rows() {
     .execute(&db)
     .await
     .unwrap();
-    let store = Store::open(&app.dir.path().join("exofit.db")).await.unwrap();
+    let store = Store::open(&app.dir.path().join("exofit.db"))
+        .await
+        .unwrap();
     let theirs = Caller {
         actor: "user:their-admin".into(),
         actor_name: Some("their admin".into()),

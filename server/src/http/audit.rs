@@ -33,11 +33,11 @@
 //! curves), `simulation.run`, `audit.list`, `auth.sign_in` and the other `auth.*`, `user.*`,
 //! `token.*`; a path no route has is `api.METHOD`.
 
+use axum::Json;
 use axum::extract::{RawQuery, Request, State};
 use axum::http::{HeaderValue, Method, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
-use axum::Json;
 use serde::Serialize;
 
 use super::AppState;
@@ -78,12 +78,20 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
     let clinic_as_today = super::clinic::of_request(request.extensions());
 
     let response = next.run(request).await;
-    if response.extensions().get::<AuditedInTransaction>().is_some() {
+    if response
+        .extensions()
+        .get::<AuditedInTransaction>()
+        .is_some()
+    {
         return response;
     }
     let status = response.status().as_u16();
     let (denied_actor, detail) = what_the_gate_and_sign_in_said(response.extensions());
-    let actor = response.extensions().get::<Actor>().cloned().or(denied_actor);
+    let actor = response
+        .extensions()
+        .get::<Actor>()
+        .cloned()
+        .or(denied_actor);
     let clinic = match &actor {
         Some(actor) => Some(actor.clinic.clone()),
         None => unknown_actor_clinic(status, clinic_as_today),
@@ -191,11 +199,17 @@ pub fn action(method: &Method, path: &str) -> String {
         }
         ["recordings", _, "file"] if reads => Some("recording.file".to_string()),
         ["fits", _, "curves.csv" | "curves.mot"] if reads => Some("fit.export".to_string()),
-        [collection] => kind(collection).zip(verb(false)).map(|(k, v)| format!("{k}.{v}")),
-        [collection, _] => kind(collection).zip(verb(true)).map(|(k, v)| format!("{k}.{v}")),
+        [collection] => kind(collection)
+            .zip(verb(false))
+            .map(|(k, v)| format!("{k}.{v}")),
+        [collection, _] => kind(collection)
+            .zip(verb(true))
+            .map(|(k, v)| format!("{k}.{v}")),
         // A collection under an item (a patient's sessions, a recording's fits).
         [parent, _, collection] if kind(parent).is_some() && kind(collection).is_some() => {
-            kind(collection).zip(verb(false)).map(|(k, v)| format!("{k}.{v}"))
+            kind(collection)
+                .zip(verb(false))
+                .map(|(k, v)| format!("{k}.{v}"))
         }
         // An operation on an item (a token's `revoke`...).
         [collection, _, operation] => kind(collection)
@@ -226,7 +240,11 @@ fn operation_name(segment: &str) -> Option<String> {
 pub struct AuditQuery {
     /// Rows about exactly this resource: an API path, such as `/api/v1/patients/ID`, or for
     /// a list the path with its query string.
-    #[param(min_length = 1, max_length = 4096, example = "/api/v1/patients/0b6f3c1e-8d0c-4f59-9a43-3f1f5e2a7c11")]
+    #[param(
+        min_length = 1,
+        max_length = 4096,
+        example = "/api/v1/patients/0b6f3c1e-8d0c-4f59-9a43-3f1f5e2a7c11"
+    )]
     resource: Option<String>,
     /// Rows about resources whose path starts with this (`/api/v1/fits/ID` for a fit and its
     /// exports, `/api/v1/patients?` for every patient list and search).
@@ -260,8 +278,7 @@ struct AuditParams {
     cursor: Option<Cursor>,
 }
 
-const PARAMETERS: &str =
-    "resource, resource_prefix, actor, since, action, outcome, limit, cursor";
+const PARAMETERS: &str = "resource, resource_prefix, actor, since, action, outcome, limit, cursor";
 
 impl AuditParams {
     fn parse(raw: Option<&str>) -> Result<AuditParams, Problem> {
@@ -487,7 +504,12 @@ pub async fn list(
     let params = AuditParams::parse(query.as_deref())?;
     let page = state
         .store
-        .audit_log(&clinic, &params.filter, params.limit, params.cursor.as_ref())
+        .audit_log(
+            &clinic,
+            &params.filter,
+            params.limit,
+            params.cursor.as_ref(),
+        )
         .await?;
     Ok(Json(AuditList {
         next_cursor: page.next.map(|c| c.encode()),
@@ -510,10 +532,22 @@ mod tests {
             (Method::PATCH, "/api/v1/patients/p1", "patient.update"),
             (Method::DELETE, "/api/v1/patients/p1", "patient.delete"),
             (Method::GET, "/api/v1/patients/p1/sessions", "session.list"),
-            (Method::POST, "/api/v1/patients/p1/sessions", "session.create"),
+            (
+                Method::POST,
+                "/api/v1/patients/p1/sessions",
+                "session.create",
+            ),
             (Method::GET, "/api/v1/sessions/s1", "session.read"),
-            (Method::GET, "/api/v1/sessions/s1/recordings", "recording.list"),
-            (Method::POST, "/api/v1/sessions/s1/recordings", "recording.upload"),
+            (
+                Method::GET,
+                "/api/v1/sessions/s1/recordings",
+                "recording.list",
+            ),
+            (
+                Method::POST,
+                "/api/v1/sessions/s1/recordings",
+                "recording.upload",
+            ),
             (Method::GET, "/api/v1/recordings/r1", "recording.read"),
             (Method::GET, "/api/v1/recordings/r1/file", "recording.file"),
             (Method::GET, "/api/v1/recordings/r1/fits", "fit.list"),

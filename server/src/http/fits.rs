@@ -25,8 +25,8 @@ use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Map, Value};
 
-use super::body::{Fields, JsonObject, Patch};
 use super::audit::audited;
+use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
 use super::fit_pool::PoolError;
 use super::openapi::{

@@ -22,8 +22,8 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::AppState;
-use super::body::{Fields, JsonObject, Patch};
 use super::audit::audited;
+use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,

@@ -7,8 +7,8 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 use serde_json::{Map, Value};
 
-use super::body::{Fields, JsonObject, Patch};
 use super::audit::audited;
+use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
 use super::openapi::{
     BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed, UnsupportedMediaType,

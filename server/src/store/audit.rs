@@ -125,7 +125,13 @@ pub(super) async fn append(conn: &mut SqliteConnection, entry: &Entry) -> Result
     .bind(cut(&entry.resource, MAX_RESOURCE))
     .bind(Outcome::of_status(entry.status).as_str())
     .bind(i64::from(entry.status))
-    .bind(entry.caller.request_id.as_deref().map(|t| cut(t, MAX_REQUEST_ID)))
+    .bind(
+        entry
+            .caller
+            .request_id
+            .as_deref()
+            .map(|t| cut(t, MAX_REQUEST_ID)),
+    )
     .bind(entry.caller.client.as_deref().map(|t| cut(t, MAX_CLIENT)))
     .bind(entry.detail.as_deref().map(|t| cut(t, MAX_DETAIL)))
     .execute(conn)
@@ -225,7 +231,8 @@ impl Queue {
                     // (and a fault of the database fails each with its own error).
                     Err(_) => {
                         for (entry, answer) in entries.iter().zip(waiting) {
-                            let _ = answer.send(store.append_now(std::slice::from_ref(entry)).await);
+                            let _ =
+                                answer.send(store.append_now(std::slice::from_ref(entry)).await);
                         }
                     }
                 }
@@ -365,13 +372,21 @@ mod tests {
         );
         store.append_audit(&entry).await.unwrap();
         let before = store
-            .audit_log(&ClinicId::default_clinic(), &AuditFilter::default(), 10, None)
+            .audit_log(
+                &ClinicId::default_clinic(),
+                &AuditFilter::default(),
+                10,
+                None,
+            )
             .await
             .unwrap()
             .items;
         assert_eq!(before.len(), 1);
         let statements = [
-            ("UPDATE audit_log SET actor = 'user:someone-else'", "changed"),
+            (
+                "UPDATE audit_log SET actor = 'user:someone-else'",
+                "changed",
+            ),
             ("UPDATE audit_log SET seq = seq + 100", "changed"),
             ("DELETE FROM audit_log", "deleted"),
             ("DELETE FROM audit_log WHERE seq = 1", "deleted"),
@@ -386,12 +401,19 @@ mod tests {
             let error = sqlx::query(sql).execute(&mut *tx).await.unwrap_err();
             let message = error.to_string();
             assert!(
-                message.contains(&format!("the audit log is append-only: rows cannot be {verb}")),
+                message.contains(&format!(
+                    "the audit log is append-only: rows cannot be {verb}"
+                )),
                 "{sql}: {message}"
             );
         }
         let after = store
-            .audit_log(&ClinicId::default_clinic(), &AuditFilter::default(), 10, None)
+            .audit_log(
+                &ClinicId::default_clinic(),
+                &AuditFilter::default(),
+                10,
+                None,
+            )
             .await
             .unwrap()
             .items;

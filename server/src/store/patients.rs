@@ -74,7 +74,11 @@ impl Store {
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
         let resource = resource_path("patients", &patient.id);
-        audit::append(&mut tx, &caller.entry(clinic, "patient.create", resource, 201)).await?;
+        audit::append(
+            &mut tx,
+            &caller.entry(clinic, "patient.create", resource, 201),
+        )
+        .await?;
         tx.commit().await?;
         Ok(patient)
     }
@@ -160,8 +164,11 @@ impl Store {
         let change = match updated {
             Some(p) => {
                 let resource = resource_path("patients", id);
-                audit::append(&mut tx, &caller.entry(clinic, "patient.update", resource, 200))
-                    .await?;
+                audit::append(
+                    &mut tx,
+                    &caller.entry(clinic, "patient.update", resource, 200),
+                )
+                .await?;
                 Change::Done(p)
             }
             None => state(&mut tx, STATE, clinic, id).await?.into(),

@@ -72,7 +72,11 @@ impl Store {
         .await
         .map_err(|e| unique_violation(e, "name"))?;
         let resource = resource_path("profiles", &row.id);
-        audit::append(&mut tx, &caller.entry(clinic, "profile.create", resource, 201)).await?;
+        audit::append(
+            &mut tx,
+            &caller.entry(clinic, "profile.create", resource, 201),
+        )
+        .await?;
         tx.commit().await?;
         Ok(row)
     }
@@ -145,8 +149,11 @@ impl Store {
         let change = match updated {
             Some(p) => {
                 let resource = resource_path("profiles", id);
-                audit::append(&mut tx, &caller.entry(clinic, "profile.update", resource, 200))
-                    .await?;
+                audit::append(
+                    &mut tx,
+                    &caller.entry(clinic, "profile.update", resource, 200),
+                )
+                .await?;
                 Change::Done(p)
             }
             None => state(&mut tx, STATE, clinic, id).await?.into(),

@@ -141,7 +141,11 @@ impl Store {
         // The writer is the only connection that writes, and the session was present above.
         let meta = created.ok_or(sqlx::Error::RowNotFound)?;
         let resource = resource_path("recordings", &meta.id);
-        audit::append(&mut tx, &caller.entry(clinic, "recording.upload", resource, 201)).await?;
+        audit::append(
+            &mut tx,
+            &caller.entry(clinic, "recording.upload", resource, 201),
+        )
+        .await?;
         tx.commit().await?;
         Ok(Upload::Created(Recording {
             meta,

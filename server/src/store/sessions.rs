@@ -94,8 +94,11 @@ impl Store {
         .await?;
         if let Some(session) = &session {
             let resource = resource_path("sessions", &session.id);
-            audit::append(&mut tx, &caller.entry(clinic, "session.create", resource, 201))
-                .await?;
+            audit::append(
+                &mut tx,
+                &caller.entry(clinic, "session.create", resource, 201),
+            )
+            .await?;
         }
         tx.commit().await?;
         Ok(session)
@@ -179,8 +182,11 @@ impl Store {
         let change = match updated {
             Some(s) => {
                 let resource = resource_path("sessions", id);
-                audit::append(&mut tx, &caller.entry(clinic, "session.update", resource, 200))
-                    .await?;
+                audit::append(
+                    &mut tx,
+                    &caller.entry(clinic, "session.update", resource, 200),
+                )
+                .await?;
                 Change::Done(s)
             }
             None => state(&mut tx, STATE, clinic, id).await?.into(),
