@@ -358,6 +358,60 @@ mod tests {
         assert_eq!(cut("ééé", 2), "éé");
     }
 
+    /// Rows appended at once are written in batches: every caller is answered once its row
+    /// is in, and a row the table refuses fails alone, not the rows batched with it.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn rows_appended_at_once_all_land_and_a_bad_one_fails_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(&dir.path().join("exofit.db")).await.unwrap();
+        let clinic = ClinicId::default_clinic();
+        let tasks: Vec<_> = (0..300)
+            .map(|n| {
+                let store = store.clone();
+                let clinic = clinic.clone();
+                tokio::spawn(async move {
+                    // Every 50th breaks the table's rule for actions.
+                    let action = if n % 50 == 7 {
+                        "Not An Action"
+                    } else {
+                        "patient.read"
+                    };
+                    let entry =
+                        caller().entry(&clinic, action, format!("/api/v1/patients/{n}"), 200);
+                    (n, store.append_audit(&entry).await)
+                })
+            })
+            .collect();
+        let mut refused = Vec::new();
+        for task in tasks {
+            let (n, result) = task.await.unwrap();
+            if result.is_err() {
+                refused.push(n);
+            }
+        }
+        assert_eq!(refused, [7, 57, 107, 157, 207, 257]);
+        let mut resources = Vec::new();
+        let mut after = None;
+        loop {
+            let page = store
+                .audit_log(&clinic, &AuditFilter::default(), 100, after.as_ref())
+                .await
+                .unwrap();
+            resources.extend(page.items.into_iter().map(|r| r.resource));
+            match page.next {
+                Some(next) => after = Some(next),
+                None => break,
+            }
+        }
+        let mut expected: Vec<String> = (0..300)
+            .filter(|n| n % 50 != 7)
+            .map(|n| format!("/api/v1/patients/{n}"))
+            .collect();
+        resources.sort();
+        expected.sort();
+        assert_eq!(resources, expected);
+    }
+
     /// The triggers, through a real connection on a real file: UPDATE, DELETE and a REPLACE
     /// of an existing row are each refused, and the row is unchanged afterwards.
     #[tokio::test]
