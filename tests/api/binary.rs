@@ -59,7 +59,18 @@ fn terminate(mut child: Child) -> std::process::ExitStatus {
     }
 }
 
-async fn get(address: &str, path: &str) -> Value {
+/// `exofit token create` on `db`: a new viewer token of its one clinic (as an operator makes one).
+fn create_token(db: &std::path::Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["token", "create", "--name", "binary test", "--role", "viewer", "--db"])
+        .arg(db)
+        .output()
+        .expect("exofit token create runs");
+    assert!(out.status.success(), "{out:?}");
+    String::from_utf8(out.stdout).unwrap().trim().to_string()
+}
+
+async fn get(address: &str, token: &str, path: &str) -> Value {
     // No kept-alive connection: each request closes its own.
     let client = reqwest::Client::builder()
         .pool_max_idle_per_host(0)
@@ -67,6 +78,7 @@ async fn get(address: &str, path: &str) -> Value {
         .unwrap();
     let response = client
         .get(format!("http://{address}{path}"))
+        .bearer_auth(token)
         .send()
         .await
         .unwrap();
@@ -79,14 +91,15 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("demo.db");
     let (child, address) = start(&db, &["--demo"]);
-    let patients = get(&address, "/api/v1/patients").await;
+    let token = create_token(&db);
+    let patients = get(&address, &token, "/api/v1/patients").await;
     let items = patients["items"].as_array().unwrap();
     assert_eq!(items.len(), 1);
     assert_eq!(items[0]["identifier"], "DEMO-001");
     let patient = items[0]["id"].as_str().unwrap();
-    let sessions = get(&address, &format!("/api/v1/patients/{patient}/sessions")).await;
+    let sessions = get(&address, &token, &format!("/api/v1/patients/{patient}/sessions")).await;
     let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
-    let recordings = get(&address, &format!("/api/v1/sessions/{session}/recordings")).await;
+    let recordings = get(&address, &token, &format!("/api/v1/sessions/{session}/recordings")).await;
     assert_eq!(recordings["items"][0]["file_name"], "sagittal_angles.csv");
     let status = tokio::task::spawn_blocking(move || terminate(child))
         .await
@@ -95,7 +108,7 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
 
     // Again with --demo: the database has a patient, so nothing is added.
     let (child, address) = start(&db, &["--demo"]);
-    let patients = get(&address, "/api/v1/patients").await;
+    let patients = get(&address, &token, "/api/v1/patients").await;
     assert_eq!(patients["items"].as_array().unwrap().len(), 1);
     let status = tokio::task::spawn_blocking(move || terminate(child))
         .await

@@ -149,8 +149,8 @@ fn send_chunked(
     });
     let head = format!(
         "POST {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: {content_type}\r\n\
-         Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n",
-        app.address
+         Authorization: Bearer {}\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n",
+        app.address, app.token
     );
     let mut sent = 0;
     let mut write = || -> std::io::Result<()> {

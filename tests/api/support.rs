@@ -1,11 +1,18 @@
 //! Shared by the API tests: start a server, talk to it, find fixtures.
+//!
+//! Every server starts with an admin API token of the default clinic (`TestApp::token`), and
+//! `TestApp::client` sends it with every request, so a test about patients needs no
+//! credentials of its own. The helpers at the end make the other actors: tokens of each role,
+//! revoked and expired ones, another clinic's, a client without credentials.
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use exofit::access::Role;
 use exofit::http::AppConfig;
-use exofit::store::Store;
+use exofit::store::{ClinicId, Store};
+use reqwest::header::{AUTHORIZATION, HeaderMap, HeaderValue};
 use reqwest::{Client, Response, StatusCode};
 use serde_json::{Value, json};
 use tokio::sync::oneshot;
@@ -14,8 +21,15 @@ use tokio::task::JoinHandle;
 /// A running server and the directory that holds its database.
 pub struct TestApp {
     pub address: SocketAddr,
+    /// Sends [`TestApp::token`] with every request.
     pub client: Client,
     pub dir: tempfile::TempDir,
+    /// The server's store (the same pools): to make users and tokens as the CLI would.
+    pub store: Store,
+    /// The clinic the default client acts for: the default clinic.
+    pub clinic: ClinicId,
+    /// The default client's API token: an admin of [`TestApp::clinic`].
+    pub token: String,
     stop: Option<oneshot::Sender<()>>,
     task: Option<JoinHandle<std::io::Result<()>>>,
 }
@@ -34,25 +48,32 @@ pub async fn spawn_app_in(dir: tempfile::TempDir, mut config: AppConfig) -> Test
     let store = Store::open(&dir.path().join("exofit.db"))
         .await
         .expect("the store opens");
+    let clinic = ClinicId::default_clinic();
+    let token = store
+        .create_token(&clinic, "api tests", Role::Admin, None)
+        .await
+        .expect("the test token is made")
+        .secret;
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let address = listener.local_addr().unwrap();
     if config.web_dir == AppConfig::default().web_dir {
         config.web_dir = repository().join("web");
     }
     let (stop, stopped) = oneshot::channel::<()>();
+    let served = store.clone();
     let task = tokio::spawn(async move {
-        exofit::serve::serve(listener, store, &config, async {
+        exofit::serve::serve(listener, served, &config, async {
             let _ = stopped.await;
         })
         .await
     });
     TestApp {
         address,
-        client: Client::builder()
-            .timeout(Duration::from_secs(60))
-            .build()
-            .unwrap(),
+        client: client_with(Some(&token)),
         dir,
+        store,
+        clinic,
+        token,
         stop: Some(stop),
         task: Some(task),
     }
@@ -217,4 +238,128 @@ pub fn cli_analysis(file: &Path, args: &[&str]) -> Value {
         .expect("the exofit binary runs");
     assert!(out.status.success(), "{out:?}");
     serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// A client sending `token` (`Authorization: Bearer ...`) with every request, or no
+/// credentials at all.
+pub fn client_with(token: Option<&str>) -> Client {
+    let mut headers = HeaderMap::new();
+    if let Some(token) = token {
+        let mut value = HeaderValue::from_str(&format!("Bearer {token}")).expect("a header");
+        value.set_sensitive(true);
+        headers.insert(AUTHORIZATION, value);
+    }
+    Client::builder()
+        .timeout(Duration::from_secs(60))
+        .default_headers(headers)
+        .build()
+        .unwrap()
+}
+
+impl TestApp {
+    /// A client without credentials.
+    pub fn anonymous(&self) -> Client {
+        client_with(None)
+    }
+
+    /// A new API token of this clinic with `role`.
+    pub async fn new_token(&self, role: Role) -> String {
+        self.token_in(&self.clinic, role, None).await
+    }
+
+    /// A new token of `clinic` with `role`, expiring after `expires_days` (`Some(0)`: already
+    /// expired).
+    pub async fn token_in(&self, clinic: &ClinicId, role: Role, expires_days: Option<u32>) -> String {
+        self.store
+            .create_token(clinic, &format!("{} token", role.as_str()), role, expires_days)
+            .await
+            .expect("the token is made")
+            .secret
+    }
+
+    /// A token of this clinic that has been revoked.
+    pub async fn revoked_token(&self, role: Role) -> String {
+        let token = self
+            .store
+            .create_token(&self.clinic, "revoked", role, None)
+            .await
+            .expect("the token is made");
+        assert!(
+            self.store
+                .revoke_token(Some(&self.clinic), &token.id)
+                .await
+                .expect("the token is revoked"),
+            "the new token is found"
+        );
+        token.secret
+    }
+
+    /// A token of this clinic that has already expired.
+    pub async fn expired_token(&self, role: Role) -> String {
+        self.token_in(&self.clinic, role, Some(0)).await
+    }
+
+    /// A new clinic (named `name`), and a token of it with `role`.
+    pub async fn other_clinic_token(&self, name: &str, role: Role) -> (ClinicId, String) {
+        let clinic = self
+            .store
+            .create_clinic(name)
+            .await
+            .expect("the clinic is made");
+        let token = self.token_in(&clinic, role, None).await;
+        (clinic, token)
+    }
+}
+
+/// The password of the users the tests make, and its argon2id hash (made once: hashing is
+/// deliberately slow).
+pub const TEST_PASSWORD: &str = "correct horse battery staple 9";
+
+pub fn test_password_hash() -> &'static str {
+    static HASH: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HASH.get_or_init(|| exofit::accounts::password::hash(TEST_PASSWORD))
+}
+
+/// A user signed in on the page: the two cookies' values.
+pub struct SignedIn {
+    pub user_id: String,
+    /// The `exofit_session` cookie's value.
+    pub session: String,
+    /// The `exofit_csrf` cookie's value, which state-changing requests send in `X-CSRF-Token`.
+    pub csrf_token: String,
+}
+
+impl SignedIn {
+    /// The `Cookie` header the page sends.
+    pub fn cookie_header(&self) -> String {
+        format!("exofit_session={}; exofit_csrf={}", self.session, self.csrf_token)
+    }
+}
+
+impl TestApp {
+    /// A new user `name` of this clinic with `role` ([`TEST_PASSWORD`]), and a session of
+    /// theirs begun through the store (as signing in does, without the sign-in limits).
+    pub async fn signed_in(&self, name: &str, role: Role) -> SignedIn {
+        let user_id = self
+            .store
+            .create_user(&self.clinic, name, role, test_password_hash())
+            .await
+            .expect("the user is made");
+        let session = self
+            .store
+            .create_web_session(
+                &user_id,
+                exofit::store::SessionLimits {
+                    idle: Duration::from_secs(3600),
+                    absolute: Duration::from_secs(12 * 3600),
+                },
+            )
+            .await
+            .expect("the session begins");
+        SignedIn {
+            user_id,
+            session: session.secret,
+            csrf_token: session.csrf_token,
+        }
+    }
 }

@@ -22,9 +22,10 @@ fn backup(db: &Path, out: &Path) -> Output {
         .expect("exofit backup runs")
 }
 
-/// Starts `clients` writing to the server at `address`.
+/// Starts `clients` writing to the server at `address` (with its `token`).
 fn write_from(
     address: &str,
+    token: &str,
     clients: usize,
     seed: u64,
     acked: &Arc<Mutex<Acked>>,
@@ -34,6 +35,7 @@ fn write_from(
         .map(|c| {
             tokio::spawn(client(
                 address.to_string(),
+                token.to_string(),
                 format!("B{seed}-C{c}"),
                 Rng::new(seed * 100 + c as u64),
                 acked.clone(),
@@ -53,7 +55,7 @@ async fn a_backup_taken_under_writes_restores_everything_acknowledged_before_it(
     // Some data first, every kind of it.
     let acked = Arc::new(Mutex::new(Acked::default()));
     let stop = Arc::new(AtomicBool::new(false));
-    let writers = write_from(&server.address, 3, 1, &acked, &stop);
+    let writers = write_from(&server.address, &server.token, 3, 1, &acked, &stop);
     tokio::time::sleep(Duration::from_millis(1500)).await;
     stop.store(true, Ordering::SeqCst);
     for w in writers {
@@ -69,7 +71,7 @@ async fn a_backup_taken_under_writes_restores_everything_acknowledged_before_it(
 
     // The backup, while three clients keep writing.
     let stop = Arc::new(AtomicBool::new(false));
-    let writers = write_from(&server.address, 3, 2, &acked, &stop);
+    let writers = write_from(&server.address, &server.token, 3, 2, &acked, &stop);
     tokio::time::sleep(Duration::from_millis(200)).await;
     let out = {
         let (db, copy) = (db.clone(), copy.clone());
@@ -97,7 +99,14 @@ async fn a_backup_taken_under_writes_restores_everything_acknowledged_before_it(
         ..Acked::default()
     };
     let mut findings = Findings::default();
-    let checked = after_restart(&restored.address, &mut expected, None, &mut findings).await;
+    let checked = after_restart(
+        &restored.address,
+        &restored.token,
+        &mut expected,
+        None,
+        &mut findings,
+    )
+    .await;
     assert_eq!(checked, before.len());
     assert!(findings.is_empty(), "{findings:#?}");
     let status = restored.terminate();

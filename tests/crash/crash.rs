@@ -47,13 +47,21 @@ async fn run(variant: Variant, kills: usize, seed: u64) -> Report {
     let mut checks = 0;
     for cycle in 0..kills {
         let server = start(variant, &db);
-        checks += after_restart(&server.address, &mut acked, file.as_ref(), &mut findings).await;
+        checks += after_restart(
+            &server.address,
+            &server.token,
+            &mut acked,
+            file.as_ref(),
+            &mut findings,
+        )
+        .await;
         let shared = Arc::new(Mutex::new(std::mem::take(&mut acked)));
         let stop = Arc::new(AtomicBool::new(false));
         let clients: Vec<_> = (0..CLIENTS)
             .map(|c| {
                 tokio::spawn(client(
                     server.address.clone(),
+                    server.token.clone(),
                     format!("K{cycle}-C{c}"),
                     Rng::new(rng.next()),
                     shared.clone(),
@@ -79,7 +87,14 @@ async fn run(variant: Variant, kills: usize, seed: u64) -> Report {
         file = Some(state);
     }
     let server = start(variant, &db);
-    checks += after_restart(&server.address, &mut acked, file.as_ref(), &mut findings).await;
+    checks += after_restart(
+        &server.address,
+        &server.token,
+        &mut acked,
+        file.as_ref(),
+        &mut findings,
+    )
+    .await;
     if variant == Variant::Real {
         let status = server.terminate();
         assert!(status.success(), "{status:?}");

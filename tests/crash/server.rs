@@ -1,4 +1,6 @@
 //! Server processes: started on a database file, killed with SIGKILL or stopped with SIGTERM.
+//! Each start makes a new clinician API token first (`exofit token create`, as an operator
+//! would), which the clients send ([`http_client`]).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -18,6 +20,33 @@ pub enum Variant {
 pub struct Server {
     child: Child,
     pub address: String,
+    /// An API token (role clinician) of the database's clinic.
+    pub token: String,
+}
+
+/// `exofit token create` on `db`: a new clinician token of its one clinic.
+pub fn create_token(db: &Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["token", "create", "--name", "crash test", "--role", "clinician", "--db"])
+        .arg(db)
+        .output()
+        .expect("exofit token create runs");
+    assert!(out.status.success(), "exofit token create: {out:?}");
+    let token = String::from_utf8(out.stdout).expect("the token is text");
+    token.trim().to_string()
+}
+
+/// A client that sends `token` with every request.
+pub fn http_client(token: &str, timeout: Duration) -> reqwest::Client {
+    let mut value =
+        reqwest::header::HeaderValue::from_str(&format!("Bearer {token}")).expect("a header");
+    value.set_sensitive(true);
+    let headers = reqwest::header::HeaderMap::from_iter([(reqwest::header::AUTHORIZATION, value)]);
+    reqwest::Client::builder()
+        .timeout(timeout)
+        .default_headers(headers)
+        .build()
+        .unwrap()
 }
 
 pub fn repository() -> PathBuf {
@@ -26,6 +55,7 @@ pub fn repository() -> PathBuf {
 
 /// Starts `variant` on `db`, listening on a free port; returns once it listens.
 pub fn start(variant: Variant, db: &Path) -> Server {
+    let token = create_token(db);
     let mut command = match variant {
         Variant::Real => {
             let mut c = Command::new(env!("CARGO_BIN_EXE_exofit"));
@@ -66,7 +96,11 @@ pub fn start(variant: Variant, db: &Path) -> Server {
     };
     // Keep draining the log so the server never blocks on a full pipe.
     std::thread::spawn(move || for _ in lines {});
-    Server { child, address }
+    Server {
+        child,
+        address,
+        token,
+    }
 }
 
 impl Server {

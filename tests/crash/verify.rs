@@ -140,15 +140,17 @@ async fn read_item(
     path
 }
 
-/// Reads everything back from the restarted server at `address`: returns how many
-/// acknowledged writes were checked. Lost writes are dropped from `acked` once reported.
+/// Reads everything back from the restarted server at `address` (with its `token`): returns
+/// how many acknowledged writes were checked. Lost writes are dropped from `acked` once
+/// reported.
 pub async fn after_restart(
     address: &str,
+    token: &str,
     acked: &mut Acked,
     file: Option<&FileState>,
     findings: &mut Findings,
 ) -> usize {
-    let http = reqwest::Client::new();
+    let http = crate::server::http_client(token, std::time::Duration::from_secs(60));
     // Path -> what its own read answered, for everything the lists show.
     let mut seen: HashMap<String, Read> = HashMap::new();
     let mut counts = (0i64, 0i64, 0i64, 0i64);

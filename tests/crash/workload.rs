@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use serde_json::{Value, json};
 
-use crate::server::repository;
+use crate::server::{http_client, repository};
 
 /// The Winter fixture's columns mapped to the right leg (as `tests/api/fits.rs` uploads it).
 const WINTER_QUERY: &str = "filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right\
@@ -76,18 +76,16 @@ impl Rng {
 }
 
 /// Writes until `stop` is set or the server stops answering; returns how many it got
-/// acknowledged. `name` makes its patients' identifiers unique.
+/// acknowledged. `name` makes its patients' identifiers unique; `token` is the server's.
 pub async fn client(
     address: String,
+    token: String,
     name: String,
     mut rng: Rng,
     acked: Arc<Mutex<Acked>>,
     stop: Arc<AtomicBool>,
 ) -> usize {
-    let http = reqwest::Client::builder()
-        .timeout(Duration::from_secs(30))
-        .build()
-        .unwrap();
+    let http = http_client(&token, Duration::from_secs(30));
     let winter = std::fs::read(
         repository().join("tests/fixtures/recordings/winter2009/sagittal_angles.csv"),
     )

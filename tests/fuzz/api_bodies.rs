@@ -9,6 +9,9 @@
 //! - a 2xx answer reads back with GET exactly as answered, and each number the body gave
 //!   reads back as given;
 //! - no non-finite number is in the database (every REAL cell is checked after each case).
+//!
+//! Every request carries an admin API token of the default clinic, made through the store
+//! before the router starts ([`TOKEN`]).
 
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
@@ -17,8 +20,9 @@ use std::time::Duration;
 use axum::Router;
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
+use exofit::access::Role;
 use exofit::http::{AppConfig, app};
-use exofit::store::Store;
+use exofit::store::{ClinicId, Store};
 use proptest::prelude::*;
 use serde_json::{Value, json};
 use sqlx::Row;
@@ -200,6 +204,11 @@ fn fixture() -> &'static Fixture {
                 let _ = std::fs::remove_file(format!("{}{suffix}", path.display()));
             }
             let store = Store::open(&path).await.expect("the store opens");
+            let token = store
+                .create_token(&ClinicId::default_clinic(), "fuzz", Role::Admin, None)
+                .await
+                .expect("the fuzz token is made");
+            TOKEN.set(token.secret).expect("one fixture");
             let config = AppConfig {
                 web_dir: super::repository().join("web"),
                 request_timeout: Duration::from_secs(60),
@@ -242,6 +251,9 @@ fn fixture() -> &'static Fixture {
         }
     })
 }
+
+/// The admin token every request sends (set before the first request).
+static TOKEN: OnceLock<String> = OnceLock::new();
 
 /// A patient, a session, the Winter recording and a profile, made through the API.
 async fn setup(router: &Router) -> Ids {
@@ -327,6 +339,10 @@ async fn send(
         .method(method)
         .uri(uri)
         .header(header::CONTENT_TYPE, content_type)
+        .header(
+            header::AUTHORIZATION,
+            format!("Bearer {}", TOKEN.get().expect("the fixture made the token")),
+        )
         .body(Body::from(body))
         .unwrap();
     let response = router.clone().oneshot(request).await.unwrap();

@@ -8,7 +8,9 @@
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
 //!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
-//! - `clinic`: the clinic a request acts for (where authentication will plug in);
+//! - `auth`: the gate: credentials (API token or session cookie) to an `Actor`, 401, CSRF,
+//!   the role each route needs (403);
+//! - `clinic`: the clinic a request acts for (the gate's actor's);
 //! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core);
 //! - `exports`: a fit's curves as CSV and OpenSim `.mot`;
 //! - `profiles`: device profiles, as a fit's `profile_id` names them;
@@ -23,9 +25,10 @@
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
 //! limit, gzip and deflate bodies decompressed, body limits counting the decompressed bytes
-//! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), then per
-//! route the idempotency guard. The page in `web/` is served at `/`.
+//! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), the gate
+//! (`auth`: 401 and 403 before any route runs), then per route the idempotency guard. The page in `web/` is served at `/`.
 
+pub mod auth;
 mod body;
 mod clinic;
 mod exports;
@@ -180,6 +183,11 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .saturating_sub(FIT_ANSWER_MARGIN)
                 .max(config.request_timeout / 2),
         })
+        // Authentication and roles, before any route runs (so the idempotency guard and the
+        // handlers always see the request's Actor).
+        .layer(from_fn_with_state(store.clone(), auth::gate))
+        // The audit middleware goes HERE, outside the gate: it reads the gate's `Actor` or
+        // `Denied` from the response's extensions (CONTRACT9 interface 4).
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // The idempotency guard's store.
         .layer(Extension(store))

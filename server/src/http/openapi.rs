@@ -6,7 +6,9 @@
 //! is that router's document plus [`ApiDoc`] (info, tags, the problem responses), the
 //! kinematics crate's schemas, and what [`complete`] applies to every operation: each
 //! response carries `x-request-id`, each operation can answer 500 and 503 ([`EveryResponse`]),
-//! and the [`LINKS`] between operations. `openapi/openapi.json` is this document,
+//! the two security schemes with the 401 and 403 of every protected operation and the role it
+//! needs (`x-required-role`), from `super::auth::access` ([`Security`]), and the [`LINKS`]
+//! between operations. `openapi/openapi.json` is this document,
 //! pretty-printed (`exofit openapi` prints it; `tests/api/openapi.rs` fails when they differ).
 //!
 //! ## Adding a route (the pattern to copy)
@@ -29,7 +31,9 @@
 //!    - `responses`: the success with its `body` and `headers` (`ETag`, `Location`), then
 //!      EVERY error the handler can answer, as `(status = 404, response = NotFound)` with the
 //!      problem responses below (`application/problem+json`, the [`Problem`] schema). Leave
-//!      out 500 and 503: [`EveryResponse`] adds them.
+//!      out 500 and 503 ([`EveryResponse`] adds them), and 401 and 403 ([`Security`] adds
+//!      them, and `security: []` on a public operation, from `super::auth::access`: a route
+//!      needing another role than its method's is a line there).
 //! 2. In [`super::routes`], `.routes(routes!(things::show, things::update, things::delete))`:
 //!    ONE `routes!` per path (handlers of different paths in one `routes!` panic at runtime).
 //!    A route needing its own layer (a body limit) goes in its own `OpenApiRouter`, merged.
@@ -41,10 +45,15 @@
 //!
 //! [`Problem`]: super::problem::ProblemBody
 
+use axum::http::Method;
 use utoipa::openapi::header::HeaderBuilder;
+use utoipa::openapi::security::{
+    ApiKey, ApiKeyValue, HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
+};
 use utoipa::openapi::{ObjectBuilder, OpenApi as Document, RefOr, Type};
 use utoipa::{Modify, OpenApi, ToResponse};
 
+use super::auth::{Access, CSRF_COOKIE, CSRF_HEADER, SESSION_COOKIE};
 use super::problem::{FieldError, ProblemBody};
 
 /// Info, tags and the components no annotation names directly.
@@ -54,7 +63,12 @@ use super::problem::{FieldError, ProblemBody};
         title = "exofit",
         description = "Fits a one-motor seven-link leg exoskeleton to a patient's recorded gait: \
                        patients, their sessions (visits) and recordings, each recording's gait \
-                       analysis and fits, device profiles, the linkage's simulation. Errors are RFC 9457 `application/problem+json`.",
+                       analysis and fits, device profiles, the linkage's simulation. Errors are RFC 9457 `application/problem+json`. \
+                       Every operation except health, sign-in and setup needs credentials: an API token \
+                       (`Authorization: Bearer exo_...`, the `bearer` scheme) or the session cookie of a \
+                       user signed in on the page (the `session` scheme); without valid ones it answers \
+                       401, and 403 when the actor's role (`x-required-role` on each operation: viewer \
+                       < clinician < admin) may not act. Each clinic sees only its own data.",
     ),
     tags(
         (name = "patients", description = "Patients of the clinic"),
@@ -82,6 +96,8 @@ use super::problem::{FieldError, ProblemBody};
             FitBusy,
             Internal,
             Unavailable,
+            Unauthenticated,
+            Forbidden,
         ),
     ),
 )]
@@ -98,6 +114,7 @@ pub fn complete(mut doc: Document) -> Document {
     EveryResponse.modify(&mut doc);
     Idempotency.modify(&mut doc);
     CompressedBodies.modify(&mut doc);
+    Security.modify(&mut doc);
     Links.modify(&mut doc);
     doc.info.version = env!("CARGO_PKG_VERSION").to_string();
     let kinematics = kinematics::schema::KinematicsSchemas::openapi();
@@ -202,6 +219,84 @@ impl Modify for CompressedBodies {
                             "UnsupportedMediaType",
                         ))
                     });
+            }
+        }
+    }
+}
+
+/// The names of the two security schemes.
+pub const BEARER_SCHEME: &str = "bearer";
+pub const SESSION_SCHEME: &str = "session";
+
+/// Authentication and roles, from `super::auth::access` (the gate's own table): the two
+/// schemes, either of them required everywhere, `security: []` on public operations, and on
+/// every other one the 401 and 403 answers and `x-required-role`.
+pub struct Security;
+
+impl Modify for Security {
+    fn modify(&self, doc: &mut Document) {
+        let components = doc.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            BEARER_SCHEME,
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .bearer_format("exo_ + 43 base64url characters")
+                    .description(Some(
+                        "An API token of the clinic (`exofit token create`, or an admin through \
+                         `/api/v1/tokens`): `Authorization: Bearer exo_...`. Its role is the \
+                         token's; it may expire and be revoked. No CSRF token is needed.",
+                    ))
+                    .build(),
+            ),
+        );
+        components.add_security_scheme(
+            SESSION_SCHEME,
+            SecurityScheme::ApiKey(ApiKey::Cookie(ApiKeyValue::with_description(
+                SESSION_COOKIE.to_string(),
+                format!(
+                    "The session of a user signed in on the page (`POST /api/v1/auth/sign-in`): \
+                     an HttpOnly, SameSite=Strict cookie, ended by signing out or after a time \
+                     without use. Every POST, PUT, PATCH and DELETE made with it must also send \
+                     the `{CSRF_COOKIE}` cookie's value (also the sign-in answer's `csrf_token`) \
+                     in the `{CSRF_HEADER}` header, or it answers 403 (`csrf`)."
+                ),
+            ))),
+        );
+        doc.security = Some(vec![
+            SecurityRequirement::new(BEARER_SCHEME, Vec::<String>::new()),
+            SecurityRequirement::new(SESSION_SCHEME, Vec::<String>::new()),
+        ]);
+        for (path, item) in doc.paths.paths.iter_mut() {
+            for (method, operation) in [
+                (Method::GET, &mut item.get),
+                (Method::POST, &mut item.post),
+                (Method::PUT, &mut item.put),
+                (Method::PATCH, &mut item.patch),
+                (Method::DELETE, &mut item.delete),
+                (Method::HEAD, &mut item.head),
+                (Method::OPTIONS, &mut item.options),
+            ] {
+                let Some(operation) = operation.as_mut() else {
+                    continue;
+                };
+                let Access::Needs(role) = super::auth::access(&method, path) else {
+                    operation.security = Some(Vec::new());
+                    continue;
+                };
+                for (status, name) in [("401", "Unauthenticated"), ("403", "Forbidden")] {
+                    operation
+                        .responses
+                        .responses
+                        .entry(status.to_string())
+                        .or_insert_with(|| {
+                            RefOr::Ref(utoipa::openapi::Ref::from_response_name(name))
+                        });
+                }
+                operation
+                    .extensions
+                    .get_or_insert_with(Default::default)
+                    .insert("x-required-role".to_string(), role.as_str().into());
             }
         }
     }
@@ -589,6 +684,12 @@ problem_responses! {
     Internal: "A fault of the service, logged with the request id";
     Unavailable: "Not ready, or the request took longer than its time limit",
         header "Retry-After": "Seconds to wait before retrying, when the service is overloaded";
+    Unauthenticated: "No valid credentials: none, malformed, or a token or session that is \
+                      unknown, revoked or expired (one answer for all of them)",
+        header "WWW-Authenticate": "`Bearer`";
+    Forbidden: "The actor's role may not do this (`forbidden`: see the operation's \
+                `x-required-role`), or a state-changing request with the session cookie lacks \
+                the right `X-CSRF-Token` (`csrf`)";
 }
 
 /// Test support: asserts that the schema of `T` (a documented body) has exactly `fields` as its

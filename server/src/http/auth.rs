@@ -1,0 +1,371 @@
+//! # The gate: who is asking, and may they
+//!
+//! [`gate`] is the middleware every request passes (a layer of [`super::app`], inside the body
+//! limits, outside the routes). For a route that is not public ([`access`]) it:
+//! 1. finds the credentials ([`credentials`]): an API token in `Authorization: Bearer ...`,
+//!    else the session cookie [`SESSION_COOKIE`] of a user signed in on the page;
+//! 2. turns them into an [`Actor`] (`Store::actor_for_token`, `Store::web_session`): a missing,
+//!    malformed, unknown, revoked or expired credential is ONE answer, 401 `unauthenticated`
+//!    with `WWW-Authenticate: Bearer`, whichever it was (a client learns nothing about which
+//!    tokens exist);
+//! 3. with the cookie, on a state-changing method, checks the CSRF token: the page sends the
+//!    [`CSRF_COOKIE`] cookie's value back in [`CSRF_HEADER`], and its SHA-256 must be the
+//!    session's (403 `csrf`). A Bearer request needs none: a browser never adds that header
+//!    on its own, so another site cannot make one;
+//! 4. checks the route's role ([`access`]; 403 `forbidden` below it).
+//!
+//! The actor goes into the request's extensions (handlers scope every query by its clinic,
+//! `super::clinic`) and, once the route has answered, into the response's, where the audit
+//! middleware (outside this one) reads it; a 401 or 403 of the gate carries [`Denied`] instead.
+//!
+//! ## Who needs what ([`access`], one rule per line, first match wins)
+//!
+//! | path                                                   | method    | needs           |
+//! |--------------------------------------------------------|-----------|-----------------|
+//! | not under `/api/` (the page, `/healthz`, `/readyz`)    | any       | public          |
+//! | `/api/openapi.json`, `/api/docs`, `/api/docs/...`      | any       | public          |
+//! | `/api/v1/auth/sign-in`, `/api/v1/auth/setup`           | any       | public          |
+//! | `/api/v1/auth/...` (sign-out, me, password)            | any       | any actor       |
+//! | `/api/v1/audit...`, `/api/v1/users...`, `/api/v1/tokens...` | any  | admin           |
+//! | anything else under `/api/`                            | GET, HEAD | viewer          |
+//! | anything else under `/api/`                            | others    | clinician       |
+//!
+//! Paths are matched as sent (percent-encoded, case-sensitive), as the router matches them: a
+//! path that would reach an API handler starts with `/api/`.
+
+use axum::extract::{OriginalUri, Request, State};
+use axum::http::{HeaderMap, HeaderValue, Method, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use sha2::{Digest, Sha256};
+
+use super::problem::{Kind, Problem};
+use crate::access::{Actor, Principal, Role};
+use crate::store::Store;
+
+/// The session cookie the page signs in with (HttpOnly).
+pub const SESSION_COOKIE: &str = "exofit_session";
+/// The CSRF cookie: readable by the page, which sends its value back in [`CSRF_HEADER`].
+pub const CSRF_COOKIE: &str = "exofit_csrf";
+/// The header a state-changing request with the session cookie carries (header names are
+/// matched in any case).
+pub const CSRF_HEADER: &str = "X-CSRF-Token";
+/// The longest credential looked up (the service's are 47 characters); longer is malformed.
+const MAX_CREDENTIAL: usize = 512;
+
+/// What a route needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    /// No credentials: health, the document and its docs, the page, sign-in and setup.
+    Public,
+    /// An actor with this role or a higher one.
+    Needs(Role),
+}
+
+/// Paths under these need an admin, whatever the method.
+const ADMIN_ONLY: [&str; 3] = ["/api/v1/audit", "/api/v1/users", "/api/v1/tokens"];
+/// The account routes any actor may use (sign-out, me, password).
+const AUTH: &str = "/api/v1/auth";
+/// Account routes for people not signed in yet.
+const AUTH_PUBLIC: [&str; 2] = ["/api/v1/auth/sign-in", "/api/v1/auth/setup"];
+
+/// The table of the module comment. `path` is the request's (or the document's templated
+/// path: the rules look at prefixes only, never at ids).
+pub fn access(method: &Method, path: &str) -> Access {
+    let public = !path.starts_with("/api/")
+        || path == "/api/openapi.json"
+        || under(path, "/api/docs")
+        || AUTH_PUBLIC.iter().any(|p| under(path, p));
+    if public {
+        Access::Public
+    } else if ADMIN_ONLY.iter().any(|p| under(path, p)) {
+        Access::Needs(Role::Admin)
+    } else if under(path, AUTH) || method == Method::GET || method == Method::HEAD {
+        Access::Needs(Role::Viewer)
+    } else {
+        Access::Needs(Role::Clinician)
+    }
+}
+
+/// `path` is `prefix` or below it (`/api/v1/users/7`, not `/api/v1/users-old`).
+fn under(path: &str, prefix: &str) -> bool {
+    path.strip_prefix(prefix)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('/'))
+}
+
+/// Why the gate refused, for the audit trail: in the extensions of the gate's 401 and 403
+/// answers (the body never says which credential failure it was).
+#[derive(Debug, Clone)]
+pub struct Denied {
+    /// Who was refused: `None` on a 401.
+    pub actor: Option<Actor>,
+    pub reason: &'static str,
+}
+
+/// The credentials a request carries.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Credentials<'a> {
+    None,
+    /// Present but unusable: another scheme, two of them, bytes no token has.
+    Malformed,
+    Bearer(&'a str),
+    Session(&'a str),
+}
+
+/// The request's credentials: `Authorization` when present (a request that sends one means
+/// it, so a bad one is not passed over for the cookie), else the session cookie.
+pub fn credentials(headers: &HeaderMap) -> Credentials<'_> {
+    let mut authorization = headers.get_all(header::AUTHORIZATION).iter();
+    if let Some(value) = authorization.next() {
+        if authorization.next().is_some() {
+            return Credentials::Malformed;
+        }
+        return match value
+            .to_str()
+            .ok()
+            .and_then(|v| v.split_once(' '))
+            .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+            .map(|(_, token)| token.trim_matches(' '))
+        {
+            Some(token) if is_token(token) => Credentials::Bearer(token),
+            _ => Credentials::Malformed,
+        };
+    }
+    let mut sessions = headers
+        .get_all(header::COOKIE)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(';'))
+        .filter_map(|pair| pair.trim().split_once('='))
+        .filter(|(name, _)| *name == SESSION_COOKIE)
+        .map(|(_, value)| value.trim_matches('"'));
+    match (sessions.next(), sessions.next()) {
+        (None, _) => Credentials::None,
+        (Some(secret), None) if is_token(secret) => Credentials::Session(secret),
+        _ => Credentials::Malformed,
+    }
+}
+
+/// RFC 6750's `b64token`, which every secret of the service is (`exo_` + base64url).
+fn is_token(text: &str) -> bool {
+    let body = text.trim_end_matches('=');
+    !body.is_empty()
+        && text.len() <= MAX_CREDENTIAL
+        && body
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b"-._~+/".contains(&b))
+}
+
+/// The middleware: see the module comment.
+pub async fn gate(State(store): State<Store>, mut request: Request, next: Next) -> Response {
+    // The path as the client sent it (a nested router sees it without its prefix).
+    let path = request
+        .extensions()
+        .get::<OriginalUri>()
+        .map_or_else(|| request.uri().path(), |uri| uri.path())
+        .to_string();
+    let Access::Needs(needed) = access(request.method(), &path) else {
+        return next.run(request).await;
+    };
+    let (actor, csrf_sha256) = match credentials(request.headers()) {
+        Credentials::None => return unauthenticated("no credentials"),
+        Credentials::Malformed => return unauthenticated("malformed credentials"),
+        Credentials::Bearer(secret) => match store.actor_for_token(secret).await {
+            Ok(Some(actor)) => (actor, None),
+            Ok(None) => return unauthenticated("unknown, revoked or expired token"),
+            Err(e) => return Problem::from(e).into_response(),
+        },
+        Credentials::Session(secret) => match store.web_session(secret).await {
+            Ok(Some(session)) => (session.actor, Some(session.csrf_sha256)),
+            Ok(None) => return unauthenticated("unknown, ended or expired session"),
+            Err(e) => return Problem::from(e).into_response(),
+        },
+    };
+    if let Some(expected) = csrf_sha256
+        && !is_safe(request.method())
+        && !csrf_matches(request.headers(), &expected)
+    {
+        let problem = Problem::new(
+            Kind::Csrf,
+            format!(
+                "a {} signed in with the session cookie must send the {CSRF_COOKIE} cookie's \
+                 value in the {CSRF_HEADER} header",
+                request.method()
+            ),
+        );
+        return denied(problem, Some(actor), "csrf token missing or wrong");
+    }
+    if !actor.role.includes(needed) {
+        let who = match actor.principal {
+            Principal::User { .. } => "user",
+            Principal::Token { .. } => "token",
+        };
+        let problem = Problem::new(
+            Kind::Forbidden,
+            format!(
+                "this needs the {needed} role; this {who} is a {}",
+                actor.role
+            ),
+        );
+        return denied(problem, Some(actor), "role too low");
+    }
+    request.extensions_mut().insert(actor.clone());
+    let mut response = next.run(request).await;
+    if response.extensions().get::<Actor>().is_none() {
+        response.extensions_mut().insert(actor);
+    }
+    response
+}
+
+/// Methods that change nothing (RFC 9110): no CSRF token needed.
+fn is_safe(method: &Method) -> bool {
+    [Method::GET, Method::HEAD, Method::OPTIONS, Method::TRACE].contains(method)
+}
+
+/// `X-CSRF-Token` is there once and its SHA-256 is `expected` (hex), compared in constant time.
+fn csrf_matches(headers: &HeaderMap, expected: &str) -> bool {
+    let mut values = headers.get_all(CSRF_HEADER).iter();
+    let (Some(value), None) = (values.next(), values.next()) else {
+        return false;
+    };
+    let digest = Sha256::digest(value.as_bytes());
+    let expected = expected.to_ascii_lowercase();
+    let actual: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    actual.len() == expected.len()
+        && actual
+            .bytes()
+            .zip(expected.bytes())
+            .fold(0u8, |diff, (a, b)| diff | (a ^ b))
+            == 0
+}
+
+/// The one 401, whatever was wrong (`reason` goes to the audit trail only).
+fn unauthenticated(reason: &'static str) -> Response {
+    let problem = Problem::new(
+        Kind::Unauthenticated,
+        "this route needs valid credentials: an API token (Authorization: Bearer ...) or the \
+         session cookie of a signed-in user",
+    )
+    .with_header(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    denied(problem, None, reason)
+}
+
+fn denied(problem: Problem, actor: Option<Actor>, reason: &'static str) -> Response {
+    tracing::info!(reason, "request denied");
+    let mut response = problem.into_response();
+    response.extensions_mut().insert(Denied { actor, reason });
+    response
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_of_the_module_comment() {
+        let needs = |role| Access::Needs(role);
+        for (method, path, expected) in [
+            (Method::GET, "/", Access::Public),
+            (Method::GET, "/app.js", Access::Public),
+            (Method::GET, "/healthz", Access::Public),
+            (Method::GET, "/readyz", Access::Public),
+            (Method::GET, "/api", Access::Public),
+            (Method::GET, "/api/openapi.json", Access::Public),
+            (Method::GET, "/api/docs", Access::Public),
+            (Method::GET, "/api/docs/swagger-ui.css", Access::Public),
+            (Method::GET, "/api/docsx", needs(Role::Viewer)),
+            (Method::POST, "/api/v1/auth/sign-in", Access::Public),
+            (Method::POST, "/api/v1/auth/setup", Access::Public),
+            (Method::POST, "/api/v1/auth/sign-out", needs(Role::Viewer)),
+            (Method::GET, "/api/v1/auth/me", needs(Role::Viewer)),
+            (Method::POST, "/api/v1/auth/password", needs(Role::Viewer)),
+            (Method::GET, "/api/v1/audit", needs(Role::Admin)),
+            (Method::GET, "/api/v1/users/u1", needs(Role::Admin)),
+            (Method::POST, "/api/v1/tokens", needs(Role::Admin)),
+            (Method::DELETE, "/api/v1/tokens/{token_id}", needs(Role::Admin)),
+            (Method::GET, "/api/v1/tokens-old", needs(Role::Viewer)),
+            (Method::GET, "/api/v1/patients", needs(Role::Viewer)),
+            (Method::HEAD, "/api/v1/patients/p1", needs(Role::Viewer)),
+            (Method::POST, "/api/v1/patients", needs(Role::Clinician)),
+            (Method::PATCH, "/api/v1/patients/p1", needs(Role::Clinician)),
+            (Method::DELETE, "/api/v1/fits/f1", needs(Role::Clinician)),
+            (Method::POST, "/api/v1/simulate", needs(Role::Clinician)),
+            (Method::OPTIONS, "/api/v1/patients", needs(Role::Clinician)),
+            (Method::GET, "/api/v1/nothing-here", needs(Role::Viewer)),
+        ] {
+            assert_eq!(access(&method, path), expected, "{method} {path}");
+        }
+    }
+
+    fn headers(pairs: &[(&'static str, &'static str)]) -> HeaderMap {
+        let mut map = HeaderMap::new();
+        for (name, value) in pairs {
+            map.append(*name, HeaderValue::from_static(value));
+        }
+        map
+    }
+
+    #[test]
+    fn credentials_are_the_bearer_token_else_the_session_cookie() {
+        let token = "exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA";
+        for (pairs, expected) in [
+            (vec![], Credentials::None),
+            (
+                vec![("authorization", "Bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA")],
+                Credentials::Bearer(token),
+            ),
+            (
+                vec![("authorization", "bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA")],
+                Credentials::Bearer(token),
+            ),
+            (vec![("authorization", "Basic dXNlcjpwYXNz")], Credentials::Malformed),
+            (vec![("authorization", "Bearer")], Credentials::Malformed),
+            (vec![("authorization", "Bearer ")], Credentials::Malformed),
+            (vec![("authorization", "Bearer a b")], Credentials::Malformed),
+            (vec![("authorization", "Bearer ä")], Credentials::Malformed),
+            (
+                vec![("authorization", "Bearer a"), ("authorization", "Bearer b")],
+                Credentials::Malformed,
+            ),
+            (
+                vec![("cookie", "theme=dark; exofit_session=s3cr3t_-; exofit_csrf=c")],
+                Credentials::Session("s3cr3t_-"),
+            ),
+            (
+                vec![("cookie", "exofit_session=a"), ("cookie", "exofit_session=b")],
+                Credentials::Malformed,
+            ),
+            (vec![("cookie", "exofit_session=")], Credentials::Malformed),
+            (vec![("cookie", "other=1")], Credentials::None),
+            // A bad Authorization is not passed over for the cookie.
+            (
+                vec![("authorization", "Basic x"), ("cookie", "exofit_session=s")],
+                Credentials::Malformed,
+            ),
+        ] {
+            assert_eq!(credentials(&headers(&pairs)), expected, "{pairs:?}");
+        }
+        let long = format!("Bearer {}", "a".repeat(MAX_CREDENTIAL + 1));
+        let mut map = HeaderMap::new();
+        map.insert(header::AUTHORIZATION, long.parse().unwrap());
+        assert_eq!(credentials(&map), Credentials::Malformed);
+    }
+
+    #[test]
+    fn the_csrf_header_must_hash_to_the_sessions_digest() {
+        // sha256("abc"), as a session stores it (in either case).
+        let digest = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+        assert!(csrf_matches(&headers(&[("x-csrf-token", "abc")]), digest));
+        assert!(csrf_matches(
+            &headers(&[("x-csrf-token", "abc")]),
+            &digest.to_uppercase()
+        ));
+        assert!(!csrf_matches(&headers(&[("x-csrf-token", "abd")]), digest));
+        assert!(!csrf_matches(&headers(&[]), digest));
+        assert!(!csrf_matches(
+            &headers(&[("x-csrf-token", "abc"), ("x-csrf-token", "abc")]),
+            digest
+        ));
+        assert!(!csrf_matches(&headers(&[("x-csrf-token", "abc")]), ""));
+    }
+}

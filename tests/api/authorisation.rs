@@ -1,0 +1,671 @@
+//! The authorisation matrix, generated from the OpenAPI document the server serves: every
+//! operation in it × every kind of caller ([`Caller`]), each cell one real request, its status
+//! checked against what the issue's rules give ([`expected`], derived here from the issue's
+//! text, not from the gate's own table). The callers:
+//! - no credentials, a malformed `Authorization`, an unknown, a revoked and an expired token:
+//!   401 `unauthenticated` with `WWW-Authenticate: Bearer`, the same body for all of them;
+//! - another clinic's admin token: 404 on a path naming a resource (ours), with exactly the
+//!   body a missing id gets; elsewhere allowed (its own lists, its own creations);
+//! - a viewer, a clinician and an admin token of the clinic: 403 `forbidden` below the route's
+//!   role, otherwise allowed;
+//! - an admin signed in on the page (session cookie), without the CSRF header: 403 `csrf` on
+//!   every state-changing method, allowed on reads; with it: allowed.
+//!
+//! "Allowed" is neither 401 nor 403 (nor a 5xx): the answer is then the handler's (200, 201,
+//! 204, or 4xx for a body the matrix does not bother to make valid). Public operations are
+//! allowed for every caller. Each cell names the resources of the clinic (a patient, session,
+//! recording, fit, profile... made first); an allowed change or deletion acts on resources
+//! made for that cell alone, so no cell depends on the order they run in.
+//!
+//! The expected audit row of each cell plugs in at [`expected_audit_row`] (see its TODO).
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use exofit::access::Role;
+use reqwest::Method;
+use serde_json::{Value, json};
+
+use crate::support::{TestApp, fixture, read, spawn_app};
+
+const WINTER_QUERY: &str = "filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right\
+                            &map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+
+/// A well-formed id that names nothing.
+const MISSING_ID: &str = "00000000-0000-4000-8000-00000000ffff";
+
+/// Who sends a cell's request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Caller {
+    NoCredentials,
+    MalformedToken,
+    UnknownToken,
+    RevokedToken,
+    ExpiredToken,
+    OtherClinic,
+    Viewer,
+    Clinician,
+    Admin,
+    CookieWithoutCsrf,
+    CookieWithCsrf,
+}
+
+const CALLERS: [Caller; 11] = [
+    Caller::NoCredentials,
+    Caller::MalformedToken,
+    Caller::UnknownToken,
+    Caller::RevokedToken,
+    Caller::ExpiredToken,
+    Caller::OtherClinic,
+    Caller::Viewer,
+    Caller::Clinician,
+    Caller::Admin,
+    Caller::CookieWithoutCsrf,
+    Caller::CookieWithCsrf,
+];
+
+/// What a cell must answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Expect {
+    /// Not 401, not 403, not a 5xx: the handler's own answer.
+    Allowed,
+    /// 401 `unauthenticated`, `WWW-Authenticate: Bearer`, the one body of every 401.
+    Unauthenticated,
+    /// 403 with this problem kind (`forbidden` or `csrf`).
+    Forbidden(&'static str),
+    /// 404, exactly what the same request for ids that do not exist answers.
+    AsIfMissing,
+}
+
+/// An operation of the document.
+#[derive(Debug, Clone)]
+struct Operation {
+    id: String,
+    method: Method,
+    /// Templated: `/api/v1/patients/{patient_id}`.
+    path: String,
+    /// The request body's content type, when it takes one.
+    body_type: Option<String>,
+    /// What the issue's rules say it needs (`None`: public).
+    needs: Option<Role>,
+}
+
+/// The role the issue gives an operation, from its text alone: health, the document, the docs,
+/// the page and sign-in/setup are public; an admin manages users and tokens and reads the
+/// audit trail; the account routes (sign-out, me, password) are any signed-in actor's; a
+/// viewer reads; a clinician reads and writes patient data (every other method).
+fn needs_by_the_issue(method: &Method, path: &str) -> Option<Role> {
+    let public = ["/healthz", "/readyz", "/api/openapi.json"].contains(&path)
+        || path.starts_with("/api/docs")
+        || !path.starts_with("/api/")
+        || path == "/api/v1/auth/sign-in"
+        || path == "/api/v1/auth/setup";
+    let admin = ["/api/v1/audit", "/api/v1/users", "/api/v1/tokens"]
+        .iter()
+        .any(|p| path == *p || path.starts_with(&format!("{p}/")));
+    if public {
+        None
+    } else if admin {
+        Some(Role::Admin)
+    } else if path.starts_with("/api/v1/auth/") || method == Method::GET {
+        Some(Role::Viewer)
+    } else {
+        Some(Role::Clinician)
+    }
+}
+
+/// The cell's expected answer, by the issue's rules.
+fn expected(operation: &Operation, caller: Caller) -> Expect {
+    let Some(needed) = operation.needs else {
+        return Expect::Allowed;
+    };
+    let by_role = |role: Role| {
+        if role >= needed {
+            Expect::Allowed
+        } else {
+            Expect::Forbidden("forbidden")
+        }
+    };
+    let changes = !matches!(operation.method, Method::GET | Method::HEAD);
+    match caller {
+        Caller::NoCredentials
+        | Caller::MalformedToken
+        | Caller::UnknownToken
+        | Caller::RevokedToken
+        | Caller::ExpiredToken => Expect::Unauthenticated,
+        Caller::OtherClinic if operation.path.contains('{') => Expect::AsIfMissing,
+        Caller::OtherClinic | Caller::Admin | Caller::CookieWithCsrf => by_role(Role::Admin),
+        Caller::Viewer => by_role(Role::Viewer),
+        Caller::Clinician => by_role(Role::Clinician),
+        Caller::CookieWithoutCsrf if changes => Expect::Forbidden("csrf"),
+        Caller::CookieWithoutCsrf => by_role(Role::Admin),
+    }
+}
+
+/// Every operation of the served document, and what the document itself says about its
+/// security (checked against the issue's rules as the matrix's first cells).
+fn operations(doc: &Value, wrong: &mut Vec<String>) -> Vec<Operation> {
+    let mut all = Vec::new();
+    for (path, item) in doc["paths"].as_object().expect("paths") {
+        for (method, op) in item.as_object().expect("a path item") {
+            let method: Method = method.to_uppercase().parse().expect("a method");
+            let id = op["operationId"].as_str().expect("an operationId").to_string();
+            let needs = needs_by_the_issue(&method, path);
+            let declared = op.get("x-required-role").and_then(Value::as_str);
+            let public_in_doc = op["security"].as_array().is_some_and(Vec::is_empty);
+            let responses = &op["responses"];
+            match needs {
+                None if !public_in_doc || declared.is_some() => wrong.push(format!(
+                    "document: {method} {path} ({id}) is public but not `security: []`"
+                )),
+                Some(role) if declared != Some(role.as_str()) || public_in_doc => {
+                    wrong.push(format!(
+                        "document: {method} {path} ({id}) needs {role}, declares {declared:?}"
+                    ))
+                }
+                Some(_) if responses["401"].is_null() || responses["403"].is_null() => wrong
+                    .push(format!(
+                        "document: {method} {path} ({id}) has no 401 or 403 answer"
+                    )),
+                _ => {}
+            }
+            let body_type = op["requestBody"]["content"]
+                .as_object()
+                .and_then(|c| c.keys().next().cloned());
+            all.push(Operation {
+                id,
+                method,
+                path: path.clone(),
+                body_type,
+                needs,
+            });
+        }
+    }
+    all
+}
+
+/// The tokens of the callers that send one (the cookie callers sign in for each cell: a
+/// sign-out must not end the next cell's session).
+struct Callers {
+    tokens: BTreeMap<Caller, String>,
+}
+
+impl Callers {
+    async fn make(app: &TestApp) -> Callers {
+        let mut tokens = BTreeMap::new();
+        tokens.insert(
+            Caller::UnknownToken,
+            format!("exo_{}", "A".repeat(43)),
+        );
+        tokens.insert(Caller::RevokedToken, app.revoked_token(Role::Admin).await);
+        tokens.insert(Caller::ExpiredToken, app.expired_token(Role::Admin).await);
+        tokens.insert(
+            Caller::OtherClinic,
+            app.other_clinic_token("Other clinic", Role::Admin).await.1,
+        );
+        tokens.insert(Caller::Viewer, app.new_token(Role::Viewer).await);
+        tokens.insert(Caller::Clinician, app.new_token(Role::Clinician).await);
+        tokens.insert(Caller::Admin, app.new_token(Role::Admin).await);
+        Callers { tokens }
+    }
+
+    /// The headers `caller` sends in cell `n`.
+    async fn headers(&self, app: &TestApp, caller: Caller, n: usize) -> Vec<(&'static str, String)> {
+        match caller {
+            Caller::NoCredentials => vec![],
+            Caller::MalformedToken => vec![("authorization", "Bearer not a token!".into())],
+            Caller::CookieWithoutCsrf | Caller::CookieWithCsrf => {
+                let session = app.signed_in(&format!("matrix-admin-{n}"), Role::Admin).await;
+                let mut headers = vec![("cookie", session.cookie_header())];
+                if caller == Caller::CookieWithCsrf {
+                    headers.push(("x-csrf-token", session.csrf_token));
+                }
+                headers
+            }
+            token => vec![("authorization", format!("Bearer {}", self.tokens[&token]))],
+        }
+    }
+}
+
+/// Makes a new resource of the app's clinic for the path parameter `name` (and what it is
+/// under); returns its id.
+async fn make(app: &TestApp, name: &str, n: usize) -> String {
+    let created = |response: reqwest::Response| async move {
+        assert!(response.status().is_success(), "{response:?}");
+        let body: Value = response.json().await.unwrap();
+        body["id"].as_str().expect("an id").to_string()
+    };
+    match name {
+        "patient_id" => {
+            created(
+                app.post_json(
+                    "/api/v1/patients",
+                    &json!({"identifier": format!("MATRIX-{n}"), "thigh_mm": 314, "shank_mm": 417}),
+                )
+                .await,
+            )
+            .await
+        }
+        "session_id" => {
+            let patient = Box::pin(make(app, "patient_id", n)).await;
+            created(
+                app.post_json(
+                    &format!("/api/v1/patients/{patient}/sessions"),
+                    &json!({"date": "2026-03-14"}),
+                )
+                .await,
+            )
+            .await
+        }
+        "recording_id" => {
+            let session = Box::pin(make(app, "session_id", n)).await;
+            let winter = read(&fixture("winter2009/sagittal_angles.csv"));
+            created(
+                app.upload(&format!("/api/v1/sessions/{session}"), WINTER_QUERY, winter)
+                    .await,
+            )
+            .await
+        }
+        "fit_id" => {
+            let recording = Box::pin(make(app, "recording_id", n)).await;
+            created(
+                app.post_json(
+                    &format!("/api/v1/recordings/{recording}/fits"),
+                    &json!({"side": "right"}),
+                )
+                .await,
+            )
+            .await
+        }
+        "profile_id" => {
+            created(
+                app.post_json("/api/v1/profiles", &json!({"name": format!("matrix {n}")}))
+                    .await,
+            )
+            .await
+        }
+        "token_id" => {
+            let response = app
+                .post_json(
+                    "/api/v1/tokens",
+                    &json!({"name": format!("matrix {n}"), "role": "viewer"}),
+                )
+                .await;
+            created(response).await
+        }
+        "user_id" => {
+            app.store
+                .create_user(
+                    &app.clinic,
+                    &format!("matrix-user-{n}"),
+                    Role::Viewer,
+                    crate::support::test_password_hash(),
+                )
+                .await
+                .expect("the user is made")
+        }
+        other => panic!(
+            "the matrix has no resource for the path parameter {other}: add it to \
+             authorisation::make"
+        ),
+    }
+}
+
+/// The path parameters of `path`.
+fn parameters(path: &str) -> Vec<String> {
+    path.split('{')
+        .skip(1)
+        .filter_map(|rest| rest.split_once('}').map(|(name, _)| name.to_string()))
+        .collect()
+}
+
+fn fill(path: &str, ids: &BTreeMap<String, String>) -> String {
+    let mut filled = path.to_string();
+    for (name, id) in ids {
+        filled = filled.replace(&format!("{{{name}}}"), id);
+    }
+    filled
+}
+
+/// The body each operation is sent (valid where it is easy to be; the matrix tests who may
+/// act, so for the rest any body will do), and the query.
+fn body_and_query(operation: &Operation, n: usize) -> (Option<Vec<u8>>, &'static str) {
+    let json = |value: Value| Some(value.to_string().into_bytes());
+    let body = match operation.id.as_str() {
+        "create_patient" => json(json!({"identifier": format!("MATRIX-NEW-{n}")})),
+        "update_patient" | "update_session" => json(json!({"notes": format!("matrix {n}")})),
+        "create_session" => json(json!({"date": "2026-03-14"})),
+        "create_fit" => json(json!({"side": "right"})),
+        "create_profile" => json(json!({"name": format!("matrix new {n}")})),
+        "update_profile" => json(json!({"name": format!("matrix renamed {n}")})),
+        "upload_recording" => {
+            // A few trailing blank lines make each upload's bytes new (no 409).
+            let mut bytes = read(&fixture("winter2009/sagittal_angles.csv"));
+            bytes.extend("\n".repeat(n % 50 + 1).into_bytes());
+            Some(bytes)
+        }
+        _ => operation.body_type.as_ref().map(|_| b"{}".to_vec()),
+    };
+    let query = if operation.id == "upload_recording" {
+        WINTER_QUERY
+    } else {
+        ""
+    };
+    (body, query)
+}
+
+/// What one cell answered.
+#[derive(Debug)]
+struct Answer {
+    status: u16,
+    www_authenticate: Option<String>,
+    body: Value,
+}
+
+async fn send(
+    app: &TestApp,
+    operation: &Operation,
+    path: &str,
+    headers: &[(&'static str, String)],
+    request_id: &str,
+    n: usize,
+) -> Answer {
+    let (body, query) = body_and_query(operation, n);
+    let url = if query.is_empty() {
+        app.url(path)
+    } else {
+        app.url(&format!("{path}?{query}"))
+    };
+    // A client of its own: the app's default one sends the admin token.
+    let mut request = app
+        .anonymous()
+        .request(operation.method.clone(), url)
+        .header("x-request-id", request_id);
+    for (name, value) in headers {
+        request = request.header(*name, value);
+    }
+    if let (Some(body), Some(content_type)) = (body, &operation.body_type) {
+        request = request.header("content-type", content_type).body(body);
+    }
+    let response = request.send().await.expect("the server answers");
+    let status = response.status().as_u16();
+    let www_authenticate = response
+        .headers()
+        .get("www-authenticate")
+        .map(|v| v.to_str().unwrap_or("").to_string());
+    let bytes = response.bytes().await.unwrap_or_default();
+    let body = serde_json::from_slice(&bytes).unwrap_or(Value::Null);
+    Answer {
+        status,
+        www_authenticate,
+        body,
+    }
+}
+
+/// TODO(audit): the audit row each cell must have written, once the audit trail merges
+/// (`GET /api/v1/audit`, found by the cell's `x-request-id`, which every cell sets uniquely):
+/// for an allowed cell of a patient-data operation, the caller's `user:ID` or `token:ID`,
+/// the clinic, the action and resource, the outcome; for a 401 no actor and the outcome
+/// "denied"; for a 403 the actor and "denied". Return `Some(row)` here and compare it in
+/// [`check_audit_rows`]; until then no cell expects one.
+fn expected_audit_row(_operation: &Operation, _caller: Caller, _answer: &Answer) -> Option<Value> {
+    None
+}
+
+/// TODO(audit): reads each cell's row by its request id and compares it with
+/// [`expected_audit_row`]'s; a difference is pushed to `wrong` like a wrong status.
+async fn check_audit_rows(_app: &TestApp, cells: &[(Operation, Caller, String, Answer)], wrong: &mut Vec<String>) {
+    for (operation, caller, request_id, answer) in cells {
+        if let Some(row) = expected_audit_row(operation, *caller, answer) {
+            wrong.push(format!(
+                "{caller:?} {} {} (request {request_id}): the audit row {row} is not checked yet",
+                operation.method, operation.path
+            ));
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_operation_answers_every_caller_as_the_issue_says() {
+    let app = spawn_app().await;
+    let doc: Value = app
+        .anonymous()
+        .get(app.url("/api/openapi.json"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let mut wrong = Vec::new();
+    let operations = operations(&doc, &mut wrong);
+    assert!(operations.len() >= 29, "{} operations", operations.len());
+    let callers = Callers::make(&app).await;
+
+    // The clinic's resources every cell names, and for the same request with ids that do not
+    // exist.
+    let mut n = 0;
+    let mut shared = BTreeMap::new();
+    let names: BTreeSet<String> = operations.iter().flat_map(|o| parameters(&o.path)).collect();
+    for name in &names {
+        n += 1;
+        shared.insert(name.clone(), make(&app, name, n).await);
+    }
+    let missing: BTreeMap<String, String> = names
+        .iter()
+        .map(|name| (name.clone(), MISSING_ID.to_string()))
+        .collect();
+
+    let mut cells = Vec::new();
+    let mut unauthenticated_bodies = BTreeSet::new();
+    for operation in &operations {
+        for caller in CALLERS {
+            n += 1;
+            let expect = expected(operation, caller);
+            let parameters = parameters(&operation.path);
+            // An allowed change acts on resources of its own.
+            let ids = if expect == Expect::Allowed
+                && operation.method != Method::GET
+                && !parameters.is_empty()
+            {
+                let mut own = BTreeMap::new();
+                for name in &parameters {
+                    n += 1;
+                    own.insert(name.clone(), make(&app, name, n).await);
+                }
+                own
+            } else {
+                shared.clone()
+            };
+            let path = fill(&operation.path, &ids);
+            let headers = callers.headers(&app, caller, n).await;
+            let request_id = format!("matrix-{n}");
+            let answer = send(&app, operation, &path, &headers, &request_id, n).await;
+            let cell = format!(
+                "{:<18} {:<6} {} ({}): expected {expect:?}, answered {} {}",
+                format!("{caller:?}"),
+                operation.method,
+                operation.path,
+                operation.id,
+                answer.status,
+                answer.body.to_string().chars().take(160).collect::<String>()
+            );
+            let kind = answer.body["type"].as_str().unwrap_or("");
+            let ok = match expect {
+                Expect::Allowed => ![401, 403].contains(&answer.status) && answer.status < 500,
+                Expect::Unauthenticated => {
+                    unauthenticated_bodies.insert(answer.body.to_string());
+                    answer.status == 401
+                        && kind == "urn:exofit:problem:unauthenticated"
+                        && answer.www_authenticate.as_deref() == Some("Bearer")
+                }
+                Expect::Forbidden(expected_kind) => {
+                    answer.status == 403 && kind == format!("urn:exofit:problem:{expected_kind}")
+                }
+                Expect::AsIfMissing => {
+                    let absent = send(
+                        &app,
+                        operation,
+                        &fill(&operation.path, &missing),
+                        &headers,
+                        &format!("{request_id}-missing"),
+                        n,
+                    )
+                    .await;
+                    answer.status == 404 && answer.body == absent.body && absent.status == 404
+                }
+            };
+            if !ok {
+                wrong.push(cell);
+            }
+            cells.push((operation.clone(), caller, request_id, answer));
+        }
+    }
+    if unauthenticated_bodies.len() > 1 {
+        wrong.push(format!(
+            "the 401s differ (they must not tell which credential failed): {unauthenticated_bodies:#?}"
+        ));
+    }
+    check_audit_rows(&app, &cells, &mut wrong).await;
+    assert!(
+        wrong.is_empty(),
+        "{} of {} cells wrong:\n{}",
+        wrong.len(),
+        cells.len(),
+        wrong.join("\n")
+    );
+    // Every caller column was exercised where it can be told apart.
+    let statuses = |caller: Caller| -> BTreeSet<u16> {
+        cells
+            .iter()
+            .filter(|c| c.1 == caller)
+            .map(|c| c.3.status)
+            .collect()
+    };
+    assert!(statuses(Caller::Viewer).contains(&403));
+    assert!(statuses(Caller::Clinician).contains(&403));
+    assert!(statuses(Caller::CookieWithoutCsrf).contains(&403));
+    assert!(statuses(Caller::OtherClinic).contains(&404));
+}
+
+/// Lists: each clinic sees its own patients and profiles, never the other's, and the same
+/// identifier may be used in both (the rule is per clinic).
+#[tokio::test]
+async fn each_clinic_lists_its_own_data_only() {
+    let app = spawn_app().await;
+    let ours = app.create_patient("P-SHARED").await;
+    let (_, token) = app.other_clinic_token("Elsewhere", Role::Clinician).await;
+    let other = crate::support::client_with(Some(&token));
+    let listed: Value = other
+        .get(app.url("/api/v1/patients"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(listed["items"], json!([]), "{listed}");
+    let theirs = other
+        .post(app.url("/api/v1/patients"))
+        .json(&json!({"identifier": "P-SHARED"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(theirs.status(), 201);
+    let theirs = crate::support::location(&theirs);
+    assert_ne!(theirs, ours);
+    let listed: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let ids: Vec<&str> = listed["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids.len(), 1, "{listed}");
+    assert!(ours.ends_with(ids[0]), "{listed}");
+    // Each reads its own, and the other's is 404 with the body of a missing one.
+    assert_eq!(app.get(&theirs).await.status(), 404);
+    let absent = app.get("/api/v1/patients/00000000-0000-4000-8000-00000000ffff").await;
+    let absent: Value = absent.json().await.unwrap();
+    let hidden: Value = app.get(&theirs).await.json().await.unwrap();
+    assert_eq!(hidden, absent);
+    let read = other.get(app.url(&theirs)).send().await.unwrap();
+    assert_eq!(read.status(), 200);
+}
+
+/// The cookie: a wrong CSRF token is refused like a missing one, a read needs none, an ended
+/// session is a 401 like any unknown one, and a bad `Authorization` is not passed over for a
+/// good cookie.
+#[tokio::test]
+async fn a_session_cookie_needs_its_own_csrf_token_to_change_anything() {
+    let app = spawn_app().await;
+    let web = app.signed_in("nurse", Role::Clinician).await;
+    let other = app.signed_in("doctor", Role::Clinician).await;
+    let anonymous = app.anonymous();
+    let post = |csrf: Option<&str>| {
+        let mut request = anonymous
+            .post(app.url("/api/v1/patients"))
+            .header("cookie", web.cookie_header())
+            .json(&json!({"identifier": format!("P-{}", csrf.unwrap_or("none").len())}));
+        if let Some(csrf) = csrf {
+            request = request.header("x-csrf-token", csrf);
+        }
+        request.send()
+    };
+    for csrf in [None, Some("wrong"), Some(other.csrf_token.as_str()), Some("")] {
+        let refused = post(csrf).await.unwrap();
+        let body = crate::support::problem(refused, 403, "csrf").await;
+        assert!(body["detail"].as_str().unwrap().contains("X-CSRF-Token"), "{body}");
+    }
+    assert_eq!(post(Some(&web.csrf_token)).await.unwrap().status(), 201);
+    let read = anonymous
+        .get(app.url("/api/v1/patients"))
+        .header("cookie", web.cookie_header())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(read.status(), 200);
+    // A bad Authorization header wins over a good cookie: the client meant the header.
+    let both = anonymous
+        .get(app.url("/api/v1/patients"))
+        .header("cookie", web.cookie_header())
+        .header("authorization", "Bearer exo_unknown")
+        .send()
+        .await
+        .unwrap();
+    crate::support::problem(both, 401, "unauthenticated").await;
+    // Ended (signed out): 401.
+    let session = app
+        .store
+        .web_session(&web.session)
+        .await
+        .unwrap()
+        .expect("the session is valid");
+    assert!(app.store.end_web_session(&session.id).await.unwrap());
+    let ended = anonymous
+        .get(app.url("/api/v1/patients"))
+        .header("cookie", web.cookie_header())
+        .send()
+        .await
+        .unwrap();
+    crate::support::problem(ended, 401, "unauthenticated").await;
+}
+
+/// Public routes answer whatever credentials come with them, bad ones included.
+#[tokio::test]
+async fn public_routes_ignore_credentials_good_or_bad() {
+    let app = spawn_app().await;
+    for path in ["/healthz", "/readyz", "/api/openapi.json", "/api/docs/", "/"] {
+        for authorization in [None, Some("Bearer exo_revoked"), Some("Basic Zm9vOmJhcg==")] {
+            let mut request = app.anonymous().get(app.url(path));
+            if let Some(value) = authorization {
+                request = request.header("authorization", value);
+            }
+            let status = request.send().await.unwrap().status();
+            assert_eq!(status, 200, "{path} with {authorization:?}");
+        }
+    }
+    // An unknown path under /api/ needs credentials like every other: its 404 is for actors.
+    let unknown = app.anonymous().get(app.url("/api/v1/nothing")).send().await.unwrap();
+    crate::support::problem(unknown, 401, "unauthenticated").await;
+    assert_eq!(app.get("/api/v1/nothing").await.status(), 404);
+}
