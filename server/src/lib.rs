@@ -3,6 +3,7 @@
 //! The binary (`main.rs`, the command line in `cli/`) and the API tests (`tests/api/`) share
 //! what is here:
 //! - [`access`]: roles, principals and actors (who a request acts as);
+//! - [`accounts`]: password hashes and policy, random secrets (no HTTP, no SQL);
 //! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
@@ -14,6 +15,7 @@
 //! Everything computed comes from the pure `kinematics` crate.
 
 pub mod access;
+pub mod accounts;
 pub mod demo;
 pub mod http;
 pub mod recording_query;

@@ -18,6 +18,7 @@
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+mod accounts;
 mod backup;
 mod fits;
 mod idempotency;
@@ -35,6 +36,9 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use accounts::{
+    ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
+};
 pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
