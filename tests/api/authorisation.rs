@@ -148,7 +148,10 @@ fn operations(doc: &Value, wrong: &mut Vec<String>) -> Vec<Operation> {
     for (path, item) in doc["paths"].as_object().expect("paths") {
         for (method, op) in item.as_object().expect("a path item") {
             let method: Method = method.to_uppercase().parse().expect("a method");
-            let id = op["operationId"].as_str().expect("an operationId").to_string();
+            let id = op["operationId"]
+                .as_str()
+                .expect("an operationId")
+                .to_string();
             let needs = needs_by_the_issue(&method, path);
             let declared = op.get("x-required-role").and_then(Value::as_str);
             let public_in_doc = op["security"].as_array().is_some_and(Vec::is_empty);
@@ -157,15 +160,12 @@ fn operations(doc: &Value, wrong: &mut Vec<String>) -> Vec<Operation> {
                 None if !public_in_doc || declared.is_some() => wrong.push(format!(
                     "document: {method} {path} ({id}) is public but not `security: []`"
                 )),
-                Some(role) if declared != Some(role.as_str()) || public_in_doc => {
-                    wrong.push(format!(
-                        "document: {method} {path} ({id}) needs {role}, declares {declared:?}"
-                    ))
-                }
-                Some(_) if responses["401"].is_null() || responses["403"].is_null() => wrong
-                    .push(format!(
-                        "document: {method} {path} ({id}) has no 401 or 403 answer"
-                    )),
+                Some(role) if declared != Some(role.as_str()) || public_in_doc => wrong.push(
+                    format!("document: {method} {path} ({id}) needs {role}, declares {declared:?}"),
+                ),
+                Some(_) if responses["401"].is_null() || responses["403"].is_null() => wrong.push(
+                    format!("document: {method} {path} ({id}) has no 401 or 403 answer"),
+                ),
                 _ => {}
             }
             let body_type = op["requestBody"]["content"]
@@ -192,10 +192,7 @@ struct Callers {
 impl Callers {
     async fn make(app: &TestApp) -> Callers {
         let mut tokens = BTreeMap::new();
-        tokens.insert(
-            Caller::UnknownToken,
-            format!("exo_{}", "A".repeat(43)),
-        );
+        tokens.insert(Caller::UnknownToken, format!("exo_{}", "A".repeat(43)));
         tokens.insert(Caller::RevokedToken, app.revoked_token(Role::Admin).await);
         tokens.insert(Caller::ExpiredToken, app.expired_token(Role::Admin).await);
         tokens.insert(
@@ -209,12 +206,19 @@ impl Callers {
     }
 
     /// The headers `caller` sends in cell `n`.
-    async fn headers(&self, app: &TestApp, caller: Caller, n: usize) -> Vec<(&'static str, String)> {
+    async fn headers(
+        &self,
+        app: &TestApp,
+        caller: Caller,
+        n: usize,
+    ) -> Vec<(&'static str, String)> {
         match caller {
             Caller::NoCredentials => vec![],
             Caller::MalformedToken => vec![("authorization", "Bearer not a token!".into())],
             Caller::CookieWithoutCsrf | Caller::CookieWithCsrf => {
-                let session = app.signed_in(&format!("matrix-admin-{n}"), Role::Admin).await;
+                let session = app
+                    .signed_in(&format!("matrix-admin-{n}"), Role::Admin)
+                    .await;
                 let mut headers = vec![("cookie", session.cookie_header())];
                 if caller == Caller::CookieWithCsrf {
                     headers.push(("x-csrf-token", session.csrf_token));
@@ -292,17 +296,16 @@ async fn make(app: &TestApp, name: &str, n: usize) -> String {
                 .await;
             created(response).await
         }
-        "user_id" => {
-            app.store
-                .create_user(
-                    &app.clinic,
-                    &format!("matrix-user-{n}"),
-                    Role::Viewer,
-                    crate::support::test_password_hash(),
-                )
-                .await
-                .expect("the user is made")
-        }
+        "user_id" => app
+            .store
+            .create_user(
+                &app.clinic,
+                &format!("matrix-user-{n}"),
+                Role::Viewer,
+                crate::support::test_password_hash(),
+            )
+            .await
+            .expect("the user is made"),
         other => panic!(
             "the matrix has no resource for the path parameter {other}: add it to \
              authorisation::make"
@@ -413,7 +416,11 @@ fn expected_audit_row(_operation: &Operation, _caller: Caller, _answer: &Answer)
 
 /// TODO(audit): reads each cell's row by its request id and compares it with
 /// [`expected_audit_row`]'s; a difference is pushed to `wrong` like a wrong status.
-async fn check_audit_rows(_app: &TestApp, cells: &[(Operation, Caller, String, Answer)], wrong: &mut Vec<String>) {
+async fn check_audit_rows(
+    _app: &TestApp,
+    cells: &[(Operation, Caller, String, Answer)],
+    wrong: &mut Vec<String>,
+) {
     for (operation, caller, request_id, answer) in cells {
         if let Some(row) = expected_audit_row(operation, *caller, answer) {
             wrong.push(format!(
@@ -445,7 +452,10 @@ async fn every_operation_answers_every_caller_as_the_issue_says() {
     // exist.
     let mut n = 0;
     let mut shared = BTreeMap::new();
-    let names: BTreeSet<String> = operations.iter().flat_map(|o| parameters(&o.path)).collect();
+    let names: BTreeSet<String> = operations
+        .iter()
+        .flat_map(|o| parameters(&o.path))
+        .collect();
     for name in &names {
         n += 1;
         shared.insert(name.clone(), make(&app, name, n).await);
@@ -487,7 +497,12 @@ async fn every_operation_answers_every_caller_as_the_issue_says() {
                 operation.path,
                 operation.id,
                 answer.status,
-                answer.body.to_string().chars().take(160).collect::<String>()
+                answer
+                    .body
+                    .to_string()
+                    .chars()
+                    .take(160)
+                    .collect::<String>()
             );
             let kind = answer.body["type"].as_str().unwrap_or("");
             let ok = match expect {
@@ -528,23 +543,25 @@ async fn every_operation_answers_every_caller_as_the_issue_says() {
     check_audit_rows(&app, &cells, &mut wrong).await;
     assert!(
         wrong.is_empty(),
-        "{} of {} cells wrong:\n{}",
+        "{} wrong ({} cells):\n{}",
         wrong.len(),
         cells.len(),
         wrong.join("\n")
     );
-    // Every caller column was exercised where it can be told apart.
-    let statuses = |caller: Caller| -> BTreeSet<u16> {
-        cells
-            .iter()
-            .filter(|c| c.1 == caller)
-            .map(|c| c.3.status)
-            .collect()
-    };
-    assert!(statuses(Caller::Viewer).contains(&403));
-    assert!(statuses(Caller::Clinician).contains(&403));
-    assert!(statuses(Caller::CookieWithoutCsrf).contains(&403));
-    assert!(statuses(Caller::OtherClinic).contains(&404));
+    // The matrix holds every kind of expectation, so it cannot pass by expecting little.
+    let kinds: BTreeSet<String> = cells
+        .iter()
+        .map(|(operation, caller, _, _)| format!("{:?}", expected(operation, *caller)))
+        .collect();
+    for kind in [
+        "Allowed",
+        "Unauthenticated",
+        "Forbidden(\"forbidden\")",
+        "Forbidden(\"csrf\")",
+        "AsIfMissing",
+    ] {
+        assert!(kinds.contains(kind), "no cell expects {kind}: {kinds:?}");
+    }
 }
 
 /// Lists: each clinic sees its own patients and profiles, never the other's, and the same
@@ -584,7 +601,9 @@ async fn each_clinic_lists_its_own_data_only() {
     assert!(ours.ends_with(ids[0]), "{listed}");
     // Each reads its own, and the other's is 404 with the body of a missing one.
     assert_eq!(app.get(&theirs).await.status(), 404);
-    let absent = app.get("/api/v1/patients/00000000-0000-4000-8000-00000000ffff").await;
+    let absent = app
+        .get("/api/v1/patients/00000000-0000-4000-8000-00000000ffff")
+        .await;
     let absent: Value = absent.json().await.unwrap();
     let hidden: Value = app.get(&theirs).await.json().await.unwrap();
     assert_eq!(hidden, absent);
@@ -611,10 +630,18 @@ async fn a_session_cookie_needs_its_own_csrf_token_to_change_anything() {
         }
         request.send()
     };
-    for csrf in [None, Some("wrong"), Some(other.csrf_token.as_str()), Some("")] {
+    for csrf in [
+        None,
+        Some("wrong"),
+        Some(other.csrf_token.as_str()),
+        Some(""),
+    ] {
         let refused = post(csrf).await.unwrap();
         let body = crate::support::problem(refused, 403, "csrf").await;
-        assert!(body["detail"].as_str().unwrap().contains("X-CSRF-Token"), "{body}");
+        assert!(
+            body["detail"].as_str().unwrap().contains("X-CSRF-Token"),
+            "{body}"
+        );
     }
     assert_eq!(post(Some(&web.csrf_token)).await.unwrap().status(), 201);
     let read = anonymous
@@ -654,7 +681,13 @@ async fn a_session_cookie_needs_its_own_csrf_token_to_change_anything() {
 #[tokio::test]
 async fn public_routes_ignore_credentials_good_or_bad() {
     let app = spawn_app().await;
-    for path in ["/healthz", "/readyz", "/api/openapi.json", "/api/docs/", "/"] {
+    for path in [
+        "/healthz",
+        "/readyz",
+        "/api/openapi.json",
+        "/api/docs/",
+        "/",
+    ] {
         for authorization in [None, Some("Bearer exo_revoked"), Some("Basic Zm9vOmJhcg==")] {
             let mut request = app.anonymous().get(app.url(path));
             if let Some(value) = authorization {
@@ -665,7 +698,12 @@ async fn public_routes_ignore_credentials_good_or_bad() {
         }
     }
     // An unknown path under /api/ needs credentials like every other: its 404 is for actors.
-    let unknown = app.anonymous().get(app.url("/api/v1/nothing")).send().await.unwrap();
+    let unknown = app
+        .anonymous()
+        .get(app.url("/api/v1/nothing"))
+        .send()
+        .await
+        .unwrap();
     crate::support::problem(unknown, 401, "unauthenticated").await;
     assert_eq!(app.get("/api/v1/nothing").await.status(), 404);
 }

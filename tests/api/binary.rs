@@ -62,7 +62,15 @@ fn terminate(mut child: Child) -> std::process::ExitStatus {
 /// `exofit token create` on `db`: a new viewer token of its one clinic (as an operator makes one).
 fn create_token(db: &std::path::Path) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(["token", "create", "--name", "binary test", "--role", "viewer", "--db"])
+        .args([
+            "token",
+            "create",
+            "--name",
+            "binary test",
+            "--role",
+            "viewer",
+            "--db",
+        ])
         .arg(db)
         .output()
         .expect("exofit token create runs");
@@ -97,9 +105,19 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     assert_eq!(items.len(), 1);
     assert_eq!(items[0]["identifier"], "DEMO-001");
     let patient = items[0]["id"].as_str().unwrap();
-    let sessions = get(&address, &token, &format!("/api/v1/patients/{patient}/sessions")).await;
+    let sessions = get(
+        &address,
+        &token,
+        &format!("/api/v1/patients/{patient}/sessions"),
+    )
+    .await;
     let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
-    let recordings = get(&address, &token, &format!("/api/v1/sessions/{session}/recordings")).await;
+    let recordings = get(
+        &address,
+        &token,
+        &format!("/api/v1/sessions/{session}/recordings"),
+    )
+    .await;
     assert_eq!(recordings["items"][0]["file_name"], "sagittal_angles.csv");
     let status = tokio::task::spawn_blocking(move || terminate(child))
         .await

@@ -269,9 +269,19 @@ impl TestApp {
 
     /// A new token of `clinic` with `role`, expiring after `expires_days` (`Some(0)`: already
     /// expired).
-    pub async fn token_in(&self, clinic: &ClinicId, role: Role, expires_days: Option<u32>) -> String {
+    pub async fn token_in(
+        &self,
+        clinic: &ClinicId,
+        role: Role,
+        expires_days: Option<u32>,
+    ) -> String {
         self.store
-            .create_token(clinic, &format!("{} token", role.as_str()), role, expires_days)
+            .create_token(
+                clinic,
+                &format!("{} token", role.as_str()),
+                role,
+                expires_days,
+            )
             .await
             .expect("the token is made")
             .secret
@@ -322,7 +332,6 @@ pub fn test_password_hash() -> &'static str {
 
 /// A user signed in on the page: the two cookies' values.
 pub struct SignedIn {
-    pub user_id: String,
     /// The `exofit_session` cookie's value.
     pub session: String,
     /// The `exofit_csrf` cookie's value, which state-changing requests send in `X-CSRF-Token`.
@@ -332,7 +341,10 @@ pub struct SignedIn {
 impl SignedIn {
     /// The `Cookie` header the page sends.
     pub fn cookie_header(&self) -> String {
-        format!("exofit_session={}; exofit_csrf={}", self.session, self.csrf_token)
+        format!(
+            "exofit_session={}; exofit_csrf={}",
+            self.session, self.csrf_token
+        )
     }
 }
 
@@ -357,7 +369,6 @@ impl TestApp {
             .await
             .expect("the session begins");
         SignedIn {
-            user_id,
             session: session.secret,
             csrf_token: session.csrf_token,
         }

@@ -27,7 +27,15 @@ pub struct Server {
 /// `exofit token create` on `db`: a new clinician token of its one clinic.
 pub fn create_token(db: &Path) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(["token", "create", "--name", "crash test", "--role", "clinician", "--db"])
+        .args([
+            "token",
+            "create",
+            "--name",
+            "crash test",
+            "--role",
+            "clinician",
+            "--db",
+        ])
         .arg(db)
         .output()
         .expect("exofit token create runs");

@@ -341,7 +341,10 @@ async fn send(
         .header(header::CONTENT_TYPE, content_type)
         .header(
             header::AUTHORIZATION,
-            format!("Bearer {}", TOKEN.get().expect("the fixture made the token")),
+            format!(
+                "Bearer {}",
+                TOKEN.get().expect("the fixture made the token")
+            ),
         )
         .body(Body::from(body))
         .unwrap();

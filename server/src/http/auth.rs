@@ -282,7 +282,11 @@ mod tests {
             (Method::GET, "/api/v1/audit", needs(Role::Admin)),
             (Method::GET, "/api/v1/users/u1", needs(Role::Admin)),
             (Method::POST, "/api/v1/tokens", needs(Role::Admin)),
-            (Method::DELETE, "/api/v1/tokens/{token_id}", needs(Role::Admin)),
+            (
+                Method::DELETE,
+                "/api/v1/tokens/{token_id}",
+                needs(Role::Admin),
+            ),
             (Method::GET, "/api/v1/tokens-old", needs(Role::Viewer)),
             (Method::GET, "/api/v1/patients", needs(Role::Viewer)),
             (Method::HEAD, "/api/v1/patients/p1", needs(Role::Viewer)),
@@ -300,7 +304,7 @@ mod tests {
     fn headers(pairs: &[(&'static str, &'static str)]) -> HeaderMap {
         let mut map = HeaderMap::new();
         for (name, value) in pairs {
-            map.append(*name, HeaderValue::from_static(value));
+            map.append(*name, HeaderValue::from_bytes(value.as_bytes()).unwrap());
         }
         map
     }
@@ -311,28 +315,46 @@ mod tests {
         for (pairs, expected) in [
             (vec![], Credentials::None),
             (
-                vec![("authorization", "Bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA")],
+                vec![(
+                    "authorization",
+                    "Bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA",
+                )],
                 Credentials::Bearer(token),
             ),
             (
-                vec![("authorization", "bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA")],
+                vec![(
+                    "authorization",
+                    "bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA",
+                )],
                 Credentials::Bearer(token),
             ),
-            (vec![("authorization", "Basic dXNlcjpwYXNz")], Credentials::Malformed),
+            (
+                vec![("authorization", "Basic dXNlcjpwYXNz")],
+                Credentials::Malformed,
+            ),
             (vec![("authorization", "Bearer")], Credentials::Malformed),
             (vec![("authorization", "Bearer ")], Credentials::Malformed),
-            (vec![("authorization", "Bearer a b")], Credentials::Malformed),
+            (
+                vec![("authorization", "Bearer a b")],
+                Credentials::Malformed,
+            ),
             (vec![("authorization", "Bearer ä")], Credentials::Malformed),
             (
                 vec![("authorization", "Bearer a"), ("authorization", "Bearer b")],
                 Credentials::Malformed,
             ),
             (
-                vec![("cookie", "theme=dark; exofit_session=s3cr3t_-; exofit_csrf=c")],
+                vec![(
+                    "cookie",
+                    "theme=dark; exofit_session=s3cr3t_-; exofit_csrf=c",
+                )],
                 Credentials::Session("s3cr3t_-"),
             ),
             (
-                vec![("cookie", "exofit_session=a"), ("cookie", "exofit_session=b")],
+                vec![
+                    ("cookie", "exofit_session=a"),
+                    ("cookie", "exofit_session=b"),
+                ],
                 Credentials::Malformed,
             ),
             (vec![("cookie", "exofit_session=")], Credentials::Malformed),
