@@ -390,4 +390,68 @@ mod tests {
         ));
         assert!(!csrf_matches(&headers(&[("x-csrf-token", "abc")]), ""));
     }
+
+    /// What the audit middleware (outside the gate) reads from the response: the actor of an
+    /// answered request, `Denied` (with the actor when known) of a refused one.
+    #[tokio::test]
+    async fn the_response_carries_the_actor_or_denied() {
+        use axum::body::Body;
+        use tower::ServiceExt;
+
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(&dir.path().join("gate.db")).await.unwrap();
+        let clinic = crate::store::ClinicId::default_clinic();
+        let viewer = store
+            .create_token(&clinic, "reader", Role::Viewer, None)
+            .await
+            .unwrap();
+        let router = super::super::app(store.clone(), &super::super::AppConfig::default());
+        let call = |method: &str, token: Option<&str>| {
+            let mut request = Request::builder()
+                .method(method)
+                .uri("/api/v1/patients")
+                .header(header::CONTENT_TYPE, "application/json");
+            if let Some(token) = token {
+                request = request.header(header::AUTHORIZATION, format!("Bearer {token}"));
+            }
+            router
+                .clone()
+                .oneshot(request.body(Body::from("{}")).unwrap())
+        };
+
+        let read = call("GET", Some(&viewer.secret)).await.unwrap();
+        assert_eq!(read.status(), 200);
+        let actor = read.extensions().get::<Actor>().expect("the actor").clone();
+        assert_eq!(
+            actor,
+            Actor {
+                principal: Principal::Token {
+                    id: viewer.id.clone(),
+                    name: "reader".into()
+                },
+                clinic: clinic.clone(),
+                role: Role::Viewer,
+            }
+        );
+        assert!(read.extensions().get::<Denied>().is_none());
+
+        let refused = call("POST", Some(&viewer.secret)).await.unwrap();
+        assert_eq!(refused.status(), 403);
+        let denied = refused.extensions().get::<Denied>().expect("denied");
+        assert_eq!(denied.actor.as_ref(), Some(&actor));
+        assert_eq!(denied.reason, "role too low");
+
+        for (token, reason) in [
+            (None, "no credentials"),
+            (Some("not a token!"), "malformed credentials"),
+            (Some("exo_AAAA"), "unknown, revoked or expired token"),
+        ] {
+            let refused = call("GET", token).await.unwrap();
+            assert_eq!(refused.status(), 401);
+            let denied = refused.extensions().get::<Denied>().expect("denied");
+            assert!(denied.actor.is_none());
+            assert_eq!(denied.reason, reason);
+        }
+        store.close().await;
+    }
 }
