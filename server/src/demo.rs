@@ -4,12 +4,19 @@
 //! The data goes in through the API itself (requests to the router, in process), so it is
 //! validated and analysed exactly as a clinic's would be. A database that already has
 //! patients is left alone.
+//!
+//! The requests carry a clinician's API token of the first clinic, made for them and revoked
+//! once they are done (the service's gate wants credentials like any client's).
+//! [`demo_clinician`] adds the user `demo` (a clinician) with a random password.
 
 use axum::Router;
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
 use serde_json::{Value, json};
 use tower::ServiceExt;
+
+use crate::access::Role;
+use crate::store::{ClinicId, Store};
 
 /// Winter, D. A. (2009), Biomechanics and Motor Control of Human Movement, Table A.1: a
 /// healthy adult's right leg (see tests/fixtures/recordings/winter2009/).
@@ -18,9 +25,54 @@ const WINTER_CSV: &[u8] =
 const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
     &map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
 
+/// The clinic the demo data goes to: the first one (migration 0001's default clinic).
+async fn demo_clinic(store: &Store) -> Result<ClinicId, String> {
+    let clinics = store.clinics().await.map_err(|e| e.to_string())?;
+    clinics
+        .into_iter()
+        .next()
+        .map(|c| ClinicId(c.id))
+        .ok_or_else(|| "the database has no clinic for the demo data".to_string())
+}
+
 /// Fills an empty database; returns whether it did.
-pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
-    let patients = call(router, "GET", "/api/v1/patients?limit=1", None).await?;
+pub async fn fill_if_empty(router: &Router, store: &Store) -> Result<bool, String> {
+    let clinic = demo_clinic(store).await?;
+    let token = store
+        .create_token(&clinic, "demo data (revoked once added)", Role::Clinician, Some(1))
+        .await
+        .map_err(|e| e.to_string())?;
+    let filled = fill(router, &token.secret).await;
+    store
+        .revoke_token(Some(&clinic), &token.id)
+        .await
+        .map_err(|e| e.to_string())?;
+    filled
+}
+
+/// The user `demo`, a clinician of the first clinic, with a new random password, which is
+/// returned; `None` if `demo` exists already (its password is left alone).
+pub async fn demo_clinician(store: &Store) -> Result<Option<String>, String> {
+    if store.credentials("demo").await.map_err(|e| e.to_string())?.is_some() {
+        return Ok(None);
+    }
+    let clinic = demo_clinic(store).await?;
+    let password = crate::accounts::secret::new_secret();
+    let hash = {
+        let password = password.clone();
+        tokio::task::spawn_blocking(move || crate::accounts::password::hash(&password))
+            .await
+            .map_err(|e| e.to_string())?
+    };
+    store
+        .create_user(&clinic, "demo", Role::Clinician, &hash)
+        .await
+        .map_err(|e| e.to_string())?;
+    Ok(Some(password))
+}
+
+async fn fill(router: &Router, token: &str) -> Result<bool, String> {
+    let patients = call(router, token, "GET", "/api/v1/patients?limit=1", None).await?;
     if patients["items"]
         .as_array()
         .is_some_and(|items| !items.is_empty())
@@ -29,6 +81,7 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
     }
     let patient = call(
         router,
+        token,
         "POST",
         "/api/v1/patients",
         Some(json_body(&json!({
@@ -43,6 +96,7 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
     .await?;
     let session = call(
         router,
+        token,
         "POST",
         &format!("/api/v1/patients/{}/sessions", id(&patient)?),
         Some(json_body(&json!({
@@ -54,6 +108,7 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
     .await?;
     let recording = call(
         router,
+        token,
         "POST",
         &format!(
             "/api/v1/sessions/{}/recordings?{WINTER_QUERY}",
@@ -66,6 +121,7 @@ pub async fn fill_if_empty(router: &Router) -> Result<bool, String> {
     // from the patient.
     call(
         router,
+        token,
         "POST",
         &format!("/api/v1/recordings/{}/fits", id(&recording)?),
         Some(json_body(
@@ -89,11 +145,15 @@ fn id(resource: &Value) -> Result<&str, String> {
 /// One request to the router; a JSON answer, or what went wrong.
 async fn call(
     router: &Router,
+    token: &str,
     method: &str,
     uri: &str,
     body: Option<(&'static str, Body)>,
 ) -> Result<Value, String> {
-    let mut request = Request::builder().method(method).uri(uri);
+    let mut request = Request::builder()
+        .method(method)
+        .uri(uri)
+        .header(header::AUTHORIZATION, format!("Bearer {token}"));
     let body = match body {
         Some((content_type, body)) => {
             request = request.header(header::CONTENT_TYPE, content_type);

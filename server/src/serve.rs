@@ -6,6 +6,7 @@
 use std::future::Future;
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::time::Duration;
 
 use tokio::net::TcpListener;
 
@@ -37,7 +38,22 @@ pub struct ServeArgs {
     /// (a database with patients is left alone).
     #[arg(long)]
     pub demo: bool,
+    /// The service sits behind a reverse proxy that terminates HTTPS: cookies get `Secure`.
+    #[arg(long, env = "EXOFIT_BEHIND_HTTPS")]
+    pub behind_https: bool,
+    /// A sign-in session unused this many minutes ends.
+    #[arg(
+        long,
+        env = "EXOFIT_SESSION_IDLE_MINUTES",
+        default_value_t = 30,
+        value_parser = clap::value_parser!(u64).range(1..=24 * 60),
+        value_name = "MINUTES"
+    )]
+    pub session_idle_minutes: u64,
 }
+
+/// How long the first admin's setup link works.
+pub const SETUP_LINK_LIFETIME: Duration = Duration::from_secs(24 * 60 * 60);
 
 /// Runs the service until a signal; an error is one sentence for the command line.
 pub fn run(args: ServeArgs) -> Result<(), String> {
@@ -56,12 +72,19 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         );
         let config = AppConfig {
             web_dir: args.web.clone(),
+            secure_cookies: args.behind_https,
+            session_idle: Duration::from_secs(args.session_idle_minutes * 60),
             ..AppConfig::default()
         };
-        if args.demo && crate::demo::fill_if_empty(&app(store.clone(), &config)).await? {
-            tracing::info!(
-                "demo data added: patient DEMO-001, a session, the Winter recording and its fit"
-            );
+        if args.demo {
+            if crate::demo::fill_if_empty(&app(store.clone(), &config), &store).await? {
+                tracing::info!(
+                    "demo data added: patient DEMO-001, a session, the Winter recording and its fit"
+                );
+            }
+            if let Some(password) = crate::demo::demo_clinician(&store).await? {
+                println!("demo clinician: sign in as `demo` with the password {password}");
+            }
         }
         let listener = TcpListener::bind(args.bind)
             .await
@@ -71,10 +94,35 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
         tracing::info!(%address, web = %args.web.display(), "listening on http://{address}/");
         tracing::info!("API docs: http://{address}/api/docs/ (the document: /api/openapi.json)");
+        if let Some(token) = setup_link_if_no_user(&store).await? {
+            // On standard output, not only in the logs: the operator must see it.
+            println!(
+                "No user yet. Set up the first admin within 24 hours at \
+                 http://{address}/setup.html#token={token} (works once; a restart prints a new one)"
+            );
+            tracing::warn!("no user yet: the setup link is printed on standard output");
+        }
         serve(listener, store, &config, stop)
             .await
             .map_err(|e| format!("the server stopped: {e}"))
     })
+}
+
+/// While the database has no user: a new one-time setup link for the first clinic's first
+/// admin (older unused links stop working), its token. `None` once a user exists.
+pub async fn setup_link_if_no_user(store: &Store) -> Result<Option<String>, String> {
+    let db = |e: crate::store::StoreError| format!("cannot read the accounts: {e}");
+    if store.user_count().await.map_err(db)? > 0 {
+        return Ok(None);
+    }
+    let Some(clinic) = store.clinics().await.map_err(db)?.into_iter().next() else {
+        return Err("the database has no clinic: add one with `exofit clinic add NAME`".into());
+    };
+    let token = store
+        .create_setup_link(&crate::store::ClinicId(clinic.id), SETUP_LINK_LIFETIME)
+        .await
+        .map_err(db)?;
+    Ok(Some(token))
 }
 
 /// Serves on `listener` until `shutdown` completes, lets requests in flight finish, then

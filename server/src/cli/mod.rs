@@ -9,11 +9,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod accounts_db;
 mod analyze;
 mod backup;
+mod clinic;
 mod fit;
 mod recording_args;
 mod simulate;
+mod token;
+mod user;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -40,6 +44,12 @@ enum Command {
     Backup(backup::Args),
     /// Print the service's OpenAPI document (what `openapi/openapi.json` holds).
     Openapi,
+    /// Add or list clinics.
+    Clinic(clinic::Args),
+    /// Add users, set their passwords, list them.
+    User(user::Args),
+    /// Create, list and revoke API tokens.
+    Token(token::Args),
 }
 
 /// Why a subcommand stopped.
@@ -113,6 +123,9 @@ pub fn run() -> ExitCode {
         Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),
         Command::Backup(args) => backup::run(args),
         Command::Openapi => print_openapi(),
+        Command::Clinic(args) => clinic::run(args),
+        Command::User(args) => user::run(args),
+        Command::Token(args) => token::run(args),
     };
     match result {
         Ok(()) | Err(CliError::OutputClosed) => ExitCode::SUCCESS,

@@ -19,6 +19,8 @@
 //!
 //! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
 //! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
+//! - `accounts`: sign-in, sign-out, me, password change, first-admin setup, the admin API of
+//!   users and tokens; `sign_in_limit`: failed sign-ins per name and address (429).
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
@@ -26,6 +28,7 @@
 //! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), then per
 //! route the idempotency guard. The page in `web/` is served at `/`.
 
+pub mod accounts;
 mod body;
 mod clinic;
 mod exports;
@@ -43,6 +46,7 @@ mod recordings;
 mod respond;
 mod security_headers;
 mod sessions;
+pub mod sign_in_limit;
 mod simulate;
 
 use std::path::PathBuf;
@@ -89,6 +93,14 @@ pub struct AppConfig {
     pub fit_workers: usize,
     /// Fits that may wait for a worker; more answer 503 with `Retry-After`.
     pub fit_queue: usize,
+    /// A sign-in session unused this long ends (`serve --session-idle-minutes`).
+    pub session_idle: Duration,
+    /// A sign-in session ends this long after it began, however it is used.
+    pub session_lifetime: Duration,
+    /// Cookies carry `Secure`: the service sits behind HTTPS (`serve --behind-https`).
+    pub secure_cookies: bool,
+    /// Failed sign-ins allowed per user name and per address (`sign_in_limit`).
+    pub sign_in_limits: sign_in_limit::SignInLimits,
 }
 
 impl Default for AppConfig {
@@ -98,6 +110,10 @@ impl Default for AppConfig {
             request_timeout: Duration::from_secs(60),
             fit_workers: cores(),
             fit_queue: 4 * cores(),
+            session_idle: Duration::from_secs(30 * 60),
+            session_lifetime: Duration::from_secs(12 * 60 * 60),
+            secure_cookies: false,
+            sign_in_limits: sign_in_limit::SignInLimits::default(),
         }
     }
 }
@@ -118,6 +134,8 @@ pub struct AppState {
     pub fit_pool: fit_pool::FitPool,
     /// The longest time limit a fit may ask for: the request's own less [`FIT_ANSWER_MARGIN`].
     pub max_fit_time: Duration,
+    /// Sessions' limits, cookies, the sign-in limiter, the password-hashing slots.
+    pub accounts: accounts::AccountsState,
 }
 
 /// Every documented operation, each path with its handlers in one `routes!` (the handlers'
@@ -154,7 +172,15 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(exports::curves_csv))
         .routes(routes!(exports::curves_mot))
         .routes(routes!(profiles::show, profiles::update, profiles::delete))
-        .routes(routes!(simulate::simulate));
+        .routes(routes!(simulate::simulate))
+        .routes(routes!(accounts::sign_in))
+        .routes(routes!(accounts::sign_out))
+        .routes(routes!(accounts::me))
+        .routes(routes!(accounts::change_password))
+        .routes(routes!(accounts::setup))
+        .routes(routes!(accounts::list_users, accounts::create_user))
+        .routes(routes!(accounts::list_tokens, accounts::create_token))
+        .routes(routes!(accounts::revoke_token));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))
@@ -179,6 +205,15 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .request_timeout
                 .saturating_sub(FIT_ANSWER_MARGIN)
                 .max(config.request_timeout / 2),
+            accounts: accounts::AccountsState {
+                limits: crate::store::SessionLimits {
+                    idle: config.session_idle,
+                    absolute: config.session_lifetime,
+                },
+                secure_cookies: config.secure_cookies,
+                limiter: Arc::new(sign_in_limit::SignInLimiter::new(config.sign_in_limits)),
+                password_slots: Arc::new(Semaphore::new(cores())),
+            },
         })
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
         // The idempotency guard's store.

@@ -20,6 +20,13 @@ pub const CONTENT_TYPE: &str = "application/problem+json";
 pub enum Kind {
     /// 400: the body is not valid JSON, or a query parameter is wrong.
     BadRequest,
+    /// 401: no valid credentials (missing, malformed, unknown, revoked or expired: one answer
+    /// for all, with `WWW-Authenticate: Bearer`).
+    Unauthenticated,
+    /// 403: the actor's role may not do this.
+    Forbidden,
+    /// 403: a state-changing request with a session cookie lacks the right `X-CSRF-Token`.
+    Csrf,
     /// 404: no such route or resource.
     NotFound,
     /// 405: the route exists, the method does not.
@@ -45,12 +52,17 @@ pub enum Kind {
     Internal,
     /// 503: not ready, overloaded, or the request took longer than its time limit.
     Unavailable,
+    /// 429: too many failed sign-ins for the user name or from the address (`Retry-After`).
+    TooManyRequests,
 }
 
 impl Kind {
     pub fn slug(self) -> &'static str {
         match self {
             Kind::BadRequest => "bad-request",
+            Kind::Unauthenticated => "unauthenticated",
+            Kind::Forbidden => "forbidden",
+            Kind::Csrf => "csrf",
             Kind::NotFound => "not-found",
             Kind::MethodNotAllowed => "method-not-allowed",
             Kind::Conflict => "conflict",
@@ -63,12 +75,15 @@ impl Kind {
             Kind::FitRejected => "fit-rejected",
             Kind::Internal => "internal",
             Kind::Unavailable => "unavailable",
+            Kind::TooManyRequests => "too-many-requests",
         }
     }
 
     pub fn status(self) -> StatusCode {
         match self {
             Kind::BadRequest => StatusCode::BAD_REQUEST,
+            Kind::Unauthenticated => StatusCode::UNAUTHORIZED,
+            Kind::Forbidden | Kind::Csrf => StatusCode::FORBIDDEN,
             Kind::NotFound => StatusCode::NOT_FOUND,
             Kind::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Kind::Conflict => StatusCode::CONFLICT,
@@ -81,12 +96,16 @@ impl Kind {
             }
             Kind::Internal => StatusCode::INTERNAL_SERVER_ERROR,
             Kind::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
+            Kind::TooManyRequests => StatusCode::TOO_MANY_REQUESTS,
         }
     }
 
     pub fn title(self) -> &'static str {
         match self {
             Kind::BadRequest => "The request is malformed",
+            Kind::Unauthenticated => "Authentication required",
+            Kind::Forbidden => "Not allowed",
+            Kind::Csrf => "CSRF token missing or wrong",
             Kind::NotFound => "Not found",
             Kind::MethodNotAllowed => "Method not allowed",
             Kind::Conflict => "Conflict",
@@ -99,12 +118,15 @@ impl Kind {
             Kind::FitRejected => "The device cannot be fitted",
             Kind::Internal => "Internal error",
             Kind::Unavailable => "Service unavailable",
+            Kind::TooManyRequests => "Too many attempts",
         }
     }
 
     /// The kind a bare status stands for (for responses that arrive without a body).
     pub(crate) fn from_status(status: StatusCode) -> Kind {
         match status {
+            StatusCode::UNAUTHORIZED => Kind::Unauthenticated,
+            StatusCode::FORBIDDEN => Kind::Forbidden,
             StatusCode::NOT_FOUND => Kind::NotFound,
             StatusCode::METHOD_NOT_ALLOWED => Kind::MethodNotAllowed,
             StatusCode::CONFLICT => Kind::Conflict,
@@ -114,6 +136,7 @@ impl Kind {
             StatusCode::UNSUPPORTED_MEDIA_TYPE => Kind::UnsupportedMediaType,
             StatusCode::UNPROCESSABLE_ENTITY => Kind::Validation,
             StatusCode::SERVICE_UNAVAILABLE | StatusCode::REQUEST_TIMEOUT => Kind::Unavailable,
+            StatusCode::TOO_MANY_REQUESTS => Kind::TooManyRequests,
             s if s.is_server_error() => Kind::Internal,
             _ => Kind::BadRequest,
         }

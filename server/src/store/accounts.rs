@@ -227,6 +227,16 @@ impl Store {
         Ok(ClinicId(id))
     }
 
+    /// The clinic `id`, if it is there and not deleted.
+    pub async fn clinic(&self, id: &ClinicId) -> Result<Option<ClinicRow>, StoreError> {
+        Ok(sqlx::query_as::<_, ClinicRow>(
+            "SELECT id, name, created_at FROM clinics WHERE id = ? AND deleted_at IS NULL",
+        )
+        .bind(&id.0)
+        .fetch_optional(self.reader())
+        .await?)
+    }
+
     /// The clinics not deleted, oldest first.
     pub async fn clinics(&self) -> Result<Vec<ClinicRow>, StoreError> {
         Ok(sqlx::query_as::<_, ClinicRow>(
@@ -554,6 +564,23 @@ impl Store {
         .await?;
         tx.commit().await?;
         Ok(secret)
+    }
+
+    /// Whether the setup link would be redeemed now (unused, unexpired): checked before the
+    /// slow password hash, so that guessing links costs the server nothing.
+    pub async fn setup_link_usable(&self, setup_secret: &str) -> Result<bool, StoreError> {
+        if !secret::looks_like_secret(setup_secret) {
+            return Ok(false);
+        }
+        let row: Option<(i64,)> = sqlx::query_as(concat!(
+            "SELECT 1 FROM setup_links WHERE secret_sha256 = ? AND used_at IS NULL \
+             AND expires_at > ",
+            now!()
+        ))
+        .bind(secret::sha256_hex(setup_secret))
+        .fetch_optional(self.reader())
+        .await?;
+        Ok(row.is_some())
     }
 
     /// Redeems a setup link: in one transaction, marks it used, creates the admin `name` of

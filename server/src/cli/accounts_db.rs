@@ -1,0 +1,81 @@
+//! What the account subcommands (`clinic`, `user`, `token`) share: the `--db` flag as
+//! `serve` takes it, opening that database (never creating one: a mistyped path must not
+//! make a new, empty database that the operator's users and tokens then go to), and
+//! `--clinic` (optional while the database has one clinic).
+
+use std::path::{Path, PathBuf};
+
+use exofit::store::{ClinicId, Store};
+
+use super::CliError;
+
+/// The database flag, as `serve`'s.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DbArg {
+    /// The database file `exofit serve` uses (it must exist: `exofit serve` creates it).
+    #[arg(
+        long,
+        env = "EXOFIT_DB",
+        default_value = "exofit.db",
+        value_name = "PATH"
+    )]
+    pub db: PathBuf,
+}
+
+/// A runtime for one command.
+pub fn runtime() -> Result<tokio::runtime::Runtime, CliError> {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| CliError::input(format!("cannot start the runtime: {e}")))
+}
+
+/// Opens (and migrates) the existing database at `path`.
+pub async fn open(path: &Path) -> Result<Store, CliError> {
+    if !path.is_file() {
+        return Err(CliError::input(format!(
+            "no database at {}: give the file `exofit serve --db` uses (serve creates it)",
+            path.display()
+        )));
+    }
+    Store::open(path)
+        .await
+        .map_err(|e| CliError::input(e.to_string()))
+}
+
+/// A store error as one line.
+pub fn db_error(e: exofit::store::StoreError) -> CliError {
+    CliError::input(e.to_string())
+}
+
+/// The clinic `--clinic` names, or the only one when it is left out.
+pub async fn clinic(store: &Store, given: Option<&str>) -> Result<ClinicId, CliError> {
+    let clinics = store.clinics().await.map_err(db_error)?;
+    let listing = || {
+        clinics
+            .iter()
+            .map(|c| format!("{} ({})", c.id, c.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match given {
+        Some(id) => clinics
+            .iter()
+            .find(|c| c.id == id)
+            .map(|c| ClinicId(c.id.clone()))
+            .ok_or_else(|| {
+                CliError::input(format!("no clinic {id}; the clinics are: {}", listing()))
+            }),
+        None => match clinics.as_slice() {
+            [only] => Ok(ClinicId(only.id.clone())),
+            [] => Err(CliError::input(
+                "the database has no clinic: add one with `exofit clinic add NAME`",
+            )),
+            _ => Err(CliError::input(format!(
+                "the database has {} clinics: say which with --clinic ID ({})",
+                clinics.len(),
+                listing()
+            ))),
+        },
+    }
+}

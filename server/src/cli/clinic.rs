@@ -1,0 +1,58 @@
+//! `exofit clinic add NAME` (prints the new clinic's id) and `exofit clinic list` (one line
+//! per clinic: id, name, created; tab-separated).
+
+use std::io::Write;
+
+use super::CliError;
+use super::accounts_db::{DbArg, db_error, open, runtime};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Add a clinic; prints its id.
+    Add {
+        /// The clinic's name (1 to 200 characters).
+        name: String,
+        #[command(flatten)]
+        db: DbArg,
+    },
+    /// List the clinics: id, name, created.
+    List {
+        #[command(flatten)]
+        db: DbArg,
+    },
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    runtime()?.block_on(async {
+        match args.command {
+            Command::Add { name, db } => {
+                let name = name.trim();
+                if name.is_empty() || name.chars().count() > 200 || name.chars().any(char::is_control) {
+                    return Err(CliError::input(
+                        "the clinic's name must be 1 to 200 characters, without control characters",
+                    ));
+                }
+                let store = open(&db.db).await?;
+                let id = store.create_clinic(name).await.map_err(db_error)?;
+                store.close().await;
+                writeln!(std::io::stdout(), "{}", id.0)?;
+            }
+            Command::List { db } => {
+                let store = open(&db.db).await?;
+                let clinics = store.clinics().await.map_err(db_error)?;
+                store.close().await;
+                let mut out = std::io::stdout().lock();
+                for c in clinics {
+                    writeln!(out, "{}\t{}\t{}", c.id, c.name, c.created_at)?;
+                }
+            }
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,108 @@
+//! `exofit token create --name NAME --role ROLE [--clinic ID] [--expires-days N]` (prints the
+//! new token alone on standard output: `TOKEN=$(exofit token create ...)`), `exofit token
+//! list` (one line per token, tab-separated: id, name, role, clinic, created, expiry or
+//! `never`, revocation time or `-`) and `exofit token revoke ID`.
+
+use std::io::Write;
+
+use exofit::access::Role;
+
+use super::CliError;
+use super::accounts_db::{DbArg, clinic, db_error, open, runtime};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Make an API token; prints it (shown this once).
+    Create {
+        /// What the token is for (1 to 100 characters).
+        #[arg(long)]
+        name: String,
+        /// admin, clinician or viewer.
+        #[arg(long)]
+        role: Role,
+        /// The clinic's id (`exofit clinic list`); may be left out when there is one.
+        #[arg(long, value_name = "ID")]
+        clinic: Option<String>,
+        /// Days until it expires (1 to 3650); without it, it never expires.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3650))]
+        expires_days: Option<u32>,
+        #[command(flatten)]
+        db: DbArg,
+    },
+    /// List every token: id, name, role, clinic, created, expiry, revoked.
+    List {
+        #[command(flatten)]
+        db: DbArg,
+    },
+    /// Revoke a token by its id (from `token list`): its next request is refused.
+    Revoke {
+        id: String,
+        #[command(flatten)]
+        db: DbArg,
+    },
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    runtime()?.block_on(async {
+        match args.command {
+            Command::Create {
+                name,
+                role,
+                clinic: given,
+                expires_days,
+                db,
+            } => {
+                let name = name.trim();
+                if name.is_empty() || name.chars().count() > 100 || name.chars().any(char::is_control)
+                {
+                    return Err(CliError::input(
+                        "the token's name must be 1 to 100 characters, without control characters",
+                    ));
+                }
+                let store = open(&db.db).await?;
+                let clinic = clinic(&store, given.as_deref()).await?;
+                let token = store
+                    .create_token(&clinic, name, role, expires_days)
+                    .await
+                    .map_err(db_error)?;
+                store.close().await;
+                writeln!(std::io::stdout(), "{}", token.secret)?;
+            }
+            Command::List { db } => {
+                let store = open(&db.db).await?;
+                let tokens = store.tokens(None).await.map_err(db_error)?;
+                store.close().await;
+                let mut out = std::io::stdout().lock();
+                for t in tokens {
+                    writeln!(
+                        out,
+                        "{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                        t.id,
+                        t.name,
+                        t.role,
+                        t.clinic_id,
+                        t.created_at,
+                        t.expires_at.as_deref().unwrap_or("never"),
+                        t.revoked_at.as_deref().unwrap_or("-"),
+                    )?;
+                }
+            }
+            Command::Revoke { id, db } => {
+                let store = open(&db.db).await?;
+                let found = store.revoke_token(None, &id).await.map_err(db_error)?;
+                store.close().await;
+                if !found {
+                    return Err(CliError::input(format!("no token with the id {id}")));
+                }
+                writeln!(std::io::stdout(), "revoked {id}")?;
+            }
+        }
+        Ok(())
+    })
+}
