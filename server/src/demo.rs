@@ -39,7 +39,12 @@ async fn demo_clinic(store: &Store) -> Result<ClinicId, String> {
 pub async fn fill_if_empty(router: &Router, store: &Store) -> Result<bool, String> {
     let clinic = demo_clinic(store).await?;
     let token = store
-        .create_token(&clinic, "demo data (revoked once added)", Role::Clinician, Some(1))
+        .create_token(
+            &clinic,
+            "demo data (revoked once added)",
+            Role::Clinician,
+            Some(1),
+        )
         .await
         .map_err(|e| e.to_string())?;
     let filled = fill(router, &token.secret).await;
@@ -53,7 +58,12 @@ pub async fn fill_if_empty(router: &Router, store: &Store) -> Result<bool, Strin
 /// The user `demo`, a clinician of the first clinic, with a new random password, which is
 /// returned; `None` if `demo` exists already (its password is left alone).
 pub async fn demo_clinician(store: &Store) -> Result<Option<String>, String> {
-    if store.credentials("demo").await.map_err(|e| e.to_string())?.is_some() {
+    if store
+        .credentials("demo")
+        .await
+        .map_err(|e| e.to_string())?
+        .is_some()
+    {
         return Ok(None);
     }
     let clinic = demo_clinic(store).await?;

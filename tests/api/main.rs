@@ -1,6 +1,7 @@
 //! API tests of `exofit serve`: each test starts the real server on 127.0.0.1:0 over a fresh
 //! SQLite file in a temporary directory (`support::spawn_app`) and talks HTTP to it.
 
+mod accounts;
 mod binary;
 mod errors;
 mod exports;

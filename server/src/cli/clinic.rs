@@ -33,7 +33,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         match args.command {
             Command::Add { name, db } => {
                 let name = name.trim();
-                if name.is_empty() || name.chars().count() > 200 || name.chars().any(char::is_control) {
+                if name.is_empty()
+                    || name.chars().count() > 200
+                    || name.chars().any(char::is_control)
+                {
                     return Err(CliError::input(
                         "the clinic's name must be 1 to 200 characters, without control characters",
                     ));

@@ -59,7 +59,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 db,
             } => {
                 let name = name.trim();
-                if name.is_empty() || name.chars().count() > 100 || name.chars().any(char::is_control)
+                if name.is_empty()
+                    || name.chars().count() > 100
+                    || name.chars().any(char::is_control)
                 {
                     return Err(CliError::input(
                         "the token's name must be 1 to 100 characters, without control characters",

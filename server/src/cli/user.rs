@@ -60,7 +60,9 @@ fn read_new_password() -> Result<String, CliError> {
         let first = rpassword::prompt_password("New password: ")?;
         let again = rpassword::prompt_password("The same again: ")?;
         if first != again {
-            return Err(CliError::input("the two passwords differ; nothing was changed"));
+            return Err(CliError::input(
+                "the two passwords differ; nothing was changed",
+            ));
         }
         first
     } else {

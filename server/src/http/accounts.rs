@@ -31,14 +31,16 @@ use std::time::Instant;
 use axum::extract::{ConnectInfo, FromRequestParts, Path, State};
 use axum::http::request::Parts;
 use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::response::{AppendHeaders, IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
 use tokio::sync::Semaphore;
 
 use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
-use super::openapi::{BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation};
+use super::openapi::{
+    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
+};
 use super::problem::{FieldError, Kind, Problem, ProblemBody};
 use super::sign_in_limit::SignInLimiter;
 use crate::access::{Actor, Principal, Role};
@@ -315,7 +317,9 @@ async fn admin(
     if caller.actor.role.includes(Role::Admin) {
         Ok(caller.actor)
     } else {
-        Err(forbidden("only the clinic's admins manage its users and tokens"))
+        Err(forbidden(
+            "only the clinic's admins manage its users and tokens",
+        ))
     }
 }
 
@@ -347,18 +351,33 @@ fn set_cookie(name: &str, value: &str, http_only: bool, secure: bool, max_age: u
 }
 
 /// The cookies of a new session.
-fn session_cookies(state: &AccountsState, session: &NewWebSession) -> [(header::HeaderName, HeaderValue); 2] {
+fn session_cookies(
+    state: &AccountsState,
+    session: &NewWebSession,
+) -> AppendHeaders<[(header::HeaderName, HeaderValue); 2]> {
     let age = state.limits.absolute.as_secs();
-    [
+    AppendHeaders([
         (
             header::SET_COOKIE,
-            set_cookie(SESSION_COOKIE, &session.secret, true, state.secure_cookies, age),
+            set_cookie(
+                SESSION_COOKIE,
+                &session.secret,
+                true,
+                state.secure_cookies,
+                age,
+            ),
         ),
         (
             header::SET_COOKIE,
-            set_cookie(CSRF_COOKIE, &session.csrf_token, false, state.secure_cookies, age),
+            set_cookie(
+                CSRF_COOKIE,
+                &session.csrf_token,
+                false,
+                state.secure_cookies,
+                age,
+            ),
         ),
-    ]
+    ])
 }
 
 /// The clinic `id` by id and name.
@@ -376,7 +395,11 @@ async fn clinic_named(state: &AppState, id: &ClinicId) -> Result<Named, Problem>
 }
 
 /// The answer of a sign-in or a setup: the body, the cookies, the actor in the extensions.
-async fn signed_in(state: &AppState, user: &UserRow, session: &NewWebSession) -> Result<Response, Problem> {
+async fn signed_in(
+    state: &AppState,
+    user: &UserRow,
+    session: &NewWebSession,
+) -> Result<Response, Problem> {
     let clinic = ClinicId(user.clinic_id.clone());
     let body = SignedIn {
         user: Named {
@@ -448,7 +471,11 @@ fn role_field(fields: &mut Fields) -> Option<Role> {
         },
         _ => {
             if !fields.has_error("role") {
-                fields.error("role", "required", "is required: admin, clinician or viewer");
+                fields.error(
+                    "role",
+                    "required",
+                    "is required: admin, clinician or viewer",
+                );
             }
             None
         }
@@ -459,11 +486,15 @@ fn too_many(wait: std::time::Duration, name: &str) -> Response {
     let seconds = wait.as_secs() + u64::from(wait.subsec_nanos() > 0);
     let mut response = Problem::new(
         Kind::TooManyRequests,
-        format!("too many failed sign-ins for this name or from this address: try again in {seconds} s"),
+        format!(
+            "too many failed sign-ins for this name or from this address: try again in {seconds} s"
+        ),
     )
     .with_header(header::RETRY_AFTER, HeaderValue::from(seconds.max(1)))
     .into_response();
-    response.extensions_mut().insert(SignInName(name.to_string()));
+    response
+        .extensions_mut()
+        .insert(SignInName(name.to_string()));
     response
 }
 
@@ -503,16 +534,18 @@ pub async fn sign_in(
         return Ok(too_many(wait, &name));
     }
     let credentials = state.store.credentials(&name).await?;
-    let hash = credentials
-        .as_ref()
-        .map_or_else(|| password::dummy_hash().to_string(), |c| c.password_hash.clone());
+    let hash = credentials.as_ref().map_or_else(
+        || password::dummy_hash().to_string(),
+        |c| c.password_hash.clone(),
+    );
     let matches = hashing(&state.accounts, move || password::verify(&password, &hash)).await?;
     let user = credentials
         .filter(|c| matches && !c.user.disabled)
         .map(|c| c.user);
     let Some(user) = user else {
         limiter.failed(&name, address, Instant::now());
-        let mut response = unauthenticated("the user name or the password is wrong").into_response();
+        let mut response =
+            unauthenticated("the user name or the password is wrong").into_response();
         response.extensions_mut().insert(SignInName(name));
         return Ok(response);
     };
@@ -543,10 +576,16 @@ pub async fn sign_out(
     let secure = state.accounts.secure_cookies;
     Ok((
         StatusCode::NO_CONTENT,
-        [
-            (header::SET_COOKIE, set_cookie(SESSION_COOKIE, "", true, secure, 0)),
-            (header::SET_COOKIE, set_cookie(CSRF_COOKIE, "", false, secure, 0)),
-        ],
+        AppendHeaders([
+            (
+                header::SET_COOKIE,
+                set_cookie(SESSION_COOKIE, "", true, secure, 0),
+            ),
+            (
+                header::SET_COOKIE,
+                set_cookie(CSRF_COOKIE, "", false, secure, 0),
+            ),
+        ]),
     )
         .into_response())
 }
@@ -651,7 +690,10 @@ pub async fn change_password(
         (status = 415, response = UnsupportedMediaType),
         (status = 422, response = Validation),
     ))]
-pub async fn setup(State(state): State<AppState>, JsonObject(body): JsonObject) -> Result<Response, Problem> {
+pub async fn setup(
+    State(state): State<AppState>,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
     let mut fields = Fields::new(body, &["setup_token", "name", "password"]);
     let token = password_field(&mut fields, "setup_token");
     let name = name_field(&mut fields, "name");

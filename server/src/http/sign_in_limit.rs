@@ -144,8 +144,11 @@ impl SignInLimiter {
         let by_name = tables
             .0
             .blocked(&name.to_lowercase(), l.per_name, l.window, now);
-        let by_address = address
-            .and_then(|a| tables.1.blocked(&address_key(a), l.per_address, l.window, now));
+        let by_address = address.and_then(|a| {
+            tables
+                .1
+                .blocked(&address_key(a), l.per_address, l.window, now)
+        });
         by_name.max(by_address)
     }
 
