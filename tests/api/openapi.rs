@@ -74,8 +74,14 @@ fn every_operation_has_a_unique_id_a_tag_and_documented_errors() {
                     "{method} {path}: no {status}"
                 );
             }
+            // A token is revoked, never deleted: revoking it again is 204, not 410.
+            let gone = if path.starts_with("/api/v1/tokens/") {
+                &["404"][..]
+            } else {
+                &["404", "410"][..]
+            };
             if path.contains('{') {
-                for status in ["404", "410"] {
+                for &status in gone {
                     assert!(
                         responses.contains_key(status),
                         "{method} {path}: no {status}"
@@ -145,6 +151,16 @@ fn every_route_of_the_issue_is_in_the_document() {
         "PATCH /api/v1/profiles/{profile_id}",
         "DELETE /api/v1/profiles/{profile_id}",
         "POST /api/v1/simulate",
+        "POST /api/v1/auth/sign-in",
+        "POST /api/v1/auth/sign-out",
+        "GET /api/v1/auth/me",
+        "POST /api/v1/auth/password",
+        "POST /api/v1/auth/setup",
+        "GET /api/v1/users",
+        "POST /api/v1/users",
+        "GET /api/v1/tokens",
+        "POST /api/v1/tokens",
+        "DELETE /api/v1/tokens/{token_id}",
     ];
     expected.sort();
     assert_eq!(operations, expected);

@@ -1,5 +1,6 @@
 //! End-to-end tests of the `exofit` command line: each module runs the real binary.
 
+mod accounts;
 mod analyze;
 mod fit;
 mod simulate;
