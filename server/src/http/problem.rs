@@ -52,6 +52,8 @@ pub enum Kind {
     Internal,
     /// 503: not ready, overloaded, or the request took longer than its time limit.
     Unavailable,
+    /// 429: too many failed sign-ins for the user name or from the address (`Retry-After`).
+    TooManyRequests,
 }
 
 impl Kind {
@@ -73,6 +75,7 @@ impl Kind {
             Kind::FitRejected => "fit-rejected",
             Kind::Internal => "internal",
             Kind::Unavailable => "unavailable",
+            Kind::TooManyRequests => "too-many-requests",
         }
     }
 
@@ -93,6 +96,7 @@ impl Kind {
             }
             Kind::Internal => StatusCode::INTERNAL_SERVER_ERROR,
             Kind::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
+            Kind::TooManyRequests => StatusCode::TOO_MANY_REQUESTS,
         }
     }
 
@@ -114,6 +118,7 @@ impl Kind {
             Kind::FitRejected => "The device cannot be fitted",
             Kind::Internal => "Internal error",
             Kind::Unavailable => "Service unavailable",
+            Kind::TooManyRequests => "Too many attempts",
         }
     }
 
@@ -131,6 +136,7 @@ impl Kind {
             StatusCode::UNSUPPORTED_MEDIA_TYPE => Kind::UnsupportedMediaType,
             StatusCode::UNPROCESSABLE_ENTITY => Kind::Validation,
             StatusCode::SERVICE_UNAVAILABLE | StatusCode::REQUEST_TIMEOUT => Kind::Unavailable,
+            StatusCode::TOO_MANY_REQUESTS => Kind::TooManyRequests,
             s if s.is_server_error() => Kind::Internal,
             _ => Kind::BadRequest,
         }
