@@ -9,7 +9,9 @@
 //! - a viewer, a clinician and an admin token of the clinic: 403 `forbidden` below the route's
 //!   role, otherwise allowed;
 //! - an admin signed in on the page (session cookie), without the CSRF header: 403 `csrf` on
-//!   every state-changing method, allowed on reads; with it: allowed.
+//!   every state-changing method, allowed on reads; with it: allowed;
+//! - and one rule of the accounts: a token has no password to change (403 on
+//!   `/api/v1/auth/password`).
 //!
 //! "Allowed" is neither 401 nor 403 (nor a 5xx): the answer is then the handler's (200, 201,
 //! 204, or 4xx for a body the matrix does not bother to make valid). Public operations are
@@ -126,12 +128,18 @@ fn expected(operation: &Operation, caller: Caller) -> Expect {
         }
     };
     let changes = !matches!(operation.method, Method::GET | Method::HEAD);
+    let token = matches!(
+        caller,
+        Caller::OtherClinic | Caller::Viewer | Caller::Clinician | Caller::Admin
+    );
     match caller {
         Caller::NoCredentials
         | Caller::MalformedToken
         | Caller::UnknownToken
         | Caller::RevokedToken
         | Caller::ExpiredToken => Expect::Unauthenticated,
+        // Passwords are users': an API token has none to change.
+        _ if token && operation.path == "/api/v1/auth/password" => Expect::Forbidden("forbidden"),
         Caller::OtherClinic if operation.path.contains('{') => Expect::AsIfMissing,
         Caller::OtherClinic | Caller::Admin | Caller::CookieWithCsrf => by_role(Role::Admin),
         Caller::Viewer => by_role(Role::Viewer),
@@ -288,13 +296,11 @@ async fn make(app: &TestApp, name: &str, n: usize) -> String {
             .await
         }
         "token_id" => {
-            let response = app
-                .post_json(
-                    "/api/v1/tokens",
-                    &json!({"name": format!("matrix {n}"), "role": "viewer"}),
-                )
-                .await;
-            created(response).await
+            app.store
+                .create_token(&app.clinic, &format!("matrix {n}"), Role::Viewer, None)
+                .await
+                .expect("the token is made")
+                .id
         }
         "user_id" => app
             .store

@@ -1,6 +1,6 @@
 //! Server processes: started on a database file, killed with SIGKILL or stopped with SIGTERM.
-//! Each start makes a new clinician API token first (`exofit token create`, as an operator
-//! would), which the clients send ([`http_client`]).
+//! Each start makes a new clinician API token once the server listens (`exofit token create`,
+//! as an operator would), which the clients send ([`http_client`]).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -63,7 +63,6 @@ pub fn repository() -> PathBuf {
 
 /// Starts `variant` on `db`, listening on a free port; returns once it listens.
 pub fn start(variant: Variant, db: &Path) -> Server {
-    let token = create_token(db);
     let mut command = match variant {
         Variant::Real => {
             let mut c = Command::new(env!("CARGO_BIN_EXE_exofit"));
@@ -104,6 +103,8 @@ pub fn start(variant: Variant, db: &Path) -> Server {
     };
     // Keep draining the log so the server never blocks on a full pipe.
     std::thread::spawn(move || for _ in lines {});
+    // Once it listens the file exists (the CLI acts only on an existing database).
+    let token = create_token(db);
     Server {
         child,
         address,
