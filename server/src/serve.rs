@@ -94,13 +94,13 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot listen on {}: {e}", args.bind))?;
         tracing::info!(%address, web = %args.web.display(), "listening on http://{address}/");
         tracing::info!("API docs: http://{address}/api/docs/ (the document: /api/openapi.json)");
-        if let Some(token) = setup_link_if_no_user(&store).await? {
+        if let Some(token) = setup_link_if_no_admin(&store).await? {
             // On standard output, not only in the logs: the operator must see it.
             println!(
-                "No user yet. Set up the first admin within 24 hours at \
+                "No admin yet. Set up the first admin within 24 hours at \
                  http://{address}/setup.html#token={token} (works once; a restart prints a new one)"
             );
-            tracing::warn!("no user yet: the setup link is printed on standard output");
+            tracing::warn!("no admin yet: the setup link is printed on standard output");
         }
         serve(listener, store, &config, stop)
             .await
@@ -108,11 +108,12 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
     })
 }
 
-/// While the database has no user: a new one-time setup link for the first clinic's first
-/// admin (older unused links stop working), its token. `None` once a user exists.
-pub async fn setup_link_if_no_user(store: &Store) -> Result<Option<String>, String> {
+/// While the database has no admin: a new one-time setup link for the first clinic's first
+/// admin (older unused links stop working), its token. `None` once an admin exists. (Not "no
+/// user": `--demo`'s clinician must not lock the newcomer out of the setup.)
+pub async fn setup_link_if_no_admin(store: &Store) -> Result<Option<String>, String> {
     let db = |e: crate::store::StoreError| format!("cannot read the accounts: {e}");
-    if store.user_count().await.map_err(db)? > 0 {
+    if store.admin_count().await.map_err(db)? > 0 {
         return Ok(None);
     }
     let Some(clinic) = store.clinics().await.map_err(db)?.into_iter().next() else {

@@ -352,10 +352,10 @@ async fn a_session_unused_longer_than_the_inactivity_limit_ends() {
 async fn a_setup_link_makes_one_admin_once() {
     let (app, store) = spawn(AppConfig::default()).await;
     let clinic = ClinicId::default_clinic();
-    let token = exofit::serve::setup_link_if_no_user(&store)
+    let token = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
-        .expect("no user yet: a link");
+        .expect("no admin yet: a link");
     let setup = |body: Value| {
         client()
             .post(app.url("/api/v1/auth/setup"))
@@ -398,9 +398,9 @@ async fn a_setup_link_makes_one_admin_once() {
     .await
     .unwrap();
     problem(response, 401, "unauthenticated").await;
-    // A user exists: no new link.
+    // An admin exists: no new link.
     assert_eq!(
-        exofit::serve::setup_link_if_no_user(&store).await.unwrap(),
+        exofit::serve::setup_link_if_no_admin(&store).await.unwrap(),
         None
     );
     sign_in(&app, "root", "the admin's long passphrase").await;
@@ -409,11 +409,11 @@ async fn a_setup_link_makes_one_admin_once() {
 #[tokio::test]
 async fn a_newer_setup_link_retires_the_older() {
     let (app, store) = spawn(AppConfig::default()).await;
-    let older = exofit::serve::setup_link_if_no_user(&store)
+    let older = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
         .unwrap();
-    let newer = exofit::serve::setup_link_if_no_user(&store)
+    let newer = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
         .unwrap();
@@ -688,6 +688,13 @@ async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_
 
     let password = exofit::demo::demo_clinician(&store).await.unwrap().unwrap();
     assert_eq!(exofit::demo::demo_clinician(&store).await.unwrap(), None);
+    // A clinician is no admin: the newcomer still gets a setup link.
+    assert!(
+        exofit::serve::setup_link_if_no_admin(&store)
+            .await
+            .unwrap()
+            .is_some()
+    );
     store.close().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
     let session = sign_in(&app, "demo", &password).await;

@@ -1,6 +1,8 @@
 //! Command-line front end: one module per subcommand, each turning its arguments into a call
 //! to the `kinematics` crate and its result into JSON, CSV or a short summary; `serve` runs
-//! the service, `backup` copies its database and `openapi` prints its OpenAPI document.
+//! the service, `backup` copies its database and `openapi` prints its OpenAPI document;
+//! `clinic`, `user` and `token` manage the accounts in the service's database
+//! (`accounts_db` opens it).
 //!
 //! Exit status: 0 on success, 2 for any input the model rejects (with a one-line message on
 //! stderr), as clap does for bad arguments.

@@ -10,7 +10,7 @@
 //!   signed-in [`Actor`], or on failure [`SignInName`], for the audit trail.
 //! - `POST /auth/sign-out`, `GET /auth/me`, `POST /auth/password` (ends the user's other
 //!   sessions) for any signed-in actor; `POST /auth/setup` redeems a one-time setup link
-//!   (`exofit serve` prints it while the database has no user), creating the clinic's first
+//!   (`exofit serve` prints it while the database has no admin), creating the clinic's first
 //!   admin and signing them in.
 //! - `GET/POST /users`, `GET/POST /tokens`, `DELETE /tokens/{token_id}` for the clinic's
 //!   admins (a token's secret is in the creation's answer only).

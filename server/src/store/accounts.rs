@@ -285,6 +285,17 @@ impl Store {
         Ok(n)
     }
 
+    /// How many admins (not disabled) the database holds: none, and `exofit serve` prints a
+    /// setup link.
+    pub async fn admin_count(&self) -> Result<i64, StoreError> {
+        let (n,): (i64,) = sqlx::query_as(
+            "SELECT count(*) FROM users WHERE role = 'admin' AND disabled_at IS NULL",
+        )
+        .fetch_one(self.reader())
+        .await?;
+        Ok(n)
+    }
+
     /// The user of this name (any letter case) with their password hash, disabled or not;
     /// `None` if there is none, or their clinic is deleted.
     pub async fn credentials(&self, name: &str) -> Result<Option<Credentials>, StoreError> {
@@ -574,7 +585,8 @@ impl Store {
         }
         let row: Option<(i64,)> = sqlx::query_as(concat!(
             "SELECT 1 FROM setup_links WHERE secret_sha256 = ? AND used_at IS NULL \
-             AND expires_at > ",
+             AND NOT EXISTS (SELECT 1 FROM users WHERE users.clinic_id = setup_links.clinic_id \
+             AND users.role = 'admin') AND expires_at > ",
             now!()
         ))
         .bind(secret::sha256_hex(setup_secret))
@@ -585,7 +597,7 @@ impl Store {
 
     /// Redeems a setup link: in one transaction, marks it used, creates the admin `name` of
     /// its clinic with `password_hash` and begins their session. `Ok(None)` if the link is
-    /// unknown, used or expired (nothing is written); [`StoreError::Conflict`] on `name` if
+    /// unknown, used or expired, or its clinic has an admin already (nothing is written); [`StoreError::Conflict`] on `name` if
     /// the name is taken (the link stays unused).
     pub async fn redeem_setup_link(
         &self,
@@ -602,7 +614,9 @@ impl Store {
         let clinic: Option<(String,)> = sqlx::query_as(concat!(
             "UPDATE setup_links SET used_at = ",
             now!(),
-            " WHERE secret_sha256 = ? AND used_at IS NULL AND expires_at > ",
+            " WHERE secret_sha256 = ? AND used_at IS NULL \
+             AND NOT EXISTS (SELECT 1 FROM users WHERE users.clinic_id = setup_links.clinic_id \
+             AND users.role = 'admin') AND expires_at > ",
             now!(),
             " RETURNING clinic_id"
         ))
@@ -1037,11 +1051,27 @@ mod tests {
         );
         assert_eq!(store.user_count().await.unwrap(), 2);
 
-        // An expired link does nothing.
-        let expired = store
+        // Once the clinic has an admin (made by the command line, say), a link does nothing.
+        let late = store
             .create_setup_link(&clinic, Duration::from_secs(3600))
             .await
             .unwrap();
+        assert!(!store.setup_link_usable(&late).await.unwrap());
+        assert!(
+            store
+                .redeem_setup_link(&late, "second", HASH, LIMITS)
+                .await
+                .unwrap()
+                .is_none()
+        );
+
+        // An expired link does nothing (in a clinic without an admin).
+        let fresh = store.create_clinic("Fresh").await.unwrap();
+        let expired = store
+            .create_setup_link(&fresh, Duration::from_secs(3600))
+            .await
+            .unwrap();
+        assert!(store.setup_link_usable(&expired).await.unwrap());
         sqlx::query("UPDATE setup_links SET expires_at = '2000-01-01T00:00:00.000Z'")
             .execute(&store.writer)
             .await
