@@ -701,3 +701,58 @@ async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_
     let me: Value = me(&app, &session).await.json().await.unwrap();
     assert_eq!(me["role"], "clinician");
 }
+
+/// `exofit serve --demo` itself: on standard output, the demo clinician's password and the
+/// first admin's setup link, both of which work.
+#[tokio::test]
+async fn serve_prints_a_working_setup_link_and_the_demo_password() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["serve", "--demo", "--bind", "127.0.0.1:0"])
+        .env("EXOFIT_DB", dir.path().join("exofit.db"))
+        .env("EXOFIT_WEB", crate::support::repository().join("web"))
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut demo_password = None;
+    let link = loop {
+        let line = lines.next().expect("serve prints the setup link").unwrap();
+        if let Some(rest) = line.split("with the password ").nth(1) {
+            demo_password = Some(rest.trim().to_string());
+        }
+        if let Some(rest) = line.split(" at http://").nth(1) {
+            break rest.split(' ').next().unwrap().to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    let (address, token) = link.split_once("/setup.html#token=").unwrap();
+    let base = format!("http://{address}");
+    let response = client()
+        .post(format!("{base}/api/v1/auth/setup"))
+        .json(&json!({"setup_token": token, "name": "first-admin",
+                      "password": "the admin's long passphrase"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), StatusCode::OK);
+    let response = client()
+        .post(format!("{base}/api/v1/auth/sign-in"))
+        .json(&json!({"name": "demo", "password": demo_password.expect("the demo password")}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), StatusCode::OK);
+    let body: Value = response.json().await.unwrap();
+    assert_eq!(body["role"], "clinician");
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(child.wait().unwrap().success());
+}
