@@ -352,10 +352,10 @@ async fn a_session_unused_longer_than_the_inactivity_limit_ends() {
 async fn a_setup_link_makes_one_admin_once() {
     let (app, store) = spawn(AppConfig::default()).await;
     let clinic = ClinicId::default_clinic();
-    let token = exofit::serve::setup_link_if_no_user(&store)
+    let token = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
-        .expect("no user yet: a link");
+        .expect("no admin yet: a link");
     let setup = |body: Value| {
         client()
             .post(app.url("/api/v1/auth/setup"))
@@ -398,9 +398,9 @@ async fn a_setup_link_makes_one_admin_once() {
     .await
     .unwrap();
     problem(response, 401, "unauthenticated").await;
-    // A user exists: no new link.
+    // An admin exists: no new link.
     assert_eq!(
-        exofit::serve::setup_link_if_no_user(&store).await.unwrap(),
+        exofit::serve::setup_link_if_no_admin(&store).await.unwrap(),
         None
     );
     sign_in(&app, "root", "the admin's long passphrase").await;
@@ -409,11 +409,11 @@ async fn a_setup_link_makes_one_admin_once() {
 #[tokio::test]
 async fn a_newer_setup_link_retires_the_older() {
     let (app, store) = spawn(AppConfig::default()).await;
-    let older = exofit::serve::setup_link_if_no_user(&store)
+    let older = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
         .unwrap();
-    let newer = exofit::serve::setup_link_if_no_user(&store)
+    let newer = exofit::serve::setup_link_if_no_admin(&store)
         .await
         .unwrap()
         .unwrap();
@@ -688,9 +688,71 @@ async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_
 
     let password = exofit::demo::demo_clinician(&store).await.unwrap().unwrap();
     assert_eq!(exofit::demo::demo_clinician(&store).await.unwrap(), None);
+    // A clinician is no admin: the newcomer still gets a setup link.
+    assert!(
+        exofit::serve::setup_link_if_no_admin(&store)
+            .await
+            .unwrap()
+            .is_some()
+    );
     store.close().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
     let session = sign_in(&app, "demo", &password).await;
     let me: Value = me(&app, &session).await.json().await.unwrap();
     assert_eq!(me["role"], "clinician");
+}
+
+/// `exofit serve --demo` itself: on standard output, the demo clinician's password and the
+/// first admin's setup link, both of which work.
+#[tokio::test]
+async fn serve_prints_a_working_setup_link_and_the_demo_password() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["serve", "--demo", "--bind", "127.0.0.1:0"])
+        .env("EXOFIT_DB", dir.path().join("exofit.db"))
+        .env("EXOFIT_WEB", crate::support::repository().join("web"))
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut demo_password = None;
+    let link = loop {
+        let line = lines.next().expect("serve prints the setup link").unwrap();
+        if let Some(rest) = line.split("with the password ").nth(1) {
+            demo_password = Some(rest.trim().to_string());
+        }
+        if let Some(rest) = line.split(" at http://").nth(1) {
+            break rest.split(' ').next().unwrap().to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    let (address, token) = link.split_once("/setup.html#token=").unwrap();
+    let base = format!("http://{address}");
+    let response = client()
+        .post(format!("{base}/api/v1/auth/setup"))
+        .json(&json!({"setup_token": token, "name": "first-admin",
+                      "password": "the admin's long passphrase"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), StatusCode::OK);
+    let response = client()
+        .post(format!("{base}/api/v1/auth/sign-in"))
+        .json(&json!({"name": "demo", "password": demo_password.expect("the demo password")}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), StatusCode::OK);
+    let body: Value = response.json().await.unwrap();
+    assert_eq!(body["role"], "clinician");
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(child.wait().unwrap().success());
 }
