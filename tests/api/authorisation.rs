@@ -713,3 +713,34 @@ async fn public_routes_ignore_credentials_good_or_bad() {
     crate::support::problem(unknown, 401, "unauthenticated").await;
     assert_eq!(app.get("/api/v1/nothing").await.status(), 404);
 }
+
+/// The gate reads the path as the router does: a spelling of an admin path that the router
+/// would route (percent-encoded, doubled slashes, a trailing slash, another case) is either
+/// not routed (404) or still needs an admin (403): never a viewer's 200.
+#[tokio::test]
+async fn no_spelling_of_an_admin_path_lets_a_viewer_in() {
+    let app = spawn_app().await;
+    let viewer = crate::support::client_with(Some(&app.new_token(Role::Viewer).await));
+    assert_eq!(app.get("/api/v1/users").await.status(), 200);
+    for path in [
+        "/api/v1/users",
+        "/api/v1/%75sers",
+        "/api/v1/user%73",
+        "/api/v1//users",
+        "/api//v1/users",
+        "//api/v1/users",
+        "/api/v1/users/",
+        "/api/v1/Users",
+        "/%61pi/v1/users",
+        "/api/v1/./users",
+        "/api/v1/x/../users",
+        "/api/v1/tokens",
+        "/api/v1/%74okens",
+    ] {
+        let status = viewer.get(app.url(path)).send().await.unwrap().status();
+        assert!(
+            status == 403 || status == 404,
+            "GET {path} by a viewer answered {status}"
+        );
+    }
+}
