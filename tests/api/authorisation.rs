@@ -744,3 +744,31 @@ async fn no_spelling_of_an_admin_path_lets_a_viewer_in() {
         );
     }
 }
+
+/// The document declares both ways in, and requires one of them everywhere it does not say
+/// `security: []` (the matrix checks each operation's own declaration).
+#[test]
+fn the_document_declares_the_token_and_the_session_cookie() {
+    let doc = serde_json::to_value(exofit::http::openapi::document()).unwrap();
+    let schemes = &doc["components"]["securitySchemes"];
+    assert_eq!(schemes["bearer"]["type"], "http", "{schemes}");
+    assert_eq!(schemes["bearer"]["scheme"], "bearer", "{schemes}");
+    assert_eq!(schemes["session"]["type"], "apiKey", "{schemes}");
+    assert_eq!(schemes["session"]["in"], "cookie", "{schemes}");
+    assert_eq!(schemes["session"]["name"], "exofit_session", "{schemes}");
+    let explained = schemes["session"]["description"].as_str().unwrap();
+    assert!(explained.contains("X-CSRF-Token"), "{explained}");
+    assert_eq!(doc["security"], json!([{"bearer": []}, {"session": []}]));
+    for (name, status) in [("Unauthenticated", "401"), ("Forbidden", "403")] {
+        let response = &doc["components"]["responses"][name];
+        assert_eq!(
+            response["content"]["application/problem+json"]["schema"]["$ref"],
+            "#/components/schemas/Problem",
+            "{status}"
+        );
+    }
+    assert!(
+        doc["components"]["responses"]["Unauthenticated"]["headers"]["WWW-Authenticate"]
+            .is_object()
+    );
+}
