@@ -457,7 +457,7 @@ async fn filters_select_rows_and_pages_cover_them_once() {
 #[tokio::test]
 async fn a_change_and_its_row_commit_together_or_not_at_all() {
     let app = spawn_app().await;
-    let db = open_raw(&app).await;
+    let db = crate::support::raw_database(&app).await;
     sqlx::query(
         "CREATE TRIGGER test_refuse BEFORE INSERT ON audit_log \
          WHEN NEW.request_id = 'refused' BEGIN SELECT RAISE(ABORT, 'refused by the test'); END",
@@ -520,7 +520,7 @@ async fn the_database_refuses_to_change_or_delete_audit_rows() {
     let app = spawn_app().await;
     app.create_patient("P1").await;
     assert_eq!(app.get("/api/v1/patients").await.status(), 200);
-    let db = open_raw(&app).await;
+    let db = crate::support::raw_database(&app).await;
     let before: Vec<(i64, String, String)> =
         sqlx::query_as("SELECT seq, action, resource FROM audit_log ORDER BY seq")
             .fetch_all(&db)
@@ -556,7 +556,7 @@ async fn a_clinic_sees_only_its_own_rows() {
     let app = spawn_app().await;
     app.create_patient("OURS").await;
     let other = ClinicId("00000000-0000-4000-8000-0000000000c2".into());
-    let db = open_raw(&app).await;
+    let db = crate::support::raw_database(&app).await;
     sqlx::query(
         "INSERT INTO clinics (id, name, created_at, updated_at) VALUES (?, 'Other', 'x', 'x')",
     )
@@ -599,16 +599,4 @@ async fn a_clinic_sees_only_its_own_rows() {
     }));
     store.close().await;
     assert_eq!(StatusCode::OK, app.get("/api/v1/patients").await.status());
-}
-
-/// A plain connection to the test server's database file.
-async fn open_raw(app: &TestApp) -> sqlx::SqlitePool {
-    let options = sqlx::sqlite::SqliteConnectOptions::new()
-        .filename(app.dir.path().join("exofit.db"))
-        .busy_timeout(std::time::Duration::from_secs(10));
-    sqlx::sqlite::SqlitePoolOptions::new()
-        .max_connections(1)
-        .connect_with(options)
-        .await
-        .unwrap()
 }

@@ -1,6 +1,8 @@
 //! Command-line front end: one module per subcommand, each turning its arguments into a call
 //! to the `kinematics` crate and its result into JSON, CSV or a short summary; `serve` runs
-//! the service, `backup` copies its database and `openapi` prints its OpenAPI document.
+//! the service, `backup` copies its database and `openapi` prints its OpenAPI document;
+//! `clinic`, `user` and `token` manage the accounts in the service's database
+//! (`accounts_db` opens it).
 //!
 //! Exit status: 0 on success, 2 for any input the model rejects (with a one-line message on
 //! stderr), as clap does for bad arguments.
@@ -9,11 +11,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod accounts_db;
 mod analyze;
 mod backup;
+mod clinic;
 mod fit;
 mod recording_args;
 mod simulate;
+mod token;
+mod user;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -40,6 +46,12 @@ enum Command {
     Backup(backup::Args),
     /// Print the service's OpenAPI document (what `openapi/openapi.json` holds).
     Openapi,
+    /// Add or list clinics.
+    Clinic(clinic::Args),
+    /// Add users, set their passwords, list them.
+    User(user::Args),
+    /// Create, list and revoke API tokens.
+    Token(token::Args),
 }
 
 /// Why a subcommand stopped.
@@ -113,6 +125,9 @@ pub fn run() -> ExitCode {
         Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),
         Command::Backup(args) => backup::run(args),
         Command::Openapi => print_openapi(),
+        Command::Clinic(args) => clinic::run(args),
+        Command::User(args) => user::run(args),
+        Command::Token(args) => token::run(args),
     };
     match result {
         Ok(()) | Err(CliError::OutputClosed) => ExitCode::SUCCESS,

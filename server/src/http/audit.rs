@@ -10,8 +10,8 @@
 //!   failed (a 404, a 422, a write that lost to another), denied attempts (401, 403) and
 //!   sign-ins.
 //! - The actor is the one the authentication layer (`http::auth`) put in the answer's
-//!   extensions, or the one its `Denied` names; a request without one is `anonymous` (see
-//!   [`unknown_actor_clinic`] for its clinic).
+//!   extensions, or the one its `Denied` names; a request without one (a 401, a failed
+//!   sign-in) is `anonymous`, for no known clinic.
 //! - **A request whose row cannot be written is not answered**: the client gets 503 instead
 //!   of the answer (every access is recorded, so a read that cannot be recorded is not
 //!   served; nothing was changed either, since a change writes its row in its own
@@ -45,7 +45,7 @@ use super::clinic::{Clinic, actor_names, caller};
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{DEFAULT_LIMIT, MAX_LIMIT, bad_parameters, pairs};
 use crate::access::Actor;
-use crate::store::{AuditFilter, AuditRow, ClinicId, Cursor, Entry, Outcome, Store};
+use crate::store::{AuditFilter, AuditRow, Cursor, Entry, Outcome, Store};
 
 /// On an answer whose handler wrote its audit row in its own transaction: the middleware
 /// writes none.
@@ -75,7 +75,6 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         .map_or_else(|| path.to_string(), |pq| pq.as_str().to_string());
     // The request id and the client's address, read before the request is handed on.
     let anonymous = caller(None, request.extensions(), request.headers());
-    let clinic_as_today = super::clinic::of_request(request.extensions());
 
     let response = next.run(request).await;
     if response
@@ -92,10 +91,8 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         .get::<Actor>()
         .cloned()
         .or(denied_actor);
-    let clinic = match &actor {
-        Some(actor) => Some(actor.clinic.clone()),
-        None => unknown_actor_clinic(status, clinic_as_today),
-    };
+    // A request that named no actor (a 401, a failed sign-in) is for no known clinic.
+    let clinic = actor.as_ref().map(|actor| actor.clinic.clone());
     let mut who = anonymous;
     (who.actor, who.actor_name) = actor_names(actor.as_ref());
     let entry = Entry {
@@ -122,37 +119,23 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
     }
 }
 
-/// The clinic of a row whose request has no actor. Until the authentication layer exists,
-/// every request acts for the default clinic (`http::clinic`), and the row says so; a denied
-/// request (401, 403) without an actor is from someone unknown, for no known clinic.
-///
-/// MERGE with the authentication layer (`h-gate`): once every `/api/v1` request but sign-in
-/// and setup carries an actor, a row without one is for no known clinic: return `None`.
-fn unknown_actor_clinic(status: u16, clinic_as_today: ClinicId) -> Option<ClinicId> {
-    (Outcome::of_status(status) != Outcome::Denied).then_some(clinic_as_today)
-}
-
 /// What the authentication layer and the sign-in handler put in an answer's extensions
 /// (CONTRACT9, interface 4): the actor a denial names, and the row's `detail` (why it was
 /// denied; the user name a failed sign-in tried).
-///
-/// MERGE with `h-gate` and `h-accounts` (their types are not on this branch yet): replace the
-/// body with
-/// ```ignore
-/// let denied = extensions.get::<super::auth::Denied>();
-/// let tried = extensions.get::<super::accounts::SignInName>();
-/// let detail = match (denied, tried) {
-///     (Some(d), Some(super::accounts::SignInName(name))) => Some(format!("{}; user name {name:?}", d.reason)),
-///     (Some(d), None) => Some(d.reason.to_string()),
-///     (None, Some(super::accounts::SignInName(name))) => Some(format!("user name {name:?}")),
-///     (None, None) => None,
-/// };
-/// (denied.and_then(|d| d.actor.clone()), detail)
-/// ```
 fn what_the_gate_and_sign_in_said(
-    _extensions: &axum::http::Extensions,
+    extensions: &axum::http::Extensions,
 ) -> (Option<Actor>, Option<String>) {
-    (None, None)
+    let denied = extensions.get::<super::auth::Denied>();
+    let tried = extensions.get::<super::accounts::SignInName>();
+    let detail = match (denied, tried) {
+        (Some(d), Some(super::accounts::SignInName(name))) => {
+            Some(format!("{}; user name {name:?}", d.reason))
+        }
+        (Some(d), None) => Some(d.reason.to_string()),
+        (None, Some(super::accounts::SignInName(name))) => Some(format!("user name {name:?}")),
+        (None, None) => None,
+    };
+    (denied.and_then(|d| d.actor.clone()), detail)
 }
 
 /// The singular names of the API's collections, for [`action`].

@@ -5,8 +5,8 @@
 //! if absent); every change of patient data hands the caller to the store, which writes the
 //! audit row in the change's own transaction.
 //!
-//! Until the authentication layer exists, a request without an actor acts for the default
-//! clinic, as `anonymous`.
+//! Both extractors fail closed: a handler reached without an actor (a route left out of the
+//! authentication layer by mistake) answers 500 instead of acting for some clinic.
 
 use std::net::SocketAddr;
 
@@ -14,6 +14,7 @@ use axum::extract::{ConnectInfo, FromRequestParts};
 use axum::http::request::Parts;
 use axum::http::{Extensions, HeaderMap};
 
+use super::problem::Problem;
 use crate::access::{Actor, Principal};
 use crate::store::audit::ANONYMOUS;
 use crate::store::{Caller, ClinicId};
@@ -21,19 +22,23 @@ use crate::store::{Caller, ClinicId};
 #[derive(Debug, Clone)]
 pub struct Clinic(pub ClinicId);
 
-/// The clinic of the request whose extensions these are.
-pub fn of_request(extensions: &Extensions) -> ClinicId {
+/// The clinic of the request whose extensions these are: its actor's.
+pub fn of_request(extensions: &Extensions) -> Result<ClinicId, Problem> {
     extensions
         .get::<Actor>()
         .map(|actor| actor.clinic.clone())
-        .unwrap_or_else(ClinicId::default_clinic)
+        .ok_or_else(no_actor)
+}
+
+fn no_actor() -> Problem {
+    Problem::internal("a request reached a handler without an authenticated actor")
 }
 
 impl<S: Send + Sync> FromRequestParts<S> for Clinic {
-    type Rejection = std::convert::Infallible;
+    type Rejection = Problem;
 
-    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Clinic, Self::Rejection> {
-        Ok(Clinic(of_request(&parts.extensions)))
+    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Clinic, Problem> {
+        Ok(Clinic(of_request(&parts.extensions)?))
     }
 }
 
@@ -65,10 +70,10 @@ pub fn actor_names(actor: Option<&Actor>) -> (String, Option<String>) {
 }
 
 impl<S: Send + Sync> FromRequestParts<S> for Caller {
-    type Rejection = std::convert::Infallible;
+    type Rejection = Problem;
 
-    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Caller, Self::Rejection> {
-        let actor = parts.extensions.get::<Actor>();
-        Ok(caller(actor, &parts.extensions, &parts.headers))
+    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Caller, Problem> {
+        let actor = parts.extensions.get::<Actor>().ok_or_else(no_actor)?;
+        Ok(caller(Some(actor), &parts.extensions, &parts.headers))
     }
 }

@@ -20,6 +20,7 @@
 //! - Queries are runtime `sqlx::query_as` with `FromRow` rows (no `query!` macros: a fresh
 //!   clone builds with no database); the API tests cover every query.
 
+mod accounts;
 pub mod audit;
 mod backup;
 mod fits;
@@ -38,6 +39,9 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+pub use accounts::{
+    ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
+};
 pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitMeta, NewFit};
