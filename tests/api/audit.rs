@@ -600,3 +600,101 @@ async fn a_clinic_sees_only_its_own_rows() {
     store.close().await;
     assert_eq!(StatusCode::OK, app.get("/api/v1/patients").await.status());
 }
+
+/// The admin API's changes (a user, a token made and revoked) and a password change write
+/// their rows in their own transactions: one row each, naming what changed, and nothing
+/// more from the middleware.
+#[tokio::test]
+async fn account_changes_have_their_rows() {
+    let app = spawn_app().await;
+    let password = crate::support::TEST_PASSWORD;
+    let user = send(
+        &app,
+        reqwest::Method::POST,
+        "/api/v1/users",
+        "acct-user",
+        Some(json!({"name": "carol", "role": "viewer", "password": password})),
+    )
+    .await;
+    assert_eq!(user.status(), StatusCode::CREATED);
+    let user: Value = user.json().await.unwrap();
+    let token = send(
+        &app,
+        reqwest::Method::POST,
+        "/api/v1/tokens",
+        "acct-token",
+        Some(json!({"name": "lab import", "role": "clinician"})),
+    )
+    .await;
+    assert_eq!(token.status(), StatusCode::CREATED);
+    let token: Value = token.json().await.unwrap();
+    let token_id = token["token"]["id"].as_str().unwrap().to_string();
+    let revoked = send(
+        &app,
+        reqwest::Method::DELETE,
+        &format!("/api/v1/tokens/{token_id}"),
+        "acct-revoke",
+        None,
+    )
+    .await;
+    assert_eq!(revoked.status(), StatusCode::NO_CONTENT);
+
+    let session = app.signed_in("dora", exofit::access::Role::Clinician).await;
+    let changed = app
+        .anonymous()
+        .post(app.url("/api/v1/auth/password"))
+        .header("x-request-id", "acct-password")
+        .header("cookie", session.cookie_header())
+        .header("x-csrf-token", &session.csrf_token)
+        .header("content-type", "application/json")
+        .body(
+            json!({"current_password": password, "new_password": "a brand new passphrase 7"})
+                .to_string(),
+        )
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(changed.status(), StatusCode::NO_CONTENT);
+
+    let db = crate::support::raw_database(&app).await;
+    for (request, action, resource, status) in [
+        (
+            "acct-user",
+            "user.create",
+            format!("/api/v1/users/{}", user["id"].as_str().unwrap()),
+            201,
+        ),
+        (
+            "acct-token",
+            "token.create",
+            format!("/api/v1/tokens/{token_id}"),
+            201,
+        ),
+        (
+            "acct-revoke",
+            "token.delete",
+            format!("/api/v1/tokens/{token_id}"),
+            204,
+        ),
+        ("acct-password", "auth.password", String::new(), 204),
+    ] {
+        let rows: Vec<(String, String, i64, String)> = sqlx::query_as(
+            "SELECT action, resource, status, actor FROM audit_log WHERE request_id = ?",
+        )
+        .bind(request)
+        .fetch_all(&db)
+        .await
+        .unwrap();
+        assert_eq!(rows.len(), 1, "{request}: {rows:?}");
+        let (found_action, found_resource, found_status, actor) = &rows[0];
+        assert_eq!(found_action, action, "{request}");
+        assert_eq!(*found_status, status, "{request}");
+        if request == "acct-password" {
+            assert!(actor.starts_with("user:"), "{actor}");
+            assert_eq!(found_resource, &format!("/api/v1/users/{}", &actor[5..]));
+        } else {
+            assert_eq!(found_resource, &resource, "{request}");
+            assert!(actor.starts_with("token:"), "{actor}");
+        }
+    }
+}

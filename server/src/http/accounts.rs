@@ -47,7 +47,9 @@ use crate::access::{Actor, Principal, Role};
 use crate::accounts::{password, policy};
 use crate::store::{ClinicId, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession};
 
+use super::audit::audited;
 use super::auth::{CSRF_COOKIE, SESSION_COOKIE};
+use crate::store::Caller as AuditCaller;
 
 /// The longest user or token name, in characters (the tables' CHECK).
 const MAX_NAME_CHARS: usize = 100;
@@ -642,6 +644,7 @@ pub async fn change_password(
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
     gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
@@ -677,8 +680,11 @@ pub async fn change_password(
         )]));
     };
     let keep = caller.session.as_ref().map(|s| s.id.as_str());
-    state.store.set_password(id, &new_hash, keep).await?;
-    Ok(StatusCode::NO_CONTENT.into_response())
+    state
+        .store
+        .set_password_by(id, &new_hash, keep, Some((&who, &caller.actor.clinic)))
+        .await?;
+    Ok(audited(StatusCode::NO_CONTENT.into_response()))
 }
 
 /// Redeems the one-time setup link `exofit serve` printed: creates the clinic's first admin
@@ -752,6 +758,7 @@ pub async fn list_users(
 pub async fn create_user(
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
@@ -767,7 +774,7 @@ pub async fn create_user(
     let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
     let id = state
         .store
-        .create_user(&actor.clinic, &name, role, &hash)
+        .create_user_by(&actor.clinic, &name, role, &hash, Some(&who))
         .await?;
     let user = state
         .store
@@ -775,7 +782,7 @@ pub async fn create_user(
         .await?
         .ok_or_else(|| Problem::internal("a user just created is not found"))?
         .user;
-    Ok((StatusCode::CREATED, Json(user)).into_response())
+    Ok(audited((StatusCode::CREATED, Json(user)).into_response()))
 }
 
 /// The clinic's API tokens (never their secrets).
@@ -805,6 +812,7 @@ pub async fn list_tokens(
 pub async fn create_token(
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
@@ -830,7 +838,7 @@ pub async fn create_token(
     };
     let new = state
         .store
-        .create_token(&actor.clinic, &name, role, expires_days)
+        .create_token_by(&actor.clinic, &name, role, expires_days, Some(&who))
         .await?;
     let token = state
         .store
@@ -839,14 +847,16 @@ pub async fn create_token(
         .into_iter()
         .find(|t| t.id == new.id)
         .ok_or_else(|| Problem::internal("a token just created is not found"))?;
-    Ok((
-        StatusCode::CREATED,
-        Json(CreatedToken {
-            token,
-            secret: new.secret,
-        }),
-    )
-        .into_response())
+    Ok(audited(
+        (
+            StatusCode::CREATED,
+            Json(CreatedToken {
+                token,
+                secret: new.secret,
+            }),
+        )
+            .into_response(),
+    ))
 }
 
 /// Revokes an API token of the clinic (at once: its next request is 401).
@@ -859,12 +869,17 @@ pub async fn create_token(
 pub async fn revoke_token(
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     let actor = admin(&state, gate_actor, &headers).await?;
-    if state.store.revoke_token(Some(&actor.clinic), &id).await? {
-        Ok(StatusCode::NO_CONTENT.into_response())
+    let revoked = state
+        .store
+        .revoke_token_by(Some(&actor.clinic), &id, Some(&who))
+        .await?;
+    if revoked {
+        Ok(audited(StatusCode::NO_CONTENT.into_response()))
     } else {
         Err(Problem::not_found("token"))
     }

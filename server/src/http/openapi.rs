@@ -78,6 +78,10 @@ use super::problem::{FieldError, ProblemBody};
         (name = "profiles", description = "Device profiles: the built-in `default` (read-only) and the clinic's own"),
         (name = "simulate", description = "The linkage over a crank turn, for a geometry"),
         (name = "health", description = "Liveness and readiness"),
+        (name = "auth", description = "Signing in on the page (session cookie and CSRF token), signing out, the caller, password changes, the first admin's setup"),
+        (name = "users", description = "The clinic's users (admins only)"),
+        (name = "tokens", description = "The clinic's API tokens (admins only): shown once, stored as a hash, revocable"),
+        (name = "audit", description = "The audit trail of every access to patient data, sign-in and denied attempt (admins only)"),
     ),
     components(
         schemas(ProblemBody, FieldError),

@@ -14,6 +14,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
+use super::audit::{self, Caller};
 use super::{ClinicId, Store, StoreError, new_id, unique_violation};
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::secret;
@@ -255,9 +256,27 @@ impl Store {
         role: Role,
         password_hash: &str,
     ) -> Result<String, StoreError> {
+        self.create_user_by(clinic, name, role, password_hash, None)
+            .await
+    }
+
+    /// [`Store::create_user`] for `caller` (an admin over the API), with its audit row
+    /// (`user.create`) in the same transaction.
+    pub async fn create_user_by(
+        &self,
+        clinic: &ClinicId,
+        name: &str,
+        role: Role,
+        password_hash: &str,
+        caller: Option<&Caller>,
+    ) -> Result<String, StoreError> {
         let id = new_id();
         let mut tx = self.write().await?;
         insert_user(&mut tx, &id, clinic, name, role, password_hash).await?;
+        if let Some(caller) = caller {
+            let resource = audit::resource_path("users", &id);
+            audit::append(&mut tx, &caller.entry(clinic, "user.create", resource, 201)).await?;
+        }
         tx.commit().await?;
         Ok(id)
     }
@@ -334,6 +353,19 @@ impl Store {
         password_hash: &str,
         keep: Option<&str>,
     ) -> Result<bool, StoreError> {
+        self.set_password_by(user_id, password_hash, keep, None)
+            .await
+    }
+
+    /// [`Store::set_password`] for `caller` (the user, over the API, acting for `clinic`),
+    /// with its audit row (`auth.password`) in the same transaction.
+    pub async fn set_password_by(
+        &self,
+        user_id: &str,
+        password_hash: &str,
+        keep: Option<&str>,
+        caller: Option<(&Caller, &ClinicId)>,
+    ) -> Result<bool, StoreError> {
         let mut tx = self.write().await?;
         let found = sqlx::query(concat!(
             "UPDATE users SET password_hash = ?, version = version + 1, updated_at = ",
@@ -355,6 +387,14 @@ impl Store {
         .bind(keep)
         .execute(&mut *tx)
         .await?;
+        if let (Some((caller, clinic)), true) = (caller, found) {
+            let resource = audit::resource_path("users", user_id);
+            audit::append(
+                &mut tx,
+                &caller.entry(clinic, "auth.password", resource, 204),
+            )
+            .await?;
+        }
         tx.commit().await?;
         Ok(found)
     }
@@ -367,6 +407,20 @@ impl Store {
         name: &str,
         role: Role,
         expires_days: Option<u32>,
+    ) -> Result<NewToken, StoreError> {
+        self.create_token_by(clinic, name, role, expires_days, None)
+            .await
+    }
+
+    /// [`Store::create_token`] for `caller` (an admin over the API), with its audit row
+    /// (`token.create`) in the same transaction.
+    pub async fn create_token_by(
+        &self,
+        clinic: &ClinicId,
+        name: &str,
+        role: Role,
+        expires_days: Option<u32>,
+        caller: Option<&Caller>,
     ) -> Result<NewToken, StoreError> {
         let token = NewToken {
             id: new_id(),
@@ -388,6 +442,14 @@ impl Store {
         .bind(expires_days.map(i64::from))
         .execute(&mut *tx)
         .await?;
+        if let Some(caller) = caller {
+            let resource = audit::resource_path("tokens", &token.id);
+            audit::append(
+                &mut tx,
+                &caller.entry(clinic, "token.create", resource, 201),
+            )
+            .await?;
+        }
         tx.commit().await?;
         Ok(token)
     }
@@ -415,6 +477,17 @@ impl Store {
         clinic: Option<&ClinicId>,
         id: &str,
     ) -> Result<bool, StoreError> {
+        self.revoke_token_by(clinic, id, None).await
+    }
+
+    /// [`Store::revoke_token`] for `caller` (an admin of `clinic`, over the API), with its
+    /// audit row (`token.delete`) in the same transaction when the token is found.
+    pub async fn revoke_token_by(
+        &self,
+        clinic: Option<&ClinicId>,
+        id: &str,
+        caller: Option<&Caller>,
+    ) -> Result<bool, StoreError> {
         let mut tx = self.write().await?;
         let found = sqlx::query(concat!(
             "UPDATE api_tokens SET revoked_at = coalesce(revoked_at, ",
@@ -427,6 +500,14 @@ impl Store {
         .await?
         .rows_affected()
             == 1;
+        if let (Some(caller), Some(clinic), true) = (caller, clinic, found) {
+            let resource = audit::resource_path("tokens", id);
+            audit::append(
+                &mut tx,
+                &caller.entry(clinic, "token.delete", resource, 204),
+            )
+            .await?;
+        }
         tx.commit().await?;
         Ok(found)
     }
