@@ -5,7 +5,7 @@
 //! [`StoreError`], never a connection, so a PostgreSQL store can be added later behind the
 //! same methods.
 //!
-//! - Two pools on one file: readers (read-only connections, as many as there are cores) and
+//! - Two pools on one file: readers (read-only connections, four per core) and
 //!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
 //!   so concurrent requests queue for the writer instead of failing with "database is
 //!   locked" (a deferred transaction that upgrades from read to write is not saved by
@@ -267,7 +267,12 @@ impl Store {
         idempotency::forget_interrupted(&mut *writer.acquire().await.map_err(connect_error)?)
             .await
             .map_err(connect_error)?;
-        let readers = std::thread::available_parallelism().map_or(2, |n| n.get()) as u32;
+        // Four readers per core: every authenticated request now reads twice (its token, then
+        // its data), and each sqlx query hands off to its connection's own thread, so with one
+        // reader per core the pool, not the CPU, was the limit. Measured with `tests/load/run`
+        // on 2 cores (patient GET, 50 connections): 2 readers 3,608 req/s, 4: 5,067, 8: 5,405,
+        // 16: 5,142.
+        let readers = 4 * std::thread::available_parallelism().map_or(2, |n| n.get()) as u32;
         let reader = SqlitePoolOptions::new()
             .max_connections(readers.max(2))
             .acquire_timeout(ACQUIRE_TIMEOUT)
