@@ -698,3 +698,78 @@ async fn account_changes_have_their_rows() {
         }
     }
 }
+
+/// Denied attempts leave their rows wherever the gate answers them: a token tried on a path
+/// outside the API's own (`/api/x`), a method no route knows, a failed sign-in as an existing
+/// user (a row of that user's clinic, which its admins see) and as a name nobody has (no
+/// clinic).
+#[tokio::test]
+async fn denied_attempts_anywhere_the_gate_guards_have_rows() {
+    let app = spawn_app().await;
+    let bad = "Bearer exo_AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA";
+    let probe = app
+        .anonymous()
+        .get(app.url("/api/x"))
+        .header("authorization", bad)
+        .header("x-request-id", "probe-outside")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(probe.status(), StatusCode::UNAUTHORIZED);
+    let odd = app
+        .anonymous()
+        .request(
+            reqwest::Method::from_bytes(b"1PURGE").unwrap(),
+            app.url("/api/v1/patients"),
+        )
+        .header("x-request-id", "probe-method")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(odd.status(), StatusCode::UNAUTHORIZED);
+
+    app.signed_in("erin", exofit::access::Role::Viewer).await;
+    for (id, name) in [("wrong-erin", "erin"), ("wrong-nobody", "nobody")] {
+        let failed = app
+            .anonymous()
+            .post(app.url("/api/v1/auth/sign-in"))
+            .header("x-request-id", id)
+            .header("content-type", "application/json")
+            .body(json!({"name": name, "password": "not the password at all"}).to_string())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(failed.status(), StatusCode::UNAUTHORIZED);
+    }
+
+    let db = crate::support::raw_database(&app).await;
+    for (id, action, clinic) in [
+        ("probe-outside", "api.get", None),
+        ("probe-method", "api.other", None),
+        ("wrong-erin", "auth.sign_in", Some(DEFAULT_CLINIC)),
+        ("wrong-nobody", "auth.sign_in", None),
+    ] {
+        let rows: Vec<(String, String, Option<String>, i64)> = sqlx::query_as(
+            "SELECT action, outcome, clinic_id, status FROM audit_log WHERE request_id = ?",
+        )
+        .bind(id)
+        .fetch_all(&db)
+        .await
+        .unwrap();
+        assert_eq!(
+            rows,
+            vec![(
+                action.to_string(),
+                "denied".to_string(),
+                clinic.map(str::to_string),
+                401
+            )],
+            "{id}"
+        );
+    }
+    // The clinic's admin sees the attempt on its user.
+    let rows = all_rows(&app, "action=auth.sign_in&outcome=denied").await;
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    assert_eq!(rows[0]["request_id"], "wrong-erin");
+    assert!(rows[0]["detail"].as_str().unwrap().contains("erin"));
+}

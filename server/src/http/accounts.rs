@@ -62,6 +62,12 @@ const MAX_EXPIRES_DAYS: i64 = 3650;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SignInName(pub String);
 
+/// The clinic of the user a failed sign-in named, when that user exists (in the answer's
+/// extensions, for the audit trail: the row is then that clinic's, so its admins see the
+/// attempts on their users; the answer itself does not change).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SignInClinic(pub ClinicId);
+
 /// What the account handlers share (`AppState::accounts`).
 #[derive(Debug, Clone)]
 pub struct AccountsState {
@@ -270,18 +276,6 @@ struct Caller {
     session: Option<WebSession>,
 }
 
-/// The value of cookie `name` in the request's `Cookie` headers.
-fn cookie<'h>(headers: &'h HeaderMap, name: &str) -> Option<&'h str> {
-    headers
-        .get_all(header::COOKIE)
-        .iter()
-        .filter_map(|v| v.to_str().ok())
-        .flat_map(|v| v.split(';'))
-        .filter_map(|pair| pair.trim().split_once('='))
-        .find(|(k, _)| *k == name)
-        .map(|(_, v)| v)
-}
-
 fn unauthenticated(detail: &str) -> Problem {
     Problem::new(Kind::Unauthenticated, detail)
         .with_header(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"))
@@ -304,9 +298,10 @@ async fn caller(
             "an account route was reached without the authentication layer's actor",
         ));
     };
-    let session = match cookie(headers, SESSION_COOKIE) {
-        Some(secret) => state.store.web_session(secret).await?,
-        None => None,
+    // The session the gate signed the request in with, read by the gate's own parser.
+    let session = match super::auth::credentials(headers) {
+        super::auth::Credentials::Session(secret) => state.store.web_session(secret).await?,
+        _ => None,
     };
     let session = session.filter(|s| s.actor.principal == actor.principal);
     Ok(Caller { actor, session })
@@ -539,10 +534,13 @@ pub async fn sign_in(
         unreachable!("finish refuses a body without both fields")
     };
     let limiter = &state.accounts.limiter;
-    if let Some(wait) = limiter.blocked(&name, address, Instant::now()) {
+    if let Err(wait) = limiter.begin(&name, address, Instant::now()) {
         return Ok(too_many(wait, &name));
     }
     let credentials = state.store.credentials(&name).await?;
+    let clinic_of_name = credentials
+        .as_ref()
+        .map(|c| ClinicId(c.user.clinic_id.clone()));
     let hash = credentials.as_ref().map_or_else(
         || password::dummy_hash().to_string(),
         |c| c.password_hash.clone(),
@@ -552,17 +550,19 @@ pub async fn sign_in(
         .filter(|c| matches && !c.user.disabled)
         .map(|c| c.user);
     let Some(user) = user else {
-        limiter.failed(&name, address, Instant::now());
         let mut response =
             unauthenticated("the user name or the password is wrong").into_response();
         response.extensions_mut().insert(SignInName(name));
+        if let Some(clinic) = clinic_of_name {
+            response.extensions_mut().insert(SignInClinic(clinic));
+        }
         response.extensions_mut().insert(super::auth::Denied {
             actor: None,
             reason: "bad credentials",
         });
         return Ok(response);
     };
-    limiter.succeeded(&name);
+    limiter.succeeded(&name, address);
     let session = state
         .store
         .create_web_session(&user.id, state.accounts.limits)
@@ -660,7 +660,7 @@ pub async fn change_password(
         unreachable!("finish refuses a body without both fields")
     };
     let limiter = &state.accounts.limiter;
-    if let Some(wait) = limiter.blocked(name, address, Instant::now()) {
+    if let Err(wait) = limiter.begin(name, address, Instant::now()) {
         return Ok(too_many(wait, name));
     }
     let Some(credentials) = state.store.credentials_by_id(id).await? else {
@@ -672,13 +672,13 @@ pub async fn change_password(
     })
     .await?;
     let Some(new_hash) = new_hash else {
-        limiter.failed(name, address, Instant::now());
         return Err(Problem::validation(vec![FieldError::new(
             "current_password",
             "wrong",
             "is not the user's current password",
         )]));
     };
+    limiter.succeeded(name, address);
     let keep = caller.session.as_ref().map(|s| s.id.as_str());
     state
         .store

@@ -64,7 +64,13 @@ const API_PREFIX: &str = "/api/v1/";
 /// The middleware: see the module comment.
 pub async fn record(State(store): State<Store>, request: Request, next: Next) -> Response {
     let path = request.uri().path();
-    if !path.starts_with(API_PREFIX) {
+    // Everything the gate guards is recorded, not only the API's own paths: a credential
+    // tried on `/api/x` or `/api/v1` must leave its row too.
+    let guarded = !matches!(
+        super::auth::access(request.method(), path),
+        super::auth::Access::Public
+    );
+    if !path.starts_with(API_PREFIX) && !guarded {
         return next.run(request).await;
     }
     let method = request.method().clone();
@@ -91,8 +97,17 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         .get::<Actor>()
         .cloned()
         .or(denied_actor);
-    // A request that named no actor (a 401, a failed sign-in) is for no known clinic.
-    let clinic = actor.as_ref().map(|actor| actor.clinic.clone());
+    // A request that named no actor (a 401, a failed sign-in) is for no known clinic, except
+    // a failed sign-in as an existing user: that user's clinic.
+    let clinic = actor
+        .as_ref()
+        .map(|actor| actor.clinic.clone())
+        .or_else(|| {
+            response
+                .extensions()
+                .get::<super::accounts::SignInClinic>()
+                .map(|c| c.0.clone())
+        });
     let mut who = anonymous;
     (who.actor, who.actor_name) = actor_names(actor.as_ref());
     let entry = Entry {
@@ -200,7 +215,27 @@ pub fn action(method: &Method, path: &str) -> String {
             .map(|(k, op)| format!("{k}.{op}")),
         _ => None,
     };
-    named.unwrap_or_else(|| format!("api.{}", method.as_str().to_ascii_lowercase()))
+    named.unwrap_or_else(|| {
+        // The method as the request spelled it is the client's: only the standard ones are
+        // named (the table's CHECK takes lower-case letters only).
+        let standard = [
+            Method::GET,
+            Method::HEAD,
+            Method::POST,
+            Method::PUT,
+            Method::PATCH,
+            Method::DELETE,
+            Method::OPTIONS,
+            Method::TRACE,
+            Method::CONNECT,
+        ];
+        let verb = if standard.contains(method) {
+            method.as_str().to_ascii_lowercase()
+        } else {
+            "other".to_string()
+        };
+        format!("api.{verb}")
+    })
 }
 
 /// A path segment as an action's verb: lower-case letters with `-` or `_` (as `_`), at most

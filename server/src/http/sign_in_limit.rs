@@ -137,7 +137,9 @@ impl SignInLimiter {
         self.tables.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// `Some(wait)` if a sign-in as `name` from `address` must be refused for `wait`.
+    /// `Some(wait)` if a sign-in as `name` from `address` must be refused for `wait` (the
+    /// tests' look at the tables; requests use [`SignInLimiter::begin`]).
+    #[cfg(test)]
     pub fn blocked(&self, name: &str, address: Option<IpAddr>, now: Instant) -> Option<Duration> {
         let tables = self.lock();
         let l = &self.limits;
@@ -152,7 +154,8 @@ impl SignInLimiter {
         by_name.max(by_address)
     }
 
-    /// Counts a failed sign-in.
+    /// Counts a failed sign-in (for the tests; [`SignInLimiter::begin`] counts requests').
+    #[cfg(test)]
     pub fn failed(&self, name: &str, address: Option<IpAddr>, now: Instant) {
         let mut tables = self.lock();
         tables.0.fail(name.to_lowercase(), &self.limits, now);
@@ -161,9 +164,37 @@ impl SignInLimiter {
         }
     }
 
-    /// A successful sign-in: the name's count starts again.
-    pub fn succeeded(&self, name: &str) {
-        self.lock().0.windows.remove(&name.to_lowercase());
+    /// Starts a sign-in attempt as `name` from `address`: refused with how long to wait, or
+    /// counted at once as a failure (before its password is checked) and let through. The
+    /// check and the count are one step under the lock, so attempts in flight at the same
+    /// time cannot all pass a check made before any of them failed: at most the limit's
+    /// worth of passwords are ever checked per window. A success then takes its count back
+    /// ([`SignInLimiter::succeeded`]).
+    pub fn begin(&self, name: &str, address: Option<IpAddr>, now: Instant) -> Result<(), Duration> {
+        let mut tables = self.lock();
+        let l = &self.limits;
+        let name = name.to_lowercase();
+        let address = address.map(address_key);
+        let by_name = tables.0.blocked(&name, l.per_name, l.window, now);
+        let by_address = address.and_then(|a| tables.1.blocked(&a, l.per_address, l.window, now));
+        if let Some(wait) = by_name.max(by_address) {
+            return Err(wait);
+        }
+        tables.0.fail(name, l, now);
+        if let Some(a) = address {
+            tables.1.fail(a, l, now);
+        }
+        Ok(())
+    }
+
+    /// A successful sign-in (an attempt [`SignInLimiter::begin`] counted): the name's count
+    /// starts again, and the address's count loses this attempt.
+    pub fn succeeded(&self, name: &str, address: Option<IpAddr>) {
+        let mut tables = self.lock();
+        tables.0.windows.remove(&name.to_lowercase());
+        if let Some(w) = address.and_then(|a| tables.1.windows.get_mut(&address_key(a))) {
+            w.failures = w.failures.saturating_sub(1);
+        }
     }
 }
 
@@ -205,7 +236,7 @@ mod tests {
         for i in 0..20 {
             l.failed(if i < 4 { "alice" } else { "x" }, Some(ip), t0);
         }
-        l.succeeded("alice");
+        l.succeeded("alice", None);
         l.failed("alice", None, t0);
         assert_eq!(l.blocked("alice", None, t0), None);
         assert_eq!(l.blocked("alice", Some(ip), t0), Some(15 * MINUTE));
@@ -239,5 +270,25 @@ mod tests {
         // The newest are kept.
         assert!(tables.0.windows.contains_key("name999"));
         assert!(!tables.0.windows.contains_key("name0"));
+    }
+
+    #[test]
+    fn attempts_in_flight_at_once_pass_only_up_to_the_limit() {
+        let l = SignInLimiter::new(SignInLimits::default());
+        let t0 = Instant::now();
+        let ip: IpAddr = "192.0.2.7".parse().unwrap();
+        // Twenty attempts begin before any of them has checked its password.
+        let passed = (0..20)
+            .filter(|_| l.begin("alice", Some(ip), t0).is_ok())
+            .count();
+        assert_eq!(passed, 5);
+        assert_eq!(l.begin("alice", Some(ip), t0), Err(15 * MINUTE));
+        // One of the five succeeds: the name starts again, the address keeps the other four.
+        l.succeeded("alice", Some(ip));
+        assert_eq!(l.begin("alice", Some(ip), t0), Ok(()));
+        let more = (0..40)
+            .filter(|i| l.begin(&format!("n{i}"), Some(ip), t0).is_ok())
+            .count();
+        assert_eq!(more, 20 - 5);
     }
 }
