@@ -773,3 +773,64 @@ async fn denied_attempts_anywhere_the_gate_guards_have_rows() {
     assert_eq!(rows[0]["request_id"], "wrong-erin");
     assert!(rows[0]["detail"].as_str().unwrap().contains("erin"));
 }
+
+/// A sign-in and a sign-out change sessions: each writes its one row in its own transaction,
+/// naming the user and the user's clinic.
+#[tokio::test]
+async fn sign_in_and_sign_out_have_their_rows() {
+    let app = spawn_app().await;
+    app.signed_in("frank", exofit::access::Role::Viewer).await;
+    let signed_in = app
+        .anonymous()
+        .post(app.url("/api/v1/auth/sign-in"))
+        .header("x-request-id", "frank-in")
+        .header("content-type", "application/json")
+        .body(json!({"name": "frank", "password": crate::support::TEST_PASSWORD}).to_string())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(signed_in.status(), StatusCode::OK);
+    let cookies: Vec<String> = signed_in
+        .headers()
+        .get_all("set-cookie")
+        .iter()
+        .map(|v| v.to_str().unwrap().split(';').next().unwrap().to_string())
+        .collect();
+    let body: Value = signed_in.json().await.unwrap();
+    let signed_out = app
+        .anonymous()
+        .post(app.url("/api/v1/auth/sign-out"))
+        .header("x-request-id", "frank-out")
+        .header("cookie", cookies.join("; "))
+        .header("x-csrf-token", body["csrf_token"].as_str().unwrap())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(signed_out.status(), StatusCode::NO_CONTENT);
+
+    let db = crate::support::raw_database(&app).await;
+    let user = format!("user:{}", body["user"]["id"].as_str().unwrap());
+    for (id, action, status) in [
+        ("frank-in", "auth.sign_in", 200),
+        ("frank-out", "auth.sign_out", 204),
+    ] {
+        let rows: Vec<(String, String, Option<String>, i64, String)> = sqlx::query_as(
+            "SELECT action, actor, clinic_id, status, outcome FROM audit_log WHERE request_id = ?",
+        )
+        .bind(id)
+        .fetch_all(&db)
+        .await
+        .unwrap();
+        assert_eq!(
+            rows,
+            vec![(
+                action.to_string(),
+                user.clone(),
+                Some(DEFAULT_CLINIC.to_string()),
+                status,
+                "ok".to_string()
+            )],
+            "{id}"
+        );
+    }
+}

@@ -285,6 +285,24 @@ fn forbidden(detail: &str) -> Problem {
     Problem::new(Kind::Forbidden, detail)
 }
 
+/// The audit trail's caller for `actor`, when the request reached the handler without the
+/// gate's actor (sign-in, setup) or the handler writes the row itself.
+fn audit_caller(
+    actor: Option<&Actor>,
+    headers: &HeaderMap,
+    address: Option<IpAddr>,
+) -> AuditCaller {
+    let (name, display) = super::clinic::actor_names(actor);
+    AuditCaller {
+        actor: name,
+        actor_name: display,
+        request_id: headers
+            .get(super::REQUEST_ID)
+            .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned()),
+        client: address.map(|a| a.to_string()),
+    }
+}
+
 /// The caller of a route that needs one: the gate's `Actor` (the gate has checked the
 /// credentials and, for the session cookie, the CSRF token), with the session of the session
 /// cookie if it is the caller's.
@@ -524,6 +542,7 @@ fn too_many(wait: std::time::Duration, name: &str) -> Response {
 pub async fn sign_in(
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
+    headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let mut fields = Fields::new(body, &["name", "password"]);
@@ -563,11 +582,20 @@ pub async fn sign_in(
         return Ok(response);
     };
     limiter.succeeded(&name, address);
+    let actor = Actor {
+        principal: Principal::User {
+            id: user.id.clone(),
+            name: user.name.clone(),
+        },
+        clinic: ClinicId(user.clinic_id.clone()),
+        role: user.role,
+    };
+    let who = audit_caller(Some(&actor), &headers, address);
     let session = state
         .store
-        .create_web_session(&user.id, state.accounts.limits)
+        .create_web_session_by(&user.id, state.accounts.limits, Some((&who, &actor.clinic)))
         .await?;
-    signed_in(&state, &user, &session).await
+    Ok(audited(signed_in(&state, &user, &session).await?))
 }
 
 /// Signs out: ends the session of the session cookie and clears the cookies.
@@ -578,15 +606,28 @@ pub async fn sign_in(
     ))]
 pub async fn sign_out(
     State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
     let caller = caller(&state, gate_actor, &headers).await?;
-    if let Some(session) = &caller.session {
-        state.store.end_web_session(&session.id).await?;
-    }
+    let Some(session) = &caller.session else {
+        // Nothing to end (a token, or a request signed in another way): the middleware's row
+        // records it.
+        return Ok(signed_out(&state));
+    };
+    let who = audit_caller(Some(&caller.actor), &headers, address);
+    state
+        .store
+        .end_web_session_by(&session.id, Some((&who, &caller.actor.clinic)))
+        .await?;
+    Ok(audited(signed_out(&state)))
+}
+
+/// The answer of a sign-out: no content, both cookies cleared.
+fn signed_out(state: &AppState) -> Response {
     let secure = state.accounts.secure_cookies;
-    Ok((
+    (
         StatusCode::NO_CONTENT,
         AppendHeaders([
             (
@@ -599,7 +640,7 @@ pub async fn sign_out(
             ),
         ]),
     )
-        .into_response())
+        .into_response()
 }
 
 /// Who the credentials are: a user or a token, its role and clinic.
@@ -706,6 +747,8 @@ pub async fn change_password(
     ))]
 pub async fn setup(
     State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
+    headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let mut fields = Fields::new(body, &["setup_token", "name", "password"]);
@@ -721,14 +764,16 @@ pub async fn setup(
         return Err(invalid());
     }
     let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    // The store names the new admin as the row's actor.
+    let who = audit_caller(None, &headers, address);
     let redeemed = state
         .store
-        .redeem_setup_link(&token, &name, &hash, state.accounts.limits)
+        .redeem_setup_link(&token, &name, &hash, state.accounts.limits, Some(&who))
         .await?;
     let Some((user, session)) = redeemed else {
         return Err(invalid());
     };
-    signed_in(&state, &user, &session).await
+    Ok(audited(signed_in(&state, &user, &session).await?))
 }
 
 /// The clinic's users.

@@ -15,9 +15,15 @@ use std::time::Duration;
 use serde::Serialize;
 
 use super::audit::{self, Caller};
+
 use super::{ClinicId, Store, StoreError, new_id, unique_violation};
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::secret;
+
+/// The API paths the audit rows of sign-in, sign-out and setup name (their routes').
+const SIGN_IN: &str = "/api/v1/auth/sign-in";
+const SIGN_OUT: &str = "/api/v1/auth/sign-out";
+const SETUP: &str = "/api/v1/auth/setup";
 
 /// A token just made: its secret is shown once and never again.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -548,8 +554,23 @@ impl Store {
         user_id: &str,
         limits: SessionLimits,
     ) -> Result<NewWebSession, StoreError> {
+        self.create_web_session_by(user_id, limits, None).await
+    }
+
+    /// [`Store::create_web_session`] for a sign-in over the API, with its audit row
+    /// (`auth.sign_in` by `caller`, the user, for `clinic`) in the same transaction.
+    pub async fn create_web_session_by(
+        &self,
+        user_id: &str,
+        limits: SessionLimits,
+        caller: Option<(&Caller, &ClinicId)>,
+    ) -> Result<NewWebSession, StoreError> {
         let mut tx = self.write().await?;
         let session = insert_web_session(&mut tx, user_id, limits).await?;
+        if let Some((caller, clinic)) = caller {
+            let entry = caller.entry(clinic, "auth.sign_in", SIGN_IN.to_string(), 200);
+            audit::append(&mut tx, &entry).await?;
+        }
         tx.commit().await?;
         Ok(session)
     }
@@ -610,6 +631,16 @@ impl Store {
 
     /// Ends the session `id` (signing out). True if it was running.
     pub async fn end_web_session(&self, id: &str) -> Result<bool, StoreError> {
+        self.end_web_session_by(id, None).await
+    }
+
+    /// [`Store::end_web_session`] for a sign-out over the API, with its audit row
+    /// (`auth.sign_out` by `caller` for `clinic`) in the same transaction.
+    pub async fn end_web_session_by(
+        &self,
+        id: &str,
+        caller: Option<(&Caller, &ClinicId)>,
+    ) -> Result<bool, StoreError> {
         let mut tx = self.write().await?;
         let ended = sqlx::query(concat!(
             "UPDATE web_sessions SET ended_at = ",
@@ -621,6 +652,10 @@ impl Store {
         .await?
         .rows_affected()
             == 1;
+        if let Some((caller, clinic)) = caller {
+            let entry = caller.entry(clinic, "auth.sign_out", SIGN_OUT.to_string(), 204);
+            audit::append(&mut tx, &entry).await?;
+        }
         tx.commit().await?;
         Ok(ended)
     }
@@ -686,6 +721,7 @@ impl Store {
         name: &str,
         password_hash: &str,
         limits: SessionLimits,
+        caller: Option<&Caller>,
     ) -> Result<Option<(UserRow, NewWebSession)>, StoreError> {
         if !secret::looks_like_secret(setup_secret) {
             return Ok(None);
@@ -725,6 +761,22 @@ impl Store {
         .await?
         .into_credentials()?
         .user;
+        if let Some(caller) = caller {
+            // The row names the admin just made: the request came without an actor.
+            let admin = Actor {
+                principal: Principal::User {
+                    id: user.id.clone(),
+                    name: user.name.clone(),
+                },
+                clinic: clinic.clone(),
+                role: Role::Admin,
+            };
+            let mut caller = caller.clone();
+            caller.actor = admin.principal.audit_name();
+            caller.actor_name = Some(user.name.clone());
+            let entry = caller.entry(&clinic, "auth.setup", SETUP.to_string(), 200);
+            audit::append(&mut tx, &entry).await?;
+        }
         tx.commit().await?;
         Ok(Some((user, session)))
     }
@@ -1094,7 +1146,7 @@ mod tests {
             .unwrap();
         assert!(
             store
-                .redeem_setup_link(&older, "admin", HASH, LIMITS)
+                .redeem_setup_link(&older, "admin", HASH, LIMITS, None)
                 .await
                 .unwrap()
                 .is_none()
@@ -1105,12 +1157,12 @@ mod tests {
             .await
             .unwrap();
         let e = store
-            .redeem_setup_link(&link, "Taken", HASH, LIMITS)
+            .redeem_setup_link(&link, "Taken", HASH, LIMITS, None)
             .await
             .unwrap_err();
         assert!(matches!(e, StoreError::Conflict { field: "name" }));
         let (user, session) = store
-            .redeem_setup_link(&link, "admin", HASH, LIMITS)
+            .redeem_setup_link(&link, "admin", HASH, LIMITS, None)
             .await
             .unwrap()
             .unwrap();
@@ -1125,7 +1177,7 @@ mod tests {
         assert_eq!(actor.role, Role::Admin);
         assert!(
             store
-                .redeem_setup_link(&link, "admin2", HASH, LIMITS)
+                .redeem_setup_link(&link, "admin2", HASH, LIMITS, None)
                 .await
                 .unwrap()
                 .is_none()
@@ -1140,7 +1192,7 @@ mod tests {
         assert!(!store.setup_link_usable(&late).await.unwrap());
         assert!(
             store
-                .redeem_setup_link(&late, "second", HASH, LIMITS)
+                .redeem_setup_link(&late, "second", HASH, LIMITS, None)
                 .await
                 .unwrap()
                 .is_none()
@@ -1159,7 +1211,7 @@ mod tests {
             .unwrap();
         assert!(
             store
-                .redeem_setup_link(&expired, "late", HASH, LIMITS)
+                .redeem_setup_link(&expired, "late", HASH, LIMITS, None)
                 .await
                 .unwrap()
                 .is_none()
