@@ -2,13 +2,14 @@
 //! request under `/api/v1` that its handler did not already audit in its own transaction,
 //! and [`list`], `GET /api/v1/audit` for a clinic's admins.
 //!
-//! - A handler whose change of patient data wrote its row in the change's transaction (the
+//! - A handler whose change (of patient data, or an account change: users, tokens,
+//!   passwords, sign-in, sign-out, setup) wrote its row in the change's transaction (the
 //!   store's write methods take a `store::Caller` for that) marks its answer
 //!   [`AuditedInTransaction`] (with [`audited`]); the middleware then writes nothing more.
 //!   Everything else gets its row here, after the inner service answered and before the
 //!   answer leaves: reads, lists, searches, exports, file downloads, `simulate`, requests that
 //!   failed (a 404, a 422, a write that lost to another), denied attempts (401, 403) and
-//!   sign-ins.
+//!   failed sign-ins, on every path the gate guards.
 //! - The actor is the one the authentication layer (`http::auth`) put in the answer's
 //!   extensions, or the one its `Denied` names; a request without one (a 401, a failed
 //!   sign-in) is `anonymous`, for no known clinic.
