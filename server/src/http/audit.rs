@@ -44,7 +44,7 @@ use serde::Serialize;
 use super::AppState;
 use super::clinic::{Clinic, actor_names, caller};
 use super::problem::{FieldError, Kind, Problem};
-use super::query::{DEFAULT_LIMIT, MAX_LIMIT, bad_parameters, pairs};
+use super::query::{DEFAULT_LIMIT, bad_parameters, page_parameter, unique_pairs};
 use crate::access::Actor;
 use crate::store::{AuditFilter, AuditRow, Cursor, Entry, Outcome, Store};
 
@@ -307,13 +307,16 @@ impl AuditParams {
             cursor: None,
         };
         let mut errors = Vec::new();
-        let mut seen: Vec<String> = Vec::new();
-        for (name, value) in pairs(raw) {
-            if seen.contains(&name) {
-                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+        for (name, value) in unique_pairs(raw, &mut errors) {
+            if page_parameter(
+                &name,
+                &value,
+                &mut params.limit,
+                &mut params.cursor,
+                &mut errors,
+            ) {
                 continue;
             }
-            seen.push(name.clone());
             let mut text = |max: usize| -> Option<String> {
                 let length = value.chars().count();
                 if length == 0 || length > max {
@@ -347,25 +350,6 @@ impl AuditParams {
                         "outcome",
                         "invalid",
                         "expected ok, denied or failed",
-                    )),
-                },
-                "limit" => match value.parse::<u32>() {
-                    Ok(n) if (1..=MAX_LIMIT).contains(&n) => params.limit = n,
-                    _ => errors.push(FieldError::new(
-                        "limit",
-                        "out_of_range",
-                        format!("expected a whole number from 1 to {MAX_LIMIT}"),
-                    )),
-                },
-                "cursor" => match Some(&value)
-                    .filter(|v| v.len() <= 36)
-                    .and_then(|v| Cursor::decode(v))
-                {
-                    Some(c) => params.cursor = Some(c),
-                    None => errors.push(FieldError::new(
-                        "cursor",
-                        "invalid",
-                        "not a cursor this service gave (use next_cursor as it is)",
                     )),
                 },
                 _ => errors.push(FieldError::new(

@@ -62,6 +62,56 @@ pub struct SearchQuery {
     cursor: Option<String>,
 }
 
+/// The query's pairs with each name once: a name given again is an error in `errors` and its
+/// later values are left out.
+pub fn unique_pairs(raw: Option<&str>, errors: &mut Vec<FieldError>) -> Vec<(String, String)> {
+    let mut seen: Vec<String> = Vec::new();
+    let mut unique = Vec::new();
+    for (name, value) in pairs(raw) {
+        if seen.contains(&name) {
+            errors.push(FieldError::new(&name, "repeated", "given more than once"));
+        } else {
+            seen.push(name.clone());
+            unique.push((name, value));
+        }
+    }
+    unique
+}
+
+/// Reads the page parameters every list takes: `limit` (1 to [`MAX_LIMIT`]) into `limit`,
+/// `cursor` (a `next_cursor` this service gave) into `cursor`. False when `name` is neither.
+pub fn page_parameter(
+    name: &str,
+    value: &str,
+    limit: &mut u32,
+    cursor: &mut Option<Cursor>,
+    errors: &mut Vec<FieldError>,
+) -> bool {
+    match name {
+        "limit" => match value.parse::<u32>() {
+            Ok(n) if (1..=MAX_LIMIT).contains(&n) => *limit = n,
+            _ => errors.push(FieldError::new(
+                "limit",
+                "out_of_range",
+                format!("expected a whole number from 1 to {MAX_LIMIT}"),
+            )),
+        },
+        "cursor" => match Some(value)
+            .filter(|v| v.len() <= MAX_CURSOR_CHARS)
+            .and_then(Cursor::decode)
+        {
+            Some(c) => *cursor = Some(c),
+            None => errors.push(FieldError::new(
+                "cursor",
+                "invalid",
+                "not a cursor this service gave (use next_cursor as it is)",
+            )),
+        },
+        _ => return false,
+    }
+    true
+}
+
 /// `limit`, `cursor` and, where the list searches, `q`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ListParams {
@@ -78,33 +128,17 @@ impl ListParams {
             q: None,
         };
         let mut errors = Vec::new();
-        let mut seen: Vec<String> = Vec::new();
-        for (name, value) in pairs(raw) {
-            if seen.contains(&name) {
-                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+        for (name, value) in unique_pairs(raw, &mut errors) {
+            if page_parameter(
+                &name,
+                &value,
+                &mut params.limit,
+                &mut params.cursor,
+                &mut errors,
+            ) {
                 continue;
             }
-            seen.push(name.clone());
             match name.as_str() {
-                "limit" => match value.parse::<u32>() {
-                    Ok(n) if (1..=MAX_LIMIT).contains(&n) => params.limit = n,
-                    _ => errors.push(FieldError::new(
-                        "limit",
-                        "out_of_range",
-                        format!("expected a whole number from 1 to {MAX_LIMIT}"),
-                    )),
-                },
-                "cursor" => match Some(&value)
-                    .filter(|v| v.len() <= MAX_CURSOR_CHARS)
-                    .and_then(|v| Cursor::decode(v))
-                {
-                    Some(c) => params.cursor = Some(c),
-                    None => errors.push(FieldError::new(
-                        "cursor",
-                        "invalid",
-                        "not a cursor this service gave (use next_cursor as it is)",
-                    )),
-                },
                 "q" if searchable => {
                     // The length as sent (the document's maxLength), then trimmed.
                     let q = value.trim();
