@@ -285,24 +285,6 @@ fn forbidden(detail: &str) -> Problem {
     Problem::new(Kind::Forbidden, detail)
 }
 
-/// The audit trail's caller for `actor`, when the request reached the handler without the
-/// gate's actor (sign-in, setup) or the handler writes the row itself.
-fn audit_caller(
-    actor: Option<&Actor>,
-    headers: &HeaderMap,
-    address: Option<IpAddr>,
-) -> AuditCaller {
-    let (name, display) = super::clinic::actor_names(actor);
-    AuditCaller {
-        actor: name,
-        actor_name: display,
-        request_id: headers
-            .get(super::REQUEST_ID)
-            .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned()),
-        client: address.map(|a| a.to_string()),
-    }
-}
-
 /// The caller of a route that needs one: the gate's `Actor` (the gate has checked the
 /// credentials and, for the session cookie, the CSRF token), with the session of the session
 /// cookie if it is the caller's.
@@ -590,7 +572,7 @@ pub async fn sign_in(
         clinic: ClinicId(user.clinic_id.clone()),
         role: user.role,
     };
-    let who = audit_caller(Some(&actor), &headers, address);
+    let who = super::clinic::caller_from(Some(&actor), &headers, address);
     let session = state
         .store
         .create_web_session_by(&user.id, state.accounts.limits, Some((&who, &actor.clinic)))
@@ -616,7 +598,7 @@ pub async fn sign_out(
         // records it.
         return Ok(signed_out(&state));
     };
-    let who = audit_caller(Some(&caller.actor), &headers, address);
+    let who = super::clinic::caller_from(Some(&caller.actor), &headers, address);
     state
         .store
         .end_web_session_by(&session.id, Some((&who, &caller.actor.clinic)))
@@ -765,7 +747,7 @@ pub async fn setup(
     }
     let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
     // The store names the new admin as the row's actor.
-    let who = audit_caller(None, &headers, address);
+    let who = super::clinic::caller_from(None, &headers, address);
     let redeemed = state
         .store
         .redeem_setup_link(&token, &name, &hash, state.accounts.limits, Some(&who))

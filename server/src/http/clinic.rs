@@ -8,7 +8,7 @@
 //! Both extractors fail closed: a handler reached without an actor (a route left out of the
 //! authentication layer by mistake) answers 500 instead of acting for some clinic.
 
-use std::net::SocketAddr;
+use std::net::{IpAddr, SocketAddr};
 
 use axum::extract::{ConnectInfo, FromRequestParts};
 use axum::http::request::Parts;
@@ -45,6 +45,14 @@ impl<S: Send + Sync> FromRequestParts<S> for Clinic {
 /// The caller of a request: `actor` (when known) as the audit trail names it, the request's
 /// `x-request-id` and the client's IP address (from `ConnectInfo`; none in process).
 pub fn caller(actor: Option<&Actor>, extensions: &Extensions, headers: &HeaderMap) -> Caller {
+    let client = extensions
+        .get::<ConnectInfo<SocketAddr>>()
+        .map(|ConnectInfo(address)| address.ip());
+    caller_from(actor, headers, client)
+}
+
+/// [`caller`] for a handler that has the client's address already (sign-in, setup).
+pub fn caller_from(actor: Option<&Actor>, headers: &HeaderMap, client: Option<IpAddr>) -> Caller {
     let (name, display) = actor_names(actor);
     Caller {
         actor: name,
@@ -52,9 +60,7 @@ pub fn caller(actor: Option<&Actor>, extensions: &Extensions, headers: &HeaderMa
         request_id: headers
             .get(super::REQUEST_ID)
             .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned()),
-        client: extensions
-            .get::<ConnectInfo<SocketAddr>>()
-            .map(|ConnectInfo(address)| address.ip().to_string()),
+        client: client.map(|ip| ip.to_string()),
     }
 }
 
