@@ -1,0 +1,183 @@
+// The fit view of the demo fit (made by `serve --demo` from the Winter recording): the
+// setting checklist, motor speed and crank angle at heel strike against the API's fit, the
+// figures and notes, the linkage animation and its slider (the drawn leg's angles are the fit's
+// predicted cycle at the shown %), the curves' marker following it, and the exports (curves CSV
+// equal to the API's, PNG of a plot).
+import assert from "node:assert/strict";
+import { readFile } from "node:fs/promises";
+import { test } from "node:test";
+import {
+  apiGetText,
+  assertShowsNumber,
+  demoData,
+  eventually,
+  plotData,
+  signIn,
+  useBrowser,
+  withPage,
+} from "./lib/harness.mjs";
+
+useBrowser();
+
+async function openDemoFit(page) {
+  await signIn(page);
+  const demo = await demoData(page);
+  await page.goto(`/#/fits/${demo.fit.id}`);
+  await page.locator("#setting-checklist li").first().waitFor();
+  return { ...demo, leg: demo.fit.result.fit.legs[0] };
+}
+
+function linkageState(page) {
+  return page.evaluate(() => JSON.parse(JSON.stringify(window.exofit?.linkage ?? null)));
+}
+
+test("the checklist, motor speed and crank at heel strike are the fit's setting", (t) =>
+  withPage(t, async (page) => {
+    const { leg } = await openDemoFit(page);
+    const items = page.locator("#setting-checklist > li");
+    const dimensions = await items.evaluateAll((all) => all.map((li) => li.dataset.dimension));
+    assert.deepEqual([...dimensions].sort(), Object.keys(leg.setting).sort(), "one <li data-dimension> per setting entry");
+    for (const [dimension, value] of Object.entries(leg.setting)) {
+      const item = page.locator(`#setting-checklist > li[data-dimension="${dimension}"]`);
+      const text = (await item.textContent()).trim();
+      assertShowsNumber(text, value, new RegExp(`${dimension}:\\s*(\\d+(?:\\.\\d+)?)\\s*mm`), `checklist ${dimension}`);
+      // A technician ticks it off at the device.
+      const box = item.getByRole("checkbox");
+      assert.equal(await box.count(), 1, `${dimension} has one checkbox`);
+      assert.equal(await box.isChecked(), false);
+      await box.check();
+      assert.equal(await box.isChecked(), true);
+    }
+    assertShowsNumber(await page.locator("#motor-speed").textContent(), leg.motor_rpm, /(-?\d+(?:\.\d+)?)\s*rpm/, "#motor-speed");
+    assertShowsNumber(
+      await page.locator("#crank-at-heel-strike").textContent(),
+      leg.phase_deg,
+      /(-?\d+(?:\.\d+)?)\s*°/,
+      "#crank-at-heel-strike",
+    );
+
+    // The match in figures, and the result's notes.
+    const match = await page.locator("#match").textContent();
+    for (const [joint, value] of Object.entries(leg.rmse_deg)) {
+      assert.ok(match.includes(value.toFixed(1)), `#match shows the ${joint} RMSE ${value.toFixed(1)}: "${match.trim()}"`);
+    }
+    assert.ok(match.includes(String(leg.max_error_deg.knee.at_percent)), `#match says where the knee's largest difference is`);
+    const notes = await page.locator("#notes").textContent();
+    for (const note of leg.notes) assert.ok(notes.includes(note), `#notes shows "${note}"`);
+  }));
+
+test("the animation advances while playing and the slider moves the linkage to the fit's angles", (t) =>
+  withPage(t, async (page) => {
+    const { leg } = await openDemoFit(page);
+    const linkage = page.locator("#linkage");
+    await page.waitForFunction(() => Boolean(window.exofit?.linkage?.joints?.H));
+
+    // Playing: the percent moves on by itself.
+    const toggle = linkage.getByRole("button", { name: /^(play|pause)\b/i });
+    if (!(await linkageState(page)).playing) await toggle.click();
+    await page.waitForFunction(() => window.exofit.linkage.playing === true);
+    const seen = new Set();
+    for (let i = 0; i < 8; i++) {
+      seen.add((await linkageState(page)).percent);
+      await page.waitForTimeout(100);
+    }
+    assert.ok(seen.size >= 3, `window.exofit.linkage.percent changes while playing; seen ${[...seen].join(", ")}`);
+    await toggle.click();
+    await page.waitForFunction(() => window.exofit.linkage.playing === false);
+    const paused = (await linkageState(page)).percent;
+    await page.waitForTimeout(300);
+    assert.equal((await linkageState(page)).percent, paused, "paused, the percent stays");
+
+    // The slider, by keyboard (it may scrub the crank angle or the % of the cycle: either way
+    // each key moves the joints and the percent).
+    const slider = linkage.getByRole("slider", { name: /crank angle|% of (the gait )?cycle/i });
+    await slider.focus();
+    await slider.press("Home");
+    const home = await linkageState(page);
+    await slider.press("ArrowRight");
+    const right = await eventually(async () => {
+      const state = await linkageState(page);
+      assert.notDeepEqual(state.joints, home.joints, "ArrowRight moves the joints");
+      assert.notEqual(state.percent, home.percent, "ArrowRight moves the percent");
+      return state;
+    });
+    await slider.press("End");
+    const end = await eventually(async () => {
+      const state = await linkageState(page);
+      assert.notDeepEqual(state.joints, right.joints, "End moves the joints");
+      return state;
+    });
+    assert.equal((await linkageState(page)).playing, false, "scrubbing does not start the animation");
+
+    // At each position the drawn leg is the device's leg at that % (MECHANISM.md's angles from
+    // the hip F = (0, 0), knee H and foot point M), and the curves' marker is there too.
+    for (const state of [home, right, end]) checkLegAngles(state, leg);
+    await page.keyboard.press("ArrowLeft");
+    await page.keyboard.press("ArrowLeft");
+    const back = await eventually(async () => {
+      const state = await linkageState(page);
+      assert.notDeepEqual(state.joints, end.joints, "ArrowLeft moves the joints");
+      return state;
+    });
+    checkLegAngles(back, leg);
+    for (const id of ["fit-hip", "fit-knee"]) {
+      const plot = await plotData(page, id);
+      assert.ok(plot.marker != null && Math.abs(plot.marker - back.percent) < 0.51, `${id} marker ${plot.marker} at the linkage's ${back.percent} %`);
+    }
+  }));
+
+/**
+ * The leg drawn at `state.percent` has the fit's predicted hip and knee angles there, and the
+ * crank angle shown is the fit's phase advanced in the crank's direction (MECHANISM.md: phi1
+ * at heel strike, turning at crank_speed_rad_s; one turn per gait cycle).
+ */
+function checkLegAngles(state, leg) {
+  const turn = Math.sign(leg.crank_speed_rad_s) * 3.6 * state.percent;
+  const crank = (((leg.phase_deg + turn) % 360) + 360) % 360;
+  const crankOff = Math.abs((((state.crankDeg - crank) % 360) + 540) % 360 - 180);
+  assert.ok(crankOff < 0.5, `at ${state.percent} % the crank is at ${state.crankDeg} deg; the fit says ${crank.toFixed(2)}`);
+  const F = state.joints.F ?? [0, 0];
+  const [H, M] = [state.joints.H, state.joints.M];
+  const f = [H[0] - F[0], H[1] - F[1]];
+  const tib = [M[0] - H[0], M[1] - H[1]];
+  const deg = 180 / Math.PI;
+  const hip = -Math.atan2(f[0], -f[1]) * deg;
+  const knee = Math.atan2(f[0] * tib[1] - f[1] * tib[0], f[0] * tib[0] + f[1] * tib[1]) * deg;
+  const at = (curve) => {
+    const p = Math.min(100, Math.max(0, state.percent));
+    const i = Math.min(99, Math.floor(p));
+    return curve[i] + (curve[i + 1] - curve[i]) * (p - i);
+  };
+  const expectedHip = at(leg.predicted_cycle.hip_flexion_deg);
+  const expectedKnee = at(leg.predicted_cycle.knee_flexion_deg);
+  assert.ok(
+    Math.abs(hip - expectedHip) < 1 && Math.abs(knee - expectedKnee) < 1,
+    `at ${state.percent} % the drawn leg has hip ${hip.toFixed(2)}, knee ${knee.toFixed(2)} deg; the fit's predicted_cycle has ${expectedHip.toFixed(2)}, ${expectedKnee.toFixed(2)}`,
+  );
+}
+
+test("the exports download: curves CSV equal to the API's, a plot as PNG", (t) =>
+  withPage(t, async (page) => {
+    const { fit } = await openDemoFit(page);
+    const expected = await apiGetText(page, `/fits/${fit.id}/curves.csv`);
+
+    const csvDownload = page.waitForEvent("download");
+    await page.getByRole("button", { name: "Download curves (CSV)", exact: true }).click();
+    const csv = await csvDownload;
+    assert.match(csv.suggestedFilename(), /\.csv$/);
+    assert.equal(await readFile(await csv.path(), "utf8"), expected, "the downloaded CSV is GET /fits/{id}/curves.csv");
+
+    await plotData(page, "fit-hip");
+    const pngButtons = page.getByRole("button", { name: /PNG/ });
+    assert.ok((await pngButtons.count()) >= 2, "a PNG button per plot");
+    const hipButton = page.getByRole("button", { name: /PNG.*hip|hip.*PNG/i }).first();
+    const pngDownload = page.waitForEvent("download");
+    await hipButton.click();
+    const png = await pngDownload;
+    assert.match(png.suggestedFilename(), /\.png$/i);
+    const bytes = await readFile(await png.path());
+    assert.ok(bytes.length > 1000, `the PNG has ${bytes.length} bytes`);
+    assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a], "the PNG signature");
+
+    await page.getByRole("button", { name: "Print report", exact: true }).waitFor();
+  }));

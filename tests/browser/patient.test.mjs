@@ -1,0 +1,184 @@
+// Patients and sessions through the page: a new patient whose height was typed in centimetres
+// (the API's explanation shown next to "Height (m)", what was typed kept), a duplicate
+// identifier (shown next to "Identifier"), the saved patient as the API stores it, a session
+// added on the patient's view.
+import assert from "node:assert/strict";
+import { test } from "node:test";
+import {
+  apiGet,
+  csrfHeaders,
+  signIn,
+  uniqueIdentifier,
+  useBrowser,
+  withPage,
+} from "./lib/harness.mjs";
+
+useBrowser();
+
+/** Fills an input, or picks the option of a select, found by its label. */
+async function setField(scope, label, value) {
+  const field = scope.getByLabel(label, { exact: true });
+  const tag = await field.evaluate((element) => element.tagName.toLowerCase());
+  if (tag === "select") await field.selectOption(String(value));
+  else await field.fill(String(value));
+}
+
+/** The answer to the page's next request with this method whose path ends with `pathEnd`. */
+function nextResponse(page, method, pathEnd) {
+  return page.waitForResponse(
+    (r) => r.request().method() === method && new URL(r.url()).pathname.endsWith(pathEnd),
+  );
+}
+
+/** The error the page shows for FIELD, once it is not empty. */
+async function fieldError(scope, field) {
+  const error = scope.locator(`[data-error-for="${field}"]`);
+  await error.filter({ hasText: /\S/ }).waitFor();
+  return (await error.textContent()).trim();
+}
+
+async function openNewPatientForm(page) {
+  await page.getByRole("button", { name: "New patient", exact: true }).click();
+  const save = page.getByRole("button", { name: "Save patient", exact: true });
+  await save.waitFor();
+  return page.locator("form").filter({ has: save });
+}
+
+test("a height typed in centimetres is explained next to its field, and the patient saves once corrected", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const form = await openNewPatientForm(page);
+    const identifier = uniqueIdentifier("BT");
+    const typed = {
+      Identifier: identifier,
+      "Display name": "Browser test patient",
+      "Birth year": "1980",
+      Sex: "female",
+      "Height (m)": "172",
+      "Mass (kg)": "64",
+      "Thigh length (mm)": "390",
+      "Shank length (mm)": "400",
+      Notes: "made by tests/browser",
+    };
+    for (const [label, value] of Object.entries(typed)) await setField(form, label, value);
+
+    const rejected = nextResponse(page, "POST", "/api/v1/patients");
+    await form.getByRole("button", { name: "Save patient", exact: true }).click();
+    const response = await rejected;
+    assert.equal(response.status(), 422);
+    const problem = await response.json();
+    const apiError = problem.errors.find((e) => e.field === "height_m");
+    assert.ok(apiError, `the API names height_m: ${JSON.stringify(problem)}`);
+
+    // The API's own words, next to the field that caused them, and the input marked invalid.
+    const shown = await fieldError(form, "height_m");
+    assert.ok(shown.includes(apiError.message), `next to "Height (m)": "${shown}"; the API said "${apiError.message}"`);
+    const height = form.getByLabel("Height (m)", { exact: true });
+    assert.equal(await height.getAttribute("aria-invalid"), "true");
+    assert.equal(await height.getAttribute("name"), "height_m");
+    const describedBy = (await height.getAttribute("aria-describedby")) || "";
+    assert.ok(describedBy.split(/\s+/).includes("height_m-error"), `aria-describedby is "${describedBy}"`);
+    // Nothing typed is lost.
+    for (const label of ["Identifier", "Display name", "Height (m)", "Thigh length (mm)", "Notes"]) {
+      assert.equal(await form.getByLabel(label, { exact: true }).inputValue(), typed[label], `${label} kept`);
+    }
+    // No other field is blamed.
+    assert.equal(((await form.locator('[data-error-for="identifier"]').textContent()) || "").trim(), "");
+
+    // Corrected, it saves: the API holds what was typed, and the page opens the patient.
+    await setField(form, "Height (m)", "1.72");
+    const created = nextResponse(page, "POST", "/api/v1/patients");
+    await form.getByRole("button", { name: "Save patient", exact: true }).click();
+    const createdResponse = await created;
+    assert.equal(createdResponse.status(), 201, await createdResponse.text());
+    const patient = await createdResponse.json();
+    await page.waitForURL((url) => url.hash.startsWith(`#/patients/${patient.id}`));
+    const stored = await apiGet(page, `/patients/${patient.id}`);
+    assert.deepEqual(
+      {
+        identifier: stored.identifier,
+        display_name: stored.display_name,
+        birth_year: stored.birth_year,
+        sex: stored.sex,
+        height_m: stored.height_m,
+        mass_kg: stored.mass_kg,
+        thigh_mm: stored.thigh_mm,
+        shank_mm: stored.shank_mm,
+        notes: stored.notes,
+      },
+      {
+        identifier,
+        display_name: "Browser test patient",
+        birth_year: 1980,
+        sex: "female",
+        height_m: 1.72,
+        mass_kg: 64,
+        thigh_mm: 390,
+        shank_mm: 400,
+        notes: "made by tests/browser",
+      },
+    );
+    await page.getByText(identifier, { exact: false }).first().waitFor();
+    // A reload of a saved patient loses nothing.
+    await page.reload();
+    await page.getByText(identifier, { exact: false }).first().waitFor();
+  }));
+
+test("a duplicate identifier is shown next to the Identifier field", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const form = await openNewPatientForm(page);
+    await setField(form, "Identifier", "DEMO-001");
+    await setField(form, "Thigh length (mm)", "390");
+    const rejected = nextResponse(page, "POST", "/api/v1/patients");
+    await form.getByRole("button", { name: "Save patient", exact: true }).click();
+    const response = await rejected;
+    assert.equal(response.status(), 409);
+    const problem = await response.json();
+    const apiError = problem.errors.find((e) => e.field === "identifier");
+    assert.ok(apiError, `the API names identifier: ${JSON.stringify(problem)}`);
+    const shown = await fieldError(form, "identifier");
+    assert.ok(shown.includes(apiError.message), `next to "Identifier": "${shown}"; the API said "${apiError.message}"`);
+    assert.equal(await form.getByLabel("Identifier", { exact: true }).getAttribute("aria-invalid"), "true");
+    assert.equal(await form.getByLabel("Thigh length (mm)", { exact: true }).inputValue(), "390");
+  }));
+
+test("a session added on the patient's view is stored and listed with its upload form", (t) =>
+  withPage(t, async (page, context) => {
+    await signIn(page);
+    // The patient comes from the API (this test is about the session form).
+    const identifier = uniqueIdentifier("BT-S");
+    const made = await page.request.post("/api/v1/patients", {
+      headers: await csrfHeaders(context),
+      data: { identifier, display_name: "Session test", thigh_mm: 380, shank_mm: 390, height_m: 1.7 },
+    });
+    assert.equal(made.status(), 201, await made.text());
+    const patient = await made.json();
+
+    await page.goto(`/#/patients/${patient.id}`);
+    const add = page.getByRole("button", { name: "Add session", exact: true });
+    await add.waitFor();
+    const form = page.locator("form").filter({ has: add });
+    await setField(form, "Date", "2026-03-14");
+    await setField(form, "Clinician", "Dr. Browser");
+    await setField(form, "Height (m)", "1.71");
+    await setField(form, "Thigh length (mm)", "385");
+    await setField(form, "Notes", "first visit");
+    const created = nextResponse(page, "POST", `/patients/${patient.id}/sessions`);
+    await add.click();
+    const response = await created;
+    assert.equal(response.status(), 201, await response.text());
+    const session = await response.json();
+
+    const stored = (await apiGet(page, `/patients/${patient.id}/sessions`)).items;
+    assert.equal(stored.length, 1);
+    assert.equal(stored[0].id, session.id);
+    assert.deepEqual(
+      [stored[0].date, stored[0].clinician, stored[0].height_m, stored[0].thigh_mm, stored[0].notes],
+      ["2026-03-14", "Dr. Browser", 1.71, 385, "first visit"],
+    );
+    const section = page.locator(`section.session[data-session-id="${session.id}"]`);
+    await section.waitFor();
+    await section.getByLabel("Recording file", { exact: true }).waitFor({ state: "attached" });
+    await section.getByRole("button", { name: "Upload", exact: true }).waitFor();
+  }));

@@ -1,0 +1,143 @@
+// The clinician's main path, through the page: upload the real recording of tests/fixtures/
+// (Winter 2009: its columns are not named after channels, so the API answers 422
+// missing_channels), map its columns on the form the page shows with the file's own column
+// names, upload again, check the recording view (warnings, cadence, cycle plots) against the
+// API's analysis, run a fit and check the fit view's curves against the API's fit.
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { test } from "node:test";
+import {
+  apiGet,
+  assertShowsNumber,
+  csrfHeaders,
+  findSeries,
+  plotData,
+  REPO,
+  signIn,
+  uniqueIdentifier,
+  useBrowser,
+  withPage,
+} from "./lib/harness.mjs";
+
+useBrowser();
+
+const RECORDING = join(REPO, "tests/fixtures/recordings/winter2009/sagittal_angles.csv");
+const COLUMNS = readFileSync(RECORDING, "utf8").split("\n")[0].trim().split(",");
+const CHANNEL_LABELS = ["Hip flexion, left", "Knee flexion, left", "Hip flexion, right", "Knee flexion, right"];
+
+function nextResponse(page, method, pathEnd) {
+  return page.waitForResponse(
+    (r) => r.request().method() === method && new URL(r.url()).pathname.endsWith(pathEnd),
+    { timeout: 20_000 },
+  );
+}
+
+/** Goes to `hash` the way the page offers it: its own navigation, or the link it lists. */
+async function arriveAt(page, hash, linkScope) {
+  try {
+    await page.waitForURL((url) => url.hash.startsWith(hash), { timeout: 3_000 });
+  } catch {
+    await linkScope.locator(`a[href="${hash}"]`).first().click();
+    await page.waitForURL((url) => url.hash.startsWith(hash));
+  }
+}
+
+test("upload the real recording, map its columns, check the analysis, run a fit and check its curves", { timeout: 90_000 }, (t) =>
+  withPage(t, async (page, context) => {
+    await signIn(page);
+    // A patient and a session, from the API (patient.test.mjs drives those forms).
+    const headers = await csrfHeaders(context);
+    const made = await page.request.post("/api/v1/patients", {
+      headers,
+      data: { identifier: uniqueIdentifier("BT-R"), thigh_mm: 314, shank_mm: 417 },
+    });
+    assert.equal(made.status(), 201, await made.text());
+    const patient = await made.json();
+    const sessionMade = await page.request.post(`/api/v1/patients/${patient.id}/sessions`, {
+      headers,
+      data: { date: "2026-03-14", clinician: "Dr. Browser" },
+    });
+    assert.equal(sessionMade.status(), 201, await sessionMade.text());
+    const session = await sessionMade.json();
+
+    // 1. Upload: the API cannot tell which column is which channel.
+    await page.goto(`/#/patients/${patient.id}`);
+    const section = page.locator(`section.session[data-session-id="${session.id}"]`);
+    await section.getByLabel("Recording file", { exact: true }).setInputFiles(RECORDING);
+    const first = nextResponse(page, "POST", `/sessions/${session.id}/recordings`);
+    await section.getByRole("button", { name: "Upload", exact: true }).click();
+    const firstResponse = await first;
+    assert.equal(firstResponse.status(), 422);
+    const problem = await firstResponse.json();
+    assert.ok(problem.errors.some((e) => e.code === "missing_channels"), JSON.stringify(problem));
+
+    // 2. The mapping form, with the file's own columns to choose from.
+    const upload = page.getByRole("button", { name: "Upload with these settings", exact: true });
+    await upload.waitFor();
+    const form = page.locator("form").filter({ has: upload });
+    for (const label of CHANNEL_LABELS) {
+      const select = form.getByLabel(label, { exact: true });
+      const options = await select.locator("option").evaluateAll((all) => all.map((o) => o.textContent.trim()));
+      for (const column of COLUMNS.filter((c) => c !== "time_s")) {
+        assert.ok(options.includes(column), `"${label}" offers the file's column ${column}; options: ${options.join(", ")}`);
+      }
+      assert.ok(options.includes("\u2014"), `"${label}" offers "\u2014" (none); options: ${options.join(", ")}`);
+    }
+    await form.getByLabel("Sample rate (Hz)", { exact: true }).waitFor();
+    await form.getByLabel("Angle units", { exact: true }).waitFor();
+    await form.getByLabel("Format", { exact: true }).waitFor();
+    await form.getByLabel("Hip flexion, right", { exact: true }).selectOption({ label: "hip_flex_filt6Hz_deg" });
+    await form.getByLabel("Knee flexion, right", { exact: true }).selectOption({ label: "knee_flex_filt6Hz_deg" });
+    const second = nextResponse(page, "POST", `/sessions/${session.id}/recordings`);
+    await upload.click();
+    const secondResponse = await second;
+    assert.equal(secondResponse.status(), 201, await secondResponse.text());
+    const query = new URL(secondResponse.url()).searchParams.getAll("map").sort();
+    assert.deepEqual(query, ["hip_flex_filt6Hz_deg=hip_flexion_right", "knee_flex_filt6Hz_deg=knee_flexion_right"]);
+    const created = await secondResponse.json();
+
+    // 3. The recording view against the API's analysis.
+    await arriveAt(page, `#/recordings/${created.id}`, section);
+    const recording = await apiGet(page, `/recordings/${created.id}`);
+    const analysis = recording.analysis;
+    await page.locator("#cadence").filter({ hasText: /\d/ }).waitFor();
+    assertShowsNumber(await page.locator("#cadence").textContent(), analysis.cadence_steps_per_min, /(\d+(?:\.\d+)?)/, "#cadence");
+    const warnings = await page.locator("#warnings li").allTextContents();
+    for (const warning of analysis.warnings) {
+      assert.ok(warnings.some((w) => w.includes(warning.message)), `#warnings shows "${warning.message}"; shown: ${JSON.stringify(warnings)}`);
+    }
+    for (const [plotId, channel] of [["cycles-hip", "hip_flexion_right"], ["cycles-knee", "knee_flexion_right"]]) {
+      const plot = await plotData(page, plotId);
+      const mean = findSeries(plot, analysis.mean_cycle[channel], `${plotId} mean`);
+      assert.match(mean.label, /right/i, `${plotId}: the mean's label names the side`);
+      const sd = analysis.sd_cycle[channel];
+      findSeries(plot, analysis.mean_cycle[channel].map((m, i) => m + sd[i]), `${plotId} mean + 1 SD`);
+      findSeries(plot, analysis.mean_cycle[channel].map((m, i) => m - sd[i]), `${plotId} mean - 1 SD`);
+      assert.equal(analysis.every_cycle[channel].length, analysis.cycles.right.length);
+      for (const [i, cycle] of analysis.every_cycle[channel].entries()) findSeries(plot, cycle, `${plotId} cycle ${i + 1}`);
+    }
+
+    // 4. Run a fit of the right leg with the default profile.
+    await page.getByLabel("Device profile", { exact: true }).selectOption("default");
+    await page.getByLabel("Legs", { exact: true }).selectOption("right");
+    const fitted = nextResponse(page, "POST", `/recordings/${created.id}/fits`);
+    await page.getByRole("button", { name: "Run fit", exact: true }).click();
+    const fitResponse = await fitted;
+    assert.equal(fitResponse.status(), 201, await fitResponse.text());
+    const fitId = (await fitResponse.json()).id;
+    await arriveAt(page, `#/fits/${fitId}`, page.locator("#fit-list"));
+
+    // 5. The fit view's curves are the API's: the device's predicted cycle and the recorded mean.
+    const fit = await apiGet(page, `/fits/${fitId}`);
+    assert.equal(fit.result.fit.legs.length, 1);
+    const leg = fit.result.fit.legs[0];
+    assert.equal(leg.side, "right");
+    for (const [plotId, joint, channel] of [["fit-hip", "hip_flexion_deg", "hip_flexion_right"], ["fit-knee", "knee_flexion_deg", "knee_flexion_right"]]) {
+      const plot = await plotData(page, plotId);
+      findSeries(plot, leg.predicted_cycle[joint], `${plotId} device (predicted_cycle.${joint})`);
+      findSeries(plot, analysis.mean_cycle[channel], `${plotId} recorded mean (mean_cycle.${channel})`);
+      findSeries(plot, leg.target_cycle[joint], `${plotId} recorded mean (target_cycle.${joint})`);
+    }
+    assertShowsNumber(await page.locator("#motor-speed").textContent(), leg.motor_rpm, /(-?\d+(?:\.\d+)?)\s*rpm/, "#motor-speed");
+  }));
