@@ -25,6 +25,20 @@ export function h(tag, attrs = {}, ...children) {
   return element;
 }
 
+/** A short message for screen readers, in the page's live region. */
+export function announce(text) {
+  const live = document.getElementById("announce");
+  if (!live) return;
+  live.textContent = "";
+  setTimeout(() => (live.textContent = text), 50);
+}
+
+/** A box saying why something could not be shown: the API's problem title and detail. */
+export function problemBox(error) {
+  const problem = error && error.problem ? error.problem : { title: "Something went wrong", detail: String(error) };
+  return h("div", { class: "problem", role: "alert" }, h("strong", { text: problem.title || "Error" }), h("p", { text: problem.detail || "" }));
+}
+
 /** Removes every problem shown inside `scope` by `showProblem`. */
 export function clearProblems(scope) {
   for (const slot of scope.querySelectorAll("[data-error-for]")) {
