@@ -76,8 +76,10 @@ test("a height typed in centimetres is explained next to its field, and the pati
     const height = form.getByLabel("Height (m)", { exact: true });
     assert.equal(await height.getAttribute("aria-invalid"), "true");
     assert.equal(await height.getAttribute("name"), "height_m");
+    // A screen reader reads the error with the field: aria-describedby names the error's element.
+    const errorId = await form.locator('[data-error-for="height_m"]').getAttribute("id");
     const describedBy = (await height.getAttribute("aria-describedby")) || "";
-    assert.ok(describedBy.split(/\s+/).includes("height_m-error"), `aria-describedby is "${describedBy}"`);
+    assert.ok(errorId && describedBy.split(/\s+/).includes(errorId), `aria-describedby is "${describedBy}", the error's id "${errorId}"`);
     // Nothing typed is lost.
     for (const label of ["Identifier", "Display name", "Height (m)", "Thigh length (mm)", "Notes"]) {
       assert.equal(await form.getByLabel(label, { exact: true }).inputValue(), typed[label], `${label} kept`);

@@ -22,6 +22,17 @@ test("the demo clinician signs in, sees the name in the header and the clinic's 
     }
   }));
 
+test("before signing in, the page shows the sign-in form and no Sign out button", (t) =>
+  withPage(t, async (page) => {
+    await page.goto("/#/patients");
+    await page.getByRole("button", { name: "Sign in", exact: true }).waitFor();
+    assert.equal(
+      await page.getByRole("button", { name: "Sign out", exact: true }).isVisible(),
+      false,
+      "a Sign out button is shown to someone not signed in",
+    );
+  }));
+
 test("a wrong password shows the API's problem detail and keeps the user name", (t) =>
   withPage(t, async (page) => {
     await page.goto("/");

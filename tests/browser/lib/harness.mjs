@@ -86,8 +86,12 @@ export async function signIn(page, { hash = "#/patients" } = {}) {
   await page.goto(`/${hash}`);
   await page.getByLabel("User name", { exact: true }).fill("demo");
   await page.getByLabel("Password", { exact: true }).fill(DEMO_PASSWORD);
+  const answer = page.waitForResponse((r) => new URL(r.url()).pathname === "/api/v1/auth/sign-in");
   await page.getByRole("button", { name: "Sign in", exact: true }).click();
-  await page.getByRole("button", { name: "Sign out", exact: true }).waitFor();
+  assert.equal((await answer).status(), 200, "the demo clinician's sign-in is accepted");
+  // The header names who is signed in, beside its "Sign out" button.
+  await page.getByRole("banner").getByText("demo").first().waitFor();
+  await page.getByRole("banner").getByRole("button", { name: "Sign out", exact: true }).waitFor();
 }
 
 /** GET an API path (`/patients` or `/api/v1/patients`) with the page's session cookie; JSON. */
