@@ -145,7 +145,7 @@ export async function renderPatient(container, { patientId, navigate, me }) {
       const sections = await Promise.all(sessions.map((s) => sessionSection(s, navigate, canWrite)));
       sessionsSlot.replaceChildren(
         h("h2", { text: "Sessions" }),
-        sections.length ? sections : h("p", { class: "muted", text: "No session yet: add one to upload a recording." }),
+        ...(sections.length ? sections : [h("p", { class: "muted", text: "No session yet: add one to upload a recording." })]),
         canWrite && sessionForm(patientId, loadSessions),
       );
     } catch (error) {

@@ -169,10 +169,16 @@ export function uploadWidget({ sessionId, uploaded }) {
       if (settings.hidden) {
         showProblem(widget, problem);
       } else {
-        showProblem(settings, placeImportErrors(problem));
-        // The detail in full stays next to the file too: it names the file's line or column.
-        message.textContent = problem.detail || problem.title;
-        message.hidden = false;
+        // A setting's error goes beside the setting; one about the file's content (a line, a
+        // value) stays next to the file.
+        const placed = placeImportErrors(problem).errors;
+        const aboutSettings = placed.filter((e) => e.field !== "file");
+        const aboutFile = placed.filter((e) => e.field === "file").map((e) => e.message);
+        if (aboutSettings.length) showProblem(settings, { ...problem, errors: aboutSettings });
+        if (aboutFile.length || !aboutSettings.length) {
+          message.textContent = aboutFile.length ? aboutFile.join(" ") : problem.detail || problem.title;
+          message.hidden = false;
+        }
       }
     } finally {
       uploadButton.disabled = !file;
