@@ -41,8 +41,10 @@ export function cyclePlot(container, spec) {
   const bands = spec.bands || [];
   const lines = spec.lines || [];
   const cycles = spec.cycles || [];
-  const length = [...bands.map((b) => b.mean), ...lines.map((l) => l.values), ...cycles.map((c) => c.values)]
-    .find((values) => values && values.length > 1)?.length ?? 101;
+  // 101 points (0, 1, ... 100 %) from the API; the longest series sets it, shorter ones end in gaps.
+  const given = [...bands.map((b) => b.mean), ...lines.map((l) => l.values), ...cycles.map((c) => c.values)];
+  const longest = Math.max(0, ...given.map((values) => (values ? values.length : 0)));
+  const length = longest > 1 ? longest : 101;
   const x = Array.from({ length }, (_, i) => (i * 100) / (length - 1));
 
   const data = [x];
@@ -55,7 +57,7 @@ export function cyclePlot(container, spec) {
 
   const add = (options, values) => {
     series.push({ points: { show: false }, ...options });
-    data.push(clean(values));
+    data.push(values); // already cleaned to `length` values
     return series.length - 1;
   };
 
@@ -66,10 +68,10 @@ export function cyclePlot(container, spec) {
   for (const cycle of cycles) {
     const side = cycle.side || sideIn(cycle.label);
     if (cycle.excluded) {
-      add({ label: cycle.label, stroke: EXCLUDED_COLOUR, width: 1.25, dash: DASH.excluded }, cycle.values);
+      add({ label: cycle.label, stroke: EXCLUDED_COLOUR, width: 1.25, dash: DASH.excluded }, clean(cycle.values, length));
       cycleLegend.push({ kind: "line", label: `${cycle.label}: excluded, ${reasonOf(cycle.excluded)}`, stroke: EXCLUDED_COLOUR, dash: true, width: 1.25 });
     } else {
-      add({ label: cycle.label, stroke: (SIDE_COLOURS[side] || SIDE_COLOURS.none).cycle, width: 1 }, cycle.values);
+      add({ label: cycle.label, stroke: (SIDE_COLOURS[side] || SIDE_COLOURS.none).cycle, width: 1 }, clean(cycle.values, length));
       cyclesBySide.set(side, (cyclesBySide.get(side) || 0) + 1);
     }
   }
@@ -83,9 +85,9 @@ export function cyclePlot(container, spec) {
   const bandRegistry = [];
   for (const band of bands) {
     const colours = SIDE_COLOURS[band.side] || SIDE_COLOURS.none;
-    const mean = clean(band.mean);
+    const mean = clean(band.mean, length);
     if (band.sd) {
-      const sd = clean(band.sd);
+      const sd = clean(band.sd, length);
       const upper = mean.map((m, i) => (m === null || sd[i] === null ? null : m + sd[i]));
       const lower = mean.map((m, i) => (m === null || sd[i] === null ? null : m - sd[i]));
       const upperIndex = add({ label: `${band.label} +1 SD`, stroke: colours.edge, width: 1 }, upper);
@@ -109,7 +111,7 @@ export function cyclePlot(container, spec) {
   const lineRegistry = [];
   for (const line of lines) {
     const colours = SIDE_COLOURS[line.side] || SIDE_COLOURS.none;
-    const values = clean(line.values);
+    const values = clean(line.values, length);
     readout.push(add({ label: line.label, stroke: colours.device, width: 3, dash: line.dash ? DASH.device2 : undefined }, values));
     legend.push({ kind: "line", label: line.label, stroke: colours.device, dash: !!line.dash, width: 3 });
     lineRegistry.push({ label: line.label, values, kind: "line" });
@@ -121,7 +123,7 @@ export function cyclePlot(container, spec) {
     text: verticals.length > 1 ? `toe-off ${v.side === "none" ? i + 1 : v.side}` : "toe-off",
   }));
   for (const t of toeOffs) {
-    legend.push({ kind: "line", label: `${capitalised(t.text)} at ${round(t.at)} % of the cycle`, stroke: t.stroke, dash: true, dotted: true, width: 1.5 });
+    legend.push({ kind: "line", label: `${capitalised(t.text)} at ${position(t.at)} % of the cycle`, stroke: t.stroke, dash: true, dotted: true, width: 1.5 });
   }
 
   legend.push(...cycleLegend);
@@ -137,7 +139,7 @@ export function cyclePlot(container, spec) {
   const summary = [
     `${spec.title}: ${spec.yLabel} over ${CYCLE_X_LABEL} from 0 to 100.`,
     ...readout.map((i) => describe(series[i].label, data[i], x, "°", " %")),
-    ...toeOffs.map((t) => `${capitalised(t.text)} at ${round(t.at)} %.`),
+    ...toeOffs.map((t) => `${capitalised(t.text)} at ${position(t.at)} %.`),
     cycles.length
       ? `${cycles.length} individual cycle${cycles.length === 1 ? "" : "s"} drawn faintly` +
         (excludedCount
@@ -182,8 +184,8 @@ export function timePlot(container, spec) {
   const data = input.length === 0
     ? [[]]
     : sameX
-      ? [clean(input[0].x), ...input.map((s) => clean(s.y))]
-      : uPlot.join(input.map((s) => [clean(s.x), clean(s.y)]));
+      ? [clean(input[0].x), ...input.map((s) => clean(s.y, s.x.length))]
+      : uPlot.join(input.map((s) => [clean(s.x), clean(s.y, s.x.length)]));
   const series = [{ label: spec.xLabel }];
   const legend = [];
   input.forEach((s, i) => {
@@ -213,7 +215,7 @@ export function timePlot(container, spec) {
     readout,
     summary,
     tableStep: 0,
-    registry: { series: input.map((s) => ({ label: s.label, x: clean(s.x), values: clean(s.y), kind: "line" })), toeOff: [] },
+    registry: { series: input.map((s) => ({ label: s.label, x: clean(s.x), values: clean(s.y, s.x.length), kind: "line" })), toeOff: [] },
   });
 }
 
@@ -372,7 +374,7 @@ function readoutText(u, p) {
     .map((i) => [u.series[i].label, u.data[i][idx]])
     .filter(([, v]) => v !== null && v !== undefined)
     .map(([label, v]) => `${label} ${round(v)}${p.unit}`);
-  return `At ${round(u.data[0][idx])}${p.xUnit}: ${values.join("; ")}`;
+  return `At ${position(u.data[0][idx])}${p.xUnit}: ${values.join("; ")}`;
 }
 
 function legendList(items) {
@@ -396,13 +398,13 @@ function valuesTable(p) {
   const rows = [];
   for (let k = 0; k < x.length; k += p.tableStep) {
     rows.push(h("tr", {},
-      h("th", { scope: "row" }, `${round(x[k])}`),
+      h("th", { scope: "row" }, position(x[k])),
       columns.map((c) => h("td", {}, cellText(c, k, p.unit)))));
   }
   return h("details", { class: "plot-values" },
     h("summary", {}, `Values of ${p.title}`),
     h("table", {},
-      h("caption", {}, `${p.title}: ${p.yLabel}, every ${round(x[p.tableStep] ?? 0)} %${columns.some((c) => c.upper) ? " (mean ± 1 SD)" : ""}`),
+      h("caption", {}, `${p.yLabel}, every ${position(x[p.tableStep] ?? 0)} % of the gait cycle${columns.some((c) => c.upper) ? " (mean ± 1 SD)" : ""}`),
       h("thead", {}, h("tr", {}, h("th", { scope: "col" }, p.xLabel), columns.map((c) => h("th", { scope: "col" }, c.label)))),
       h("tbody", {}, rows)));
 }
@@ -478,9 +480,11 @@ function composePNG(plot, title, legend) {
 
 // --- small helpers ---
 
-// uPlot wants null for a missing value (a gap), never NaN or undefined.
-function clean(values) {
-  return Array.from(values || [], (v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
+// uPlot wants null for a missing value (a gap), never NaN or undefined, and every series as
+// long as the x values (`length`; by default as long as given).
+function clean(values, length = values ? values.length : 0) {
+  const given = values || [];
+  return Array.from({ length }, (_, i) => (typeof given[i] === "number" && Number.isFinite(given[i]) ? given[i] : null));
 }
 
 function sameNumbers(a, b) {
@@ -500,8 +504,13 @@ function capitalised(text) {
   return text.charAt(0).toUpperCase() + text.slice(1);
 }
 
+// Values with one decimal (an angle to a tenth of a degree), positions without a needless ".0".
 function round(v) {
-  return Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(1).replace(/\.0$/, "");
+  return Math.abs(v) >= 1000 ? v.toFixed(0) : v.toFixed(1);
+}
+
+function position(v) {
+  return round(v).replace(/\.0$/, "");
 }
 
 // "Label: from -5.2° at 62 % to 31.0° at 0 %." — the range a screen reader user needs first.
@@ -509,10 +518,10 @@ function describe(label, values, x, unit, xUnit) {
   let lo = -1;
   let hi = -1;
   values.forEach((v, i) => {
-    if (v === null) return;
+    if (v === null || v === undefined) return; // uPlot.join leaves undefined where a series has no x
     if (lo < 0 || v < values[lo]) lo = i;
     if (hi < 0 || v > values[hi]) hi = i;
   });
   if (lo < 0) return `${label}: no values.`;
-  return `${label}: from ${round(values[lo])}${unit} at ${round(x[lo])}${xUnit} to ${round(values[hi])}${unit} at ${round(x[hi])}${xUnit}.`;
+  return `${label}: from ${round(values[lo])}${unit} at ${position(x[lo])}${xUnit} to ${round(values[hi])}${unit} at ${position(x[hi])}${xUnit}.`;
 }
