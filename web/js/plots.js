@@ -257,7 +257,7 @@ function mountPlot(container, p) {
     cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
     scales: { x: { time: false, ...(p.xRange ? { range: p.xRange } : {}) } },
     axes: [
-      { label: p.xLabel, stroke: AXIS_COLOUR, grid: { stroke: GRID_COLOUR }, ticks: { stroke: GRID_COLOUR }, ...(p.xIncrs ? { incrs: p.xIncrs } : {}) },
+      { label: p.xLabel, stroke: AXIS_COLOUR, grid: { stroke: GRID_COLOUR }, ticks: { stroke: GRID_COLOUR }, size: 34, labelSize: 24, ...(p.xIncrs ? { incrs: p.xIncrs } : {}) },
       { label: p.yLabel, stroke: AXIS_COLOUR, grid: { stroke: GRID_COLOUR }, ticks: { stroke: GRID_COLOUR }, size: 52 },
     ],
     series: p.series,
