@@ -153,7 +153,7 @@ export async function renderRecording(container, { recordingId, navigate, me }) 
       h("h2", { text: "Fits of this recording" }),
       fits.length
         ? h("ul", { id: "fit-list", class: "item-list" }, fits.map((f) => h("li", {}, h("a", { href: `#/fits/${encodeURIComponent(f.id)}`, text: `Fit of ${new Date(f.created_at).toLocaleString()}` }), h("span", { class: "muted", text: ` legs: ${f.request.resolved.side || "auto"}, profile: ${f.request.profile_id || "inline"}` }))))
-        : h("ul", { id: "fit-list", class: "item-list" }),
+        : h("ul", { id: "fit-list", class: "item-list" }, h("li", { class: "muted", text: "No fit yet." })),
     );
   }
   if (me.role !== "viewer") {
