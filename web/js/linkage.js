@@ -300,8 +300,8 @@ export async function linkageView(container, options) {
     if (!state.playing || destroyed) return;
     if (lastTime !== null) {
       // Real time: one gait cycle per crank turn at the fit's crank speed (scaled by the speed
-      // chosen). A long gap (a hidden tab) is capped so the leg does not leap.
-      const dt = Math.min(now - lastTime, 100) / 1000;
+      // chosen). A long gap (a tab back from the background) is capped so the leg does not leap.
+      const dt = Math.min(now - lastTime, 250) / 1000;
       state.percent = (state.percent + (dt / seconds) * speedFactor * 100) % 100;
       draw();
     }
