@@ -137,13 +137,14 @@ function scene(parent, frame, { links, joints, labels, fixed, geometry }) {
 }
 
 /**
- * Draws one leg's linkage in `container` (appended; destroy() removes it).
- * @param {HTMLElement} container
- * @param {{geometry:Object, side:"left"|"right", phaseDeg:number, crankSpeedRadS:number,
- *   footPathMm?:Array<[number,number]>, onChange?:Function, id?:string, title?:string,
- *   autoplay?:boolean}} options
- * @returns {Promise<{play:Function, pause:Function, setPercent:Function, destroy:Function,
- *   error:object|null}>} never rejects: an API error is shown in the container
+ * Draws one leg's linkage in `container` (appended to it; destroy() removes it again).
+ * options: geometry (the fit leg's 14 dimensions), side, phaseDeg (the leg's phi1 at heel strike),
+ * crankSpeedRadS (negative: clockwise), footPathMm (101 points; the swept M when absent),
+ * onChange({percent, crankDeg, motorDeg}) on every frame and slider move (crankDeg: this leg's
+ * phi1; motorDeg: the motor's), and optionally id (key in window.exofit.linkages), title,
+ * autoplay (default true; never under prefers-reduced-motion), signal (aborts the request).
+ * Resolves to {play, pause, setPercent(p), destroy, error}; never rejects: an API error is shown
+ * in the container as text and returned as `error` (its problem), the methods then doing nothing.
  */
 export async function linkageView(container, options) {
   const { geometry, side, phaseDeg, crankSpeedRadS, footPathMm = null, onChange = null } = options;
@@ -156,18 +157,26 @@ export async function linkageView(container, options) {
   root.append(status);
   container.append(root);
 
+  const inert = (problem) => ({ play() {}, pause() {}, setPercent() {}, destroy() { root.remove(); }, error: problem });
   let sweep;
   try {
     sweep = await api("POST", "/simulate", {
       json: { geometry, side, samples: 360, crank_speed: crankSpeedRadS || null },
+      signal: options.signal,
     });
   } catch (error) {
+    if (error && error.name === "AbortError") { // the caller left: nothing to show
+      root.remove();
+      return inert(null);
+    }
     status.textContent = problemText(error);
     status.className = "linkage-status linkage-error";
     status.setAttribute("role", "alert");
-    const problem = (error && error.problem) || { detail: String(error && error.message) };
-    return { play() {}, pause() {}, setPercent() {}, destroy() { root.remove(); }, error: problem };
+    return inert((error && error.problem) || { detail: String(error && error.message) });
   }
+  // The page moved on while the sweep was on its way (the container was emptied or removed):
+  // neither register nor animate a drawing nobody sees.
+  if (!root.isConnected) return inert(null);
   status.remove();
 
   const samples = sweep.samples;
