@@ -180,7 +180,9 @@ export async function linkageView(container, options) {
   status.remove();
 
   const samples = sweep.samples;
-  const leg = { phaseDeg, crankSpeedRadS, side };
+  // Without a crank speed the service swept at its default; animate at that one.
+  const omega = crankSpeedRadS || sweep.crank_speed_rad_s || -2;
+  const leg = { phaseDeg, crankSpeedRadS: omega, side };
   const fixed = { A: [geometry.Ax, geometry.Ay], E: [geometry.Ex, geometry.Ey], F: [0, 0] };
   const footPath = footPathMm && footPathMm.length > 1 ? footPathMm : samples.map((s) => s.joints.M);
   const all = (names) => samples.flatMap((s) => names.filter((j) => !FIXED.includes(j)).map((j) => s.joints[j]))
@@ -246,7 +248,7 @@ export async function linkageView(container, options) {
   const playButton = el("button", { type: "button", class: "linkage-play", text: "Play" });
   const slider = el("input", { type: "range", id: sliderId, min: "0", max: "100", step: "1", value: "0", class: "linkage-slider" });
   const speed = el("select", { id: speedId, class: "linkage-speed" });
-  const seconds = cycleSeconds(crankSpeedRadS);
+  const seconds = cycleSeconds(omega);
   for (const s of SPEEDS) {
     const perCycle = seconds / Number(s.value);
     speed.append(el("option", { value: s.value, text: s.label + " (" + perCycle.toFixed(2) + " s per cycle)" }));
@@ -265,7 +267,7 @@ export async function linkageView(container, options) {
       text: "Thick: the exoskeleton's femur F–H and tibia H–M, strapped to the thigh and shank. Dashed: the path of the foot " +
         "point M; the square marks heel strike (0 %). Fixed pivots A (motor), E and F (hip) are drawn on ground symbols. " +
         "Crank angle: this leg's crank AB from the horizontal pointing back, counter-clockwise; it turns " +
-        (crankSpeedRadS < 0 ? "clockwise" : "counter-clockwise") + " as the leg walks.",
+        (omega < 0 ? "clockwise" : "counter-clockwise") + " as the leg walks.",
     }),
   );
 
