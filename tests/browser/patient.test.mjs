@@ -6,10 +6,11 @@ import assert from "node:assert/strict";
 import { test } from "node:test";
 import {
   apiGet,
-  csrfHeaders,
+  apiCreate,
   signIn,
   uniqueIdentifier,
   useBrowser,
+  nextAnswer,
   withPage,
 } from "./lib/harness.mjs";
 
@@ -21,13 +22,6 @@ async function setField(scope, label, value) {
   const tag = await field.evaluate((element) => element.tagName.toLowerCase());
   if (tag === "select") await field.selectOption(String(value));
   else await field.fill(String(value));
-}
-
-/** The answer to the page's next request with this method whose path ends with `pathEnd`. */
-function nextResponse(page, method, pathEnd) {
-  return page.waitForResponse(
-    (r) => r.request().method() === method && new URL(r.url()).pathname.endsWith(pathEnd),
-  );
 }
 
 /** The error the page shows for FIELD, once it is not empty. */
@@ -62,11 +56,11 @@ test("a height typed in centimetres is explained next to its field, and the pati
     };
     for (const [label, value] of Object.entries(typed)) await setField(form, label, value);
 
-    const rejected = nextResponse(page, "POST", "/api/v1/patients");
+    const rejected = await nextAnswer(page, "POST", "/api/v1/patients");
     await form.getByRole("button", { name: "Save patient", exact: true }).click();
-    const response = await rejected;
-    assert.equal(response.status(), 422);
-    const problem = await response.json();
+    const response = await rejected.answer;
+    assert.equal(response.status, 422);
+    const problem = response.body;
     const apiError = problem.errors.find((e) => e.field === "height_m");
     assert.ok(apiError, `the API names height_m: ${JSON.stringify(problem)}`);
 
@@ -89,11 +83,11 @@ test("a height typed in centimetres is explained next to its field, and the pati
 
     // Corrected, it saves: the API holds what was typed, and the page opens the patient.
     await setField(form, "Height (m)", "1.72");
-    const created = nextResponse(page, "POST", "/api/v1/patients");
+    const created = await nextAnswer(page, "POST", "/api/v1/patients");
     await form.getByRole("button", { name: "Save patient", exact: true }).click();
-    const createdResponse = await created;
-    assert.equal(createdResponse.status(), 201, await createdResponse.text());
-    const patient = await createdResponse.json();
+    const createdResponse = await created.answer;
+    assert.equal(createdResponse.status, 201, JSON.stringify(createdResponse.body));
+    const patient = createdResponse.body;
     await page.waitForURL((url) => url.hash.startsWith(`#/patients/${patient.id}`));
     const stored = await apiGet(page, `/patients/${patient.id}`);
     assert.deepEqual(
@@ -132,11 +126,11 @@ test("a duplicate identifier is shown next to the Identifier field", (t) =>
     const form = await openNewPatientForm(page);
     await setField(form, "Identifier", "DEMO-001");
     await setField(form, "Thigh length (mm)", "390");
-    const rejected = nextResponse(page, "POST", "/api/v1/patients");
+    const rejected = await nextAnswer(page, "POST", "/api/v1/patients");
     await form.getByRole("button", { name: "Save patient", exact: true }).click();
-    const response = await rejected;
-    assert.equal(response.status(), 409);
-    const problem = await response.json();
+    const response = await rejected.answer;
+    assert.equal(response.status, 409);
+    const problem = response.body;
     const apiError = problem.errors.find((e) => e.field === "identifier");
     assert.ok(apiError, `the API names identifier: ${JSON.stringify(problem)}`);
     const shown = await fieldError(form, "identifier");
@@ -146,16 +140,11 @@ test("a duplicate identifier is shown next to the Identifier field", (t) =>
   }));
 
 test("a session added on the patient's view is stored and listed with its upload form", (t) =>
-  withPage(t, async (page, context) => {
+  withPage(t, async (page) => {
     await signIn(page);
     // The patient comes from the API (this test is about the session form).
     const identifier = uniqueIdentifier("BT-S");
-    const made = await page.request.post("/api/v1/patients", {
-      headers: await csrfHeaders(context),
-      data: { identifier, display_name: "Session test", thigh_mm: 380, shank_mm: 390, height_m: 1.7 },
-    });
-    assert.equal(made.status(), 201, await made.text());
-    const patient = await made.json();
+    const patient = await apiCreate(page, "/patients", { identifier, display_name: "Session test", thigh_mm: 380, shank_mm: 390, height_m: 1.7 });
 
     await page.goto(`/#/patients/${patient.id}`);
     const add = page.getByRole("button", { name: "Add session", exact: true });
@@ -166,11 +155,11 @@ test("a session added on the patient's view is stored and listed with its upload
     await setField(form, "Height (m)", "1.71");
     await setField(form, "Thigh length (mm)", "385");
     await setField(form, "Notes", "first visit");
-    const created = nextResponse(page, "POST", `/patients/${patient.id}/sessions`);
+    const created = await nextAnswer(page, "POST", `/patients/${patient.id}/sessions`);
     await add.click();
-    const response = await created;
-    assert.equal(response.status(), 201, await response.text());
-    const session = await response.json();
+    const response = await created.answer;
+    assert.equal(response.status, 201, JSON.stringify(response.body));
+    const session = response.body;
 
     const stored = (await apiGet(page, `/patients/${patient.id}/sessions`)).items;
     assert.equal(stored.length, 1);

@@ -10,6 +10,7 @@ import { test } from "node:test";
 import {
   apiGet,
   assertShowsNumber,
+  apiCreate,
   csrfHeaders,
   findSeries,
   plotData,
@@ -17,6 +18,7 @@ import {
   signIn,
   uniqueIdentifier,
   useBrowser,
+  nextAnswer,
   withPage,
 } from "./lib/harness.mjs";
 
@@ -26,9 +28,9 @@ const RECORDING = join(REPO, "tests/fixtures/recordings/winter2009/sagittal_angl
 const COLUMNS = readFileSync(RECORDING, "utf8").split("\n")[0].trim().split(",");
 const CHANNEL_LABELS = ["Hip flexion, left", "Knee flexion, left", "Hip flexion, right", "Knee flexion, right"];
 
-function nextResponse(page, method, pathEnd) {
+function uploadAnswer(page, sessionId) {
   return page.waitForResponse(
-    (r) => r.request().method() === method && new URL(r.url()).pathname.endsWith(pathEnd),
+    (r) => r.request().method() === "POST" && new URL(r.url()).pathname === `/api/v1/sessions/${sessionId}/recordings`,
     { timeout: 20_000 },
   );
 }
@@ -44,38 +46,37 @@ async function arriveAt(page, hash, linkScope) {
 }
 
 test("upload the real recording, map its columns, check the analysis, run a fit and check its curves", { timeout: 90_000 }, (t) =>
-  withPage(t, async (page, context) => {
+  withPage(t, async (page) => {
     await signIn(page);
     // A patient and a session, from the API (patient.test.mjs drives those forms).
-    const headers = await csrfHeaders(context);
-    const made = await page.request.post("/api/v1/patients", {
-      headers,
-      data: { identifier: uniqueIdentifier("BT-R"), thigh_mm: 314, shank_mm: 417 },
-    });
-    assert.equal(made.status(), 201, await made.text());
-    const patient = await made.json();
-    const sessionMade = await page.request.post(`/api/v1/patients/${patient.id}/sessions`, {
-      headers,
-      data: { date: "2026-03-14", clinician: "Dr. Browser" },
-    });
-    assert.equal(sessionMade.status(), 201, await sessionMade.text());
-    const session = await sessionMade.json();
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-R"), thigh_mm: 314, shank_mm: 417 });
+    const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-14", clinician: "Dr. Browser" });
 
     // 1. Upload: the API cannot tell which column is which channel.
     await page.goto(`/#/patients/${patient.id}`);
     const section = page.locator(`section.session[data-session-id="${session.id}"]`);
     await section.getByLabel("Recording file", { exact: true }).setInputFiles(RECORDING);
-    const first = nextResponse(page, "POST", `/sessions/${session.id}/recordings`);
+    // (Uploads are watched with waitForResponse, status only: playwright cannot pass on a
+    // File body from a route, and the page may drop the answer's body when it moves on.)
+    const first = uploadAnswer(page, session.id);
     await section.getByRole("button", { name: "Upload", exact: true }).click();
-    const firstResponse = await first;
-    assert.equal(firstResponse.status(), 422);
-    const problem = await firstResponse.json();
-    assert.ok(problem.errors.some((e) => e.code === "missing_channels"), JSON.stringify(problem));
+    assert.equal((await first).status(), 422);
+    // What the API says of this file, asked the same way (a 422 stores nothing).
+    const asked = await page.request.post(`/api/v1/sessions/${session.id}/recordings?filename=sagittal_angles.csv`, {
+      headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
+      data: readFileSync(RECORDING),
+    });
+    assert.equal(asked.status(), 422);
+    const problem = await asked.json();
+    const missing = problem.errors.find((e) => e.code === "missing_channels");
+    assert.ok(missing, JSON.stringify(problem));
 
     // 2. The mapping form, with the file's own columns to choose from.
     const upload = page.getByRole("button", { name: "Upload with these settings", exact: true });
     await upload.waitFor();
     const form = page.locator("form").filter({ has: upload });
+    // The API's explanation is shown with the form.
+    await form.getByText(missing.message, { exact: false }).first().waitFor();
     for (const label of CHANNEL_LABELS) {
       const select = form.getByLabel(label, { exact: true });
       const options = await select.locator("option").evaluateAll((all) => all.map((o) => o.textContent.trim()));
@@ -89,13 +90,16 @@ test("upload the real recording, map its columns, check the analysis, run a fit 
     await form.getByLabel("Format", { exact: true }).waitFor();
     await form.getByLabel("Hip flexion, right", { exact: true }).selectOption({ label: "hip_flex_filt6Hz_deg" });
     await form.getByLabel("Knee flexion, right", { exact: true }).selectOption({ label: "knee_flex_filt6Hz_deg" });
-    const second = nextResponse(page, "POST", `/sessions/${session.id}/recordings`);
+    const second = uploadAnswer(page, session.id);
     await upload.click();
     const secondResponse = await second;
-    assert.equal(secondResponse.status(), 201, await secondResponse.text());
+    assert.equal(secondResponse.status(), 201);
     const query = new URL(secondResponse.url()).searchParams.getAll("map").sort();
     assert.deepEqual(query, ["hip_flex_filt6Hz_deg=hip_flexion_right", "knee_flex_filt6Hz_deg=knee_flexion_right"]);
-    const created = await secondResponse.json();
+    // (The page may move on at once, which drops the answer's body: the API lists the recording.)
+    const recordings = (await apiGet(page, `/sessions/${session.id}/recordings`)).items;
+    assert.equal(recordings.length, 1, "one recording stored");
+    const created = recordings[0];
 
     // 3. The recording view against the API's analysis.
     await arriveAt(page, `#/recordings/${created.id}`, section);
@@ -121,11 +125,13 @@ test("upload the real recording, map its columns, check the analysis, run a fit 
     // 4. Run a fit of the right leg with the default profile.
     await page.getByLabel("Device profile", { exact: true }).selectOption("default");
     await page.getByLabel("Legs", { exact: true }).selectOption("right");
-    const fitted = nextResponse(page, "POST", `/recordings/${created.id}/fits`);
+    const fitted = await nextAnswer(page, "POST", `/recordings/${created.id}/fits`);
     await page.getByRole("button", { name: "Run fit", exact: true }).click();
-    const fitResponse = await fitted;
-    assert.equal(fitResponse.status(), 201, await fitResponse.text());
-    const fitId = (await fitResponse.json()).id;
+    const fitResponse = await fitted.answer;
+    assert.equal(fitResponse.status, 201);
+    const fits = (await apiGet(page, `/recordings/${created.id}/fits`)).items;
+    assert.equal(fits.length, 1, "one fit stored");
+    const fitId = fits[0].id;
     await arriveAt(page, `#/fits/${fitId}`, page.locator("#fit-list"));
 
     // 5. The fit view's curves are the API's: the device's predicted cycle and the recorded mean.

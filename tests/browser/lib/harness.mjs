@@ -101,6 +101,13 @@ export async function apiGet(page, path) {
   return response.json();
 }
 
+/** POST JSON to an API path with the page's session (and its CSRF token); the created resource. */
+export async function apiCreate(page, path, data) {
+  const response = await page.request.post(apiPath(path), { headers: await csrfHeaders(page.context()), data });
+  assert.equal(response.status(), 201, `POST ${path}: ${await response.text()}`);
+  return response.json();
+}
+
 /** GET an API path as text (e.g. curves.csv). */
 export async function apiGetText(page, path) {
   const response = await page.request.get(apiPath(path));
@@ -110,6 +117,46 @@ export async function apiGetText(page, path) {
 
 function apiPath(path) {
   return path.startsWith("/api/") ? path : `/api/v1${path}`;
+}
+
+/**
+ * Catches the answer to the page's next `method` request whose path ends with `pathEnd`:
+ * `const next = await nextAnswer(page, "POST", "/patients"); ...click...; const a = await next.answer;`
+ * gives `{ status, url, body }` (body parsed when JSON). The request goes to the service as it
+ * is and the page gets the answer unchanged; catching it in a route keeps its body even when
+ * the page moves on at once (a plain waitForResponse then loses it).
+ */
+export async function nextAnswer(page, method, pathEnd, { timeout = 20_000 } = {}) {
+  let resolve;
+  let reject;
+  const answer = new Promise((yes, no) => ((resolve = yes), (reject = no)));
+  const timer = setTimeout(() => reject(new Error(`the page sent no ${method} .../${pathEnd.replace(/^\//, "")} within ${timeout} ms`)), timeout);
+  let caught = false;
+  // (Not unrouted from inside the handler: playwright's unroute waits for running handlers.)
+  await page.route(
+    (url) => url.pathname.endsWith(pathEnd),
+    async (route) => {
+      if (caught || route.request().method() !== method) return route.fallback();
+      caught = true;
+      try {
+        const response = await route.fetch();
+        const text = await response.text();
+        await route.fulfill({ response, body: text });
+        let body = text;
+        try {
+          body = JSON.parse(text);
+        } catch {
+          // not JSON: keep the text
+        }
+        resolve({ status: response.status(), url: route.request().url(), body });
+      } catch (error) {
+        reject(error);
+      } finally {
+        clearTimeout(timer);
+      }
+    },
+  );
+  return { answer };
 }
 
 /** The demo data's patient, session, recording and fit (made by `serve --demo`). */
