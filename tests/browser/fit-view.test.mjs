@@ -64,6 +64,10 @@ test("the checklist, motor speed and crank at heel strike are the fit's setting"
     assert.ok(match.includes(String(leg.max_error_deg.knee.at_percent)), `#match says where the knee's largest difference is`);
     const notes = await page.locator("#notes").textContent();
     for (const note of leg.notes) assert.ok(notes.includes(note), `#notes shows "${note}"`);
+
+    // The fit alone (no ?compare=): nothing on the page says something went wrong.
+    const alerts = await page.getByRole("alert").filter({ hasText: /\S/ }).allTextContents();
+    assert.deepEqual(alerts, [], "the fit view of one fit (no ?compare=) shows no problem");
   }));
 
 test("the animation advances while playing and the slider moves the linkage to the fit's angles", (t) =>
