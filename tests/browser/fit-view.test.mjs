@@ -2,16 +2,21 @@
 // setting checklist, motor speed and crank angle at heel strike against the API's fit, the
 // figures and notes, the linkage animation and its slider (the drawn leg's angles are the fit's
 // predicted cycle at the shown %), the curves' marker following it, and the exports (curves CSV
-// equal to the API's, PNG of a plot).
+// equal to the API's, PNG of a plot, a one-page print), and two fits compared on the same axes.
 import assert from "node:assert/strict";
+import { mkdirSync } from "node:fs";
 import { readFile } from "node:fs/promises";
+import { join } from "node:path";
 import { test } from "node:test";
 import {
+  apiCreate,
   apiGetText,
   assertShowsNumber,
   demoData,
   eventually,
+  findSeries,
   plotData,
+  SCREENSHOTS,
   signIn,
   useBrowser,
   withPage,
@@ -184,4 +189,47 @@ test("the exports download: curves CSV equal to the API's, a plot as PNG", (t) =
     assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a], "the PNG signature");
 
     await page.getByRole("button", { name: "Print report", exact: true }).waitFor();
+  }));
+
+test("the printed report is one page with the patient's identifier", (t) =>
+  withPage(t, async (page) => {
+    const { patient } = await openDemoFit(page);
+    await plotData(page, "fit-hip");
+    await page.emulateMedia({ media: "print" });
+    assert.ok((await page.getByText(patient.identifier).filter({ visible: true }).count()) > 0, "the identifier is printed");
+    assert.ok(await page.locator("#setting-checklist").isVisible(), "the setting is printed");
+    mkdirSync(SCREENSHOTS, { recursive: true });
+    const file = join(SCREENSHOTS, "fit-report.pdf");
+    const pdf = (await page.pdf({ path: file, format: "A4", printBackground: true })).toString("latin1");
+    const pages = pdf.match(/\/Type\s*\/Page(?!s)/g) || [];
+    assert.equal(pages.length, 1, `the report prints on ${pages.length} A4 pages`);
+  }));
+
+test("two fits of the patient on the same axes: chosen with Compare with, both curves plotted", (t) =>
+  withPage(t, async (page) => {
+    const { recording, fit, leg } = await openDemoFit(page);
+    // A second fit of the same recording that weighs the hip more (so its curves differ).
+    const second = await apiCreate(page, `/recordings/${recording.id}/fits`, { side: "right", hip_weight: 4 });
+    const secondLeg = second.result.fit.legs[0];
+    assert.notDeepEqual(secondLeg.predicted_cycle.hip_flexion_deg, leg.predicted_cycle.hip_flexion_deg);
+
+    await page.reload();
+    const chooser = page.getByLabel("Compare with", { exact: true });
+    const value = await eventually(async () => {
+      const values = await chooser.locator("option").evaluateAll((all) => all.map((o) => o.value));
+      const found = values.find((v) => v.includes(second.id));
+      assert.ok(found, `"Compare with" offers the second fit ${second.id}; values: ${values.join(", ")}`);
+      return found;
+    });
+    await chooser.selectOption(value);
+    await page.waitForURL((url) => url.hash === `#/fits/${fit.id}?compare=${second.id}`);
+
+    for (const [id, joint] of [["fit-hip", "hip_flexion_deg"], ["fit-knee", "knee_flexion_deg"]]) {
+      const plot = await eventually(async () => {
+        const data = await plotData(page, id);
+        findSeries(data, secondLeg.predicted_cycle[joint], `${id} compared fit (predicted_cycle.${joint})`);
+        return data;
+      });
+      findSeries(plot, leg.predicted_cycle[joint], `${id} this fit (predicted_cycle.${joint})`);
+    }
   }));

@@ -167,7 +167,9 @@ export async function demoData(page) {
   const session = (await apiGet(page, `/patients/${patient.id}/sessions`)).items[0];
   const recordingItem = (await apiGet(page, `/sessions/${session.id}/recordings`)).items[0];
   const recording = await apiGet(page, `/recordings/${recordingItem.id}`);
-  const fitItem = (await apiGet(page, `/recordings/${recording.id}/fits`)).items[0];
+  // The demo's own fit: the first made (a test may add others to its recording).
+  const fits = (await apiGet(page, `/recordings/${recording.id}/fits`)).items;
+  const fitItem = [...fits].sort((a, b) => a.created_at.localeCompare(b.created_at))[0];
   const fit = await apiGet(page, `/fits/${fitItem.id}`);
   return { patient, session, recording, fit };
 }
