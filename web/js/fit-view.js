@@ -1,0 +1,550 @@
+// The fit view (#/fits/{id} and #/fits/{id}?compare={id2}): one fit's curves against the
+// recorded gait, the setting as a checklist for the technician, the match in plain words, the
+// linkage drawing whose crank moves the curves' marker, the exports (CSV, PNG, printed report)
+// and a chooser to put another fit of the same patient on the same axes.
+// Everything comes from the API: GET /fits/{id}, its recording, session and patient.
+
+import { api, getText } from "./api.js";
+import { h, showProblem, downloadBlob, fmt } from "./dom.js";
+import { cyclePlot } from "./plots.js";
+import { linkageView } from "./linkage.js";
+
+const SIDES = ["left", "right"];
+const JOINTS = [
+  { key: "hip", name: "Hip", channel: "hip_flexion", curve: "hip_flexion_deg" },
+  { key: "knee", name: "Knee", channel: "knee_flexion", curve: "knee_flexion_deg" },
+];
+// What each non-adjustable setting entry is, for the technician (MECHANISM.md's links).
+const SEGMENT_OF = { FH: "thigh", HM: "shank" };
+
+/**
+ * Renders the fit `fitId` (and, with `compareId`, a second fit on the same axes) into
+ * `container`, which it empties first. Resolves once the view is drawn; the compare chooser's
+ * list keeps filling in afterwards. Returns `{ destroy() }` (stops the animation, removes the
+ * plots, drops late answers).
+ */
+export async function renderFit(container, { fitId, compareId = null, navigate = (hash) => { location.hash = hash; } } = {}) {
+  const aborter = new AbortController();
+  const owned = []; // things with destroy(): plots, the linkage view
+  let destroyed = false;
+  const handle = {
+    destroy() {
+      destroyed = true;
+      aborter.abort();
+      for (const o of owned.splice(0)) safely(() => o.destroy());
+    },
+  };
+  const get = (path) => api("GET", path, { signal: aborter.signal });
+
+  container.replaceChildren(h("p", { class: "fit-loading", role: "status", text: "Loading the fit…" }));
+  container.setAttribute("aria-busy", "true");
+
+  let data;
+  try {
+    data = await loadFit(get, fitId, compareId);
+  } catch (error) {
+    if (destroyed) return handle;
+    container.removeAttribute("aria-busy");
+    container.replaceChildren(problemBox("The fit could not be loaded.", error));
+    return handle;
+  }
+  if (destroyed) return handle;
+  container.removeAttribute("aria-busy");
+
+  const view = h("article", { class: "fit-view", "aria-labelledby": "fit-title" });
+  container.replaceChildren(view);
+  if (!data.fit.result) {
+    view.append(h("h2", { id: "fit-title", text: "Fit" }), h("p", { role: "alert", text: "This fit has no result." }));
+    return handle;
+  }
+
+  const markers = []; // plots whose marker follows the linkage
+  view.append(
+    headerSection(data),
+    toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed: () => destroyed }),
+    h("div", { class: "fit-main" },
+      plotsSection(data, owned, markers),
+      linkageSection(data, owned, markers, () => destroyed)),
+    h("div", { class: "fit-figures" }, settingSection(data), matchSection(data)),
+    notesSection(data),
+  );
+  return handle;
+}
+
+// ---- loading ----------------------------------------------------------------------------
+
+// The fit, its recording, session and patient; the compare fit with its own recording and
+// session when asked. Only the fit itself is required: the others, when they fail, leave a
+// problem beside what they would have shown.
+async function loadFit(get, fitId, compareId) {
+  const fit = await get(`/fits/${encodeURIComponent(fitId)}`);
+  const context = await loadContext(get, fit);
+  let compare = null;
+  if (compareId && compareId !== fitId) {
+    try {
+      const cfit = await get(`/fits/${encodeURIComponent(compareId)}`);
+      const cctx = cfit.recording_id === fit.recording_id
+        ? { recording: context.recording, session: context.session, problems: [] }
+        : await loadContext(get, cfit);
+      compare = { fit: cfit, ...cctx };
+    } catch (error) {
+      compare = { error };
+    }
+  }
+  return { fit, ...context, compare };
+}
+
+async function loadContext(get, fit) {
+  const problems = [];
+  const attempt = async (what, path) => {
+    try { return await get(path); } catch (error) {
+      if (error?.name === "AbortError") throw error;
+      problems.push({ what, error });
+      return null;
+    }
+  };
+  const recording = await attempt("recording", `/recordings/${encodeURIComponent(fit.recording_id)}`);
+  const session = recording ? await attempt("session", `/sessions/${encodeURIComponent(recording.session_id)}`) : null;
+  const patient = session ? await attempt("patient", `/patients/${encodeURIComponent(session.patient_id)}`) : null;
+  return { recording, session, patient, problems };
+}
+
+// ---- header: who, when, what; the way back ------------------------------------------------
+
+function headerSection({ fit, recording, session, patient, problems }) {
+  const legs = fit.result.fit.legs;
+  const title = `Fit of the ${sidesInWords(legs.map((l) => l.side))}`;
+  const facts = [
+    ["Patient", patient ? [patient.identifier, patient.display_name].filter(Boolean).join(" — ") : "—"],
+    ["Session", session ? [session.date, session.clinician].filter(Boolean).join(", ") : "—"],
+    ["Recording", recording ? recording.file_name : "—"],
+    ["Device profile", profileName(fit)],
+    ["Fitted", dateTime(fit.created_at)],
+  ];
+  const back = h("nav", { class: "fit-back screen-only", "aria-label": "Back" },
+    recording && h("a", { href: `#/recordings/${recording.id}`, text: `Back to the recording ${recording.file_name}` }),
+    patient && h("a", { href: `#/patients/${patient.id}`, text: `Patient ${patient.identifier}` }));
+  return h("header", { class: "fit-header" },
+    back,
+    h("h2", { id: "fit-title" }, title, patient ? h("span", { class: "fit-title-patient", text: ` — ${patient.identifier}` }) : null),
+    h("dl", { class: "fit-facts", id: "fit-facts" },
+      ...facts.flatMap(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })])),
+    ...problems.map((p) => problemBox(`The ${p.what} could not be loaded.`, p.error)));
+}
+
+// ---- toolbar: exports and the compare chooser ----------------------------------------------
+
+function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) {
+  const { fit, session, patient } = data;
+  const exportError = h("p", { class: "field-error", "data-error-for": "_form", id: "fit-export-error", role: "alert" });
+  const exportsBox = h("div", { class: "fit-exports" },
+    h("button", {
+      type: "button", id: "download-curves", text: "Download curves (CSV)",
+      on: {
+        click: async (event) => {
+          const button = event.currentTarget;
+          exportError.textContent = "";
+          button.disabled = true;
+          try {
+            const text = await getText(`/fits/${encodeURIComponent(fitId)}/curves.csv`);
+            downloadBlob(new Blob([text], { type: "text/csv" }), csvFileName(patient, session, fit));
+          } catch (error) {
+            showProblem(exportsBox, problemOf(error));
+          } finally {
+            button.disabled = false;
+          }
+        },
+      },
+    }),
+    h("button", { type: "button", id: "print-report", text: "Print report", on: { click: () => window.print() } }),
+    exportError);
+
+  const select = h("select", { id: "compare-with", name: "compare", "aria-describedby": "compare-status" },
+    h("option", { value: "", text: "No other fit" }));
+  const status = h("p", { class: "compare-status", id: "compare-status", role: "status", text: "Looking for the patient's other fits…" });
+  select.addEventListener("change", () => {
+    navigate(select.value ? `#/fits/${fitId}?compare=${encodeURIComponent(select.value)}` : `#/fits/${fitId}`);
+  });
+  const compareBox = h("div", { class: "fit-compare" },
+    h("label", { for: "compare-with", text: "Compare with" }), select, status);
+  if (compareId) {
+    select.append(h("option", { value: compareId, text: compareOptionFallback(data.compare), selected: true }));
+    compareBox.append(h("a", { href: `#/fits/${fitId}`, class: "compare-clear", text: "Show this fit alone" }));
+  }
+  if (data.compare?.error) compareBox.append(problemBox("The fit to compare with could not be loaded.", data.compare.error));
+
+  fillCompareChooser(select, status, data, { fitId, compareId, get, isDestroyed });
+  return h("div", { class: "fit-toolbar screen-only" }, exportsBox, compareBox);
+}
+
+// Walks the patient's sessions, their recordings and those recordings' fits, and lists every
+// fit but this one. Runs after the view is drawn: a patient with many fits does not delay it.
+async function fillCompareChooser(select, status, { fit, session, patient }, { fitId, compareId, get, isDestroyed }) {
+  if (!patient) { status.textContent = "The patient's other fits cannot be listed."; return; }
+  try {
+    const options = [];
+    for (const s of await listAll(get, `/patients/${encodeURIComponent(patient.id)}/sessions`)) {
+      for (const r of await listAll(get, `/sessions/${encodeURIComponent(s.id)}/recordings`)) {
+        for (const f of await listAll(get, `/recordings/${encodeURIComponent(r.id)}/fits`)) {
+          if (f.id !== fitId) options.push({ id: f.id, label: compareLabel(s, r, f) });
+        }
+      }
+    }
+    if (isDestroyed()) return;
+    select.replaceChildren(h("option", { value: "", text: "No other fit", selected: !compareId }),
+      ...options.map((o) => h("option", { value: o.id, text: o.label, selected: o.id === compareId })));
+    if (compareId && !options.some((o) => o.id === compareId)) {
+      select.append(h("option", { value: compareId, text: "the fit in the address (not this patient's)", selected: true }));
+    }
+    status.textContent = options.length
+      ? `${options.length} other ${options.length === 1 ? "fit" : "fits"} of ${patient.identifier}.`
+      : `${patient.identifier} has no other fit yet.`;
+  } catch (error) {
+    if (isDestroyed() || error?.name === "AbortError") return;
+    status.textContent = `The patient's other fits could not be listed: ${problemOf(error).detail || problemOf(error).title}`;
+  }
+}
+
+async function listAll(get, path) {
+  const items = [];
+  let cursor = null;
+  do {
+    const page = await get(`${path}?limit=100${cursor ? `&cursor=${encodeURIComponent(cursor)}` : ""}`);
+    items.push(...page.items);
+    cursor = page.next_cursor;
+  } while (cursor);
+  return items;
+}
+
+function compareLabel(session, recording, fit) {
+  const resolved = fit.request?.resolved;
+  return [session.date, recording.file_name, sideOfRequest(fit), resolved?.profile?.name ?? fit.request?.profile_id,
+    `made ${dateTime(fit.created_at)}`].filter(Boolean).join(" · ");
+}
+
+function compareOptionFallback(compare) {
+  if (compare?.fit && compare.session && compare.recording) return compareLabel(compare.session, compare.recording, compare.fit);
+  return "the fit in the address";
+}
+
+// ---- curves -------------------------------------------------------------------------------
+
+function plotsSection(data, owned, markers) {
+  const section = h("section", { class: "fit-curves", "aria-labelledby": "fit-curves-title" },
+    h("h3", { id: "fit-curves-title", text: "Hip and knee flexion over the gait cycle" }));
+  const names = seriesNames(data);
+  for (const joint of JOINTS) {
+    const box = h("div", { class: "fit-plot" });
+    section.append(box);
+    const spec = {
+      id: `fit-${joint.key}`,
+      title: `${joint.name} flexion`,
+      yLabel: `${joint.name} flexion (deg)`,
+      bands: bandsFor(data, joint, names),
+      lines: linesFor(data, joint, names),
+      cycles: [],
+    };
+    try {
+      const plot = cyclePlot(box, spec);
+      owned.push(plot);
+      markers.push(plot);
+    } catch (error) {
+      box.append(problemBox(`The ${joint.name.toLowerCase()} plot could not be drawn.`, error));
+    }
+  }
+  return section;
+}
+
+// The recorded mean ± 1 SD of every side a fit covers: this fit's recording first, then the
+// compared fit's recording when it is another one (or the same one on another side).
+function bandsFor({ fit, recording, compare }, joint, names) {
+  const bands = [];
+  const shown = new Set();
+  const add = (f, rec, label, withSd) => {
+    for (const leg of f.result.fit.legs) {
+      const key = `${rec?.id ?? f.recording_id}:${leg.side}`;
+      if (shown.has(key)) continue;
+      shown.add(key);
+      const a = rec?.analysis;
+      const channel = `${joint.channel}_${leg.side}`;
+      const mean = a?.mean_cycle?.[channel] ?? leg.target_cycle[joint.curve];
+      bands.push({
+        label: label(leg.side),
+        mean,
+        sd: withSd ? (a?.sd_cycle?.[channel] ?? null) : null,
+        side: leg.side,
+        toeOffPercent: a?.toe_off_percent?.[leg.side] ?? null,
+      });
+    }
+  };
+  add(fit, recording, (side) => `Recorded ${side}${names.recordedSuffix}, mean ± 1 SD`, true);
+  if (compare?.fit?.result) {
+    const other = compare.fit.recording_id !== fit.recording_id;
+    add(compare.fit, compare.recording,
+      (side) => `Recorded ${side}${other ? names.compareRecordedSuffix : ""}, mean${other ? "" : " ± 1 SD"}`, !other);
+  }
+  return bands;
+}
+
+function linesFor({ fit, compare }, joint, names) {
+  const lines = fit.result.fit.legs.map((leg) => ({
+    label: `Device ${leg.side}${names.fitSuffix}`, values: leg.predicted_cycle[joint.curve], side: leg.side, dash: false,
+  }));
+  if (compare?.fit?.result) {
+    for (const leg of compare.fit.result.fit.legs) {
+      lines.push({ label: `Device ${leg.side}${names.compareSuffix}`, values: leg.predicted_cycle[joint.curve], side: leg.side, dash: true });
+    }
+  }
+  return lines;
+}
+
+// Labels that tell the two fits apart by what differs between them (profile, session date,
+// recording, else when each was made); no suffix without a comparison.
+function seriesNames({ fit, recording, session, compare }) {
+  if (!compare?.fit?.result) return { fitSuffix: "", compareSuffix: "", recordedSuffix: "", compareRecordedSuffix: "" };
+  const a = describe(fit, recording, session);
+  const b = describe(compare.fit, compare.recording, compare.session);
+  const differing = ["profile", "date", "file"].filter((k) => a[k] !== b[k]);
+  const keys = differing.length ? differing : ["made"];
+  const part = (d) => keys.map((k) => d[k]).join(", ");
+  const recDiff = ["date", "file"].filter((k) => a[k] !== b[k]);
+  const recPart = (d) => (recDiff.length ? recDiff : ["file"]).map((k) => d[k]).join(", ");
+  return {
+    fitSuffix: ` (this fit: ${part(a)})`,
+    compareSuffix: ` (compared fit: ${part(b)}, dashed)`,
+    recordedSuffix: compare.fit.recording_id !== fit.recording_id ? ` (${recPart(a)})` : "",
+    compareRecordedSuffix: ` (${recPart(b)})`,
+  };
+}
+
+function describe(fit, recording, session) {
+  return {
+    profile: profileName(fit),
+    date: session?.date ?? "session unknown",
+    file: recording?.file_name ?? "recording unknown",
+    made: `made ${dateTime(fit.created_at)}`,
+  };
+}
+
+// ---- linkage -------------------------------------------------------------------------------
+
+function linkageSection({ fit }, owned, markers, isDestroyed) {
+  const legs = fit.result.fit.legs;
+  const section = h("section", { class: "fit-linkage screen-only", "aria-labelledby": "linkage-title" },
+    h("h3", { id: "linkage-title", text: "The linkage at this setting" }));
+  const holder = h("div", { id: "linkage", class: "linkage-holder" });
+  let current = null;
+  let token = 0;
+  const moveMarkers = ({ percent }) => { for (const p of markers) safely(() => p.setMarker(percent)); };
+  async function show(leg) {
+    const mine = ++token;
+    if (current) { safely(() => current.destroy()); dropOwned(owned, current); current = null; }
+    holder.replaceChildren();
+    try {
+      const v = await linkageView(holder, {
+        geometry: leg.geometry,
+        side: leg.side,
+        phaseDeg: leg.phase_deg,
+        crankSpeedRadS: leg.crank_speed_rad_s,
+        footPathMm: leg.foot_path_mm,
+        onChange: moveMarkers,
+      });
+      if (isDestroyed() || mine !== token) { safely(() => v.destroy()); return; }
+      current = v;
+      owned.push(v);
+    } catch (error) {
+      if (mine === token && !isDestroyed()) holder.replaceChildren(problemBox("The linkage could not be drawn.", error));
+    }
+  }
+  if (legs.length > 1) {
+    const select = h("select", { id: "linkage-leg", name: "linkage-leg" },
+      ...legs.map((leg, i) => h("option", { value: String(i), text: `${capitalise(leg.side)} leg` })));
+    select.addEventListener("change", () => show(legs[Number(select.value)]));
+    section.append(h("p", { class: "linkage-leg" }, h("label", { for: "linkage-leg", text: "Leg in the drawing" }), " ", select));
+  }
+  section.append(holder);
+  show(legs[0]);
+  return section;
+}
+
+function dropOwned(owned, item) {
+  const i = owned.indexOf(item);
+  if (i >= 0) owned.splice(i, 1);
+}
+
+// ---- setting: the technician's checklist ------------------------------------------------------
+
+function settingSection({ fit }) {
+  const result = fit.result.fit;
+  const legs = result.legs;
+  const adjustable = fit.request?.resolved?.profile?.adjustable ?? [];
+  const range = Object.fromEntries(adjustable.map((a) => [a.dimension, a]));
+  const atBound = new Set((result.optimizer?.at_bound ?? []).map((b) => `${b.side}:${b.dimension}`));
+  const section = h("section", { class: "fit-setting", "aria-labelledby": "setting-title" },
+    h("h3", { id: "setting-title", text: "Setting for the device" }),
+    h("p", { class: "hint", text: "Set each dimension on the device and tick it off." }));
+  const single = legs.length === 1;
+  for (const leg of legs) {
+    // The adjustable dimensions in the profile's order, then the femur and tibia links.
+    const order = [...adjustable.map((a) => a.dimension), ...Object.keys(leg.setting).sort()]
+      .filter((d, i, all) => d in leg.setting && all.indexOf(d) === i);
+    const list = h("ol", {
+      id: single ? "setting-checklist" : `setting-checklist-${leg.side}`,
+      class: "setting-checklist",
+      dataset: { side: leg.side },
+      "aria-labelledby": `setting-leg-${leg.side}`,
+    }, ...order.map((dim) => checklistItem(fit.id, leg, dim, range[dim], result.segments, atBound.has(`${leg.side}:${dim}`))));
+    section.append(h("div", { class: "setting-leg" },
+      h("h4", { id: `setting-leg-${leg.side}`, text: `${capitalise(leg.side)} leg` }),
+      list,
+      h("p", { class: "crank" }, "Crank at heel strike: ",
+        h("strong", { id: single ? "crank-at-heel-strike" : `crank-at-heel-strike-${leg.side}`, text: `${fmt(leg.phase_deg, 1)}°` }),
+        h("span", { class: "hint", text: " (angle φ1 of the crank, from the backward horizontal +x, counter-clockwise, as in the drawing)" }))));
+  }
+  section.append(h("p", { class: "motor" }, "Motor speed: ",
+    h("strong", { id: "motor-speed", text: `${fmt(result.motor_rpm, 1)} rpm` }),
+    h("span", { class: "hint", text: ` (clockwise; one gait cycle per turn, ${fmt(result.cycle_time_s, 2)} s at ${fmt(result.cadence_steps_per_min, 1)} steps/min)` })));
+  return section;
+}
+
+function checklistItem(fitId, leg, dim, range, segments, atBound) {
+  const id = `check-${leg.side}-${dim}`;
+  const box = h("input", { type: "checkbox", id });
+  // Ticks survive a reload of the page (not a new fit): the technician may be interrupted.
+  const key = `exofit:checklist:${fitId}:${leg.side}:${dim}`;
+  box.checked = storageGet(key) === "1";
+  box.addEventListener("change", () => storageSet(key, box.checked ? "1" : null));
+  let detail;
+  if (range) {
+    detail = `adjustable ${mm(range.min_mm)}–${mm(range.max_mm)} mm in ${mm(range.step_mm)} mm steps`;
+    if (atBound) detail += "; at the end of its range";
+  } else if (SEGMENT_OF[dim]) {
+    const seg = SEGMENT_OF[dim];
+    detail = `the patient's ${seg} length${segments?.[`${seg}_estimated`] ? ", estimated from height" : ""}`;
+  }
+  return h("li", { dataset: { dimension: dim, side: leg.side } },
+    box, " ",
+    h("label", { for: id, text: `${dim}: ${mm(leg.setting[dim])} mm` }),
+    detail ? h("span", { class: "setting-range", text: ` (${detail})` }) : null);
+}
+
+// ---- match in plain words --------------------------------------------------------------------
+
+function matchSection({ fit }) {
+  const legs = fit.result.fit.legs;
+  const section = h("section", { class: "fit-match", id: "match", "aria-labelledby": "match-title" },
+    h("h3", { id: "match-title", text: "How close the device comes" }));
+  for (const leg of legs) {
+    const rows = JOINTS.map((j) => {
+      const peak = leg.max_error_deg?.[j.key];
+      const rom = leg.range_of_motion_deg?.[j.key];
+      const r = leg.correlation?.[j.key];
+      return h("tr", { dataset: { joint: j.key, side: leg.side } },
+        h("th", { scope: "row", text: j.name }),
+        h("td", { text: `${fmt(leg.rmse_deg?.[j.key], 1)}°` }),
+        h("td", { text: peak ? `${signed(peak.error_deg)}° at ${peak.at_percent} % of the cycle (${peak.error_deg >= 0 ? "device flexes more" : "device flexes less"})` : "—" }),
+        h("td", { text: r === null || r === undefined ? "— (a flat curve)" : fmt(r, 2) }),
+        h("td", { text: rom ? `${fmt(rom.predicted, 1)}° of ${fmt(rom.target, 1)}° recorded (${fmt(100 * rom.predicted / rom.target, 0)} %)` : "—" }));
+    });
+    section.append(h("table", { class: "match-table", dataset: { side: leg.side } },
+      h("caption", { text: `${capitalise(leg.side)} leg: the device's curve against the recorded mean` }),
+      h("thead", {}, h("tr", {},
+        h("th", { scope: "col", text: "Joint" }),
+        h("th", { scope: "col", text: "RMSE" }),
+        h("th", { scope: "col", text: "Largest difference" }),
+        h("th", { scope: "col", text: "Correlation" }),
+        h("th", { scope: "col", text: "Range of motion, device" }))),
+      h("tbody", {}, ...rows)),
+    h("p", { class: "match-summary" },
+      `Both joints together: RMSE ${fmt(leg.combined_rmse_deg, 1)}°. `,
+      `The linkage keeps every transmission angle at ${fmt(leg.min_transmission_deg, 1)}° or more and every closure margin at ${fmt(leg.min_margin_mm, 1)} mm or more.`));
+  }
+  return section;
+}
+
+// ---- notes -------------------------------------------------------------------------------------
+
+function notesSection({ fit }) {
+  const result = fit.result;
+  const items = [];
+  for (const leg of result.fit.legs) for (const note of leg.notes ?? []) items.push(note);
+  const seg = result.fit.segments;
+  for (const [name, link] of [["thigh", "FH"], ["shank", "HM"]]) {
+    if (seg?.[`${name}_estimated`]) {
+      items.push(`The ${name} length (${link}, ${mm(seg[`${name}_mm`])} mm) was estimated from the height; measure it for a closer fit.`);
+    }
+  }
+  const opt = result.fit.optimizer;
+  if (opt && !opt.converged) items.push(`The search did not converge${opt.stopped_early ? ` (${opt.stopped_early})` : ""}: another run may fit better.`);
+  for (const w of result.recording_warnings ?? []) items.push(`Recording: ${w.message}`);
+  return h("section", { class: "fit-notes", "aria-labelledby": "notes-title" },
+    h("h3", { id: "notes-title", text: "Notes" }),
+    items.length ? h("ul", { id: "notes" }, ...items.map((t) => h("li", { text: t }))) : h("p", { id: "notes", text: "No notes." }));
+}
+
+// ---- small helpers ---------------------------------------------------------------------------
+
+function problemBox(what, error) {
+  const box = h("div", { class: "problem", role: "alert" },
+    h("p", { class: "problem-what", text: what }),
+    h("p", { class: "field-error", "data-error-for": "_form" }));
+  showProblem(box, problemOf(error));
+  return box;
+}
+
+// ApiError carries the problem+json body; anything else (a bug, a network failure) gets one.
+function problemOf(error) {
+  if (error?.problem) return error.problem;
+  return { title: "Something went wrong", detail: String(error?.message ?? error), status: error?.status ?? 0 };
+}
+
+function csvFileName(patient, session, fit) {
+  const who = (patient?.identifier ?? "patient").replace(/[^A-Za-z0-9._-]+/g, "_");
+  const when = session?.date ?? String(fit.created_at ?? "").slice(0, 10);
+  return `fit-${who}-${when}.csv`;
+}
+
+function profileName(fit) {
+  return fit.request?.resolved?.profile?.name ?? fit.result?.fit?.profile ?? fit.request?.profile_id ?? "—";
+}
+
+function sideOfRequest(fit) {
+  const side = fit.request?.resolved?.side ?? fit.request?.given?.side;
+  return side === "both" ? "both legs" : side ? `${side} leg` : null;
+}
+
+function sidesInWords(sides) {
+  const ordered = SIDES.filter((s) => sides.includes(s));
+  return ordered.length === 2 ? "left and right legs" : `${ordered[0] ?? sides[0]} leg`;
+}
+
+function dateTime(iso) {
+  if (!iso) return "—";
+  const d = new Date(iso);
+  return Number.isNaN(d.getTime()) ? iso : d.toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" });
+}
+
+// Millimetres as the device's steps give them: 118, 117.5 (no trailing zeros).
+function mm(x) {
+  return x === null || x === undefined ? "—" : String(Math.round(x * 100) / 100);
+}
+
+function signed(x) {
+  return `${x > 0 ? "+" : ""}${fmt(x, 1)}`;
+}
+
+function capitalise(s) {
+  return s ? s[0].toUpperCase() + s.slice(1) : s;
+}
+
+function safely(fn) {
+  try { fn(); } catch (error) { console.error(error); }
+}
+
+function storageGet(key) {
+  try { return sessionStorage.getItem(key); } catch { return null; }
+}
+
+function storageSet(key, value) {
+  try { value === null ? sessionStorage.removeItem(key) : sessionStorage.setItem(key, value); } catch { /* private mode: ticks just do not survive a reload */ }
+}
