@@ -5,7 +5,7 @@
 // Everything comes from the API: GET /fits/{id}, its recording, session and patient.
 
 import { api, getText } from "./api.js";
-import { h, showProblem, downloadBlob, fmt } from "./dom.js";
+import { h, showProblem, downloadBlob, fmt, fileSafe, problemBox } from "./dom.js";
 import { cyclePlot } from "./plots.js";
 import { linkageView } from "./linkage.js";
 
@@ -45,7 +45,7 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
   } catch (error) {
     if (destroyed) return handle;
     container.removeAttribute("aria-busy");
-    container.replaceChildren(problemBox("The fit could not be loaded.", error));
+    container.replaceChildren(problemAbout("The fit could not be loaded.", error));
     return handle;
   }
   if (destroyed) return handle;
@@ -66,6 +66,7 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
       plotsSection(data, owned, markers),
       linkageSection(data, owned, markers, () => destroyed)),
     h("div", { class: "fit-figures" }, settingSection(data), matchSection(data)),
+    ...(data.compare?.fit?.result ? [compareSection(data)] : []),
     notesSection(data),
   );
   return handle;
@@ -129,14 +130,14 @@ function headerSection({ fit, recording, session, patient, problems }) {
     h("h2", { id: "fit-title" }, title, patient ? h("span", { class: "fit-title-patient", text: ` — ${patient.identifier}` }) : null),
     h("dl", { class: "fit-facts", id: "fit-facts" },
       ...facts.flatMap(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })])),
-    ...problems.map((p) => problemBox(`The ${p.what} could not be loaded.`, p.error)));
+    ...problems.map((p) => problemAbout(`The ${p.what} could not be loaded.`, p.error)));
 }
 
 // ---- toolbar: exports and the compare chooser ----------------------------------------------
 
 function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) {
   const { fit, session, patient } = data;
-  const exportError = h("p", { class: "field-error", "data-error-for": "_form", id: "fit-export-error", role: "alert" });
+  const exportError = h("p", { class: "field-error", "data-error-for": "_form", id: "fit-export-error", role: "alert", hidden: true });
   const exportsBox = h("div", { class: "fit-exports" },
     h("button", {
       type: "button", id: "download-curves", text: "Download curves (CSV)",
@@ -171,7 +172,7 @@ function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) 
     select.append(h("option", { value: compareId, text: compareOptionFallback(data.compare), selected: true }));
     compareBox.append(h("a", { href: `#/fits/${fitId}`, class: "compare-clear", text: "Show this fit alone" }));
   }
-  if (data.compare?.error) compareBox.append(problemBox("The fit to compare with could not be loaded.", data.compare.error));
+  if (data.compare?.error) compareBox.append(problemAbout("The fit to compare with could not be loaded.", data.compare.error));
 
   fillCompareChooser(select, status, data, { fitId, compareId, get, isDestroyed });
   return h("div", { class: "fit-toolbar screen-only" }, exportsBox, compareBox);
@@ -239,6 +240,7 @@ function plotsSection(data, owned, markers) {
     const spec = {
       id: `fit-${joint.key}`,
       title: `${joint.name} flexion`,
+      headingLevel: 4,
       yLabel: `${joint.name} flexion (deg)`,
       bands: bandsFor(data, joint, names),
       lines: linesFor(data, joint, names),
@@ -249,7 +251,7 @@ function plotsSection(data, owned, markers) {
       owned.push(plot);
       markers.push(plot);
     } catch (error) {
-      box.append(problemBox(`The ${joint.name.toLowerCase()} plot could not be drawn.`, error));
+      box.append(problemAbout(`The ${joint.name.toLowerCase()} plot could not be drawn.`, error));
     }
   }
   return section;
@@ -310,6 +312,7 @@ function seriesNames({ fit, recording, session, compare }) {
   const recDiff = ["date", "file"].filter((k) => a[k] !== b[k]);
   const recPart = (d) => (recDiff.length ? recDiff : ["file"]).map((k) => d[k]).join(", ");
   return {
+    compareWhat: part(b),
     fitSuffix: ` (this fit: ${part(a)})`,
     compareSuffix: ` (compared fit: ${part(b)}, dashed)`,
     recordedSuffix: compare.fit.recording_id !== fit.recording_id ? ` (${recPart(a)})` : "",
@@ -335,7 +338,16 @@ function linkageSection({ fit }, owned, markers, isDestroyed) {
   const holder = h("div", { id: "linkage", class: "linkage-holder" });
   let current = null;
   let token = 0;
-  const moveMarkers = ({ percent }) => { for (const p of markers) safely(() => p.setMarker(percent)); };
+  let lastPercent = null;
+  const setMarkers = (percent) => { for (const p of markers) safely(() => p.setMarker(percent)); };
+  const moveMarkers = ({ percent }) => { lastPercent = percent; setMarkers(percent); };
+  // The printed report is a still page: the drawing stops and the curves lose the marker, which
+  // comes back (where the drawing stopped) once the print dialog closes.
+  const beforePrint = () => { if (current) safely(() => current.pause()); setMarkers(null); };
+  const afterPrint = () => setMarkers(lastPercent);
+  window.addEventListener("beforeprint", beforePrint);
+  window.addEventListener("afterprint", afterPrint);
+  owned.push({ destroy() { window.removeEventListener("beforeprint", beforePrint); window.removeEventListener("afterprint", afterPrint); } });
   async function show(leg) {
     const mine = ++token;
     if (current) { safely(() => current.destroy()); dropOwned(owned, current); current = null; }
@@ -353,7 +365,7 @@ function linkageSection({ fit }, owned, markers, isDestroyed) {
       current = v;
       owned.push(v);
     } catch (error) {
-      if (mine === token && !isDestroyed()) holder.replaceChildren(problemBox("The linkage could not be drawn.", error));
+      if (mine === token && !isDestroyed()) holder.replaceChildren(problemAbout("The linkage could not be drawn.", error));
     }
   }
   if (legs.length > 1) {
@@ -398,12 +410,13 @@ function settingSection({ fit }) {
       h("h4", { id: `setting-leg-${leg.side}`, text: `${capitalise(leg.side)} leg` }),
       list,
       h("p", { class: "crank" }, "Crank at heel strike: ",
-        h("strong", { id: single ? "crank-at-heel-strike" : `crank-at-heel-strike-${leg.side}`, text: `${fmt(leg.phase_deg, 1)}°` }),
-        h("span", { class: "hint", text: " (angle φ1 of the crank, from the backward horizontal +x, counter-clockwise, as in the drawing)" }))));
+        h("strong", { id: single ? "crank-at-heel-strike" : `crank-at-heel-strike-${leg.side}`, text: `${fmt(leg.phase_deg, 1)}°` }))));
   }
-  section.append(h("p", { class: "motor" }, "Motor speed: ",
-    h("strong", { id: "motor-speed", text: `${fmt(result.motor_rpm, 1)} rpm` }),
-    h("span", { class: "hint", text: ` (clockwise; one gait cycle per turn, ${fmt(result.cycle_time_s, 2)} s at ${fmt(result.cadence_steps_per_min, 1)} steps/min)` })));
+  section.append(
+    h("p", { class: "motor" }, "Motor speed: ",
+      h("strong", { id: "motor-speed", text: `${fmt(result.motor_rpm, 1)} rpm` }),
+      h("span", { class: "fit-aside", text: `, clockwise: one turn per gait cycle (${fmt(result.cycle_time_s, 2)} s at ${fmt(result.cadence_steps_per_min, 1)} steps/min)` })),
+    h("p", { class: "hint", text: "The crank angle φ1 is measured from the horizontal pointing back (away from the walking direction), counter-clockwise, as in the drawing." }));
   return section;
 }
 
@@ -462,6 +475,38 @@ function matchSection({ fit }) {
   return section;
 }
 
+// ---- the compared fit's figures, beside this one's ------------------------------------------
+
+// The compared fit in short: its setting and how close it comes, so the two can be weighed
+// without opening it (its own page has the checklist).
+function compareSection(data) {
+  const { fit } = data.compare;
+  const names = seriesNames(data);
+  const dims = (leg) => Object.keys(leg.setting).sort((a, b) => dimensionRank(fit, a) - dimensionRank(fit, b));
+  return h("section", { class: "fit-compare-figures", id: "compare-figures", "aria-labelledby": "compare-figures-title" },
+    h("h3", { id: "compare-figures-title", text: `The compared fit: ${names.compareWhat}` }),
+    h("p", { class: "screen-only" }, h("a", { href: `#/fits/${fit.id}`, text: "Open the compared fit" })),
+    h("table", { class: "match-table" },
+      h("thead", {}, h("tr", {},
+        h("th", { scope: "col", text: "Leg" }),
+        h("th", { scope: "col", text: "Setting (mm)" }),
+        h("th", { scope: "col", text: "RMSE hip / knee" }),
+        h("th", { scope: "col", text: "Correlation hip / knee" }),
+        h("th", { scope: "col", text: "Motor" }))),
+      h("tbody", {}, ...fit.result.fit.legs.map((leg) => h("tr", { dataset: { side: leg.side } },
+        h("th", { scope: "row", text: capitalise(leg.side) }),
+        h("td", { text: dims(leg).map((d) => `${d} ${mm(leg.setting[d])}`).join(", ") }),
+        h("td", { text: `${fmt(leg.rmse_deg?.hip, 1)}° / ${fmt(leg.rmse_deg?.knee, 1)}°` }),
+        h("td", { text: `${fmt(leg.correlation?.hip, 2)} / ${fmt(leg.correlation?.knee, 2)}` }),
+        h("td", { text: `${fmt(leg.motor_rpm, 1)} rpm, crank ${fmt(leg.phase_deg, 1)}° at heel strike` }))))));
+}
+
+// The adjustable dimensions in the profile's order first, then the rest alphabetically.
+function dimensionRank(fit, dim) {
+  const i = (fit.request?.resolved?.profile?.adjustable ?? []).findIndex((a) => a.dimension === dim);
+  return i >= 0 ? i : 100 + "FHHM".indexOf(dim);
+}
+
 // ---- notes -------------------------------------------------------------------------------------
 
 function notesSection({ fit }) {
@@ -484,12 +529,9 @@ function notesSection({ fit }) {
 
 // ---- small helpers ---------------------------------------------------------------------------
 
-function problemBox(what, error) {
-  const box = h("div", { class: "problem", role: "alert" },
-    h("p", { class: "problem-what", text: what }),
-    h("p", { class: "field-error", "data-error-for": "_form" }));
-  showProblem(box, problemOf(error));
-  return box;
+// What could not be shown, then the API's problem (its title and detail) saying why.
+function problemAbout(what, error) {
+  return h("div", { class: "fit-problem" }, h("p", { class: "problem-what", text: what }), problemBox({ problem: problemOf(error) }));
 }
 
 // ApiError carries the problem+json body; anything else (a bug, a network failure) gets one.
@@ -499,7 +541,7 @@ function problemOf(error) {
 }
 
 function csvFileName(patient, session, fit) {
-  const who = (patient?.identifier ?? "patient").replace(/[^A-Za-z0-9._-]+/g, "_");
+  const who = fileSafe(patient?.identifier ?? "patient");
   const when = session?.date ?? String(fit.created_at ?? "").slice(0, 10);
   return `fit-${who}-${when}.csv`;
 }
@@ -510,7 +552,9 @@ function profileName(fit) {
 
 function sideOfRequest(fit) {
   const side = fit.request?.resolved?.side ?? fit.request?.given?.side;
-  return side === "both" ? "both legs" : side ? `${side} leg` : null;
+  if (side === "both") return "both legs";
+  if (side === "auto") return "side chosen by the fit";
+  return side ? `${side} leg` : null;
 }
 
 function sidesInWords(sides) {
