@@ -51,7 +51,8 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
   if (destroyed) return handle;
   container.removeAttribute("aria-busy");
 
-  const view = h("article", { class: "fit-view", "aria-labelledby": "fit-title" });
+  const legCount = data.fit.result?.fit?.legs?.length ?? 0;
+  const view = h("article", { class: `fit-view${legCount > 1 ? " fit-two-legs" : ""}`, "aria-labelledby": "fit-title" });
   container.replaceChildren(view);
   if (!data.fit.result) {
     view.append(h("h2", { id: "fit-title", text: "Fit" }), h("p", { role: "alert", text: "This fit has no result." }));
@@ -445,34 +446,35 @@ function checklistItem(fitId, leg, dim, range, segments, atBound) {
 
 function matchSection({ fit }) {
   const legs = fit.result.fit.legs;
-  const section = h("section", { class: "fit-match", id: "match", "aria-labelledby": "match-title" },
-    h("h3", { id: "match-title", text: "How close the device comes" }));
-  for (const leg of legs) {
-    const rows = JOINTS.map((j) => {
+  const two = legs.length > 1;
+  const bodies = legs.map((leg) => h("tbody", { dataset: { side: leg.side } },
+    two ? h("tr", { class: "match-leg" }, h("th", { scope: "rowgroup", colspan: "5", text: `${capitalise(leg.side)} leg` })) : null,
+    ...JOINTS.map((j) => {
       const peak = leg.max_error_deg?.[j.key];
       const rom = leg.range_of_motion_deg?.[j.key];
       const r = leg.correlation?.[j.key];
       return h("tr", { dataset: { joint: j.key, side: leg.side } },
-        h("th", { scope: "row", text: j.name }),
+        h("th", { scope: "row", text: two ? `${j.name}, ${leg.side}` : j.name }),
         h("td", { text: `${fmt(leg.rmse_deg?.[j.key], 1)}°` }),
-        h("td", { text: peak ? `${signed(peak.error_deg)}° at ${peak.at_percent} % of the cycle (${peak.error_deg >= 0 ? "device flexes more" : "device flexes less"})` : "—" }),
+        h("td", { text: peak ? `${signed(peak.error_deg)}° at ${peak.at_percent} % (device flexes ${peak.error_deg >= 0 ? "more" : "less"})` : "—" }),
         h("td", { text: r === null || r === undefined ? "— (a flat curve)" : fmt(r, 2) }),
-        h("td", { text: rom ? `${fmt(rom.predicted, 1)}° of ${fmt(rom.target, 1)}° recorded (${fmt(100 * rom.predicted / rom.target, 0)} %)` : "—" }));
-    });
-    section.append(h("table", { class: "match-table", dataset: { side: leg.side } },
-      h("caption", { text: `${capitalise(leg.side)} leg: the device's curve against the recorded mean` }),
+        h("td", { text: rom ? `${fmt(rom.predicted, 1)}° of ${fmt(rom.target, 1)}° (${fmt(100 * rom.predicted / rom.target, 0)} %)` : "—" }));
+    })));
+  return h("section", { class: "fit-match", id: "match", "aria-labelledby": "match-title" },
+    h("h3", { id: "match-title", text: "How close the device comes" }),
+    h("table", { class: "match-table" },
+      h("caption", { text: "The device's curve against the recorded mean" }),
       h("thead", {}, h("tr", {},
         h("th", { scope: "col", text: "Joint" }),
         h("th", { scope: "col", text: "RMSE" }),
-        h("th", { scope: "col", text: "Largest difference" }),
+        h("th", { scope: "col", text: "Largest difference, where in the cycle" }),
         h("th", { scope: "col", text: "Correlation" }),
-        h("th", { scope: "col", text: "Range of motion, device" }))),
-      h("tbody", {}, ...rows)),
-    h("p", { class: "match-summary" },
-      `Both joints together: RMSE ${fmt(leg.combined_rmse_deg, 1)}°. `,
-      `The linkage keeps every transmission angle at ${fmt(leg.min_transmission_deg, 1)}° or more and every closure margin at ${fmt(leg.min_margin_mm, 1)} mm or more.`));
-  }
-  return section;
+        h("th", { scope: "col", text: "Range of motion: device of recorded" }))),
+      ...bodies),
+    ...legs.map((leg) => h("p", { class: "match-summary", dataset: { side: leg.side } },
+      two ? `${capitalise(leg.side)} leg: ` : "",
+      `both joints together RMSE ${fmt(leg.combined_rmse_deg, 1)}°; `,
+      `the linkage keeps every transmission angle at ${fmt(leg.min_transmission_deg, 1)}° or more and every closure margin at ${fmt(leg.min_margin_mm, 1)} mm or more.`)));
 }
 
 // ---- the compared fit's figures, beside this one's ------------------------------------------
