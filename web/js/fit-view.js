@@ -16,6 +16,9 @@ const JOINTS = [
 ];
 // What each non-adjustable setting entry is, for the technician (MECHANISM.md's links).
 const SEGMENT_OF = { FH: "thigh", HM: "shank" };
+// Set when the compare chooser navigates: the view it leads to puts the focus back on the
+// chooser, so a keyboard user stepping through it with the arrow keys keeps their place.
+let refocusCompare = false;
 
 /**
  * Renders the fit `fitId` (and, with `compareId`, a second fit on the same axes) into
@@ -70,6 +73,11 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
     ...(data.compare?.fit?.result ? [compareSection(data)] : []),
     notesSection(data),
   );
+  if (refocusCompare) {
+    refocusCompare = false;
+    // After the router's own focus on the view, which follows this function's return.
+    setTimeout(() => { if (!destroyed) view.querySelector("#compare-with")?.focus(); }, 0);
+  }
   return handle;
 }
 
@@ -165,6 +173,7 @@ function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) 
     h("option", { value: "", text: "No other fit" }));
   const status = h("p", { class: "compare-status", id: "compare-status", role: "status", text: "Looking for the patient's other fits…" });
   select.addEventListener("change", () => {
+    refocusCompare = true;
     navigate(select.value ? `#/fits/${fitId}?compare=${encodeURIComponent(select.value)}` : `#/fits/${fitId}`);
   });
   const compareBox = h("div", { class: "fit-compare" },
@@ -373,7 +382,8 @@ function linkageSection({ fit }, owned, markers, isDestroyed) {
     const select = h("select", { id: "linkage-leg", name: "linkage-leg" },
       ...legs.map((leg, i) => h("option", { value: String(i), text: `${capitalise(leg.side)} leg` })));
     select.addEventListener("change", () => show(legs[Number(select.value)]));
-    section.append(h("p", { class: "linkage-leg" }, h("label", { for: "linkage-leg", text: "Leg in the drawing" }), " ", select));
+    section.append(h("p", { class: "linkage-leg" }, h("label", { for: "linkage-leg", text: "Leg in the drawing" }), " ", select),
+      h("p", { class: "hint", text: "The marker on the curves is where the drawn leg is in its own cycle (each leg's 0 % is its own heel strike)." }));
   }
   section.append(holder);
   show(legs[0]);
