@@ -58,7 +58,7 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
   const view = h("article", { class: `fit-view${legCount > 1 ? " fit-two-legs" : ""}`, "aria-labelledby": "fit-title" });
   container.replaceChildren(view);
   if (!data.fit.result) {
-    view.append(h("h2", { id: "fit-title", text: "Fit" }), h("p", { role: "alert", text: "This fit has no result." }));
+    view.append(h("h1", { id: "fit-title", text: "Fit" }), h("p", { role: "alert", text: "This fit has no result." }));
     return handle;
   }
 
@@ -136,7 +136,7 @@ function headerSection({ fit, recording, session, patient, problems }) {
     patient && h("a", { href: `#/patients/${patient.id}`, text: `Patient ${patient.identifier}` }));
   return h("header", { class: "fit-header" },
     back,
-    h("h2", { id: "fit-title" }, title, patient ? h("span", { class: "fit-title-patient", text: ` — ${patient.identifier}` }) : null),
+    h("h1", { id: "fit-title" }, title, patient ? h("span", { class: "fit-title-patient", text: ` — ${patient.identifier}` }) : null),
     h("dl", { class: "fit-facts", id: "fit-facts" },
       ...facts.flatMap(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })])),
     ...problems.map((p) => problemAbout(`The ${p.what} could not be loaded.`, p.error)));
@@ -242,7 +242,7 @@ function compareOptionFallback(compare) {
 
 function plotsSection(data, owned, markers) {
   const section = h("section", { class: "fit-curves", "aria-labelledby": "fit-curves-title" },
-    h("h3", { id: "fit-curves-title", text: "Hip and knee flexion over the gait cycle" }));
+    h("h2", { id: "fit-curves-title", text: "Hip and knee flexion over the gait cycle" }));
   const names = seriesNames(data);
   for (const joint of JOINTS) {
     const box = h("div", { class: "fit-plot" });
@@ -250,7 +250,7 @@ function plotsSection(data, owned, markers) {
     const spec = {
       id: `fit-${joint.key}`,
       title: `${joint.name} flexion`,
-      headingLevel: 4,
+      headingLevel: 3,
       yLabel: `${joint.name} flexion (deg)`,
       bands: bandsFor(data, joint, names),
       lines: linesFor(data, joint, names),
@@ -344,7 +344,7 @@ function describe(fit, recording, session) {
 function linkageSection({ fit }, owned, markers, isDestroyed) {
   const legs = fit.result.fit.legs;
   const section = h("section", { class: "fit-linkage screen-only", "aria-labelledby": "linkage-title" },
-    h("h3", { id: "linkage-title", text: "The linkage at this setting" }));
+    h("h2", { id: "linkage-title", text: "The linkage at this setting" }));
   const holder = h("div", { id: "linkage", class: "linkage-holder" });
   let current = null;
   let token = 0;
@@ -404,13 +404,11 @@ function settingSection({ fit }) {
   const range = Object.fromEntries(adjustable.map((a) => [a.dimension, a]));
   const atBound = new Set((result.optimizer?.at_bound ?? []).map((b) => `${b.side}:${b.dimension}`));
   const section = h("section", { class: "fit-setting", "aria-labelledby": "setting-title" },
-    h("h3", { id: "setting-title", text: "Setting for the device" }),
+    h("h2", { id: "setting-title", text: "Setting for the device" }),
     h("p", { class: "hint", text: "Set each dimension on the device and tick it off." }));
   const single = legs.length === 1;
   for (const leg of legs) {
-    // The adjustable dimensions in the profile's order, then the femur and tibia links.
-    const order = [...adjustable.map((a) => a.dimension), ...Object.keys(leg.setting).sort()]
-      .filter((d, i, all) => d in leg.setting && all.indexOf(d) === i);
+    const order = settingOrder(fit, leg.setting);
     const list = h("ol", {
       id: single ? "setting-checklist" : `setting-checklist-${leg.side}`,
       class: "setting-checklist",
@@ -418,7 +416,7 @@ function settingSection({ fit }) {
       "aria-labelledby": `setting-leg-${leg.side}`,
     }, ...order.map((dim) => checklistItem(fit.id, leg, dim, range[dim], result.segments, atBound.has(`${leg.side}:${dim}`))));
     section.append(h("div", { class: "setting-leg" },
-      h("h4", { id: `setting-leg-${leg.side}`, text: `${capitalise(leg.side)} leg` }),
+      h("h3", { id: `setting-leg-${leg.side}`, text: `${capitalise(leg.side)} leg` }),
       list,
       h("p", { class: "crank" }, "Crank at heel strike: ",
         h("strong", { id: single ? "crank-at-heel-strike" : `crank-at-heel-strike-${leg.side}`, text: `${fmt(leg.phase_deg, 1)}°` }))));
@@ -426,7 +424,7 @@ function settingSection({ fit }) {
   section.append(
     h("p", { class: "motor" }, "Motor speed: ",
       h("strong", { id: "motor-speed", text: `${fmt(result.motor_rpm, 1)} rpm` }),
-      h("span", { class: "fit-aside", text: `, clockwise: one turn per gait cycle (${fmt(result.cycle_time_s, 2)} s at ${fmt(result.cadence_steps_per_min, 1)} steps/min)` })),
+      h("span", { class: "fit-aside", text: `, ${result.crank_speed_rad_s < 0 ? "clockwise" : "counter-clockwise"} in the drawing: one turn per gait cycle (${fmt(result.cycle_time_s, 2)} s at ${fmt(result.cadence_steps_per_min, 1)} steps/min)` })),
     h("p", { class: "hint", text: "The crank angle φ1 is measured from the horizontal pointing back (away from the walking direction), counter-clockwise, as in the drawing." }));
   return section;
 }
@@ -471,7 +469,7 @@ function matchSection({ fit }) {
         h("td", { text: rom ? `${fmt(rom.predicted, 1)}° of ${fmt(rom.target, 1)}° (${fmt(100 * rom.predicted / rom.target, 0)} %)` : "—" }));
     })));
   return h("section", { class: "fit-match", id: "match", "aria-labelledby": "match-title" },
-    h("h3", { id: "match-title", text: "How close the device comes" }),
+    h("h2", { id: "match-title", text: "How close the device comes" }),
     h("table", { class: "match-table" },
       h("caption", { text: "The device's curve against the recorded mean" }),
       h("thead", {}, h("tr", {},
@@ -482,8 +480,8 @@ function matchSection({ fit }) {
         h("th", { scope: "col", text: "Range of motion: device of recorded" }))),
       ...bodies),
     ...legs.map((leg) => h("p", { class: "match-summary", dataset: { side: leg.side } },
-      two ? `${capitalise(leg.side)} leg: ` : "",
-      `both joints together RMSE ${fmt(leg.combined_rmse_deg, 1)}°; `,
+      two ? `${capitalise(leg.side)} leg: both` : "Both",
+      ` joints together RMSE ${fmt(leg.combined_rmse_deg, 1)}°; `,
       `the linkage keeps every transmission angle at ${fmt(leg.min_transmission_deg, 1)}° or more and every closure margin at ${fmt(leg.min_margin_mm, 1)} mm or more.`)));
 }
 
@@ -494,9 +492,8 @@ function matchSection({ fit }) {
 function compareSection(data) {
   const { fit } = data.compare;
   const names = seriesNames(data);
-  const dims = (leg) => Object.keys(leg.setting).sort((a, b) => dimensionRank(fit, a) - dimensionRank(fit, b));
   return h("section", { class: "fit-compare-figures", id: "compare-figures", "aria-labelledby": "compare-figures-title" },
-    h("h3", { id: "compare-figures-title", text: `The compared fit: ${names.compareWhat}` }),
+    h("h2", { id: "compare-figures-title", text: `The compared fit: ${names.compareWhat}` }),
     h("p", { class: "screen-only" }, h("a", { href: `#/fits/${fit.id}`, text: "Open the compared fit" })),
     h("table", { class: "match-table" },
       h("thead", {}, h("tr", {},
@@ -507,16 +504,17 @@ function compareSection(data) {
         h("th", { scope: "col", text: "Motor" }))),
       h("tbody", {}, ...fit.result.fit.legs.map((leg) => h("tr", { dataset: { side: leg.side } },
         h("th", { scope: "row", text: capitalise(leg.side) }),
-        h("td", { text: dims(leg).map((d) => `${d} ${mm(leg.setting[d])}`).join(", ") }),
+        h("td", { text: settingOrder(fit, leg.setting).map((d) => `${d} ${mm(leg.setting[d])}`).join(", ") }),
         h("td", { text: `${fmt(leg.rmse_deg?.hip, 1)}° / ${fmt(leg.rmse_deg?.knee, 1)}°` }),
         h("td", { text: `${fmt(leg.correlation?.hip, 2)} / ${fmt(leg.correlation?.knee, 2)}` }),
         h("td", { text: `${fmt(leg.motor_rpm, 1)} rpm, crank ${fmt(leg.phase_deg, 1)}° at heel strike` }))))));
 }
 
-// The adjustable dimensions in the profile's order first, then the rest alphabetically.
-function dimensionRank(fit, dim) {
-  const i = (fit.request?.resolved?.profile?.adjustable ?? []).findIndex((a) => a.dimension === dim);
-  return i >= 0 ? i : 100 + "FHHM".indexOf(dim);
+// A setting's dimensions in the order a technician works through them: the adjustable ones in
+// the profile's order, then the rest (the femur and tibia links, FH and HM) alphabetically.
+function settingOrder(fit, setting) {
+  const adjustable = (fit.request?.resolved?.profile?.adjustable ?? []).map((a) => a.dimension);
+  return [...adjustable, ...Object.keys(setting).sort()].filter((d, i, all) => d in setting && all.indexOf(d) === i);
 }
 
 // ---- notes -------------------------------------------------------------------------------------
@@ -525,17 +523,18 @@ function notesSection({ fit }) {
   const result = fit.result;
   const items = [];
   for (const leg of result.fit.legs) for (const note of leg.notes ?? []) items.push(note);
+  // The checklist marks an estimated FH or HM; the notes say it once, unless the fit's own
+  // notes already do.
   const seg = result.fit.segments;
-  for (const [name, link] of [["thigh", "FH"], ["shank", "HM"]]) {
-    if (seg?.[`${name}_estimated`]) {
-      items.push(`The ${name} length (${link}, ${mm(seg[`${name}_mm`])} mm) was estimated from the height; measure it for a closer fit.`);
-    }
+  const estimated = [["thigh", "FH"], ["shank", "HM"]].filter(([name]) => seg?.[`${name}_estimated`]);
+  if (estimated.length && !items.some((t) => /estimated from (the )?height/i.test(t))) {
+    items.push(`${estimated.map(([name, link]) => `The ${name} length (${link}, ${mm(seg[`${name}_mm`])} mm)`).join(" and ")} ${estimated.length > 1 ? "were" : "was"} estimated from the height: measure ${estimated.length > 1 ? "them" : "it"} for a closer fit.`);
   }
   const opt = result.fit.optimizer;
   if (opt && !opt.converged) items.push(`The search did not converge${opt.stopped_early ? ` (${opt.stopped_early})` : ""}: another run may fit better.`);
   for (const w of result.recording_warnings ?? []) items.push(`Recording: ${w.message}`);
   return h("section", { class: "fit-notes", "aria-labelledby": "notes-title" },
-    h("h3", { id: "notes-title", text: "Notes" }),
+    h("h2", { id: "notes-title", text: "Notes" }),
     items.length ? h("ul", { id: "notes" }, ...items.map((t) => h("li", { text: t }))) : h("p", { id: "notes", text: "No notes." }));
 }
 
