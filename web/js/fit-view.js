@@ -62,6 +62,11 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
     return handle;
   }
 
+  // The tab's title, and the file name a browser offers when the report is saved as PDF.
+  const oldTitle = document.title;
+  document.title = `Fit of ${data.patient?.identifier ?? "a patient"}${data.session ? `, ${data.session.date}` : ""} — exofit`;
+  owned.push({ destroy() { document.title = oldTitle; } });
+
   const markers = []; // plots whose marker follows the linkage
   view.append(
     headerSection(data),
