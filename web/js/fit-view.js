@@ -527,7 +527,8 @@ function settingOrder(fit, setting) {
 function notesSection({ fit }) {
   const result = fit.result;
   const items = [];
-  for (const leg of result.fit.legs) for (const note of leg.notes ?? []) items.push(note);
+  // Both legs' notes, each said once (a statement about the device may be made for each leg).
+  for (const leg of result.fit.legs) for (const note of leg.notes ?? []) if (!items.includes(note)) items.push(note);
   // The checklist marks an estimated FH or HM; the notes say it once, unless the fit's own
   // notes already do.
   const seg = result.fit.segments;
