@@ -91,7 +91,7 @@ async function route() {
     const container = h("div", { class: "route" });
     replaceView(container);
     try {
-      current = (await render(container, match.slice(1).map(decodeURIComponent))) || null;
+      current = (await render(container, match.slice(1).map((s) => (s === undefined ? s : decodeURIComponent(s))))) || null;
     } catch (error) {
       container.replaceChildren(problemBox(error));
     }
