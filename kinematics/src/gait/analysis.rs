@@ -113,6 +113,14 @@ pub struct GaitAnalysis {
     /// Every heel strike used, per side, in seconds.
     pub heel_strikes_s: BySide<Vec<f64>>,
     pub cycles: BySide<Vec<Cycle>>,
+    /// Per side, the mean % of the gait cycle at which that foot leaves the ground (toe-off):
+    /// over the side's included cycles that hold exactly one of the file's foot-off events of
+    /// that foot (C3D `EVENT` group: `Foot Off` with context `Left`/`Right`, or `LTO`/`RTO`),
+    /// each at 100 (foot off - heel strike) / cycle duration, from the cycle's heel strikes
+    /// wherever they came from. Null for a side where no included cycle holds one: files
+    /// without foot-off events (every text format), and analyses stored before this field.
+    #[serde(default)]
+    pub toe_off_percent: BySide<Option<f64>>,
     /// Steps per minute: two steps per cycle, 120 / mean cycle duration.
     pub cadence_steps_per_min: f64,
     /// Both sides' included cycles together.
@@ -187,6 +195,7 @@ pub fn analyze(
         cycle_source: BySide::default(),
         heel_strikes_s: BySide::default(),
         cycles: BySide::default(),
+        toe_off_percent: BySide::default(),
         cadence_steps_per_min: 0.0,
         cycle_duration_s: DurationStats {
             mean: 0.0,
@@ -310,6 +319,7 @@ pub fn analyze(
         }
         *analysis.cycle_source.get_mut(side) = Some(source);
         *analysis.heel_strikes_s.get_mut(side) = strikes;
+        *analysis.toe_off_percent.get_mut(side) = toe_off_percent(recording, side, &result.cycles);
         *analysis.cycles.get_mut(side) = result.cycles;
         analysis.every_cycle.extend(result.curves);
         analysis.mean_cycle.extend(result.mean);
@@ -618,6 +628,31 @@ fn heel_strikes_for(
     Ok((CycleSource::Detected, detected))
 }
 
+/// The mean % of the cycle at which `side`'s foot comes off the ground, over the included
+/// cycles holding exactly one of the file's foot-off events of that foot strictly between their
+/// heel strikes (a cycle with two has an event wrong, and which one is a guess); None when no
+/// included cycle holds one.
+fn toe_off_percent(recording: &Recording, side: Side, cycles: &[Cycle]) -> Option<f64> {
+    let foot_offs: Vec<f64> = recording
+        .events
+        .iter()
+        .filter(|e| e.side == side && e.kind == EventKind::FootOff)
+        .map(|e| e.time_s)
+        .collect();
+    let percents: Vec<f64> = cycles
+        .iter()
+        .filter(|c| c.included())
+        .filter_map(|c| {
+            let mut inside = foot_offs.iter().filter(|&&t| c.start_s < t && t < c.end_s);
+            match (inside.next(), inside.next()) {
+                (Some(&t), None) => Some(100.0 * (t - c.start_s) / c.duration_s),
+                _ => None,
+            }
+        })
+        .collect();
+    (!percents.is_empty()).then(|| percents.iter().sum::<f64>() / percents.len() as f64)
+}
+
 fn symmetry(mean_cycle: &BTreeMap<Channel, CycleCurve>) -> BTreeMap<Joint, Symmetry> {
     Joint::ALL
         .into_iter()
@@ -698,6 +733,67 @@ mod tests {
             warning.message
         );
         assert!((analysis.cadence_steps_per_min - 120.0 / 1.1).abs() < 1e-9);
+    }
+
+    fn foot_off(side: Side, time_s: f64) -> GaitEvent {
+        GaitEvent {
+            side,
+            kind: EventKind::FootOff,
+            time_s,
+        }
+    }
+
+    #[test]
+    fn toe_off_is_the_mean_percent_of_the_included_cycles_with_one_foot_off() {
+        // Cycles 1.1-2.2, 2.2-3.3, 3.3-4.4, 4.4-5.5 (1.1 s) and 5.5-7.0 (1.5 s: left out on
+        // duration). Foot offs at 60 % and 62 % of the first two; two in the third (neither
+        // taken); none in the fourth; one in the excluded fifth; a right one (no right side).
+        let mut recording = with_events(&[1.1, 2.2, 3.3, 4.4, 5.5, 7.0]);
+        recording.events.extend([
+            foot_off(Side::Left, 1.1 + 0.60 * 1.1),
+            foot_off(Side::Left, 2.2 + 0.62 * 1.1),
+            foot_off(Side::Left, 3.5),
+            foot_off(Side::Left, 4.0),
+            foot_off(Side::Left, 6.4),
+            foot_off(Side::Right, 1.8),
+        ]);
+        let analysis = analyze(&recording, &AnalysisOptions::default()).unwrap();
+        let excluded: Vec<bool> = analysis.cycles.left.iter().map(|c| !c.included()).collect();
+        assert_eq!(excluded, [false, false, false, false, true]);
+        let toe_off = analysis.toe_off_percent.left.unwrap();
+        assert!((toe_off - 61.0).abs() < 1e-9, "{toe_off}");
+        assert_eq!(analysis.toe_off_percent.right, None);
+        let json = serde_json::to_value(&analysis).unwrap();
+        assert_eq!(json["toe_off_percent"]["right"], serde_json::Value::Null);
+        assert!((json["toe_off_percent"]["left"].as_f64().unwrap() - 61.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn toe_off_is_null_without_foot_off_events_and_in_analyses_stored_before_it() {
+        let analysis =
+            analyze(&with_events(&[1.1, 2.2, 3.3]), &AnalysisOptions::default()).unwrap();
+        assert_eq!(
+            analysis.toe_off_percent,
+            BySide {
+                left: None,
+                right: None
+            }
+        );
+        // Given heel strikes: the file's foot offs still fall in their cycles.
+        let mut recording = with_events(&[]);
+        recording.events.push(foot_off(Side::Left, 1.1 + 0.6 * 1.1));
+        let options = AnalysisOptions {
+            heel_strikes: [1.1, 2.2, 3.3]
+                .map(|time_s| HeelStrike { side: None, time_s })
+                .to_vec(),
+        };
+        let given = analyze(&recording, &options).unwrap();
+        assert!((given.toe_off_percent.left.unwrap() - 60.0).abs() < 1e-9);
+
+        let mut stored = serde_json::to_value(&analysis).unwrap();
+        stored.as_object_mut().unwrap().remove("toe_off_percent");
+        let read: GaitAnalysis = serde_json::from_value(stored).unwrap();
+        assert_eq!(read, analysis);
     }
 
     #[test]
