@@ -228,12 +228,12 @@ fn arbitrary_analysis_input() -> impl Strategy<Value = (Recording, Vec<HeelStrik
         })
 }
 
-/// Where a `null` may stand in a serialised analysis: a side without a source or durations,
-/// a cycle that is not excluded. Anywhere else it is a number serde could not write.
+/// Where a `null` may stand in a serialised analysis: a side without a source, durations or
+/// toe-off, a cycle that is not excluded. Anywhere else it is a number serde could not write.
 fn null_allowed(path: &[String]) -> bool {
     matches!(
         path.first().map(String::as_str),
-        Some("cycle_source" | "cycle_duration_by_side_s")
+        Some("cycle_source" | "cycle_duration_by_side_s" | "toe_off_percent")
     ) && path.len() == 2
         || path.last().map(String::as_str) == Some("excluded")
 }
