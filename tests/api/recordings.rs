@@ -68,6 +68,20 @@ async fn each_format_uploads_and_its_analysis_is_what_the_command_line_prints() 
         assert_eq!(created["file_name"], file_name);
         assert_eq!(created["size_bytes"], bytes.len());
         assert_eq!(created["analysis"], cli_analysis(&path, flags), "{name}");
+        // Toe-off from the C3D's Foot Off events (61.1 and 60.5 %: toe_off.json); the text
+        // formats carry no events.
+        let toe_off = &created["analysis"]["toe_off_percent"];
+        for (side, c3d_percent) in [("left", 61.111), ("right", 60.471)] {
+            match toe_off[side].as_f64() {
+                Some(percent) if name.ends_with(".c3d") => {
+                    assert!((percent - c3d_percent).abs() < 0.001, "{name}: {toe_off}")
+                }
+                got => assert!(
+                    got.is_none() && toe_off[side].is_null(),
+                    "{name}: {toe_off}"
+                ),
+            }
+        }
         // Read back: the same analysis; the file: the same bytes and name.
         let shown: Value = app.get(&at).await.json().await.unwrap();
         assert_eq!(shown, created, "{name}");
