@@ -2,7 +2,8 @@
 // (Winter 2009: its columns are not named after channels, so the API answers 422
 // missing_channels), map its columns on the form the page shows with the file's own column
 // names, upload again, check the recording view (warnings, cadence, cycle plots) against the
-// API's analysis, run a fit and check the fit view's curves against the API's fit.
+// API's analysis, run a fit and check the fit view's curves against the API's fit. And a C3D
+// file with Foot Off events: the toe-off the analysis finds is marked on its plots.
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
@@ -146,4 +147,42 @@ test("upload the real recording, map its columns, check the analysis, run a fit 
       findSeries(plot, leg.target_cycle[joint], `${plotId} recorded mean (target_cycle.${joint})`);
     }
     assertShowsNumber(await page.locator("#motor-speed").textContent(), leg.motor_rpm, /(-?\d+(?:\.\d+)?)\s*rpm/, "#motor-speed");
+  }));
+
+test("a C3D recording's toe-off is marked on its cycle plots and its fit's plots", { timeout: 60_000 }, (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-C3D"), height_m: 1.75 });
+    const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-15" });
+    const file = join(REPO, "tests/fixtures/recordings/real/c3d/vicon_angles_v_suffix.c3d");
+    const uploaded = await page.request.post(`/api/v1/sessions/${session.id}/recordings?filename=vicon_angles_v_suffix.c3d&format=c3d`, {
+      headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
+      data: readFileSync(file),
+    });
+    assert.equal(uploaded.status(), 201, await uploaded.text());
+    const recording = await uploaded.json();
+    const toeOff = Object.entries(recording.analysis.toe_off_percent ?? {}).filter(([, percent]) => percent != null);
+    assert.ok(toeOff.length > 0, `the file has Foot Off events: ${JSON.stringify(recording.analysis.toe_off_percent)}`);
+
+    const expectToeOff = async (plotId, sides = toeOff.map(([side]) => side)) => {
+      const plot = await plotData(page, plotId);
+      const marked = (plot.toeOff ?? []).map((m) => m.percent);
+      assert.equal(marked.length, sides.length, `${plotId}: one toe-off per side shown (${sides.join(", ")}): ${JSON.stringify(plot.toeOff)}`);
+      for (const [side, percent] of toeOff.filter(([s]) => sides.includes(s))) {
+        assert.ok(
+          marked.some((m) => Math.abs(m - percent) < 1e-9),
+          `${plotId}: the ${side} toe-off at ${percent} % is marked; marked: ${JSON.stringify(plot.toeOff)}`,
+        );
+      }
+    };
+    await page.goto(`/#/recordings/${recording.id}`);
+    await expectToeOff("cycles-hip");
+    await expectToeOff("cycles-knee");
+
+    // A fit of both legs: each leg's curves with its own side's toe-off.
+    const fit = await apiCreate(page, `/recordings/${recording.id}/fits`, { side: "both" });
+    const fitted = fit.result.fit.legs.map((leg) => leg.side).filter((side) => toeOff.some(([s]) => s === side));
+    await page.goto(`/#/fits/${fit.id}`);
+    await expectToeOff("fit-hip", fitted);
+    await expectToeOff("fit-knee", fitted);
   }));
