@@ -3,7 +3,8 @@
 // missing_channels), map its columns on the form the page shows with the file's own column
 // names, upload again, check the recording view (warnings, cadence, cycle plots) against the
 // API's analysis, run a fit and check the fit view's curves against the API's fit. And a C3D
-// file with Foot Off events: the toe-off the analysis finds is marked on its plots.
+// file with Foot Off events: the toe-off the analysis finds is marked on its plots. And a fit
+// of a patient whose thigh length nobody gave: the API's explanation shown by the fit form.
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
@@ -185,4 +186,30 @@ test("a C3D recording's toe-off is marked on its cycle plots and its fit's plots
     await page.goto(`/#/fits/${fit.id}`);
     await expectToeOff("fit-hip", fitted);
     await expectToeOff("fit-knee", fitted);
+  }));
+
+test("a fit without a thigh length shows the API's explanation at the fit form", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-NOTHIGH") });
+    const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-16" });
+    const map = "map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+    const uploaded = await page.request.post(`/api/v1/sessions/${session.id}/recordings?filename=sagittal_angles.csv&${map}`, {
+      headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
+      data: readFileSync(RECORDING),
+    });
+    assert.equal(uploaded.status(), 201, await uploaded.text());
+    const recording = await uploaded.json();
+
+    await page.goto(`/#/recordings/${recording.id}`);
+    const run = page.getByRole("button", { name: "Run fit", exact: true });
+    const form = page.locator("form").filter({ has: run });
+    const rejected = await nextAnswer(page, "POST", `/recordings/${recording.id}/fits`);
+    await run.click();
+    const answer = await rejected.answer;
+    assert.equal(answer.status, 422);
+    const error = answer.body.errors.find((e) => e.field === "thigh_mm");
+    assert.ok(error, JSON.stringify(answer.body));
+    await form.getByText(error.message, { exact: false }).first().waitFor();
+    assert.ok(page.url().includes(`#/recordings/${recording.id}`), "the page stays on the recording");
   }));
