@@ -1,6 +1,8 @@
-//! `exofit serve --demo`: an empty database gets an example patient, a session, the Winter
-//! (2009) recording kept in `tests/fixtures/` and its fit (the right leg, the default
-//! profile), so a newcomer sees real data at once.
+//! `exofit serve --demo`: an empty database gets two example patients, so a newcomer sees real
+//! data at once: `DEMO-001` with the Winter (2009) recording kept in `tests/fixtures/` (one
+//! stride of the right leg) and its fit (the right leg, the default profile), and `DEMO-002`
+//! with a Vicon Nexus Plug-in Gait trial (both legs, several strides, foot-off events) and a fit
+//! of both legs.
 //! The data goes in through the API itself (requests to the router, in process), so it is
 //! validated and analysed exactly as a clinic's would be. A database that already has
 //! patients is left alone.
@@ -24,6 +26,12 @@ const WINTER_CSV: &[u8] =
     include_bytes!("../../tests/fixtures/recordings/winter2009/sagittal_angles.csv");
 const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
     &map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+
+/// A Vicon Nexus Plug-in Gait walking trial (BTK's test data, BSD-style licence: see
+/// tests/fixtures/recordings/real/c3d/README.md): two left and three right strides with the
+/// file's foot-strike and foot-off events.
+const VICON_C3D: &[u8] =
+    include_bytes!("../../tests/fixtures/recordings/real/c3d/vicon_nexus_flat_events.c3d");
 
 /// The clinic the demo data goes to: the first one (migration 0001's default clinic).
 async fn demo_clinic(store: &Store) -> Result<ClinicId, String> {
@@ -139,7 +147,59 @@ async fn fill(router: &Router, token: &str) -> Result<bool, String> {
         )),
     )
     .await?;
+    fill_vicon_patient(router, token).await?;
     Ok(true)
+}
+
+/// `DEMO-002`: the Vicon trial, both legs fitted.
+async fn fill_vicon_patient(router: &Router, token: &str) -> Result<(), String> {
+    let patient = call(
+        router,
+        token,
+        "POST",
+        "/api/v1/patients",
+        Some(json_body(&json!({
+            "identifier": "DEMO-002",
+            "display_name": "Example patient (Vicon Plug-in Gait trial, both legs)",
+            "sex": "unknown",
+            "height_m": 1.75,
+            "notes": "Demo data: the file states no body measurements; the height is assumed and \
+                      the thigh and shank are estimated from it."
+        }))),
+    )
+    .await?;
+    let session = call(
+        router,
+        token,
+        "POST",
+        &format!("/api/v1/patients/{}/sessions", id(&patient)?),
+        Some(json_body(&json!({
+            "date": "2015-05-27",
+            "clinician": "Demo",
+            "notes": "BTK's Plug-in Gait sample PiG_Motion-FlatFoot-Full, cut to the angles."
+        }))),
+    )
+    .await?;
+    let recording = call(
+        router,
+        token,
+        "POST",
+        &format!(
+            "/api/v1/sessions/{}/recordings?filename=vicon_nexus_flat_events.c3d",
+            id(&session)?
+        ),
+        Some(("application/octet-stream", Body::from(VICON_C3D))),
+    )
+    .await?;
+    call(
+        router,
+        token,
+        "POST",
+        &format!("/api/v1/recordings/{}/fits", id(&recording)?),
+        Some(json_body(&json!({"side": "both", "profile_id": "default"}))),
+    )
+    .await?;
+    Ok(())
 }
 
 fn json_body(value: &Value) -> (&'static str, Body) {

@@ -79,7 +79,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
         if args.demo {
             if crate::demo::fill_if_empty(&app(store.clone(), &config), &store).await? {
                 tracing::info!(
-                    "demo data added: patient DEMO-001, a session, the Winter recording and its fit"
+                    "demo data added: patients DEMO-001 (the Winter recording, its fit) and DEMO-002 (a Vicon trial, both legs fitted)"
                 );
             }
             if let Some(password) = crate::demo::demo_clinician(&store).await? {

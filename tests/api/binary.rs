@@ -102,8 +102,9 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     let token = create_token(&db);
     let patients = get(&address, &token, "/api/v1/patients").await;
     let items = patients["items"].as_array().unwrap();
-    assert_eq!(items.len(), 1);
+    assert_eq!(items.len(), 2);
     assert_eq!(items[0]["identifier"], "DEMO-001");
+    assert_eq!(items[1]["identifier"], "DEMO-002");
     let patient = items[0]["id"].as_str().unwrap();
     let sessions = get(
         &address,
@@ -119,6 +120,39 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     )
     .await;
     assert_eq!(recordings["items"][0]["file_name"], "sagittal_angles.csv");
+    // DEMO-002: the Vicon trial, both legs, with the file's foot-off events; fitted on both.
+    let vicon = items[1]["id"].as_str().unwrap();
+    let sessions = get(
+        &address,
+        &token,
+        &format!("/api/v1/patients/{vicon}/sessions"),
+    )
+    .await;
+    let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
+    let recordings = get(
+        &address,
+        &token,
+        &format!("/api/v1/sessions/{session}/recordings"),
+    )
+    .await;
+    let recording = recordings["items"][0]["id"].as_str().unwrap().to_string();
+    let analysis =
+        &get(&address, &token, &format!("/api/v1/recordings/{recording}")).await["analysis"];
+    assert!(analysis["toe_off_percent"]["left"].is_f64(), "{analysis}");
+    assert!(analysis["toe_off_percent"]["right"].is_f64(), "{analysis}");
+    let fits = get(
+        &address,
+        &token,
+        &format!("/api/v1/recordings/{recording}/fits"),
+    )
+    .await;
+    let fit = fits["items"][0]["id"].as_str().unwrap().to_string();
+    let fit = get(&address, &token, &format!("/api/v1/fits/{fit}")).await;
+    assert_eq!(
+        fit["result"]["fit"]["legs"].as_array().unwrap().len(),
+        2,
+        "{fit}"
+    );
     let status = tokio::task::spawn_blocking(move || terminate(child))
         .await
         .unwrap();
@@ -127,7 +161,7 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     // Again with --demo: the database has a patient, so nothing is added.
     let (child, address) = start(&db, &["--demo"]);
     let patients = get(&address, &token, "/api/v1/patients").await;
-    assert_eq!(patients["items"].as_array().unwrap().len(), 1);
+    assert_eq!(patients["items"].as_array().unwrap().len(), 2);
     let status = tokio::task::spawn_blocking(move || terminate(child))
         .await
         .unwrap();
