@@ -11,6 +11,7 @@ import { test } from "node:test";
 import {
   apiCreate,
   apiGetText,
+  apiUpload,
   assertShowsNumber,
   demoData,
   eventually,
@@ -18,7 +19,10 @@ import {
   plotData,
   SCREENSHOTS,
   signIn,
+  uniqueIdentifier,
   useBrowser,
+  WINTER,
+  WINTER_MAP,
   withPage,
 } from "./lib/harness.mjs";
 
@@ -207,13 +211,19 @@ test("the printed report is one page with the patient's identifier", (t) =>
 
 test("two fits of the patient on the same axes: chosen with Compare with, both curves plotted", (t) =>
   withPage(t, async (page) => {
-    const { recording, fit, leg } = await openDemoFit(page);
-    // A second fit of the same recording that weighs the hip more (so its curves differ).
+    await signIn(page);
+    // A patient of its own (the demo's stay as they are for the screenshots): one recording,
+    // two fits of it, the second weighing the hip more (so its curves differ).
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-CMP"), thigh_mm: 314, shank_mm: 417 });
+    const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-17" });
+    const recording = await apiUpload(page, session.id, WINTER, WINTER_MAP);
+    const fit = await apiCreate(page, `/recordings/${recording.id}/fits`, { side: "right" });
     const second = await apiCreate(page, `/recordings/${recording.id}/fits`, { side: "right", hip_weight: 4 });
+    const leg = fit.result.fit.legs[0];
     const secondLeg = second.result.fit.legs[0];
     assert.notDeepEqual(secondLeg.predicted_cycle.hip_flexion_deg, leg.predicted_cycle.hip_flexion_deg);
 
-    await page.reload();
+    await page.goto(`/#/fits/${fit.id}`);
     const chooser = page.getByLabel("Compare with", { exact: true });
     const value = await eventually(async () => {
       const values = await chooser.locator("option").evaluateAll((all) => all.map((o) => o.value));
@@ -231,5 +241,39 @@ test("two fits of the patient on the same axes: chosen with Compare with, both c
         return data;
       });
       findSeries(plot, leg.predicted_cycle[joint], `${id} this fit (predicted_cycle.${joint})`);
+    }
+  }));
+
+test("a fit of both legs: each leg's checklist, crank at heel strike and curves are the API's", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const { fit, recording } = await demoData(page, "DEMO-002");
+    const legs = fit.result.fit.legs;
+    assert.deepEqual(legs.map((l) => l.side).sort(), ["left", "right"], "DEMO-002's fit has both legs");
+    await page.goto(`/#/fits/${fit.id}`);
+    // With two legs each leg's ids end with its side (one leg: the contract's plain ids).
+    for (const leg of legs) {
+      const list = page.locator(`#setting-checklist-${leg.side}`);
+      await list.locator("li").first().waitFor();
+      const dimensions = await list.locator("> li").evaluateAll((all) => all.map((li) => li.dataset.dimension));
+      assert.deepEqual([...dimensions].sort(), Object.keys(leg.setting).sort(), `${leg.side}: one <li> per setting entry`);
+      for (const [dimension, value] of Object.entries(leg.setting)) {
+        const text = await list.locator(`> li[data-dimension="${dimension}"]`).textContent();
+        assertShowsNumber(text, value, new RegExp(`${dimension}:\\s*(\\d+(?:\\.\\d+)?)\\s*mm`), `${leg.side} checklist ${dimension}`);
+      }
+      assertShowsNumber(
+        await page.locator(`#crank-at-heel-strike-${leg.side}`).textContent(),
+        leg.phase_deg,
+        /(-?\d+(?:\.\d+)?)\s*°/,
+        `#crank-at-heel-strike-${leg.side}`,
+      );
+    }
+    assertShowsNumber(await page.locator("#motor-speed").textContent(), fit.result.fit.motor_rpm, /(-?\d+(?:\.\d+)?)\s*rpm/, "#motor-speed");
+    for (const [id, joint, channel] of [["fit-hip", "hip_flexion_deg", "hip_flexion"], ["fit-knee", "knee_flexion_deg", "knee_flexion"]]) {
+      const plot = await plotData(page, id);
+      for (const leg of legs) {
+        findSeries(plot, leg.predicted_cycle[joint], `${id} ${leg.side} device (predicted_cycle.${joint})`);
+        findSeries(plot, recording.analysis.mean_cycle[`${channel}_${leg.side}`], `${id} ${leg.side} recorded mean`);
+      }
     }
   }));

@@ -13,6 +13,7 @@ import {
   apiGet,
   assertShowsNumber,
   apiCreate,
+  apiUpload,
   csrfHeaders,
   findSeries,
   plotData,
@@ -21,12 +22,14 @@ import {
   uniqueIdentifier,
   useBrowser,
   nextAnswer,
+  WINTER,
+  WINTER_MAP,
   withPage,
 } from "./lib/harness.mjs";
 
 useBrowser();
 
-const RECORDING = join(REPO, "tests/fixtures/recordings/winter2009/sagittal_angles.csv");
+const RECORDING = WINTER;
 const COLUMNS = readFileSync(RECORDING, "utf8").split("\n")[0].trim().split(",");
 const CHANNEL_LABELS = ["Hip flexion, left", "Knee flexion, left", "Hip flexion, right", "Knee flexion, right"];
 
@@ -155,13 +158,7 @@ test("a C3D recording's toe-off is marked on its cycle plots and its fit's plots
     await signIn(page);
     const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-C3D"), height_m: 1.75 });
     const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-15" });
-    const file = join(REPO, "tests/fixtures/recordings/real/c3d/vicon_angles_v_suffix.c3d");
-    const uploaded = await page.request.post(`/api/v1/sessions/${session.id}/recordings?filename=vicon_angles_v_suffix.c3d&format=c3d`, {
-      headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
-      data: readFileSync(file),
-    });
-    assert.equal(uploaded.status(), 201, await uploaded.text());
-    const recording = await uploaded.json();
+    const recording = await apiUpload(page, session.id, join(REPO, "tests/fixtures/recordings/real/c3d/vicon_angles_v_suffix.c3d"), "format=c3d");
     const toeOff = Object.entries(recording.analysis.toe_off_percent ?? {}).filter(([, percent]) => percent != null);
     assert.ok(toeOff.length > 0, `the file has Foot Off events: ${JSON.stringify(recording.analysis.toe_off_percent)}`);
 
@@ -193,13 +190,7 @@ test("a fit without a thigh length shows the API's explanation at the fit form",
     await signIn(page);
     const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-NOTHIGH") });
     const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-16" });
-    const map = "map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
-    const uploaded = await page.request.post(`/api/v1/sessions/${session.id}/recordings?filename=sagittal_angles.csv&${map}`, {
-      headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
-      data: readFileSync(RECORDING),
-    });
-    assert.equal(uploaded.status(), 201, await uploaded.text());
-    const recording = await uploaded.json();
+    const recording = await apiUpload(page, session.id, WINTER, WINTER_MAP);
 
     await page.goto(`/#/recordings/${recording.id}`);
     const run = page.getByRole("button", { name: "Run fit", exact: true });

@@ -1,4 +1,4 @@
-// Screenshots of the patient view and the fit view of the demo data, at 1280x800 (a clinic's
+// Screenshots of the patient, recording and fit views of the demo data, at 1280x800 (a clinic's
 // desktop) and 768x1024 (a tablet in portrait), into target/browser-screenshots/ (look at them;
 // one is in the README). Each view is checked to have loaded its data before the shot, and to
 // fit its width (no sideways scrolling).
@@ -8,30 +8,41 @@ import { demoData, plotData, screenshot, signIn, useBrowser, withPage } from "./
 
 useBrowser();
 
+// DEMO-001: Winter's one stride of the right leg; DEMO-002: a Vicon trial of both legs with
+// five strides and toe-off, fitted on both legs.
 for (const viewport of [{ width: 1280, height: 800 }, { width: 768, height: 1024 }]) {
   const size = `${viewport.width}x${viewport.height}`;
-  test(`screenshots of the patient view and the fit view at ${size}`, (t) =>
+  test(`screenshots of the patient, recording and fit views at ${size}`, (t) =>
     withPage(
       t,
       async (page) => {
         await signIn(page);
-        const { patient, fit } = await demoData(page);
+        for (const identifier of ["DEMO-001", "DEMO-002"]) {
+          const { patient, recording, fit } = await demoData(page, identifier);
+          const name = identifier.toLowerCase();
 
-        await page.goto(`/#/patients/${patient.id}`);
-        await page.locator("section.session").first().waitFor();
-        await page.getByText(patient.identifier, { exact: false }).first().waitFor();
-        await assertNoSidewaysScroll(page, `patient view at ${size}`);
-        await screenshot(page, `patient-view-${size}`);
-        await screenshot(page, `patient-view-${size}-full`, { fullPage: true });
+          await page.goto(`/#/patients/${patient.id}`);
+          await page.locator("section.session").first().waitFor();
+          await page.getByRole("heading", { name: patient.identifier }).first().waitFor();
+          await assertNoSidewaysScroll(page, `${identifier}'s patient view at ${size}`);
+          await screenshot(page, `patient-view-${name}-${size}`);
 
-        await page.goto(`/#/fits/${fit.id}`);
-        await page.locator("#setting-checklist li").first().waitFor();
-        await plotData(page, "fit-hip");
-        await plotData(page, "fit-knee");
-        await page.waitForFunction(() => Boolean(window.exofit?.linkage?.joints));
-        await assertNoSidewaysScroll(page, `fit view at ${size}`);
-        await screenshot(page, `fit-view-${size}`);
-        await screenshot(page, `fit-view-${size}-full`, { fullPage: true });
+          await page.goto(`/#/recordings/${recording.id}`);
+          await page.locator("#cadence").filter({ hasText: /\d/ }).waitFor();
+          await plotData(page, "cycles-hip");
+          await plotData(page, "cycles-knee");
+          await assertNoSidewaysScroll(page, `${identifier}'s recording view at ${size}`);
+          await screenshot(page, `recording-view-${name}-${size}`, { fullPage: true });
+
+          await page.goto(`/#/fits/${fit.id}`);
+          await page.locator(".setting-checklist li").first().waitFor();
+          await plotData(page, "fit-hip");
+          await plotData(page, "fit-knee");
+          await page.waitForFunction(() => Boolean(window.exofit?.linkage?.joints));
+          await assertNoSidewaysScroll(page, `${identifier}'s fit view at ${size}`);
+          await screenshot(page, `fit-view-${name}-${size}`);
+          await screenshot(page, `fit-view-${name}-${size}-full`, { fullPage: true });
+        }
       },
       { viewport },
     ));

@@ -3,7 +3,7 @@
 // clinician, reading the API with the same session, waiting for a condition, comparing numbers
 // and curves, and screenshots. tests/browser/run sets the environment read here.
 import assert from "node:assert/strict";
-import { mkdirSync } from "node:fs";
+import { mkdirSync, readFileSync } from "node:fs";
 import { join } from "node:path";
 import { after, before } from "node:test";
 import { chromium } from "playwright-core";
@@ -108,6 +108,21 @@ export async function apiCreate(page, path, data) {
   return response.json();
 }
 
+/** The real recording of tests/fixtures/ the specs upload, and the mapping its columns need. */
+export const WINTER = join(REPO, "tests/fixtures/recordings/winter2009/sagittal_angles.csv");
+export const WINTER_MAP = "map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+
+/** Uploads `file` to a session through the API (`query`: the upload's options); the recording. */
+export async function apiUpload(page, sessionId, file, query = "") {
+  const name = encodeURIComponent(file.split("/").pop());
+  const response = await page.request.post(`/api/v1/sessions/${sessionId}/recordings?filename=${name}${query ? `&${query}` : ""}`, {
+    headers: { ...(await csrfHeaders(page.context())), "Content-Type": "application/octet-stream" },
+    data: readFileSync(file),
+  });
+  assert.equal(response.status(), 201, `upload of ${file}: ${await response.text()}`);
+  return response.json();
+}
+
 /** GET an API path as text (e.g. curves.csv). */
 export async function apiGetText(page, path) {
   const response = await page.request.get(apiPath(path));
@@ -160,10 +175,10 @@ export async function nextAnswer(page, method, pathEnd, { timeout = 20_000 } = {
 }
 
 /** The demo data's patient, session, recording and fit (made by `serve --demo`). */
-export async function demoData(page) {
-  const patients = await apiGet(page, "/patients?q=DEMO-001");
-  const patient = patients.items.find((p) => p.identifier === "DEMO-001");
-  assert.ok(patient, "the demo patient DEMO-001 exists");
+export async function demoData(page, identifier = "DEMO-001") {
+  const patients = await apiGet(page, `/patients?q=${identifier}`);
+  const patient = patients.items.find((p) => p.identifier === identifier);
+  assert.ok(patient, `the demo patient ${identifier} exists`);
   const session = (await apiGet(page, `/patients/${patient.id}/sessions`)).items[0];
   const recordingItem = (await apiGet(page, `/sessions/${session.id}/recordings`)).items[0];
   const recording = await apiGet(page, `/recordings/${recordingItem.id}`);
