@@ -176,6 +176,17 @@ test("a C3D recording's toe-off is marked on its cycle plots and its fit's plots
     await page.goto(`/#/recordings/${recording.id}`);
     await expectToeOff("cycles-hip");
     await expectToeOff("cycles-knee");
+    // Each side's mean and every one of its cycles are plotted.
+    const analysis = recording.analysis;
+    for (const [plotId, joint] of [["cycles-hip", "hip_flexion"], ["cycles-knee", "knee_flexion"]]) {
+      const plot = await plotData(page, plotId);
+      for (const side of ["left", "right"]) {
+        const channel = `${joint}_${side}`;
+        if (!analysis.mean_cycle[channel]) continue;
+        findSeries(plot, analysis.mean_cycle[channel], `${plotId} ${side} mean`);
+        for (const [i, cycle] of (analysis.every_cycle[channel] ?? []).entries()) findSeries(plot, cycle, `${plotId} ${side} cycle ${i + 1}`);
+      }
+    }
 
     // A fit of both legs: each leg's curves with its own side's toe-off.
     const fit = await apiCreate(page, `/recordings/${recording.id}/fits`, { side: "both" });

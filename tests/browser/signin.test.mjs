@@ -57,3 +57,16 @@ test("signing out ends the session and shows the sign-in view again", (t) =>
       assert.equal(response.status(), 401, "after sign-out the session cookie no longer works");
     });
   }));
+
+test("signing in works by keyboard alone: the name field has the focus, Tab, Enter", (t) =>
+  withPage(t, async (page) => {
+    await page.goto("/#/patients");
+    const name = page.getByLabel("User name", { exact: true });
+    assert.ok(await name.evaluate((input) => input === document.activeElement), "the user name field has the focus");
+    await page.keyboard.type("demo");
+    await page.keyboard.press("Tab");
+    await page.keyboard.type(DEMO_PASSWORD);
+    await page.keyboard.press("Enter");
+    await page.getByRole("banner").getByText("demo").first().waitFor();
+    await page.locator("ul#patient-list").getByRole("link", { name: "DEMO-001" }).waitFor();
+  }));
