@@ -53,8 +53,8 @@ export function useBrowser() {
 
 /**
  * Runs `body(page, context)` in a fresh browser context (1280x800 unless `viewport` says
- * otherwise). The test fails on an uncaught error in the page (a CSP violation of a script
- * shows as one too, or as a console error: both are collected). On failure a screenshot
+ * otherwise). The test fails on an uncaught error in the page, a CSP violation, or a page
+ * file (not an API request) that failed to load: all are collected. On failure a screenshot
  * `failed-NAME.png` is left in target/browser-screenshots/.
  */
 export async function withPage(t, body, { viewport = { width: 1280, height: 800 }, setup } = {}) {
@@ -65,9 +65,13 @@ export async function withPage(t, body, { viewport = { width: 1280, height: 800 
   const pageErrors = [];
   page.on("pageerror", (error) => pageErrors.push(`page error: ${error.message}`));
   page.on("console", (message) => {
-    if (message.type() === "error" && /Content Security Policy|Refused to/i.test(message.text())) {
-      pageErrors.push(`console: ${message.text()}`);
-    }
+    if (message.type() !== "error") return;
+    const text = message.text();
+    // A failed API request is the page's business (the tests provoke 4xx answers); a page
+    // file that fails to load (a missing stylesheet, module or image) is a bug.
+    const where = message.location()?.url || "";
+    const pageFile = /^Failed to load resource/.test(text) && where && !new URL(where, BASE_URL).pathname.startsWith("/api/");
+    if (/Content Security Policy|Refused to/i.test(text) || pageFile) pageErrors.push(`console: ${text} (${where})`);
   });
   try {
     await body(page, context);
