@@ -1,7 +1,8 @@
 // Patients and sessions through the page: a new patient whose height was typed in centimetres
 // (the API's explanation shown next to "Height (m)", what was typed kept), a duplicate
 // identifier (shown next to "Identifier"), the saved patient as the API stores it, a session
-// added on the patient's view.
+// added on the patient's view; editing a patient (an error next to its field, a typed change
+// that survives a reload, the change stored).
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import {
@@ -172,4 +173,40 @@ test("a session added on the patient's view is stored and listed with its upload
     await section.waitFor();
     await section.getByLabel("Recording file", { exact: true }).waitFor({ state: "attached" });
     await section.getByRole("button", { name: "Upload", exact: true }).waitFor();
+  }));
+
+test("editing a patient: an out-of-range thigh is explained at its field, a typed change survives a reload, and saves", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-E"), thigh_mm: 380, shank_mm: 390 });
+    await page.goto(`/#/patients/${patient.id}`);
+    await page.getByRole("button", { name: "Edit patient", exact: true }).click();
+    const save = page.getByRole("button", { name: "Save patient", exact: true });
+    const form = page.locator("form").filter({ has: save });
+    await setField(form, "Thigh length (mm)", "38");
+    await setField(form, "Notes", "edited by tests/browser");
+
+    const rejected = await nextAnswer(page, "PATCH", `/patients/${patient.id}`);
+    await save.click();
+    const response = await rejected.answer;
+    assert.equal(response.status, 422);
+    const apiError = response.body.errors.find((e) => e.field === "thigh_mm");
+    assert.ok(apiError, `the API names thigh_mm: ${JSON.stringify(response.body)}`);
+    const shown = await fieldError(form, "thigh_mm");
+    assert.ok(shown.includes(apiError.message), `next to "Thigh length (mm)": "${shown}"; the API said "${apiError.message}"`);
+
+    // A reload keeps what was typed (nothing saved yet).
+    await page.reload();
+    const again = page.locator("form").filter({ has: page.getByRole("button", { name: "Save patient", exact: true }) });
+    await again.waitFor();
+    assert.equal(await again.getByLabel("Thigh length (mm)", { exact: true }).inputValue(), "38");
+    assert.equal(await again.getByLabel("Notes", { exact: true }).inputValue(), "edited by tests/browser");
+
+    await setField(again, "Thigh length (mm)", "384");
+    const saved = await nextAnswer(page, "PATCH", `/patients/${patient.id}`);
+    await again.getByRole("button", { name: "Save patient", exact: true }).click();
+    assert.equal((await saved.answer).status, 200);
+    const stored = await apiGet(page, `/patients/${patient.id}`);
+    assert.deepEqual([stored.thigh_mm, stored.notes, stored.version], [384, "edited by tests/browser", patient.version + 1]);
+    await page.getByText("384 mm").first().waitFor();
   }));
