@@ -4,7 +4,8 @@
 // names, upload again, check the recording view (warnings, cadence, cycle plots) against the
 // API's analysis, run a fit and check the fit view's curves against the API's fit. And a C3D
 // file with Foot Off events: the toe-off the analysis finds is marked on its plots. And a fit
-// of a patient whose thigh length nobody gave: the API's explanation shown by the fit form.
+// of a patient whose thigh length nobody gave: the API's explanation shown by the fit form. And
+// a file dropped on the drop zone, with its progress bar.
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
@@ -214,4 +215,49 @@ test("a fit without a thigh length shows the API's explanation at the fit form",
     assert.ok(error, JSON.stringify(answer.body));
     await form.getByText(error.message, { exact: false }).first().waitFor();
     assert.ok(page.url().includes(`#/recordings/${recording.id}`), "the page stays on the recording");
+  }));
+
+test("a recording dropped on the session's drop zone uploads (with progress) and opens its analysis", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const patient = await apiCreate(page, "/patients", { identifier: uniqueIdentifier("BT-DROP"), height_m: 1.8 });
+    const session = await apiCreate(page, `/patients/${patient.id}/sessions`, { date: "2026-03-18" });
+    // OpenCap's .mot names its channels: no mapping needed.
+    const name = "opencap_rajagopal.mot";
+    const content = readFileSync(join(REPO, "tests/fixtures/recordings/layouts", name), "utf8");
+
+    await page.goto(`/#/patients/${patient.id}`);
+    const section = page.locator(`section.session[data-session-id="${session.id}"]`);
+    const zone = section.locator(".drop-zone");
+    await zone.waitFor();
+    const files = await page.evaluateHandle(([text, fileName]) => {
+      const transfer = new DataTransfer();
+      transfer.items.add(new File([text], fileName, { type: "text/plain" }));
+      return transfer;
+    }, [content, name]);
+    await zone.dispatchEvent("dragover", { dataTransfer: files });
+    await zone.dispatchEvent("drop", { dataTransfer: files });
+    await section.getByText(name).first().waitFor();
+
+    // The session's <progress>: watched while the upload runs (it is over in a moment here).
+    const progress = section.locator("progress");
+    assert.equal(await progress.count(), 1, "the session has a <progress>");
+    await progress.evaluate((element) => {
+      window.__uploadProgress = [];
+      new MutationObserver(() => window.__uploadProgress.push({ shown: !element.hidden, value: element.value })).observe(element, { attributes: true });
+    });
+    const answer = uploadAnswer(page, session.id);
+    await section.getByRole("button", { name: "Upload", exact: true }).click();
+    const response = await answer;
+    assert.equal(response.status(), 201);
+    assert.equal(new URL(response.url()).searchParams.get("filename"), name);
+    const seen = await page.evaluate(() => window.__uploadProgress);
+    assert.ok(seen.some((p) => p.shown), `the progress bar was shown: ${JSON.stringify(seen)}`);
+    assert.ok(seen.some((p) => p.shown && p.value === 1), `the progress bar reached 1: ${JSON.stringify(seen)}`);
+    const recordings = (await apiGet(page, `/sessions/${session.id}/recordings`)).items;
+    assert.deepEqual(recordings.map((r) => [r.file_name, r.size_bytes]), [[name, Buffer.byteLength(content)]]);
+    await page.waitForURL((url) => url.hash.startsWith(`#/recordings/${recordings[0].id}`));
+    const analysis = (await apiGet(page, `/recordings/${recordings[0].id}`)).analysis;
+    await page.locator("#cadence").filter({ hasText: /\d/ }).waitFor();
+    assertShowsNumber(await page.locator("#cadence").textContent(), analysis.cadence_steps_per_min, /(\d+(?:\.\d+)?)/, "#cadence");
   }));
