@@ -16,6 +16,7 @@ function required(name) {
 
 export const BASE_URL = required("EXOFIT_URL");
 export const DEMO_PASSWORD = required("EXOFIT_DEMO_PASSWORD");
+export const VIEWER_PASSWORD = required("EXOFIT_VIEWER_PASSWORD");
 export const REPO = required("EXOFIT_REPO");
 export const SCREENSHOTS = process.env.EXOFIT_SCREENSHOTS || join(REPO, "target", "browser-screenshots");
 export const ORIGIN = new URL(BASE_URL).origin;
@@ -85,16 +86,16 @@ export async function withPage(t, body, { viewport = { width: 1280, height: 800 
   }
 }
 
-/** Signs in through the page's own sign-in view, as the demo clinician, and waits for the header. */
-export async function signIn(page, { hash = "#/patients" } = {}) {
+/** Signs in through the page's own sign-in view (the demo clinician unless told) and waits for the header. */
+export async function signIn(page, { hash = "#/patients", name = "demo", password = DEMO_PASSWORD } = {}) {
   await page.goto(`/${hash}`);
-  await page.getByLabel("User name", { exact: true }).fill("demo");
-  await page.getByLabel("Password", { exact: true }).fill(DEMO_PASSWORD);
+  await page.getByLabel("User name", { exact: true }).fill(name);
+  await page.getByLabel("Password", { exact: true }).fill(password);
   const answer = page.waitForResponse((r) => new URL(r.url()).pathname === "/api/v1/auth/sign-in");
   await page.getByRole("button", { name: "Sign in", exact: true }).click();
   assert.equal((await answer).status(), 200, "the demo clinician's sign-in is accepted");
   // The header names who is signed in, beside its "Sign out" button.
-  await page.getByRole("banner").getByText("demo").first().waitFor();
+  await page.getByRole("banner").getByText(name).first().waitFor();
   await page.getByRole("banner").getByRole("button", { name: "Sign out", exact: true }).waitFor();
 }
 
