@@ -14,21 +14,7 @@ test("a viewer sees patients, recordings and fits, no form that writes, and why 
     const { patient, recording, fit } = await demoData(page);
 
     await page.locator("ul#patient-list").getByRole("link", { name: patient.identifier }).waitFor();
-    // The list may offer "New patient" to anyone; a viewer's save is then refused by the API,
-    // and the page says so in the API's words.
-    const newPatient = page.getByRole("button", { name: "New patient", exact: true });
-    if ((await newPatient.count()) > 0) {
-      await newPatient.click();
-      const save = page.getByRole("button", { name: "Save patient", exact: true });
-      const form = page.locator("form").filter({ has: save });
-      await form.getByLabel("Identifier", { exact: true }).fill("VIEWER-TRY");
-      const refusedSave = await page.request.post("/api/v1/patients", { headers: await csrfHeaders(page.context()), data: { identifier: "VIEWER-TRY" } });
-      assert.equal(refusedSave.status(), 403);
-      const refusal = await refusedSave.json();
-      await save.click();
-      await form.getByText(refusal.detail, { exact: false }).first().waitFor();
-      assert.equal(await form.getByLabel("Identifier", { exact: true }).inputValue(), "VIEWER-TRY", "what was typed is kept");
-    }
+    assert.equal(await page.getByRole("button", { name: "New patient", exact: true }).count(), 0, 'no "New patient" for a viewer');
 
     await page.goto(`/#/patients/${patient.id}`);
     await page.locator("section.session").first().waitFor();

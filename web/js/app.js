@@ -76,7 +76,7 @@ function replaceView(...nodes) {
 
 // The routes: pattern → view. Each view gets a container and its parameters.
 const ROUTES = [
-  [/^#\/patients\/?$/, (c) => renderPatients(c, { navigate })],
+  [/^#\/patients\/?$/, (c) => renderPatients(c, { navigate, me })],
   [/^#\/patients\/([^/?]+)$/, (c, [id]) => renderPatient(c, { patientId: id, navigate, me })],
   [/^#\/recordings\/([^/?]+)$/, (c, [id]) => renderRecording(c, { recordingId: id, navigate, me })],
   [/^#\/fits\/([^/?]+)(?:\?compare=([^&]+))?$/, (c, [id, compare]) => renderFit(c, { fitId: id, compareId: compare || null, navigate })],

@@ -52,7 +52,8 @@ export function patientForm({ patient = null, draftKey, save, saved }) {
   return form;
 }
 
-export async function renderPatients(container, { navigate }) {
+export async function renderPatients(container, { navigate, me }) {
+  const canWrite = me.role !== "viewer";
   const list = h("ul", { id: "patient-list", class: "item-list" });
   const search = h("input", { id: "patient-search", type: "search", name: "q", autocomplete: "off" });
   const status = h("p", { class: "muted", role: "status" });
@@ -93,14 +94,14 @@ export async function renderPatients(container, { navigate }) {
   });
 
   container.append(
-    h("div", { class: "title-row" }, h("h1", { text: "Patients" }), newButton),
+    h("div", { class: "title-row" }, h("h1", { text: "Patients" }), canWrite && newButton),
     formSlot,
     h("div", { class: "search" }, h("label", { for: "patient-search", text: "Search patients" }), search),
     status,
     list,
   );
   // A draft typed before a reload reopens its form.
-  if (sessionStorage.getItem("exofit:draft:new-patient")) openForm();
+  if (canWrite && sessionStorage.getItem("exofit:draft:new-patient")) openForm();
   await load();
   return { destroy: () => clearTimeout(timer) };
 }

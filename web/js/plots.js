@@ -338,15 +338,16 @@ function drawVerticals(u, verticals, marker) {
   ctx.textBaseline = "top";
   const placed = verticals.map((v) => ({ ...v, px: Math.round(u.valToPos(v.at, "x", true)), w: ctx.measureText(v.text).width }));
   const byPosition = [...placed].sort((a, b) => a.px - b.px);
+  // Every line first, then the labels on an opaque ground, so no line crosses a label.
+  for (const v of placed) vertical(ctx, v.px, top, height, v.stroke, 1.5 * r, DASH.toeOff.map((d) => d * r));
   placed.forEach((v, i) => {
-    vertical(ctx, v.px, top, height, v.stroke, 1.5 * r, DASH.toeOff.map((d) => d * r));
     // The label goes right of its line, unless the next line to the right (or the plot's edge)
     // would cross it: then left of it.
     const next = byPosition[byPosition.indexOf(v) + 1];
     const room = (next ? next.px : left + width) - v.px;
     const tx = room < v.w + 8 * r ? v.px - 4 * r - v.w : v.px + 4 * r;
     const ty = top + (4 + i * 16) * r;
-    ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+    ctx.fillStyle = "#ffffff";
     ctx.fillRect(tx - 2 * r, ty - 1 * r, v.w + 4 * r, 15 * r);
     ctx.fillStyle = v.stroke;
     ctx.fillText(v.text, tx, ty);
