@@ -8,6 +8,7 @@ import { test } from "node:test";
 import {
   apiGet,
   apiCreate,
+  eventually,
   signIn,
   uniqueIdentifier,
   useBrowser,
@@ -209,4 +210,24 @@ test("editing a patient: an out-of-range thigh is explained at its field, a type
     const stored = await apiGet(page, `/patients/${patient.id}`);
     assert.deepEqual([stored.thigh_mm, stored.notes, stored.version], [384, "edited by tests/browser", patient.version + 1]);
     await page.getByText("384 mm").first().waitFor();
+  }));
+
+test("searching the patients lists those whose identifier or name matches, as the API's search does", (t) =>
+  withPage(t, async (page) => {
+    await signIn(page);
+    const tag = uniqueIdentifier("BT-SEARCH");
+    const first = await apiCreate(page, "/patients", { identifier: `${tag}-A`, display_name: "Searchable one" });
+    const second = await apiCreate(page, "/patients", { identifier: `${tag}-B` });
+    await page.reload();
+    const search = page.getByLabel("Search patients", { exact: true });
+    const list = page.locator("ul#patient-list");
+    await search.fill(tag);
+    const expected = (await apiGet(page, `/api/v1/patients?q=${encodeURIComponent(tag)}`)).items.map((p) => p.identifier);
+    assert.deepEqual(expected.sort(), [first.identifier, second.identifier].sort());
+    await eventually(async () => assert.deepEqual((await list.getByRole("link").allTextContents()).sort(), expected.sort()));
+    // Narrower: only the first; the link opens the patient.
+    await search.fill(`${tag}-A`);
+    await eventually(async () => assert.deepEqual(await list.getByRole("link").allTextContents(), [first.identifier]));
+    await list.getByRole("link", { name: first.identifier }).click();
+    await page.getByRole("heading", { name: first.identifier, level: 1 }).waitFor();
   }));

@@ -215,6 +215,9 @@ test("a fit without a thigh length shows the API's explanation at the fit form",
     assert.ok(error, JSON.stringify(answer.body));
     await form.getByText(error.message, { exact: false }).first().waitFor();
     assert.ok(page.url().includes(`#/recordings/${recording.id}`), "the page stays on the recording");
+    // It says where the measurement goes, with a link to the patient.
+    await form.getByRole("link", { name: `patient ${patient.identifier}` }).click();
+    await page.waitForURL(new RegExp(`#/patients/${patient.id}$`));
   }));
 
 test("a recording dropped on the session's drop zone uploads (with progress) and opens its analysis", (t) =>

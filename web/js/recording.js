@@ -63,7 +63,21 @@ function summary(analysis) {
   );
 }
 
-function fitForm(recording, profiles, navigate) {
+// A measurement the fit lacks is set on the patient (or the session): say where, with a link.
+const MEASUREMENTS = new Set(["thigh_mm", "shank_mm", "height_m", "mass_kg"]);
+
+function whereToFix(problem, patient) {
+  if (!(problem.errors || []).some((e) => MEASUREMENTS.has(e.field))) return null;
+  return h(
+    "span",
+    { class: "fix-hint" },
+    " Add the measurement to ",
+    h("a", { href: `#/patients/${encodeURIComponent(patient.id)}`, text: `patient ${patient.identifier}` }),
+    " (Edit patient) or to the session, then run the fit again.",
+  );
+}
+
+function fitForm(recording, patient, profiles, navigate) {
   const form = h(
     "form",
     { class: "card form-grid", novalidate: true, "aria-label": "Run a fit" },
@@ -111,7 +125,10 @@ function fitForm(recording, profiles, navigate) {
       navigate(`#/fits/${encodeURIComponent(fit.id)}`);
     } catch (error) {
       status.textContent = "";
-      showProblem(form, error instanceof ApiError ? error.problem : { detail: String(error) });
+      const problem = error instanceof ApiError ? error.problem : { detail: String(error) };
+      showProblem(form, problem);
+      const hint = whereToFix(problem, patient);
+      if (hint) form.querySelector('[data-error-for="_form"]').append(hint);
     } finally {
       clearInterval(timer);
       button.disabled = false;
@@ -158,7 +175,7 @@ export async function renderRecording(container, { recordingId, navigate, me }) 
   }
   if (me.role !== "viewer") {
     const profiles = await listAll("/profiles");
-    container.append(fitForm(recording, profiles, navigate));
+    container.append(fitForm(recording, patient, profiles, navigate));
   }
   container.append(fitsSlot);
   await loadFits();
