@@ -95,11 +95,11 @@ export async function getText(path, options = {}) {
 }
 
 /** Every item of a paged list (`items` + `next_cursor`), at most `max` of them. */
-export async function listAll(path, query = {}, max = 1000) {
+export async function listAll(path, { query = {}, max = 1000, signal } = {}) {
   const items = [];
   let cursor = null;
   do {
-    const page = await api("GET", path, { query: { ...query, limit: 100, cursor } });
+    const page = await api("GET", path, { query: { ...query, limit: 100, cursor }, signal });
     items.push(...page.items);
     cursor = page.next_cursor;
   } while (cursor && items.length < max);

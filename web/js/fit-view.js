@@ -4,7 +4,7 @@
 // and a chooser to put another fit of the same patient on the same axes.
 // Everything comes from the API: GET /fits/{id}, its recording, session and patient.
 
-import { api, getText } from "./api.js";
+import { api, getText, listAll } from "./api.js";
 import { h, showProblem, downloadBlob, fmt, fileSafe, problemBox } from "./dom.js";
 import { cyclePlot } from "./plots.js";
 import { linkageView } from "./linkage.js";
@@ -70,7 +70,7 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
   const markers = []; // plots whose marker follows the linkage
   view.append(
     headerSection(data),
-    toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed: () => destroyed }),
+    toolbarSection(data, { fitId, compareId, navigate, signal: aborter.signal, isDestroyed: () => destroyed }),
     h("div", { class: "fit-main" },
       plotsSection(data, owned, markers),
       linkageSection(data, owned, markers, () => destroyed)),
@@ -149,7 +149,7 @@ function headerSection({ fit, recording, session, patient, problems }) {
 
 // ---- toolbar: exports and the compare chooser ----------------------------------------------
 
-function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) {
+function toolbarSection(data, { fitId, compareId, navigate, signal, isDestroyed }) {
   const { fit, session, patient } = data;
   const exportError = h("p", { class: "field-error", "data-error-for": "_form", id: "fit-export-error", role: "alert", hidden: true });
   const exportsBox = h("div", { class: "fit-exports" },
@@ -189,19 +189,19 @@ function toolbarSection(data, { fitId, compareId, navigate, get, isDestroyed }) 
   }
   if (data.compare?.error) compareBox.append(problemAbout("The fit to compare with could not be loaded.", data.compare.error));
 
-  fillCompareChooser(select, status, data, { fitId, compareId, get, isDestroyed });
+  fillCompareChooser(select, status, data, { fitId, compareId, signal, isDestroyed });
   return h("div", { class: "fit-toolbar screen-only" }, exportsBox, compareBox);
 }
 
 // Walks the patient's sessions, their recordings and those recordings' fits, and lists every
 // fit but this one. Runs after the view is drawn: a patient with many fits does not delay it.
-async function fillCompareChooser(select, status, { fit, session, patient }, { fitId, compareId, get, isDestroyed }) {
+async function fillCompareChooser(select, status, { fit, session, patient }, { fitId, compareId, signal, isDestroyed }) {
   if (!patient) { status.textContent = "The patient's other fits cannot be listed."; return; }
   try {
     const options = [];
-    for (const s of await listAll(get, `/patients/${encodeURIComponent(patient.id)}/sessions`)) {
-      for (const r of await listAll(get, `/sessions/${encodeURIComponent(s.id)}/recordings`)) {
-        for (const f of await listAll(get, `/recordings/${encodeURIComponent(r.id)}/fits`)) {
+    for (const s of await listAll(`/patients/${encodeURIComponent(patient.id)}/sessions`, { signal })) {
+      for (const r of await listAll(`/sessions/${encodeURIComponent(s.id)}/recordings`, { signal })) {
+        for (const f of await listAll(`/recordings/${encodeURIComponent(r.id)}/fits`, { signal })) {
           if (f.id !== fitId) options.push({ id: f.id, label: compareLabel(s, r, f) });
         }
       }
@@ -219,17 +219,6 @@ async function fillCompareChooser(select, status, { fit, session, patient }, { f
     if (isDestroyed() || error?.name === "AbortError") return;
     status.textContent = `The patient's other fits could not be listed: ${problemOf(error).detail || problemOf(error).title}`;
   }
-}
-
-async function listAll(get, path) {
-  const items = [];
-  let cursor = null;
-  do {
-    const page = await get(`${path}?limit=100${cursor ? `&cursor=${encodeURIComponent(cursor)}` : ""}`);
-    items.push(...page.items);
-    cursor = page.next_cursor;
-  } while (cursor);
-  return items;
 }
 
 function compareLabel(session, recording, fit) {

@@ -62,7 +62,7 @@ export async function renderPatients(container, { navigate, me }) {
 
   async function load() {
     try {
-      const items = await listAll("/patients", { q: search.value.trim() || null }, 500);
+      const items = await listAll("/patients", { query: { q: search.value.trim() || null }, max: 500 });
       list.replaceChildren(
         ...items.map((p) =>
           h("li", {}, h("a", { href: `#/patients/${encodeURIComponent(p.id)}`, text: p.identifier }), p.display_name && h("span", { class: "muted", text: ` ${p.display_name}` })),
