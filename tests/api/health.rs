@@ -61,7 +61,7 @@ async fn readyz_is_a_503_problem_when_a_migration_is_not_applied() {
 }
 
 #[tokio::test]
-async fn the_root_serves_the_page_with_links_to_the_api_docs() {
+async fn the_root_serves_the_page_its_files_and_a_link_to_the_api_docs() {
     let app = spawn_app().await;
     let page = app.get("/").await;
     assert_eq!(page.status(), 200);
@@ -72,11 +72,23 @@ async fn the_root_serves_the_page_with_links_to_the_api_docs() {
             .starts_with("text/html")
     );
     let html = page.text().await.unwrap();
-    for link in ["/api/docs/", "/api/openapi.json"] {
-        assert!(
-            html.contains(&format!("href=\"{link}\"")),
-            "{link} in {html}"
-        );
-        assert_eq!(app.get(link).await.status(), 200, "{link}");
+    assert!(html.contains("href=\"/api/docs/\""), "{html}");
+    assert_eq!(app.get("/api/docs/").await.status(), 200);
+    // Every stylesheet and script the page names is served, with its type (a module served
+    // as anything but JavaScript does not run).
+    for (file, kind) in [
+        ("/js/app.js", "text/javascript"),
+        ("/style.css", "text/css"),
+        ("/vendor/uplot/uPlot.min.css", "text/css"),
+        ("/print.css", "text/css"),
+    ] {
+        assert!(html.contains(&format!("\"{file}\"")), "{file} in {html}");
+        let answer = app.get(file).await;
+        assert_eq!(answer.status(), 200, "{file}");
+        let served = answer.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert!(served.starts_with(kind), "{file}: {served}");
     }
 }
