@@ -5,6 +5,8 @@
 //!
 //! - [`mechanism`]: the seven-link leg exoskeleton of MECHANISM.md: geometry, poses, analytic
 //!   rates, crank sweeps, assembly failures.
+//! - [`dynamics`]: motor power, drive torque and joint reaction forces of DYNAMICS.md for an
+//!   unloaded leg (no ground contact), one leg and both on the motor, over a turn or a cycle.
 //! - [`gait`]: goniometer recordings (CSV/TXT, OpenSim `.mot`/`.sto`, C3D) parsed from bytes,
 //!   validated, and analysed into gait cycles. It lives here rather than in the server because
 //!   it is pure computation that the fit consumes and the CLI and the service both expose.
@@ -14,6 +16,7 @@
 //! - `schema` (feature `schema`): the OpenAPI schemas of the types above, derived with utoipa
 //!   (metadata only), for the service's document.
 
+pub mod dynamics;
 pub mod excerpt;
 pub mod fit;
 pub mod gait;

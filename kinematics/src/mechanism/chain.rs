@@ -38,6 +38,19 @@ pub(crate) struct Positions {
     pub m: LanePoint,
 }
 
+/// Every moving joint with its velocity and acceleration (mm, mm/s, mm/s²), for a block: what
+/// the dynamics needs; the pivots A, E and F are fixed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Motions {
+    pub b: Motion,
+    pub c: Motion,
+    pub d: Motion,
+    pub g: Motion,
+    pub h: Motion,
+    pub i: Motion,
+    pub m: Motion,
+}
+
 /// Rates of the joint angles, rad/s and rad/s², and the foot's motion, for a block.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Rates {
@@ -88,10 +101,10 @@ impl Chain {
         }
     }
 
-    /// Velocities and accelerations at a constant crank speed `omega` (rad/s); the pivots E
-    /// and F are fixed.
+    /// Velocities and accelerations of every joint at a constant crank speed `omega` (rad/s),
+    /// each from the one before it along the chain; the pivots E and F are fixed.
     #[inline(always)]
-    pub fn rates(&self, p: &Positions, cos: Lanes, sin: Lanes, omega: f64) -> Rates {
+    pub fn motions(&self, p: &Positions, cos: Lanes, sin: Lanes, omega: f64) -> Motions {
         let b = Motion {
             at: p.b,
             velocity: (self.ab * omega) * LanePoint { x: -sin, y: cos },
@@ -107,6 +120,21 @@ impl Chain {
         let h = along(Motion::FIXED_AT_ORIGIN, g, self.k_h);
         let i = dyad::apex_motion(p.i.x, d, h);
         let m = along(h, i, self.k_m);
+        Motions {
+            b,
+            c,
+            d,
+            g,
+            h,
+            i,
+            m,
+        }
+    }
+
+    /// Rates of the joint angles and the foot at a constant crank speed `omega` (rad/s).
+    #[inline(always)]
+    pub fn rates(&self, p: &Positions, cos: Lanes, sin: Lanes, omega: f64) -> Rates {
+        let Motions { h, m, .. } = self.motions(p, cos, sin, omega);
 
         // Femur f = H - F and tibia t = M - H; their lengths are FH and HM.
         let (wf, alpha_f) = angular_rate(h.at, h.velocity, h.acceleration, self.inv_fh2);
@@ -186,7 +214,7 @@ impl Positions {
 
 /// The point `from + k (to - from)`, with its derivatives.
 #[inline(always)]
-fn along(from: Motion, to: Motion, k: f64) -> Motion {
+pub(crate) fn along(from: Motion, to: Motion, k: f64) -> Motion {
     Motion {
         at: from.at + k * (to.at - from.at),
         velocity: from.velocity + k * (to.velocity - from.velocity),

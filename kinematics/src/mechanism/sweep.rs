@@ -253,7 +253,12 @@ impl Geometry {
 
     /// The same on the grid of motor angles `first_deg + 360 k / samples`, so that a failure
     /// seen at one of a cycle's angles is found again however narrow it is.
-    fn assembly_error_on(&self, side: Side, first_deg: f64, samples: usize) -> AssemblyError {
+    pub(crate) fn assembly_error_on(
+        &self,
+        side: Side,
+        first_deg: f64,
+        samples: usize,
+    ) -> AssemblyError {
         let offset = side.crank_offset_rad();
         let chain = self.chain();
         let failing = |motor_deg: f64| -> Option<Dyad> {
