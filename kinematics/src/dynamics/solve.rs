@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::joints::JointForces;
 use super::kinetics::{self, Leg, Reactions};
 use super::model::{self, DynamicsModel, MAX_BODY_MASS_KG};
-use super::summary::{self, DynamicsSummary};
+use super::summary::{self, DynamicsSummary, Grid};
 use crate::mechanism::angle::{AngleBlock, AngleBlocks};
 use crate::mechanism::lanes::{LANES, Lanes};
 use crate::mechanism::sweep::MAX_CRANK_SPEED_RAD_S;
@@ -188,7 +188,7 @@ impl Geometry {
         );
         let offset = side.crank_offset_rad();
         let speed = omega.abs();
-        let (samples, weights) = match angles {
+        let (samples, weights, grid) = match angles {
             CrankAngles::Turn { samples: n } => {
                 let n = *n;
                 check_count(n, 2)?;
@@ -196,7 +196,11 @@ impl Geometry {
                 let motor_deg = |k: usize, _| 360.0 * k as f64 / n as f64;
                 let samples = evaluate(&prepared, side, blocks, n, motor_deg)
                     .map_err(|f| self.assembly_error(f.side, n).or_not_finite(f))?;
-                (samples, vec![TAU / n as f64 / speed; n])
+                let grid = Grid {
+                    period: n,
+                    step_deg: 360.0 / n as f64,
+                };
+                (samples, vec![TAU / n as f64 / speed; n], Some(grid))
             }
             CrankAngles::Cycle { phase_rad } => {
                 if !phase_rad.is_finite() {
@@ -220,7 +224,11 @@ impl Geometry {
                 let mut weights = vec![dt; CYCLE_POINTS];
                 weights[0] = 0.5 * dt;
                 weights[intervals] = 0.5 * dt;
-                (samples, weights)
+                let grid = Grid {
+                    period: intervals,
+                    step_deg: step_deg * omega.signum(),
+                };
+                (samples, weights, Some(grid))
             }
             CrankAngles::List { motor_deg } => {
                 check_count(motor_deg.len(), 1)?;
@@ -244,10 +252,10 @@ impl Geometry {
                         },
                     },
                 )?;
-                (samples, list_weights(motor_deg, speed))
+                (samples, list_weights(motor_deg, speed), None)
             }
         };
-        let summary = summary::summarise(&samples, &weights);
+        let summary = summary::summarise(&samples, &weights, grid);
         Ok(Dynamics {
             geometry: *self,
             side,
