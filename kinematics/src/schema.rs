@@ -11,6 +11,7 @@ use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, Schema, SchemaType, T
 use utoipa::openapi::{RefOr, schema::ArrayItems};
 use utoipa::{OpenApi, PartialSchema, ToSchema};
 
+use crate::dynamics::{CrankAngles, Dynamics, DynamicsError, DynamicsLoad};
 use crate::fit::{
     DeviceProfile, FitError, FitRequest, FitResult, RecordingFit, RecordingFitRequest,
 };
@@ -29,12 +30,16 @@ use crate::mechanism::{Geometry, GeometryError, Point, Sweep, SweepError};
     DeviceProfile,
     Geometry,
     Sweep,
+    Dynamics,
+    DynamicsLoad,
+    CrankAngles,
     Warning,
     ImportError,
     AnalysisError,
     FitError,
     GeometryError,
     SweepError,
+    DynamicsError,
 )))]
 pub struct KinematicsSchemas;
 
@@ -80,7 +85,9 @@ impl PartialSchema for Point {
             .items(ArrayItems::RefOrSchema(Box::new(f64::schema())))
             .min_items(Some(2))
             .max_items(Some(2))
-            .description(Some("[x, y] in the sagittal plane, mm (or mm/s, mm/s²)"))
+            .description(Some(
+                "[x, y] in the sagittal plane: mm (or mm/s, mm/s²); a joint force in N",
+            ))
             .into()
     }
 }
@@ -140,6 +147,15 @@ mod tests {
             "DeviceProfile",
             "Geometry",
             "Sweep",
+            "Dynamics",
+            "DynamicsSample",
+            "DynamicsSummary",
+            "DynamicsLoad",
+            "DynamicsModel",
+            "CrankAngles",
+            "DynamicsError",
+            "JointForces",
+            "JointValues",
             "Channel",
             "CycleCurve",
             "Point",
@@ -205,6 +221,9 @@ mod tests {
             "Adjustable",
             "RecordingFitRequest",
             "Geometry",
+            "DynamicsLoad",
+            "DynamicsModel",
+            "Segment",
         ] {
             assert_eq!(
                 s[request]["additionalProperties"],
@@ -377,6 +396,38 @@ mod tests {
         let fitted = fit::fit_recording(&analysis, &request, &FitControl::default()).unwrap();
         check(&fitted);
         check(&Geometry::reference().sweep(Side::Left, 8, -2.0).unwrap());
+        let load = DynamicsLoad::new(75.0, -2.0);
+        check(&load);
+        for angles in [
+            CrankAngles::Turn { samples: 8 },
+            CrankAngles::Cycle { phase_rad: 1.0 },
+            CrankAngles::List {
+                motor_deg: vec![0.0, 90.0],
+            },
+        ] {
+            check(&angles);
+            check(
+                &Geometry::reference()
+                    .dynamics(Side::Right, &load, &angles)
+                    .unwrap(),
+            );
+        }
+        check(
+            &Geometry::reference()
+                .dynamics(
+                    Side::Left,
+                    &DynamicsLoad::new(-1.0, -2.0),
+                    &CrankAngles::Turn { samples: 8 },
+                )
+                .unwrap_err(),
+        );
+        check(
+            &Geometry::reference()
+                .with(Dimension::EC, 30.0)
+                .unwrap()
+                .dynamics(Side::Left, &load, &CrankAngles::Turn { samples: 90 })
+                .unwrap_err(),
+        );
 
         // The check can fail: a curve one short, or a key the schema does not know.
         let doc = document();

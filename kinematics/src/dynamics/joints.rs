@@ -135,7 +135,9 @@ macro_rules! per_joint {
 
 per_joint!(
     /// The reaction force at every joint, N, `[x, y]`: the force the joint's first part exerts
-    /// on its second ([`Joint::between`]).
+    /// on its second (A: frame on crank, B: crank on coupler, C: coupler on rocker, E: frame on
+    /// rocker, D_DG and D_DI: coupler on bar DG and on bar DI, G: bar DG on femur, F: frame on
+    /// femur, H: femur on tibia, I: bar DI on tibia).
     JointForces,
     Point
 );

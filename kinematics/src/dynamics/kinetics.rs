@@ -250,3 +250,18 @@ fn apex_force(u: LanePoint, w: LanePoint, k1: Lanes, k2: Lanes) -> LanePoint {
     let inv_det = Lanes::splat(1.0) / u.cross(w);
     (w.scale(k1) + u.scale(k2)).scale(inv_det)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_apex_force_satisfies_both_moment_equations() {
+        let lane = |x: f64, y: f64| LanePoint::splat(Point::new(x, y));
+        let (u, w) = (lane(0.3, 0.1), lane(-0.05, 0.4));
+        let (k1, k2) = (Lanes::splat(2.5), Lanes::splat(-1.25));
+        let f = apex_force(u, w, k1, k2);
+        assert!((u.cross(f).0[0] - 2.5).abs() < 1e-12);
+        assert!((w.cross(-1.0 * f).0[0] + 1.25).abs() < 1e-12);
+    }
+}

@@ -21,8 +21,8 @@ pub struct Segment {
     pub gyration_fraction: f64,
 }
 
-/// The mass model of DYNAMICS.md, with gravity; [`Default`] is the specification's. Tests switch
-/// gravity or the bars off to isolate what the power scales with.
+/// The mass model of DYNAMICS.md, with gravity; a field left out takes the specification's
+/// value. Switching gravity or the bars off isolates what the power scales with.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 #[serde(default, deny_unknown_fields)]

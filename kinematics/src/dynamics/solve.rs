@@ -65,10 +65,10 @@ impl DynamicsLoad {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CrankAngles {
     /// A whole turn of the motor: sample k at motor angle 360 k / N degrees, each standing for
-    /// 1/N of the turn (as [`Geometry::sweep`]).
+    /// 1/N of the turn (as a crank sweep).
     Turn { samples: usize },
     /// One gait cycle at 101 points (0, 1, .., 100 %): the leg's own crank at `phase_rad` at
-    /// heel strike, turning with the crank speed (as [`Geometry::cycle`]). Its first and last
+    /// heel strike, turning with the crank speed (as a gait cycle of the mechanism). Its first and last
     /// points are the same angle, so the trapezoid rule spans exactly one turn.
     Cycle { phase_rad: f64 },
     /// Motor angles in degrees, in the order the crank passes them; the time between two

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::joints::{Joint, JointValues};
 use super::solve::DynamicsSample;
 
-/// Over the samples of one [`super::Dynamics`]. Peaks are of magnitudes (a drive torque of -2 N m
+/// Over the samples of one dynamics result. Peaks are of magnitudes (a drive torque of -2 N m
 /// is a peak of 2 N m): over a turn or a cycle the largest sample refined by the parabola through
 /// its neighbours, with the motor angle where that parabola peaks; over a list, the largest
 /// sample and its angle. RMS and work are time integrals by the trapezoid rule along the samples.

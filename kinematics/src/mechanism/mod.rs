@@ -3,7 +3,8 @@
 //! - [`geometry`]: the validated dimensions ([`Geometry`], [`Dimension`]).
 //! - [`point`]: a point of the sagittal plane, serialised as `[x, y]`.
 //! - [`dyad`]: circle-circle apex with its analytic velocity and acceleration.
-//! - `chain`: the solver, MECHANISM.md's order B, C, D, G, H, I, M, for a block of crank angles.
+//! - `chain`: the solver, MECHANISM.md's order B, C, D, G, H, I, M, for a block of crank angles,
+//!   with every joint's analytic velocity and acceleration (the rates, and the dynamics' input).
 //! - `lanes`: the block (eight crank angles side by side, so the compiler vectorises).
 //! - `angle`: a vectorisable `atan2` and blocks of equally spaced crank angles.
 //! - [`pose`]: one crank angle: every joint, hip and knee flexion, margins, analytic rates.
