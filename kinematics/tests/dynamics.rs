@@ -291,6 +291,41 @@ mod api {
     }
 
     #[test]
+    fn legs_with_their_own_settings_share_the_motor() {
+        let left = Geometry::reference();
+        let right = left
+            .with_values([(Dimension::FG, 100.0), (Dimension::HI, 160.0)])
+            .unwrap();
+        let load = DynamicsLoad::new(75.0, -2.0);
+        let angles = CrankAngles::Turn { samples: 72 };
+        let same = left
+            .dynamics_on_motor(Side::Left, &left, &load, &angles)
+            .unwrap();
+        assert_eq!(same, left.dynamics(Side::Left, &load, &angles).unwrap());
+        let both = left
+            .dynamics_on_motor(Side::Left, &right, &load, &angles)
+            .unwrap();
+        assert_eq!(both.other_leg_geometry, right);
+        let alone = right.dynamics(Side::Right, &load, &angles).unwrap();
+        for ((b, l), r) in both.samples.iter().zip(&same.samples).zip(&alone.samples) {
+            assert_eq!(b.power_w, l.power_w);
+            assert_eq!(b.joint_forces_n, l.joint_forces_n);
+            close(
+                "other leg",
+                b.other_leg_drive_torque_nm,
+                r.drive_torque_nm,
+                1e-12,
+            );
+            close(
+                "motor",
+                b.both_legs_drive_torque_nm,
+                l.drive_torque_nm + r.drive_torque_nm,
+                1e-12,
+            );
+        }
+    }
+
+    #[test]
     fn serialises_joints_by_name_and_never_null() {
         let d = turn(&Geometry::reference(), 75.0, -2.0, 36);
         let json = serde_json::to_value(&d).unwrap();

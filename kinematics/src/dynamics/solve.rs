@@ -107,6 +107,9 @@ pub struct DynamicsSample {
 pub struct Dynamics {
     pub geometry: Geometry,
     pub side: Side,
+    /// The other leg's setting on the same motor (the same as `geometry` unless a fit gave the
+    /// legs different ones).
+    pub other_leg_geometry: Geometry,
     pub body_mass_kg: f64,
     pub crank_speed_rad_s: f64,
     pub model: DynamicsModel,
@@ -178,14 +181,31 @@ impl Geometry {
         load: &DynamicsLoad,
         angles: &CrankAngles,
     ) -> Result<Dynamics, DynamicsError> {
+        self.dynamics_on_motor(side, self, load, angles)
+    }
+
+    /// The same when the other leg on the motor has its own setting, `other_leg` (a fit of both
+    /// legs may give each its own): this leg's figures are [`Geometry::dynamics`]'s, the
+    /// other leg's drive torque and both legs' figures are those of `other_leg`'s linkage.
+    pub fn dynamics_on_motor(
+        &self,
+        side: Side,
+        other_leg: &Geometry,
+        load: &DynamicsLoad,
+        angles: &CrankAngles,
+    ) -> Result<Dynamics, DynamicsError> {
         load.validate()?;
         let omega = load.crank_speed_rad_s;
-        let prepared = kinetics::Prepared::new(
-            self,
-            model::bodies(self, load.body_mass_kg, &load.model),
-            omega,
-            load.model.gravity_m_s2,
-        );
+        let prepare = |g: &Geometry| {
+            kinetics::Prepared::new(
+                g,
+                model::bodies(g, load.body_mass_kg, &load.model),
+                omega,
+                load.model.gravity_m_s2,
+            )
+        };
+        let legs = [prepare(self), prepare(other_leg)];
+        let geometry_of = |s: Side| if s == side { self } else { other_leg };
         let offset = side.crank_offset_rad();
         let speed = omega.abs();
         let (samples, weights, grid) = match angles {
@@ -194,8 +214,11 @@ impl Geometry {
                 check_count(n, 2)?;
                 let blocks = AngleBlocks::new(offset, TAU / n as f64, n);
                 let motor_deg = |k: usize, _| 360.0 * k as f64 / n as f64;
-                let samples = evaluate(&prepared, side, blocks, n, motor_deg)
-                    .map_err(|f| self.assembly_error(f.side, n).or_not_finite(f))?;
+                let samples = evaluate(&legs, side, blocks, n, motor_deg).map_err(|f| {
+                    geometry_of(f.side)
+                        .assembly_error(f.side, n)
+                        .or_not_finite(f)
+                })?;
                 let grid = Grid {
                     period: n,
                     step_deg: 360.0 / n as f64,
@@ -216,8 +239,9 @@ impl Geometry {
                 let step_deg = 360.0 / intervals as f64;
                 let first = (phase_rad - offset).to_degrees().rem_euclid(step_deg);
                 let samples =
-                    evaluate(&prepared, side, blocks, CYCLE_POINTS, motor_deg).map_err(|f| {
-                        self.assembly_error_on(f.side, first, intervals)
+                    evaluate(&legs, side, blocks, CYCLE_POINTS, motor_deg).map_err(|f| {
+                        geometry_of(f.side)
+                            .assembly_error_on(f.side, first, intervals)
                             .or_not_finite(f)
                     })?;
                 let dt = TAU / intervals as f64 / speed;
@@ -239,19 +263,20 @@ impl Geometry {
                 }
                 let blocks = list_blocks(motor_deg, offset);
                 let label = |k: usize, _| motor_deg[k];
-                let samples = evaluate(&prepared, side, blocks, motor_deg.len(), label).map_err(
-                    |f| match f.dyad {
-                        Some(dyad) => DynamicsError::CannotAssembleAt {
-                            side: f.side,
-                            motor_deg: f.motor_deg,
-                            dyad,
-                        },
-                        None => DynamicsError::NotFinite {
-                            side: f.side,
-                            motor_deg: f.motor_deg,
-                        },
-                    },
-                )?;
+                let samples =
+                    evaluate(&legs, side, blocks, motor_deg.len(), label).map_err(|f| {
+                        match f.dyad {
+                            Some(dyad) => DynamicsError::CannotAssembleAt {
+                                side: f.side,
+                                motor_deg: f.motor_deg,
+                                dyad,
+                            },
+                            None => DynamicsError::NotFinite {
+                                side: f.side,
+                                motor_deg: f.motor_deg,
+                            },
+                        }
+                    })?;
                 (samples, list_weights(motor_deg, speed), None)
             }
         };
@@ -259,6 +284,7 @@ impl Geometry {
         Ok(Dynamics {
             geometry: *self,
             side,
+            other_leg_geometry: *other_leg,
             body_mass_kg: load.body_mass_kg,
             crank_speed_rad_s: omega,
             model: load.model,
@@ -333,9 +359,10 @@ fn list_weights(motor_deg: &[f64], speed: f64) -> Vec<f64> {
     }
 }
 
-/// Every sample of `blocks` (the `side` leg's own crank angles), or the first failure.
+/// Every sample of `blocks` (the `side` leg's own crank angles), with the other leg on the
+/// motor half a turn away, or the first failure.
 fn evaluate(
-    d: &kinetics::Prepared,
+    [d, other]: &[kinetics::Prepared; 2],
     side: Side,
     blocks: impl Iterator<Item = AngleBlock>,
     count: usize,
@@ -352,7 +379,7 @@ fn evaluate(
         let p = d.chain.positions(block.cos, block.sin);
         // Half a turn on: cos and sin change sign.
         let (other_cos, other_sin) = (-block.cos, -block.sin);
-        let other_p = d.chain.positions(other_cos, other_sin);
+        let other_p = other.chain.positions(other_cos, other_sin);
         for (leg, positions) in [(side, &p), (other_side, &other_p)] {
             if !positions.all_close() {
                 let k = (0..block.len)
@@ -367,7 +394,7 @@ fn evaluate(
         }
         let leg: Leg = d.leg(&p, block.cos, block.sin);
         let power = leg.power();
-        let other_power = d.leg(&other_p, other_cos, other_sin).power();
+        let other_power = other.leg(&other_p, other_cos, other_sin).power();
         let r = leg.reactions();
         for k in 0..block.len {
             let s = sample(label(k), &r, power.0[k], other_power.0[k], speed, k);
