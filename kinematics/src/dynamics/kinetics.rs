@@ -92,10 +92,6 @@ impl Prepared {
         }
     }
 
-    pub fn omega(&self) -> f64 {
-        self.omega
-    }
-
     /// Every link's kinetics for a block whose positions close in every lane.
     #[inline(always)]
     pub fn leg(&self, p: &Positions, cos: Lanes, sin: Lanes) -> Leg {

@@ -204,81 +204,16 @@ impl Geometry {
                 load.model.gravity_m_s2,
             )
         };
-        let legs = [prepare(self), prepare(other_leg)];
-        let geometry_of = |s: Side| if s == side { self } else { other_leg };
-        let offset = side.crank_offset_rad();
-        let speed = omega.abs();
+        let motor = Motor {
+            legs: [prepare(self), prepare(other_leg)],
+            geometries: [self, other_leg],
+            side,
+            omega,
+        };
         let (samples, weights, grid) = match angles {
-            CrankAngles::Turn { samples: n } => {
-                let n = *n;
-                check_count(n, 2)?;
-                let blocks = AngleBlocks::new(offset, TAU / n as f64, n);
-                let motor_deg = |k: usize, _| 360.0 * k as f64 / n as f64;
-                let samples = evaluate(&legs, side, blocks, n, motor_deg).map_err(|f| {
-                    geometry_of(f.side)
-                        .assembly_error(f.side, n)
-                        .or_not_finite(f)
-                })?;
-                let grid = Grid {
-                    period: n,
-                    step_deg: 360.0 / n as f64,
-                };
-                (samples, vec![TAU / n as f64 / speed; n], Some(grid))
-            }
-            CrankAngles::Cycle { phase_rad } => {
-                if !phase_rad.is_finite() {
-                    return Err(DynamicsError::AngleNotFinite {
-                        index: 0,
-                        value: *phase_rad,
-                    });
-                }
-                let intervals = CYCLE_POINTS - 1;
-                let step = TAU / intervals as f64 * omega.signum();
-                let blocks = AngleBlocks::new(*phase_rad, step, CYCLE_POINTS);
-                let motor_deg = |_, leg_rad: f64| (leg_rad - offset).to_degrees().rem_euclid(360.0);
-                let step_deg = 360.0 / intervals as f64;
-                let first = (phase_rad - offset).to_degrees().rem_euclid(step_deg);
-                let samples =
-                    evaluate(&legs, side, blocks, CYCLE_POINTS, motor_deg).map_err(|f| {
-                        geometry_of(f.side)
-                            .assembly_error_on(f.side, first, intervals)
-                            .or_not_finite(f)
-                    })?;
-                let dt = TAU / intervals as f64 / speed;
-                let mut weights = vec![dt; CYCLE_POINTS];
-                weights[0] = 0.5 * dt;
-                weights[intervals] = 0.5 * dt;
-                let grid = Grid {
-                    period: intervals,
-                    step_deg: step_deg * omega.signum(),
-                };
-                (samples, weights, Some(grid))
-            }
-            CrankAngles::List { motor_deg } => {
-                check_count(motor_deg.len(), 1)?;
-                if let Some((index, &value)) =
-                    motor_deg.iter().enumerate().find(|(_, d)| !d.is_finite())
-                {
-                    return Err(DynamicsError::AngleNotFinite { index, value });
-                }
-                let blocks = list_blocks(motor_deg, offset);
-                let label = |k: usize, _| motor_deg[k];
-                let samples =
-                    evaluate(&legs, side, blocks, motor_deg.len(), label).map_err(|f| {
-                        match f.dyad {
-                            Some(dyad) => DynamicsError::CannotAssembleAt {
-                                side: f.side,
-                                motor_deg: f.motor_deg,
-                                dyad,
-                            },
-                            None => DynamicsError::NotFinite {
-                                side: f.side,
-                                motor_deg: f.motor_deg,
-                            },
-                        }
-                    })?;
-                (samples, list_weights(motor_deg, speed), None)
-            }
+            CrankAngles::Turn { samples } => motor.turn(*samples)?,
+            CrankAngles::Cycle { phase_rad } => motor.cycle(*phase_rad)?,
+            CrankAngles::List { motor_deg } => motor.list(motor_deg)?,
         };
         let summary = summary::summarise(&samples, &weights, grid);
         Ok(Dynamics {
@@ -291,6 +226,150 @@ impl Geometry {
             samples,
             summary,
         })
+    }
+}
+
+/// The samples, the time each stands for (s), and their grid when they are equally spaced.
+type Evaluated = (Vec<DynamicsSample>, Vec<f64>, Option<Grid>);
+
+/// Both legs on the motor, prepared: this leg (`side`) first, then the other.
+struct Motor<'a> {
+    legs: [kinetics::Prepared; 2],
+    geometries: [&'a Geometry; 2],
+    side: Side,
+    omega: f64,
+}
+
+impl Motor<'_> {
+    fn geometry_of(&self, side: Side) -> &Geometry {
+        self.geometries[usize::from(side != self.side)]
+    }
+
+    fn turn(&self, n: usize) -> Result<Evaluated, DynamicsError> {
+        check_count(n, 2)?;
+        let blocks = AngleBlocks::new(self.side.crank_offset_rad(), TAU / n as f64, n);
+        // Sample k is at exactly 360 k / N degrees of the motor, as in a sweep.
+        let motor_deg = |k: usize, _| 360.0 * k as f64 / n as f64;
+        let samples = self.evaluate(blocks, n, motor_deg).map_err(|f| {
+            self.geometry_of(f.side)
+                .assembly_error(f.side, n)
+                .or_not_finite(f)
+        })?;
+        let grid = Grid {
+            period: n,
+            step_deg: 360.0 / n as f64,
+        };
+        let weights = vec![TAU / n as f64 / self.omega.abs(); n];
+        Ok((samples, weights, Some(grid)))
+    }
+
+    fn cycle(&self, phase_rad: f64) -> Result<Evaluated, DynamicsError> {
+        if !phase_rad.is_finite() {
+            return Err(DynamicsError::AngleNotFinite {
+                index: 0,
+                value: phase_rad,
+            });
+        }
+        let offset = self.side.crank_offset_rad();
+        let intervals = CYCLE_POINTS - 1;
+        let step = TAU / intervals as f64 * self.omega.signum();
+        let blocks = AngleBlocks::new(phase_rad, step, CYCLE_POINTS);
+        let motor_deg = |_, leg_rad: f64| (leg_rad - offset).to_degrees().rem_euclid(360.0);
+        // The cycle's 100 distinct motor angles, from the smallest: where to look for failures.
+        let step_deg = 360.0 / intervals as f64;
+        let first = (phase_rad - offset).to_degrees().rem_euclid(step_deg);
+        let samples = self
+            .evaluate(blocks, CYCLE_POINTS, motor_deg)
+            .map_err(|f| {
+                self.geometry_of(f.side)
+                    .assembly_error_on(f.side, first, intervals)
+                    .or_not_finite(f)
+            })?;
+        let dt = TAU / intervals as f64 / self.omega.abs();
+        let mut weights = vec![dt; CYCLE_POINTS];
+        weights[0] = 0.5 * dt;
+        weights[intervals] = 0.5 * dt;
+        let grid = Grid {
+            period: intervals,
+            step_deg: step_deg * self.omega.signum(),
+        };
+        Ok((samples, weights, Some(grid)))
+    }
+
+    fn list(&self, motor_deg: &[f64]) -> Result<Evaluated, DynamicsError> {
+        check_count(motor_deg.len(), 1)?;
+        if let Some((index, &value)) = motor_deg.iter().enumerate().find(|(_, d)| !d.is_finite()) {
+            return Err(DynamicsError::AngleNotFinite { index, value });
+        }
+        let blocks = list_blocks(motor_deg, self.side.crank_offset_rad());
+        let label = |k: usize, _| motor_deg[k];
+        let samples = self
+            .evaluate(blocks, motor_deg.len(), label)
+            .map_err(|f| match f.dyad {
+                Some(dyad) => DynamicsError::CannotAssembleAt {
+                    side: f.side,
+                    motor_deg: f.motor_deg,
+                    dyad,
+                },
+                None => DynamicsError::NotFinite {
+                    side: f.side,
+                    motor_deg: f.motor_deg,
+                },
+            })?;
+        Ok((samples, list_weights(motor_deg, self.omega.abs()), None))
+    }
+
+    /// Every sample of `blocks` (the `side` leg's own crank angles), with the other leg on the
+    /// motor half a turn away, or the first failure.
+    fn evaluate(
+        &self,
+        blocks: impl Iterator<Item = AngleBlock>,
+        count: usize,
+        motor_deg: impl Fn(usize, f64) -> f64,
+    ) -> Result<Vec<DynamicsSample>, Failure> {
+        let [d, other] = &self.legs;
+        let side = self.side;
+        let other_side = match side {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        };
+        let speed = self.omega.abs();
+        let mut out = Vec::with_capacity(count);
+        for block in blocks {
+            let label = |k: usize| motor_deg(block.first + k, block.angle[k]);
+            let p = d.chain.positions(block.cos, block.sin);
+            // Half a turn on: cos and sin change sign.
+            let (other_cos, other_sin) = (-block.cos, -block.sin);
+            let other_p = other.chain.positions(other_cos, other_sin);
+            for (leg, positions) in [(side, &p), (other_side, &other_p)] {
+                if !positions.all_close() {
+                    let k = (0..block.len)
+                        .find(|&k| positions.first_failure(k).is_some())
+                        .unwrap_or(0);
+                    return Err(Failure {
+                        side: leg,
+                        motor_deg: label(k),
+                        dyad: positions.first_failure(k),
+                    });
+                }
+            }
+            let leg: Leg = d.leg(&p, block.cos, block.sin);
+            let power = leg.power();
+            let other_power = other.leg(&other_p, other_cos, other_sin).power();
+            let r = leg.reactions();
+            for k in 0..block.len {
+                let s = sample(label(k), &r, power.0[k], other_power.0[k], speed, k);
+                if !s.is_finite() {
+                    return Err(Failure {
+                        side,
+                        motor_deg: label(k),
+                        dyad: None,
+                    });
+                }
+                out.push(s);
+            }
+        }
+        Ok(out)
     }
 }
 
@@ -357,58 +436,6 @@ fn list_weights(motor_deg: &[f64], speed: f64) -> Vec<f64> {
     } else {
         vec![1.0; n]
     }
-}
-
-/// Every sample of `blocks` (the `side` leg's own crank angles), with the other leg on the
-/// motor half a turn away, or the first failure.
-fn evaluate(
-    [d, other]: &[kinetics::Prepared; 2],
-    side: Side,
-    blocks: impl Iterator<Item = AngleBlock>,
-    count: usize,
-    motor_deg: impl Fn(usize, f64) -> f64,
-) -> Result<Vec<DynamicsSample>, Failure> {
-    let other_side = match side {
-        Side::Left => Side::Right,
-        Side::Right => Side::Left,
-    };
-    let speed = d.omega().abs();
-    let mut out = Vec::with_capacity(count);
-    for block in blocks {
-        let label = |k: usize| motor_deg(block.first + k, block.angle[k]);
-        let p = d.chain.positions(block.cos, block.sin);
-        // Half a turn on: cos and sin change sign.
-        let (other_cos, other_sin) = (-block.cos, -block.sin);
-        let other_p = other.chain.positions(other_cos, other_sin);
-        for (leg, positions) in [(side, &p), (other_side, &other_p)] {
-            if !positions.all_close() {
-                let k = (0..block.len)
-                    .find(|&k| positions.first_failure(k).is_some())
-                    .unwrap_or(0);
-                return Err(Failure {
-                    side: leg,
-                    motor_deg: label(k),
-                    dyad: positions.first_failure(k),
-                });
-            }
-        }
-        let leg: Leg = d.leg(&p, block.cos, block.sin);
-        let power = leg.power();
-        let other_power = other.leg(&other_p, other_cos, other_sin).power();
-        let r = leg.reactions();
-        for k in 0..block.len {
-            let s = sample(label(k), &r, power.0[k], other_power.0[k], speed, k);
-            if !s.is_finite() {
-                return Err(Failure {
-                    side,
-                    motor_deg: label(k),
-                    dyad: None,
-                });
-            }
-            out.push(s);
-        }
-    }
-    Ok(out)
 }
 
 fn sample(
