@@ -2,6 +2,7 @@
 
 mod accounts;
 mod analyze;
+mod dynamics;
 mod fit;
 mod simulate;
 mod support;

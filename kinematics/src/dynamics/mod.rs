@@ -40,6 +40,8 @@ pub mod summary;
 
 pub use joints::{Joint, JointForces, JointValues};
 pub use model::{DynamicsModel, Link, MAX_BODY_MASS_KG, Segment};
-pub use solve::{CrankAngles, Dynamics, DynamicsError, DynamicsLoad, DynamicsSample};
+pub use solve::{
+    CrankAngles, Dynamics, DynamicsError, DynamicsLoad, DynamicsSample, UNLOADED_LEG_NOTE,
+};
 pub use state::LinkState;
 pub use summary::DynamicsSummary;

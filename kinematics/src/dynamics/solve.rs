@@ -100,11 +100,19 @@ pub struct DynamicsSample {
     pub both_legs_drive_torque_nm: f64,
 }
 
+/// What every answer that carries these figures says of them, in plain words: DYNAMICS.md
+/// models a leg without ground contact, and a reader must not take the figures for walking's.
+pub const UNLOADED_LEG_NOTE: &str = "These figures are for an unloaded leg: the device moves the \
+    patient's leg with no ground contact (as with full body-weight support or the leg lifted), the \
+    muscles passive. Standing and walking on the leg add loads that are not included.";
+
 /// The dynamics of one leg, and of both legs on the motor, at a set of crank angles: what
 /// `exofit dynamics` prints. The figures are for an unloaded leg (no ground contact).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct Dynamics {
+    /// [`UNLOADED_LEG_NOTE`]: the figures are for an unloaded leg, without stance loads.
+    pub note: String,
     pub geometry: Geometry,
     pub side: Side,
     /// The other leg's setting on the same motor (the same as `geometry` unless a fit gave the
@@ -217,6 +225,7 @@ impl Geometry {
         };
         let summary = summary::summarise(&samples, &weights, grid);
         Ok(Dynamics {
+            note: UNLOADED_LEG_NOTE.to_string(),
             geometry: *self,
             side,
             other_leg_geometry: *other_leg,

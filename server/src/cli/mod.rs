@@ -1,5 +1,6 @@
 //! Command-line front end: one module per subcommand, each turning its arguments into a call
-//! to the `kinematics` crate and its result into JSON, CSV or a short summary; `serve` runs
+//! to the `kinematics` crate and its result into JSON, CSV or a short summary (`simulate` and
+//! `dynamics` share their geometry arguments, `geometry_args`); `serve` runs
 //! the service, `backup` copies its database and `openapi` prints its OpenAPI document;
 //! `clinic`, `user` and `token` manage the accounts in the service's database
 //! (`accounts_db` opens it).
@@ -15,7 +16,9 @@ mod accounts_db;
 mod analyze;
 mod backup;
 mod clinic;
+mod dynamics;
 mod fit;
+mod geometry_args;
 mod recording_args;
 mod simulate;
 mod token;
@@ -36,6 +39,8 @@ struct Cli {
 enum Command {
     /// Sweep the linkage over a crank turn: joints, hip and knee curves, rates, margins.
     Simulate(simulate::Args),
+    /// Motor power, drive torque and joint forces over a crank turn, for an unloaded leg.
+    Dynamics(dynamics::Args),
     /// Import a gait recording and analyse its cycles.
     Analyze(analyze::Args),
     /// Fit the device to a patient's recorded gait.
@@ -84,6 +89,7 @@ macro_rules! input_errors {
 input_errors!(
     kinematics::mechanism::GeometryError,
     kinematics::mechanism::SweepError,
+    kinematics::dynamics::DynamicsError,
     kinematics::fit::FitError,
     kinematics::gait::ImportError,
     kinematics::gait::AnalysisError,
@@ -120,6 +126,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
+        Command::Dynamics(args) => dynamics::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Serve(args) => exofit::serve::run(args).map_err(CliError::Input),

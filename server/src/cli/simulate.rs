@@ -3,16 +3,15 @@
 
 use std::io::Write;
 
-use kinematics::mechanism::{Dimension, Geometry, MAX_SWEEP_SAMPLES, Side, Sweep};
+use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Sweep};
 
 use super::CliError;
+use super::geometry_args::{GeometryArgs, SideArg};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Override a dimension by its MECHANISM.md name, in mm: AB, BC, BD, EC, DG, DI, FG, FH, HI,
-    /// HM, Ax, Ay, Ex, Ey. Repeatable.
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
-    set: Vec<(Dimension, f64)>,
+    #[command(flatten)]
+    geometry: GeometryArgs,
     /// Number of equally spaced crank angles over the turn (sample k at 360 k / N degrees),
     /// 2 to 36000 (a 0.01-degree grid: one answer stays near 50 MB of JSON).
     #[arg(long, default_value_t = 360, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
@@ -29,44 +28,15 @@ pub struct Args {
     format: Format,
 }
 
+/// How `simulate` and `dynamics` print: the library's answer as JSON, or a row per sample.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum Format {
+pub enum Format {
     Json,
     Csv,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum SideArg {
-    Left,
-    Right,
-}
-
-impl From<SideArg> for Side {
-    fn from(s: SideArg) -> Side {
-        match s {
-            SideArg::Left => Side::Left,
-            SideArg::Right => Side::Right,
-        }
-    }
-}
-
-fn parse_setting(s: &str) -> Result<(Dimension, f64), String> {
-    let (name, value) = s
-        .split_once('=')
-        .ok_or_else(|| format!("expected NAME=VALUE, got {s:?}"))?;
-    let dimension: Dimension = name.parse().map_err(|e| format!("{e}"))?;
-    let value: f64 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("{dimension}: {value:?} is not a number (mm)"))?;
-    Ok((dimension, value))
-}
-
 pub fn run(args: Args) -> Result<(), CliError> {
-    let mut geometry = Geometry::reference();
-    for (dimension, value) in &args.set {
-        geometry = geometry.with(*dimension, *value)?;
-    }
+    let geometry = args.geometry.geometry()?;
     let sweep = geometry.sweep(args.side.into(), args.samples as usize, args.crank_speed)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
