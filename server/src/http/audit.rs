@@ -7,9 +7,9 @@
 //!   store's write methods take a `store::Caller` for that) marks its answer
 //!   [`AuditedInTransaction`] (with [`audited`]); the middleware then writes nothing more.
 //!   Everything else gets its row here, after the inner service answered and before the
-//!   answer leaves: reads, lists, searches, exports, file downloads, `simulate`, requests that
-//!   failed (a 404, a 422, a write that lost to another), denied attempts (401, 403) and
-//!   failed sign-ins, on every path the gate guards.
+//!   answer leaves: reads, lists, searches, exports, file downloads, `simulate` and
+//!   `dynamics`, requests that failed (a 404, a 422, a write that lost to another), denied
+//!   attempts (401, 403) and failed sign-ins, on every path the gate guards.
 //! - The actor is the one the authentication layer (`http::auth`) put in the answer's
 //!   extensions, or the one its `Denied` names; a request without one (a 401, a failed
 //!   sign-in) is `anonymous`, for no known clinic.
@@ -31,8 +31,9 @@
 //! (`/patients`), `patient.read` / `patient.update` / `patient.delete` (`/patients/{id}`), the
 //! same for sessions, recordings, fits and profiles, and `recording.upload` (a POST of a
 //! session's recordings), `recording.file` (the original bytes), `fit.export` (a fit's
-//! curves), `simulation.run`, `audit.list`, `auth.sign_in` and the other `auth.*`, `user.*`,
-//! `token.*`; a path no route has is `api.METHOD`.
+//! curves), `simulation.run`, `simulation.dynamics` (`/dynamics`), `audit.list`,
+//! `auth.sign_in` and the other `auth.*`, `user.*`, `token.*`; a path no route has is
+//! `api.METHOD`.
 
 use axum::Json;
 use axum::extract::{RawQuery, Request, State};
@@ -191,6 +192,7 @@ pub fn action(method: &Method, path: &str) -> String {
     };
     let named = match segments.as_slice() {
         ["simulate"] => Some("simulation.run".to_string()),
+        ["dynamics"] => Some("simulation.dynamics".to_string()),
         ["audit"] => reads.then(|| "audit.list".to_string()),
         ["auth", operation] => operation_name(operation).map(|op| format!("auth.{op}")),
         ["sessions", _, "recordings"] if *method == Method::POST => {
@@ -560,6 +562,7 @@ mod tests {
             (Method::GET, "/api/v1/fits/f1/curves.mot", "fit.export"),
             (Method::PATCH, "/api/v1/profiles/x", "profile.update"),
             (Method::POST, "/api/v1/simulate", "simulation.run"),
+            (Method::POST, "/api/v1/dynamics", "simulation.dynamics"),
             (Method::GET, "/api/v1/audit", "audit.list"),
             (Method::POST, "/api/v1/auth/sign-in", "auth.sign_in"),
             (Method::POST, "/api/v1/auth/sign-out", "auth.sign_out"),

@@ -294,6 +294,7 @@ mod tests {
             (Method::PATCH, "/api/v1/patients/p1", needs(Role::Clinician)),
             (Method::DELETE, "/api/v1/fits/f1", needs(Role::Clinician)),
             (Method::POST, "/api/v1/simulate", needs(Role::Clinician)),
+            (Method::POST, "/api/v1/dynamics", needs(Role::Clinician)),
             (Method::OPTIONS, "/api/v1/patients", needs(Role::Clinician)),
             (Method::GET, "/api/v1/nothing-here", needs(Role::Viewer)),
         ] {

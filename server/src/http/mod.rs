@@ -3,7 +3,7 @@
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
 //! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`, `profiles`),
 //! each handler parsing its input, calling one [`Store`] method and answering (`simulate`
-//! runs the linkage and stores nothing); shared pieces:
+//! and `dynamics` run the linkage and store nothing); shared pieces:
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
 //!   response into one;
 //! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
@@ -39,6 +39,7 @@ pub mod audit;
 pub mod auth;
 mod body;
 mod clinic;
+mod dynamics;
 mod exports;
 pub mod fit_pool;
 mod fits;
@@ -181,6 +182,7 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(exports::curves_mot))
         .routes(routes!(profiles::show, profiles::update, profiles::delete))
         .routes(routes!(simulate::simulate))
+        .routes(routes!(dynamics::dynamics))
         .routes(routes!(accounts::sign_in))
         .routes(routes!(accounts::sign_out))
         .routes(routes!(accounts::me))

@@ -76,7 +76,7 @@ use super::problem::{FieldError, ProblemBody};
         (name = "recordings", description = "Gait recordings, their analysis and their original bytes"),
         (name = "fits", description = "Fits of the device to a recording, and their curves as CSV and OpenSim .mot"),
         (name = "profiles", description = "Device profiles: the built-in `default` (read-only) and the clinic's own"),
-        (name = "simulate", description = "The linkage over a crank turn, for a geometry"),
+        (name = "simulate", description = "The linkage over a crank turn, for a geometry: its motion (`/simulate`) and its dynamics (`/dynamics`, for an unloaded leg)"),
         (name = "health", description = "Liveness and readiness"),
         (name = "auth", description = "Signing in on the page (session cookie and CSRF token), signing out, the caller, password changes, the first admin's setup"),
         (name = "users", description = "The clinic's users (admins only)"),

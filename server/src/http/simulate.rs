@@ -119,10 +119,21 @@ pub async fn simulate(
 
 /// The body's fields, each checked for its type; the ranges are the sweep's own (checked by
 /// the kinematics crate when it runs).
-fn read_request(mut body: Map<String, Value>) -> Result<SimulateRequest, Problem> {
+fn read_request(body: Map<String, Value>) -> Result<SimulateRequest, Problem> {
+    read_turn_request(body, FIELDS, |_| ()).map(|(request, ())| request)
+}
+
+/// A body of [`SimulateRequest`]'s fields and the route's own (`allowed` names them all;
+/// `more` reads the route's own from the same [`Fields`], so that every bad field of the body
+/// is named in one answer): what `/simulate` and `/dynamics` share.
+pub(super) fn read_turn_request<T>(
+    mut body: Map<String, Value>,
+    allowed: &[&str],
+    more: impl FnOnce(&mut Fields) -> T,
+) -> Result<(SimulateRequest, T), Problem> {
     let mut request = SimulateRequest::default();
     let geometry = body.remove("geometry");
-    let mut f = Fields::new(body, FIELDS);
+    let mut f = Fields::new(body, allowed);
     match f.integer("samples") {
         Patch::Set(n) => match usize::try_from(n) {
             Ok(n) => request.samples = n,
@@ -145,13 +156,14 @@ fn read_request(mut body: Map<String, Value>) -> Result<SimulateRequest, Problem
         },
         Patch::Null | Patch::Absent => {}
     }
+    let own = more(&mut f);
     let mut errors = f.finish().err().map(|p| p.errors).unwrap_or_default();
     match read_geometry("geometry", geometry) {
         Ok(g) => request.geometry = g,
         Err(mut e) => errors.append(&mut e),
     }
     if errors.is_empty() {
-        Ok(request)
+        Ok((request, own))
     } else {
         Err(Problem::validation(errors))
     }

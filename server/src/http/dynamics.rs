@@ -1,0 +1,195 @@
+//! `POST /api/v1/dynamics`: motor power, drive torque and joint reaction forces over a crank
+//! turn (DYNAMICS.md), exactly what `exofit dynamics --format json` prints for the same
+//! settings (the kinematics crate's `Dynamics`, whose `note` says the figures are for an
+//! unloaded leg). The body is `/simulate`'s (read by the same code) plus the patient's
+//! `mass_kg`.
+
+use axum::extract::State;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use kinematics::dynamics::{CrankAngles, Dynamics, DynamicsError, DynamicsLoad, MAX_BODY_MASS_KG};
+use kinematics::mechanism::{Geometry, Side};
+use serde_json::{Map, Value};
+
+use super::AppState;
+use super::body::{JsonObject, Patch};
+use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
+use super::problem::Problem;
+use super::simulate::{SimulateRequest, kinematics_error, read_turn_request};
+
+const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side", "mass_kg"];
+
+/// The body of `POST /dynamics`: the schema of what [`read_request`] accepts (a unit test
+/// keeps the field lists equal). `mass_kg` is required; the rest is `/simulate`'s, each may be
+/// left out or `null` (the default). The kinematics crate checks the rest when it runs: a
+/// crank speed of 0, a linkage that does not assemble over the whole turn are 422 too.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"mass_kg": 75.0, "geometry": {"FG": 100.0}, "samples": 72, "crank_speed": -2.0}))]
+pub struct DynamicsBody {
+    /// The patient's body mass, kg (0: the device alone); the thigh, shank and foot follow
+    /// Winter's tables.
+    #[schema(minimum = 0, maximum = 500)]
+    mass_kg: f64,
+    /// The linkage, dimension name → mm over the reference design: `{}` or left out is the
+    /// reference design, `{"FG": 100}` is what `exofit dynamics --set FG=100` computes.
+    geometry: Option<Geometry>,
+    /// Equally spaced crank angles over the turn, sample k at 360 k / N degrees. Default 360.
+    #[schema(minimum = 2, maximum = 36000)]
+    samples: Option<u32>,
+    /// Crank speed, rad/s, not 0; negative is clockwise, the walking direction. Default -2.
+    #[schema(minimum = -1000, maximum = 1000)]
+    crank_speed: Option<f64>,
+    /// Which leg: the right crank is half a turn from the left (the other leg, on the same
+    /// motor, has the same setting). Default left.
+    side: Option<Side>,
+}
+
+/// Motor power, drive torque and joint forces over a crank turn, for an unloaded leg: what
+/// `exofit dynamics --format json` prints.
+#[utoipa::path(post, operation_id = "dynamics", path = "/dynamics", tag = "simulate",
+    request_body(content = DynamicsBody, content_type = "application/json"),
+    responses(
+        (status = 200, description = "Every sample's power, drive torques and joint forces, and the turn's summary; \
+            its `note` says the figures are for an unloaded leg (no ground contact)", body = Dynamics),
+        (status = 400, response = BadRequest),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
+pub async fn dynamics(
+    State(state): State<AppState>,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let (request, mass_kg) = read_request(body)?;
+    // As a sweep: up to 36000 samples, off the async runtime, one per analysis slot.
+    let slot = state
+        .analysis_slots
+        .clone()
+        .acquire_owned()
+        .await
+        .map_err(Problem::internal)?;
+    let answer = tokio::task::spawn_blocking(move || {
+        let _slot = slot;
+        let load = DynamicsLoad::new(mass_kg, request.crank_speed);
+        let turn = CrankAngles::Turn {
+            samples: request.samples,
+        };
+        request
+            .geometry
+            .dynamics(request.side, &load, &turn)
+            .map(|dynamics| serde_json::to_vec(&dynamics))
+    })
+    .await
+    .map_err(Problem::internal)?;
+    let json = answer.map_err(refused)?.map_err(Problem::internal)?;
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        json,
+    )
+        .into_response())
+}
+
+/// `/simulate`'s fields and the body mass, which is required.
+fn read_request(body: Map<String, Value>) -> Result<(SimulateRequest, f64), Problem> {
+    let (request, mass) = read_turn_request(body, FIELDS, |f| {
+        let mass = f.number("mass_kg");
+        if matches!(mass, Patch::Null | Patch::Absent) && !f.has_error("mass_kg") {
+            f.error(
+                "mass_kg",
+                "required",
+                format!(
+                    "the dynamics need the patient's body mass, kg (0 to {MAX_BODY_MASS_KG}; 0 is the device alone)"
+                ),
+            );
+        }
+        mass
+    })?;
+    match mass {
+        Patch::Set(mass) => Ok((request, mass)),
+        // An error was recorded for it, so `read_turn_request` answered 422 above.
+        Patch::Null | Patch::Absent => unreachable!("a missing mass_kg is an error"),
+    }
+}
+
+/// A 422 for dynamics the kinematics crate refused, naming the request field it is about.
+fn refused(error: DynamicsError) -> Problem {
+    let field = match &error {
+        DynamicsError::BodyMassOutOfRange { .. } => "mass_kg",
+        DynamicsError::CrankSpeedOutOfRange { .. } | DynamicsError::CrankAtRest => "crank_speed",
+        DynamicsError::TooFewSamples { .. }
+        | DynamicsError::TooManySamples { .. }
+        | DynamicsError::AngleNotFinite { .. } => "samples",
+        // The body has no model: the crate's default one is always valid.
+        DynamicsError::InvalidModel { .. } => "body",
+        DynamicsError::Assembly(_)
+        | DynamicsError::CannotAssembleAt { .. }
+        | DynamicsError::NotFinite { .. } => "geometry",
+    };
+    Problem::validation(vec![kinematics_error(field, error.to_string(), &error)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn read(body: Value) -> Result<(SimulateRequest, f64), Problem> {
+        match body {
+            Value::Object(map) => read_request(map),
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn the_documented_body_has_exactly_the_fields_read_request_reads() {
+        let schema = crate::http::openapi::assert_properties::<DynamicsBody>(FIELDS);
+        assert_eq!(schema["properties"]["mass_kg"]["maximum"], MAX_BODY_MASS_KG);
+        assert_eq!(schema["required"], json!(["mass_kg"]));
+    }
+
+    #[test]
+    fn a_body_with_only_the_mass_is_the_command_lines_defaults() {
+        assert_eq!(
+            read(json!({"mass_kg": 75})).unwrap(),
+            (SimulateRequest::default(), 75.0)
+        );
+    }
+
+    #[test]
+    fn the_mass_is_required_and_every_bad_field_is_named() {
+        for body in [json!({}), json!({"mass_kg": null})] {
+            let e = read(body).unwrap_err();
+            assert_eq!(e.errors.len(), 1);
+            assert_eq!(
+                (e.errors[0].field.as_str(), e.errors[0].code.as_str()),
+                ("mass_kg", "required")
+            );
+        }
+        let e = read(json!({"mass_kg": "heavy", "samples": -3, "geometry": {"FQ": 1}, "x": 1}))
+            .unwrap_err();
+        let mut fields: Vec<(&str, &str)> = e
+            .errors
+            .iter()
+            .map(|e| (e.field.as_str(), e.code.as_str()))
+            .collect();
+        fields.sort();
+        assert_eq!(
+            fields,
+            [
+                ("geometry.FQ", "unknown_dimension"),
+                ("mass_kg", "wrong_type"),
+                ("samples", "wrong_type"),
+                ("x", "unknown_field"),
+            ]
+        );
+        assert!(
+            e.errors.iter().any(|e| e.message.contains("mass_kg")),
+            "{e:?}"
+        );
+    }
+}
