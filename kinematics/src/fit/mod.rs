@@ -6,7 +6,8 @@
 //!
 //! - [`request`]: what is asked ([`FitRequest`], [`LegTarget`], [`FitOptions`]).
 //! - [`body`]: body measurements, validated, and the femur and tibia lengths they set.
-//! - [`profile`]: which dimensions the device adjusts, over what range, in what step.
+//! - [`profile`]: which dimensions the device adjusts, over what range, in what step; the
+//!   motor's limits.
 //! - [`control`]: [`FitControl`], the caller's deadline and cancellation flag.
 //! - `model`: residuals and constraint violations of a parameter vector (no search in it).
 //! - `de`: differential evolution, the global search; `rng`: its seeded generator.
@@ -14,6 +15,8 @@
 //! - `solve`: the sequence: search, refine, round to the device's steps.
 //! - `report`: each leg's answer, recomputed for the rounded setting, with notes for the
 //!   clinician.
+//! - [`dynamics`]: the fitted setting's dynamics at the patient's cadence (each leg and the
+//!   motor, over the gait cycle; unloaded leg) and the motor limits' check.
 //! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
 //! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`], and the
 //!   fit of a recording ([`fit_recording`], [`RecordingFit`]) that the CLI prints and the
@@ -23,6 +26,7 @@
 pub mod body;
 pub mod control;
 mod de;
+pub mod dynamics;
 pub mod error;
 pub mod from_gait;
 mod model;
@@ -36,12 +40,16 @@ mod solve;
 
 pub use body::{BodyMeasurements, SegmentLengths};
 pub use control::{FitControl, StopReason};
+pub use dynamics::{
+    DynamicsUnavailable, FitDynamics, LegDynamics, LimitExceeded, MotorDynamics, MotorLimit,
+    MotorLimitsCheck,
+};
 pub use error::FitError;
 pub use from_gait::{
     GaitTargets, LegTiming, RecordingFit, RecordingFitRequest, SideChoice, TimingSource,
     fit_recording, leg_timing, targets_from_analysis,
 };
-pub use profile::{Adjustable, DeviceProfile};
+pub use profile::{Adjustable, DeviceProfile, MotorLimits};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
 pub use result::{FitResult, SideFit};
 pub use solve::{fit, fit_with};

@@ -1,5 +1,6 @@
 //! A device profile: which dimensions of the linkage the clinic can adjust, over what range and
-//! in what step, on top of a base geometry.
+//! in what step, on top of a base geometry; and, when the maker states them, the motor's limits
+//! ([`MotorLimits`]), which a fit checks its dynamics against.
 
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +45,58 @@ impl Adjustable {
     }
 }
 
+/// What the motor can do, at the crank (after any gearbox): each limit optional, the ones
+/// given checked by a fit of a patient whose body mass is known (the speed by every fit).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(default, deny_unknown_fields)]
+pub struct MotorLimits {
+    /// The torque it can deliver continuously, N m at the crank: checked against the RMS of
+    /// the drive torque of both legs on the motor over the gait cycle.
+    pub rated_torque_nm: Option<f64>,
+    /// The most torque it can deliver, N m at the crank: checked against the peak drive torque
+    /// of both legs on the motor.
+    pub peak_torque_nm: Option<f64>,
+    /// Its top speed, rpm of the crank: checked against the fit's motor speed.
+    pub top_speed_rpm: Option<f64>,
+}
+
+/// The largest torque limit accepted, N m: far beyond any motor of a leg exoskeleton, so a
+/// larger one is a unit mistake.
+pub const MAX_MOTOR_TORQUE_NM: f64 = 10_000.0;
+/// The largest top speed accepted, rpm of the crank.
+pub const MAX_MOTOR_SPEED_RPM: f64 = 100_000.0;
+
+impl MotorLimits {
+    /// Each limit given must be a positive finite number within its bound; errors name it
+    /// (`profile.motor_limits.peak_torque_nm`).
+    pub fn validate(&self) -> Result<(), FitError> {
+        for (name, value, max) in [
+            ("rated_torque_nm", self.rated_torque_nm, MAX_MOTOR_TORQUE_NM),
+            ("peak_torque_nm", self.peak_torque_nm, MAX_MOTOR_TORQUE_NM),
+            ("top_speed_rpm", self.top_speed_rpm, MAX_MOTOR_SPEED_RPM),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v > 0.0 && v <= max)
+            {
+                return Err(FitError::Profile {
+                    field: format!("profile.motor_limits.{name}"),
+                    dimension: None,
+                    message: format!("{name} must be a positive number up to {max}, got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether no limit is given (such limits are read as none).
+    pub fn is_empty(&self) -> bool {
+        self.rated_torque_nm.is_none()
+            && self.peak_torque_nm.is_none()
+            && self.top_speed_rpm.is_none()
+    }
+}
+
 /// The base geometry and its adjustable dimensions. In JSON every field is optional: a missing
 /// one takes the default profile's value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,6 +108,9 @@ pub struct DeviceProfile {
     pub name: String,
     pub base: Geometry,
     pub adjustable: Vec<Adjustable>,
+    /// The motor's limits, when the maker states them (`null`: none; the default profile has
+    /// none).
+    pub motor_limits: Option<MotorLimits>,
 }
 
 fn unnamed() -> String {
@@ -79,6 +135,7 @@ impl Default for DeviceProfile {
                 adjustable(Dimension::DG, 200.0, 320.0),
                 adjustable(Dimension::DI, 250.0, 400.0),
             ],
+            motor_limits: None,
         }
     }
 }
@@ -165,7 +222,9 @@ impl DeviceProfile {
                 return Err(bad("more than a million positions: check the step".into()));
             }
         }
-        Ok(())
+        self.motor_limits
+            .as_ref()
+            .map_or(Ok(()), MotorLimits::validate)
     }
 
     pub fn get(&self, dimension: Dimension) -> Option<&Adjustable> {
@@ -235,5 +294,26 @@ mod tests {
         let mut p = DeviceProfile::default();
         p.adjustable[0].max_mm = 100_000.0;
         assert!(p.validate().unwrap_err().to_string().contains("within"));
+    }
+
+    #[test]
+    fn motor_limits_are_optional_and_each_given_one_must_be_positive() {
+        let p: DeviceProfile =
+            serde_json::from_str(r#"{"motor_limits": {"peak_torque_nm": 5}}"#).unwrap();
+        let limits = p.motor_limits.unwrap();
+        assert_eq!(limits.peak_torque_nm, Some(5.0));
+        assert_eq!((limits.rated_torque_nm, limits.top_speed_rpm), (None, None));
+        p.validate().unwrap();
+        assert_eq!(DeviceProfile::default().motor_limits, None);
+        for (json, field) in [
+            (r#"{"rated_torque_nm": 0}"#, "rated_torque_nm"),
+            (r#"{"peak_torque_nm": -2}"#, "peak_torque_nm"),
+            (r#"{"top_speed_rpm": 1e9}"#, "top_speed_rpm"),
+        ] {
+            let limits: MotorLimits = serde_json::from_str(json).unwrap();
+            let e = limits.validate().unwrap_err();
+            assert_eq!(e.field(), format!("profile.motor_limits.{field}"));
+        }
+        assert!(serde_json::from_str::<MotorLimits>(r#"{"peak_torque": 5}"#).is_err());
     }
 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::body::{BodyMeasurements, SegmentLengths};
 use super::control::StopReason;
+use super::dynamics::{DynamicsUnavailable, FitDynamics, MotorLimitsCheck};
 use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.
@@ -150,7 +151,8 @@ pub struct SideFit {
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
 pub struct FitResult {
     pub legs: Vec<SideFit>,
-    /// The body measurements as given (mass is recorded, not used by the kinematic fit).
+    /// The body measurements as given (the mass is not used by the kinematic fit; the
+    /// dynamics need it).
     pub body: BodyMeasurements,
     pub segments: SegmentLengths,
     pub profile: String,
@@ -159,6 +161,17 @@ pub struct FitResult {
     pub crank_speed_rad_s: f64,
     pub motor_rpm: f64,
     pub optimizer: OptimizerReport,
+    /// What the motor delivers and each joint carries for the fitted setting at this cadence
+    /// (unloaded leg): each leg and the motor over the gait cycle. `null` without the
+    /// patient's body mass (`dynamics_unavailable` says so); absent in fits stored before.
+    #[serde(default)]
+    pub dynamics: Option<FitDynamics>,
+    /// Why `dynamics` is `null` (`body_mass_required`: give `mass_kg`).
+    #[serde(default)]
+    pub dynamics_unavailable: Option<DynamicsUnavailable>,
+    /// The device profile's motor limits against this fit; `null` when the profile states none.
+    #[serde(default)]
+    pub motor_limits: Option<MotorLimitsCheck>,
 }
 
 impl FitResult {

@@ -1,5 +1,5 @@
 //! The fit, start to finish: validate, search globally, refine locally, round to the device's
-//! steps, re-evaluate, report. A [`FitControl`] can stop the search and the refinement early:
+//! steps, re-evaluate, report (with the dynamics of the setting). A [`FitControl`] can stop the search and the refinement early:
 //! the rounding and the report then run on the best feasible point found so far.
 
 use std::f64::consts::TAU;
@@ -185,6 +185,16 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
             (motor_phase - TAU * leg.offset + leg.side.crank_offset_rad()).rem_euclid(TAU);
         sides.push(report::leg_report(&context, leg, &g, leg_phase, target)?);
     }
+    let dynamics = super::dynamics::of_fit(
+        &sides,
+        &request.body,
+        crank_speed_rad_s,
+        motor_rpm,
+        profile.motor_limits.as_ref(),
+    );
+    for s in &mut sides {
+        s.notes.extend(dynamics.notes.iter().cloned());
+    }
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     let mut optimizer = optimizer;
     optimizer.time_ms = time_ms;
@@ -201,6 +211,9 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
         crank_speed_rad_s,
         motor_rpm,
         optimizer,
+        dynamics: dynamics.dynamics,
+        dynamics_unavailable: dynamics.unavailable,
+        motor_limits: dynamics.motor_limits,
     })
 }
 

@@ -33,5 +33,6 @@ pub fn every_dimension_profile() -> DeviceProfile {
         name: "every dimension".into(),
         base,
         adjustable,
+        motor_limits: None,
     }
 }

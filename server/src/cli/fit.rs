@@ -31,7 +31,8 @@ pub struct Args {
     /// Height in metres: estimates a thigh or shank length that is not given.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     height_m: Option<f64>,
-    /// Body mass in kg (recorded with the fit; the kinematic fit does not use it).
+    /// Body mass in kg: the fit's dynamics (motor torque and power, joint loads, for an
+    /// unloaded leg) need it; the kinematic fit does not use it.
     #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     mass_kg: Option<f64>,
     /// Which leg to fit; default the left when it is recorded, else the right.

@@ -95,7 +95,8 @@ pub struct FitBody {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.5, maximum = 2.5)]
     pub height_m: Option<f64>,
-    /// Body mass, kg (10-300): recorded with the fit; the kinematic fit does not use it.
+    /// Body mass, kg (10-300): the fit's dynamics (motor torque and power, joint loads, for
+    /// an unloaded leg) need it; the kinematic fit does not use it.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 10, maximum = 300)]
     pub mass_kg: Option<f64>,

@@ -2,9 +2,9 @@
 //! `default` (the kinematics crate's `DeviceProfile::default()`, read-only) and the clinic's
 //! own (create, read, JSON merge patch, soft delete).
 //!
-//! A profile resource is the kinematics `DeviceProfile` (`name`, `base`, `adjustable`) with
-//! the resource's `id`, `built_in`, `created_at`, `updated_at` and `version`, so that what a
-//! client reads here can be sent as a fit's inline `profile`. A body is read as `exofit fit
+//! A profile resource is the kinematics `DeviceProfile` (`name`, `base`, `adjustable`,
+//! `motor_limits`) with the resource's `id`, `built_in`, `created_at`, `updated_at` and
+//! `version`, so that what a client reads here can be sent as a fit's inline `profile`. A body is read as `exofit fit
 //! --profile FILE` reads its file (a field left out takes the default profile's value, an
 //! unknown one is refused) and checked by `DeviceProfile::validate`, every error naming its
 //! field (`adjustable[2]`, `base.FG`) and carrying the kinematics error's `code`. The stored
@@ -16,7 +16,7 @@ use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use kinematics::excerpt::excerpt;
-use kinematics::fit::{Adjustable, DeviceProfile};
+use kinematics::fit::{Adjustable, DeviceProfile, MotorLimits};
 use kinematics::mechanism::Geometry;
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -41,11 +41,14 @@ pub const BUILT_IN_ID: &str = "default";
 /// The built-in profile's version and the time it last changed: when
 /// `DeviceProfile::default()` changes, the test `the_built_in_profile_is_pinned` fails, and
 /// both must move on (so that an ETag a client holds no longer matches).
-const BUILT_IN_VERSION: i64 = 1;
-const BUILT_IN_CHANGED_AT: &str = "2026-12-13T12:14:48.000Z";
+const BUILT_IN_VERSION: i64 = 2;
+const BUILT_IN_CHANGED_AT: &str = "2026-12-17T00:45:00.000Z";
 
 /// What a profile body may hold: the fields of a `DeviceProfile`.
-const FIELDS: &[&str] = &["name", "base", "adjustable"];
+const FIELDS: &[&str] = &["name", "base", "adjustable", "motor_limits"];
+
+/// The members of `motor_limits`.
+const MOTOR_LIMIT_FIELDS: &[&str] = &["rated_torque_nm", "peak_torque_nm", "top_speed_rpm"];
 
 /// The `name` column's limit; the kinematics crate's own (100 characters) is checked after.
 const MAX_NAME_COLUMN_CHARS: usize = 200;
@@ -90,6 +93,9 @@ pub struct ProfileSchema {
     base: Geometry,
     /// The dimensions the clinic can set, with their ranges and steps.
     adjustable: Vec<Adjustable>,
+    /// The motor's limits at the crank, when stated (each optional); `null`: none (the
+    /// built-in profile states none). A fit checks them.
+    motor_limits: Option<MotorLimits>,
     /// When it was created (RFC 3339, UTC); for the built-in profile, when it last changed.
     created_at: String,
     /// When it last changed (RFC 3339, UTC).
@@ -129,6 +135,9 @@ pub struct NewProfile {
     base: Option<Geometry>,
     /// The dimensions the clinic can set, each with its range and step.
     adjustable: Option<Vec<Adjustable>>,
+    /// The motor's limits at the crank (rated and peak torque, N m; top speed, rpm), each
+    /// optional and, when given, positive; left out or `null`: none. A fit checks them.
+    motor_limits: Option<MotorLimits>,
 }
 
 /// The body of `PATCH /profiles/{profile_id}`: a JSON merge patch (RFC 7396) of the stored
@@ -149,6 +158,9 @@ pub struct ProfilePatch {
     name: Option<String>,
     base: Option<GeometryPatch>,
     adjustable: Option<Vec<Adjustable>>,
+    /// Merges limit by limit: `{"peak_torque_nm": 6}` sets that one, `null` for a member
+    /// removes it, `null` for the whole removes every limit.
+    motor_limits: Option<MotorLimits>,
 }
 
 /// A merge patch of a geometry: dimension name → mm, or `null` for the default profile's.
@@ -443,6 +455,7 @@ fn read_profile(mut body: Map<String, Value>) -> Result<DeviceProfile, Problem> 
     let defaults = DeviceProfile::default();
     let base = body.remove("base");
     let adjustable = body.remove("adjustable");
+    let motor_limits = body.remove("motor_limits");
     let mut f = Fields::new(body, FIELDS);
     let name = match f.text("name", MAX_NAME_COLUMN_CHARS, false) {
         Patch::Set(name) => Some(name.trim().to_string()),
@@ -490,6 +503,7 @@ fn read_profile(mut body: Map<String, Value>) -> Result<DeviceProfile, Problem> 
             Vec::new()
         }
     };
+    let motor_limits = read_motor_limits(motor_limits, &mut errors);
     let (Some(name), true) = (name, errors.is_empty()) else {
         return Err(Problem::validation(errors));
     };
@@ -497,6 +511,7 @@ fn read_profile(mut body: Map<String, Value>) -> Result<DeviceProfile, Problem> 
         name,
         base,
         adjustable,
+        motor_limits,
     };
     profile.validate().map_err(|e| {
         // The crate names the field as a fit request holds it (`profile.adjustable[2]`);
@@ -511,6 +526,40 @@ fn read_profile(mut body: Map<String, Value>) -> Result<DeviceProfile, Problem> 
         }));
     }
     Ok(profile)
+}
+
+/// `motor_limits`: an object of the three limits, each a number or `null`; `{}` (every limit
+/// left out) is no limits, as `null` is. The ranges are `DeviceProfile::validate`'s.
+fn read_motor_limits(value: Option<Value>, errors: &mut Vec<FieldError>) -> Option<MotorLimits> {
+    let map = match value {
+        None | Some(Value::Null) => return None,
+        Some(Value::Object(map)) => map,
+        Some(_) => {
+            errors.push(FieldError::new(
+                "motor_limits",
+                "wrong_type",
+                "expected an object of rated_torque_nm, peak_torque_nm and top_speed_rpm",
+            ));
+            return None;
+        }
+    };
+    let mut f = Fields::new(map, MOTOR_LIMIT_FIELDS);
+    let mut number = |name: &str| match f.number(name) {
+        Patch::Set(v) => Some(v),
+        Patch::Null | Patch::Absent => None,
+    };
+    let limits = MotorLimits {
+        rated_torque_nm: number("rated_torque_nm"),
+        peak_torque_nm: number("peak_torque_nm"),
+        top_speed_rpm: number("top_speed_rpm"),
+    };
+    if let Err(p) = f.finish() {
+        errors.extend(p.errors.into_iter().map(|mut e| {
+            e.field = format!("motor_limits.{}", e.field);
+            e
+        }));
+    }
+    (!limits.is_empty()).then_some(limits)
 }
 
 /// serde's message, or an escaped excerpt of it when it is long or not plain text (it quotes
@@ -568,6 +617,7 @@ mod tests {
                 {"dimension": "DG", "min_mm": 200.0, "max_mm": 320.0, "step_mm": 1.0},
                 {"dimension": "DI", "min_mm": 250.0, "max_mm": 400.0, "step_mm": 1.0},
             ],
+            "motor_limits": null,
         });
         assert_eq!(
             serde_json::to_value(DeviceProfile::default()).unwrap(),
@@ -575,7 +625,7 @@ mod tests {
         );
         assert_eq!(
             (BUILT_IN_VERSION, BUILT_IN_CHANGED_AT),
-            (1, "2026-12-13T12:14:48.000Z")
+            (2, "2026-12-17T00:45:00.000Z")
         );
     }
 
