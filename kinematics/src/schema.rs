@@ -395,6 +395,28 @@ mod tests {
         check(&request);
         let fitted = fit::fit_recording(&analysis, &request, &FitControl::default()).unwrap();
         check(&fitted);
+        // With a body mass: the dynamics; with motor limits, their check (exceeded here).
+        let mut heavy = request.clone();
+        heavy.body.mass_kg = Some(56.7);
+        heavy.profile.motor_limits = Some(fit::MotorLimits {
+            rated_torque_nm: Some(0.01),
+            peak_torque_nm: Some(0.01),
+            top_speed_rpm: Some(10.0),
+        });
+        check(&heavy);
+        let with_dynamics = fit::fit_recording(&analysis, &heavy, &FitControl::default()).unwrap();
+        assert!(with_dynamics.fit.dynamics.is_some());
+        assert_eq!(
+            with_dynamics
+                .fit
+                .motor_limits
+                .as_ref()
+                .unwrap()
+                .exceeded
+                .len(),
+            3
+        );
+        check(&with_dynamics);
         check(&Geometry::reference().sweep(Side::Left, 8, -2.0).unwrap());
         let load = DynamicsLoad::new(75.0, -2.0);
         check(&load);

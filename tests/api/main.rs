@@ -8,6 +8,7 @@ mod binary;
 mod dynamics;
 mod errors;
 mod exports;
+mod fit_dynamics;
 mod fits;
 mod health;
 mod idempotency;

@@ -33,11 +33,13 @@ async fn the_built_in_profile_is_first_readable_and_read_only() {
     let app = spawn_app().await;
     let response = app.get(&format!("{PROFILES}/default")).await;
     assert_eq!(response.status(), 200);
-    assert_eq!(etag(&response), "\"1\"");
+    // Version 2: the profile gained `motor_limits` (none stated).
+    assert_eq!(etag(&response), "\"2\"");
     let built_in: Value = response.json().await.unwrap();
     assert_eq!(built_in["id"], "default");
     assert_eq!(built_in["built_in"], true);
-    assert_eq!(built_in["version"], 1);
+    assert_eq!(built_in["version"], 2);
+    assert_eq!(built_in["motor_limits"], Value::Null);
     assert_eq!(built_in["base"], reference_base());
     assert_eq!(
         built_in["name"],
@@ -155,6 +157,118 @@ async fn a_created_profile_is_whole_reads_back_and_lists_after_the_built_in() {
         .collect();
     assert_eq!(ids, ["default", id, bare["id"].as_str().unwrap()]);
     assert_eq!(list["items"][1], created);
+}
+
+#[tokio::test]
+async fn motor_limits_are_created_merged_limit_by_limit_read_back_and_checked() {
+    let app = spawn_app().await;
+    let mut body = slotted();
+    body["motor_limits"] = json!({"rated_torque_nm": 4, "peak_torque_nm": 12.5});
+    let response = app.post_json(PROFILES, &body).await;
+    assert_eq!(response.status(), 201);
+    let path = location(&response);
+    let created: Value = response.json().await.unwrap();
+    // Every limit written out, the one not given `null`.
+    assert_eq!(
+        created["motor_limits"],
+        json!({"rated_torque_nm": 4.0, "peak_torque_nm": 12.5, "top_speed_rpm": null})
+    );
+    assert_eq!(app.get(&path).await.json::<Value>().await.unwrap(), created);
+    // Without them, a profile has none.
+    let bare: Value = app
+        .post_json(PROFILES, &json!({"name": "No motor"}))
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(bare["motor_limits"], Value::Null);
+
+    // A merge patch sets one limit and removes another; the rest stays.
+    let patched = app
+        .patch_json(
+            &path,
+            &json!({"motor_limits": {"top_speed_rpm": 90, "rated_torque_nm": null}}),
+            Some("\"1\""),
+        )
+        .await;
+    assert_eq!(patched.status(), 200);
+    let patched: Value = patched.json().await.unwrap();
+    assert_eq!(
+        patched["motor_limits"],
+        json!({"rated_torque_nm": null, "peak_torque_nm": 12.5, "top_speed_rpm": 90.0})
+    );
+    assert_eq!(patched["adjustable"], created["adjustable"]);
+    // Removing every limit, one by one or at once, leaves none.
+    let cleared: Value = app
+        .patch_json(
+            &path,
+            &json!({"motor_limits": {"peak_torque_nm": null, "top_speed_rpm": null}}),
+            None,
+        )
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(cleared["motor_limits"], Value::Null);
+    let set: Value = app
+        .patch_json(&path, &json!({"motor_limits": {"peak_torque_nm": 3}}), None)
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(set["motor_limits"]["peak_torque_nm"], 3.0);
+    let cleared: Value = app
+        .patch_json(&path, &json!({"motor_limits": null}), None)
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(cleared["motor_limits"], Value::Null);
+
+    // Each bad limit is named, with the kinematics code when the crate refuses it.
+    for (limits, field, code) in [
+        (
+            json!({"peak_torque_nm": 0}),
+            "motor_limits.peak_torque_nm",
+            "profile",
+        ),
+        (
+            json!({"rated_torque_nm": -1}),
+            "motor_limits.rated_torque_nm",
+            "profile",
+        ),
+        (
+            json!({"top_speed_rpm": 1e9}),
+            "motor_limits.top_speed_rpm",
+            "profile",
+        ),
+        (
+            json!({"peak_torque_nm": "12"}),
+            "motor_limits.peak_torque_nm",
+            "wrong_type",
+        ),
+        (
+            json!({"peak_torque": 12}),
+            "motor_limits.peak_torque",
+            "unknown_field",
+        ),
+        (json!([12]), "motor_limits", "wrong_type"),
+    ] {
+        let mut body = slotted();
+        body["name"] = json!("Bad motor");
+        body["motor_limits"] = limits.clone();
+        let answer = problem(app.post_json(PROFILES, &body).await, 422, "validation").await;
+        assert_eq!(error_fields(&answer), [field], "{limits}: {answer}");
+        assert_eq!(answer["errors"][0]["code"], code, "{limits}: {answer}");
+        let answer = problem(
+            app.patch_json(&path, &json!({"motor_limits": limits}), None)
+                .await,
+            422,
+            "validation",
+        )
+        .await;
+        assert_eq!(error_fields(&answer), [field], "{answer}");
+    }
 }
 
 #[tokio::test]

@@ -121,14 +121,30 @@ fn winter_fit_json_has_every_documented_field() {
     assert!(v["rmse_deg"]["knee"].as_f64().unwrap() > 0.0);
     assert_eq!(v["sensitivity"].as_array().unwrap().len(), 4);
     assert_eq!(v["optimizer"]["seed"], 1);
-    // serde writes a non-finite number as `null`: the only nulls are the options not given
-    // and the stop that did not happen.
+    // serde writes a non-finite number as `null`: the only nulls are the options not given,
+    // the stop that did not happen, the dynamics without a body mass and the motor limits the
+    // built-in profile does not state.
     assert_eq!(
         null_paths(&whole),
         [
             "fit.body.height_m",
             "fit.body.mass_kg",
+            "fit.dynamics",
             "fit.legs[0].optimizer.stopped_early",
+            "fit.motor_limits",
+            "fit.optimizer.stopped_early",
+            "timing"
+        ]
+    );
+    // With a body mass, the dynamics hold no null: every figure is finite.
+    let heavy = json(&patient_fit(&["--mass-kg", "56.7", "--json"]));
+    assert_eq!(
+        null_paths(&heavy),
+        [
+            "fit.body.height_m",
+            "fit.dynamics_unavailable",
+            "fit.legs[0].optimizer.stopped_early",
+            "fit.motor_limits",
             "fit.optimizer.stopped_early",
             "timing"
         ]
@@ -590,4 +606,51 @@ fn a_profile_must_be_a_json_object() {
     let profile = scratch("list_profile.json", b"[]");
     let out = patient_fit(&["--profile", profile.to_str().unwrap()]);
     assert!(refused(&out).contains("not a device profile"));
+}
+
+#[test]
+fn with_a_body_mass_the_fit_carries_its_dynamics_and_the_summary_says_they_are_unloaded() {
+    let with_mass = json(&patient_fit(&["--mass-kg", "56.7", "--json"]));
+    let d = &with_mass["fit"]["dynamics"];
+    assert_eq!(d["body_mass_kg"], 56.7);
+    assert_eq!(d["legs"][0]["samples"].as_array().unwrap().len(), 101);
+    assert!(d["motor"]["peak_drive_torque_nm"].as_f64().unwrap() > 0.0);
+    let out = patient_fit(&["--mass-kg", "56.7"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("unloaded leg") && text.contains("N m at the crank"),
+        "{text}"
+    );
+    // Without one: no dynamics, and both the JSON and the summary say why.
+    let without = json(&patient_fit(&["--json"]));
+    assert_eq!(without["fit"]["dynamics"], Value::Null);
+    assert_eq!(
+        without["fit"]["dynamics_unavailable"]["code"],
+        "body_mass_required"
+    );
+    let text = String::from_utf8(patient_fit(&[]).stdout).unwrap();
+    assert!(text.contains("need the patient's body mass"), "{text}");
+}
+
+#[test]
+fn a_profile_file_with_motor_limits_is_checked_and_a_bad_limit_refused() {
+    let profile = scratch(
+        "slow-motor.json",
+        br#"{"name": "Slow motor", "motor_limits": {"top_speed_rpm": 30}}"#,
+    );
+    let fit = json(&patient_fit(&[
+        "--profile",
+        profile.to_str().unwrap(),
+        "--json",
+    ]));
+    let exceeded = &fit["fit"]["motor_limits"]["exceeded"];
+    assert_eq!(exceeded[0]["limit"], "top_speed_rpm");
+    assert_eq!(exceeded[0]["needed"], fit["fit"]["motor_rpm"]);
+    let bad = scratch(
+        "bad-motor.json",
+        br#"{"name": "Bad motor", "motor_limits": {"peak_torque_nm": -1}}"#,
+    );
+    let stderr = refused(&patient_fit(&["--profile", bad.to_str().unwrap()]));
+    assert!(stderr.contains("motor_limits.peak_torque_nm"), "{stderr}");
 }
