@@ -282,3 +282,33 @@ fn a_fit_stored_before_the_dynamics_still_reads() {
     assert!(read.dynamics.is_none() && read.motor_limits.is_none());
     assert_eq!(read.legs, result.legs);
 }
+
+#[test]
+fn each_leg_s_notes_hold_the_motor_s_figures_and_its_own_only() {
+    let legs = vec![
+        reference_target(Side::Left, 2.0, 0.0),
+        reference_target(Side::Right, 2.0, 0.5),
+    ];
+    let result = reference_fit(legs, Some(60.0), None);
+    for (leg, other) in [
+        (&result.legs[0], "Right leg"),
+        (&result.legs[1], "Left leg"),
+    ] {
+        assert!(
+            leg.notes.iter().any(|n| n.starts_with("Motor at")),
+            "{:?}",
+            leg.notes
+        );
+        assert!(
+            !leg.notes.iter().any(|n| n.starts_with(other)),
+            "{:?}",
+            leg.notes
+        );
+    }
+    assert!(
+        result.legs[1]
+            .notes
+            .iter()
+            .any(|n| n.starts_with("Right leg alone"))
+    );
+}

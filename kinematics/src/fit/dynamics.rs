@@ -141,12 +141,22 @@ pub struct MotorLimitsCheck {
     pub unchecked: Vec<MotorLimit>,
 }
 
-/// What a fit's result gains from its dynamics: the fields, and the notes for every leg.
+/// What a fit's result gains from its dynamics: the fields, the notes about the motor (for
+/// every leg) and those about one leg.
 pub(crate) struct Outcome {
     pub dynamics: Option<FitDynamics>,
     pub unavailable: Option<DynamicsUnavailable>,
     pub motor_limits: Option<MotorLimitsCheck>,
     pub notes: Vec<String>,
+    pub leg_notes: Vec<(Side, String)>,
+}
+
+impl Outcome {
+    /// The notes for the `side` leg: the motor's, then its own.
+    pub fn notes_for(&self, side: Side) -> impl Iterator<Item = String> + '_ {
+        let own = self.leg_notes.iter().filter(move |(s, _)| *s == side);
+        self.notes.iter().chain(own.map(|(_, n)| n)).cloned()
+    }
 }
 
 /// The dynamics of the fitted legs at `crank_speed_rad_s`, and the check of `limits`.
@@ -158,6 +168,7 @@ pub(crate) fn of_fit(
     limits: Option<&MotorLimits>,
 ) -> Outcome {
     let mut notes = Vec::new();
+    let mut leg_notes = Vec::new();
     let (dynamics, unavailable) = match body.mass_kg {
         None => (
             None,
@@ -172,7 +183,10 @@ pub(crate) fn of_fit(
         },
     };
     match (&dynamics, &unavailable) {
-        (Some(d), _) => notes.extend(dynamics_notes(d, motor_rpm)),
+        (Some(d), _) => {
+            notes.extend(motor_notes(d, motor_rpm));
+            leg_notes.extend(d.legs.iter().map(|l| (l.side, leg_note(l))));
+        }
         (None, Some(DynamicsUnavailable::BodyMassRequired { .. })) => notes.push(
             "No dynamics: the motor's torque and power and the joint loads need the patient's body mass (mass_kg).".into(),
         ),
@@ -192,6 +206,7 @@ pub(crate) fn of_fit(
         unavailable,
         motor_limits,
         notes,
+        leg_notes,
     }
 }
 
@@ -242,33 +257,35 @@ fn compute(legs: &[SideFit], mass: f64, speed: f64) -> Result<FitDynamics, Strin
     })
 }
 
-/// The figures a clinician or engineer acts on, each sentence saying the leg is unloaded. The
-/// same sentences go on every leg (the page shows each once).
-fn dynamics_notes(d: &FitDynamics, motor_rpm: f64) -> Vec<String> {
+/// The motor's figures a clinician or engineer acts on, saying the leg is unloaded. The same
+/// sentences go on every leg (the page shows each once).
+fn motor_notes(d: &FitDynamics, motor_rpm: f64) -> Vec<String> {
     let m = &d.motor;
     let mut notes = vec![format!(
         "Motor at {motor_rpm:.1} rpm for a {:.1} kg patient, unloaded leg (no ground contact; stance loads not included): both legs need up to {:.2} N m at the crank (RMS {:.2} N m) and {:.1} W.",
         d.body_mass_kg, m.peak_drive_torque_nm, m.rms_drive_torque_nm, m.peak_power_w
     )];
-    for leg in &d.legs {
-        let s = &leg.summary;
-        notes.push(format!(
-            "{} leg alone, unloaded: up to {:.2} N m at the crank and {:.1} W; the largest joint load is {:.0} N.",
-            capitalised(leg.side),
-            s.peak_drive_torque_nm,
-            s.peak_power_w,
-            crate::dynamics::Joint::ALL
-                .iter()
-                .map(|&j| s.max_joint_force_n.get(j))
-                .fold(0.0, f64::max)
-        ));
-    }
     if d.legs.iter().any(|l| l.other_leg_assumed_alike) {
         notes.push(
             "The motor's figures assume the other side of the device has the same setting (only one leg was fitted).".into(),
         );
     }
     notes
+}
+
+/// One leg's own figures, on that leg's notes.
+fn leg_note(leg: &LegDynamics) -> String {
+    let s = &leg.summary;
+    let largest = crate::dynamics::Joint::ALL
+        .iter()
+        .map(|&j| s.max_joint_force_n.get(j))
+        .fold(0.0, f64::max);
+    format!(
+        "{} leg alone, unloaded: up to {:.2} N m at the crank and {:.1} W; the largest joint load is {largest:.0} N.",
+        capitalised(leg.side),
+        s.peak_drive_torque_nm,
+        s.peak_power_w,
+    )
 }
 
 fn capitalised(side: Side) -> &'static str {

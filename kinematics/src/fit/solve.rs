@@ -193,7 +193,7 @@ pub fn fit_with(request: &FitRequest, control: &FitControl) -> Result<FitResult,
         profile.motor_limits.as_ref(),
     );
     for s in &mut sides {
-        s.notes.extend(dynamics.notes.iter().cloned());
+        s.notes.extend(dynamics.notes_for(s.side));
     }
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     let mut optimizer = optimizer;
