@@ -14,7 +14,7 @@ use serde_json::{Map, Value};
 use super::AppState;
 use super::body::{JsonObject, Patch};
 use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
-use super::problem::Problem;
+use super::problem::{FieldError, Problem};
 use super::simulate::{SimulateRequest, kinematics_error, read_turn_request};
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side", "mass_kg"];
@@ -96,24 +96,29 @@ pub async fn dynamics(
 
 /// `/simulate`'s fields and the body mass, which is required.
 fn read_request(body: Map<String, Value>) -> Result<(SimulateRequest, f64), Problem> {
-    let (request, mass) = read_turn_request(body, FIELDS, |f| {
-        let mass = f.number("mass_kg");
-        if matches!(mass, Patch::Null | Patch::Absent) && !f.has_error("mass_kg") {
-            f.error(
-                "mass_kg",
-                "required",
-                format!(
-                    "the dynamics need the patient's body mass, kg (0 to {MAX_BODY_MASS_KG}; 0 is the device alone)"
-                ),
-            );
+    let (request, mass) = read_turn_request(body, FIELDS, |f| match f.number("mass_kg") {
+        Patch::Set(mass) => Some(mass),
+        Patch::Null | Patch::Absent => {
+            if !f.has_error("mass_kg") {
+                let e = mass_required();
+                f.error(&e.field, &e.code, e.message);
+            }
+            None
         }
-        mass
     })?;
-    match mass {
-        Patch::Set(mass) => Ok((request, mass)),
-        // An error was recorded for it, so `read_turn_request` answered 422 above.
-        Patch::Null | Patch::Absent => unreachable!("a missing mass_kg is an error"),
-    }
+    // A missing mass was an error above, so it is always there here.
+    let mass = mass.ok_or_else(|| Problem::validation(vec![mass_required()]))?;
+    Ok((request, mass))
+}
+
+fn mass_required() -> FieldError {
+    FieldError::new(
+        "mass_kg",
+        "required",
+        format!(
+            "the dynamics need the patient's body mass, kg (0 to {MAX_BODY_MASS_KG}; 0 is the device alone)"
+        ),
+    )
 }
 
 /// A 422 for dynamics the kinematics crate refused, naming the request field it is about.
