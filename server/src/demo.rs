@@ -1,6 +1,7 @@
 //! `exofit serve --demo`: an empty database gets two example patients, so a newcomer sees real
 //! data at once: `DEMO-001` with the Winter (2009) recording kept in `tests/fixtures/` (one
-//! stride of the right leg) and its fit (the right leg, the default profile), and `DEMO-002`
+//! stride of the right leg, a body mass so that its fit has dynamics) and its fit (the right
+//! leg, the default profile), and `DEMO-002` (no body mass: its fit says the dynamics need one)
 //! with a Vicon Nexus Plug-in Gait trial (both legs, several strides, foot-off events) and a fit
 //! of both legs.
 //! The data goes in through the API itself (requests to the router, in process), so it is
@@ -108,7 +109,9 @@ async fn fill(router: &Router, token: &str) -> Result<bool, String> {
             "sex": "unknown",
             "thigh_mm": 314,
             "shank_mm": 417,
-            "notes": "Demo data: the thigh and shank are Table A.1's marker distances."
+            "mass_kg": 56.7,
+            "notes": "Demo data: the thigh and shank are Table A.1's marker distances; a body \
+                      mass of 56.7 kg is given so that the fit carries its dynamics."
         }))),
     )
     .await?;
@@ -164,7 +167,8 @@ async fn fill_vicon_patient(router: &Router, token: &str) -> Result<(), String> 
             "sex": "unknown",
             "height_m": 1.75,
             "notes": "Demo data: the file states no body measurements; the height is assumed and \
-                      the thigh and shank are estimated from it."
+                      the thigh and shank are estimated from it. No body mass: the fit says its \
+                      dynamics need one."
         }))),
     )
     .await?;
