@@ -743,15 +743,26 @@ async fn the_demo_data_includes_a_fit_of_the_winter_recording() {
         .json()
         .await
         .unwrap();
-    // The patient's Table A.1 lengths: the command line's fit of the same file.
+    // The patient's Table A.1 lengths and body mass: the command line's fit of the same file,
+    // with its dynamics.
     let cli = cli_fit(
         &fixture(WINTER),
         &[
             &WINTER_FLAGS[..],
-            &["--side", "right", "--thigh-mm", "314", "--shank-mm", "417"],
+            &[
+                "--side",
+                "right",
+                "--thigh-mm",
+                "314",
+                "--shank-mm",
+                "417",
+                "--mass-kg",
+                "56.7",
+            ],
         ]
         .concat(),
     );
+    assert_eq!(shown["result"]["fit"]["dynamics"]["body_mass_kg"], 56.7);
     assert_eq!(without_timing(shown["result"].clone()), without_timing(cli));
 }
 
