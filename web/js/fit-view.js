@@ -8,6 +8,7 @@ import { api, getText, listAll } from "./api.js";
 import { h, showProblem, downloadBlob, fmt, fileSafe, problemBox } from "./dom.js";
 import { cyclePlot } from "./plots.js";
 import { linkageView } from "./linkage.js";
+import { dynamicsSection } from "./fit-dynamics.js";
 
 const SIDES = ["left", "right"];
 const JOINTS = [
@@ -75,6 +76,7 @@ export async function renderFit(container, { fitId, compareId = null, navigate =
       plotsSection(data, owned, markers),
       linkageSection(data, owned, markers, () => destroyed)),
     h("div", { class: "fit-figures" }, settingSection(data), matchSection(data)),
+    dynamicsSection(data, owned, markers),
     ...(data.compare?.fit?.result ? [compareSection(data)] : []),
     notesSection(data),
   );

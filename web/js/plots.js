@@ -30,8 +30,8 @@ const FONT = "system-ui, -apple-system, 'Segoe UI', Roboto, sans-serif";
 const live = new Map();
 
 /**
- * A plot of angles over 0-100 % of the gait cycle.
- * spec: { id, title, yLabel, headingLevel?,
+ * A plot over 0-100 % of the gait cycle: angles unless `unit` says otherwise (" N m", " W").
+ * spec: { id, title, yLabel, headingLevel?, unit? ("°"),
  *   bands: [{ label, mean[], sd[]|null, side, toeOffPercent|null }],
  *   lines: [{ label, values[], side, dash }],
  *   cycles: [{ label, values[], excluded: null|{code, reason}, side? }] }
@@ -138,7 +138,7 @@ export function cyclePlot(container, spec) {
   const excludedCount = cycles.filter((c) => c.excluded).length;
   const summary = [
     `${spec.title}: ${spec.yLabel} over ${CYCLE_X_LABEL} from 0 to 100.`,
-    ...readout.map((i) => describe(series[i].label, data[i], x, "°", " %")),
+    ...readout.map((i) => describe(series[i].label, data[i], x, spec.unit ?? "°", " %")),
     ...toeOffs.map((t) => `${capitalised(t.text)} at ${position(t.at)} %.`),
     cycles.length
       ? `${cycles.length} individual cycle${cycles.length === 1 ? "" : "s"} drawn faintly` +
@@ -154,7 +154,7 @@ export function cyclePlot(container, spec) {
     headingLevel: spec.headingLevel,
     xLabel: CYCLE_X_LABEL,
     yLabel: spec.yLabel,
-    unit: "°",
+    unit: spec.unit ?? "°",
     xUnit: " %",
     xRange: [0, 100],
     xIncrs: [5, 10, 20, 25, 50],
