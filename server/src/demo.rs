@@ -98,111 +98,99 @@ async fn fill(router: &Router, token: &str) -> Result<bool, String> {
     {
         return Ok(false);
     }
-    let patient = call(
+    // DEMO-001: the right leg (the one recorded) with the built-in profile; the thigh and
+    // shank come from the patient.
+    add_example(
         router,
         token,
-        "POST",
-        "/api/v1/patients",
-        Some(json_body(&json!({
-            "identifier": "DEMO-001",
-            "display_name": "Example patient (Winter 2009, healthy adult)",
-            "sex": "unknown",
-            "thigh_mm": 314,
-            "shank_mm": 417,
-            "mass_kg": 56.7,
-            "notes": "Demo data: the thigh and shank are Table A.1's marker distances; a body \
-                      mass of 56.7 kg is given so that the fit carries its dynamics."
-        }))),
+        Example {
+            patient: json!({
+                "identifier": "DEMO-001",
+                "display_name": "Example patient (Winter 2009, healthy adult)",
+                "sex": "unknown",
+                "thigh_mm": 314,
+                "shank_mm": 417,
+                "mass_kg": 56.7,
+                "notes": "Demo data: the thigh and shank are Table A.1's marker distances; a body \
+                          mass of 56.7 kg is given so that the fit carries its dynamics."
+            }),
+            session: json!({
+                "date": "2009-01-01",
+                "clinician": "Demo",
+                "notes": "The recording is Winter (2009), Table A.1: one stride of the right leg."
+            }),
+            upload_query: WINTER_QUERY,
+            file: WINTER_CSV,
+            fit: json!({"side": "right", "profile_id": "default"}),
+        },
     )
     .await?;
-    let session = call(
+    // DEMO-002: the Vicon trial, both legs fitted.
+    add_example(
         router,
         token,
-        "POST",
-        &format!("/api/v1/patients/{}/sessions", id(&patient)?),
-        Some(json_body(&json!({
-            "date": "2009-01-01",
-            "clinician": "Demo",
-            "notes": "The recording is Winter (2009), Table A.1: one stride of the right leg."
-        }))),
+        Example {
+            patient: json!({
+                "identifier": "DEMO-002",
+                "display_name": "Example patient (Vicon Plug-in Gait trial, both legs)",
+                "sex": "unknown",
+                "height_m": 1.75,
+                "notes": "Demo data: the file states no body measurements; the height is assumed \
+                          and the thigh and shank are estimated from it. No body mass is given, so \
+                          the fit says its dynamics need one."
+            }),
+            session: json!({
+                "date": "2015-05-27",
+                "clinician": "Demo",
+                "notes": "BTK's Plug-in Gait sample PiG_Motion-FlatFoot-Full, cut to the angles."
+            }),
+            upload_query: "filename=vicon_nexus_flat_events.c3d",
+            file: VICON_C3D,
+            fit: json!({"side": "both", "profile_id": "default"}),
+        },
     )
     .await?;
-    let recording = call(
-        router,
-        token,
-        "POST",
-        &format!(
-            "/api/v1/sessions/{}/recordings?{WINTER_QUERY}",
-            id(&session)?
-        ),
-        Some(("application/octet-stream", Body::from(WINTER_CSV))),
-    )
-    .await?;
-    // The right leg (the one recorded) with the built-in profile; the thigh and shank come
-    // from the patient.
-    call(
-        router,
-        token,
-        "POST",
-        &format!("/api/v1/recordings/{}/fits", id(&recording)?),
-        Some(json_body(
-            &json!({"side": "right", "profile_id": "default"}),
-        )),
-    )
-    .await?;
-    fill_vicon_patient(router, token).await?;
     Ok(true)
 }
 
-/// `DEMO-002`: the Vicon trial, both legs fitted.
-async fn fill_vicon_patient(router: &Router, token: &str) -> Result<(), String> {
+/// One example patient: its fields, a session, a recording's bytes with the upload's query,
+/// and the fit to make of it.
+struct Example {
+    patient: Value,
+    session: Value,
+    upload_query: &'static str,
+    file: &'static [u8],
+    fit: Value,
+}
+
+/// Adds the patient, its session, the recording and the fit, each through the API.
+async fn add_example(router: &Router, token: &str, example: Example) -> Result<(), String> {
     let patient = call(
         router,
         token,
         "POST",
         "/api/v1/patients",
-        Some(json_body(&json!({
-            "identifier": "DEMO-002",
-            "display_name": "Example patient (Vicon Plug-in Gait trial, both legs)",
-            "sex": "unknown",
-            "height_m": 1.75,
-            "notes": "Demo data: the file states no body measurements; the height is assumed and \
-                      the thigh and shank are estimated from it. No body mass: the fit says its \
-                      dynamics need one."
-        }))),
+        Some(json_body(&example.patient)),
     )
     .await?;
+    let sessions = format!("/api/v1/patients/{}/sessions", id(&patient)?);
     let session = call(
         router,
         token,
         "POST",
-        &format!("/api/v1/patients/{}/sessions", id(&patient)?),
-        Some(json_body(&json!({
-            "date": "2015-05-27",
-            "clinician": "Demo",
-            "notes": "BTK's Plug-in Gait sample PiG_Motion-FlatFoot-Full, cut to the angles."
-        }))),
+        &sessions,
+        Some(json_body(&example.session)),
     )
     .await?;
-    let recording = call(
-        router,
-        token,
-        "POST",
-        &format!(
-            "/api/v1/sessions/{}/recordings?filename=vicon_nexus_flat_events.c3d",
-            id(&session)?
-        ),
-        Some(("application/octet-stream", Body::from(VICON_C3D))),
-    )
-    .await?;
-    call(
-        router,
-        token,
-        "POST",
-        &format!("/api/v1/recordings/{}/fits", id(&recording)?),
-        Some(json_body(&json!({"side": "both", "profile_id": "default"}))),
-    )
-    .await?;
+    let upload = format!(
+        "/api/v1/sessions/{}/recordings?{}",
+        id(&session)?,
+        example.upload_query
+    );
+    let bytes = ("application/octet-stream", Body::from(example.file));
+    let recording = call(router, token, "POST", &upload, Some(bytes)).await?;
+    let fits = format!("/api/v1/recordings/{}/fits", id(&recording)?);
+    call(router, token, "POST", &fits, Some(json_body(&example.fit))).await?;
     Ok(())
 }
 
