@@ -5,8 +5,7 @@
 //! `mass_kg`.
 
 use axum::extract::State;
-use axum::http::{HeaderValue, header};
-use axum::response::{IntoResponse, Response};
+use axum::response::Response;
 use kinematics::dynamics::{CrankAngles, Dynamics, DynamicsError, DynamicsLoad, MAX_BODY_MASS_KG};
 use kinematics::mechanism::{Geometry, Side};
 use serde_json::{Map, Value};
@@ -15,7 +14,7 @@ use super::AppState;
 use super::body::{JsonObject, Patch};
 use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
 use super::problem::{FieldError, Problem};
-use super::simulate::{SimulateRequest, kinematics_error, read_turn_request};
+use super::simulate::{SimulateRequest, json_answer, kinematics_error, read_turn_request};
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side", "mass_kg"];
 
@@ -84,14 +83,7 @@ pub async fn dynamics(
     .await
     .map_err(Problem::internal)?;
     let json = answer.map_err(refused)?.map_err(Problem::internal)?;
-    Ok((
-        [(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static("application/json"),
-        )],
-        json,
-    )
-        .into_response())
+    Ok(json_answer(json))
 }
 
 /// `/simulate`'s fields and the body mass, which is required.

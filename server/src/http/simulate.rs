@@ -107,14 +107,19 @@ pub async fn simulate(
     .await
     .map_err(Problem::internal)?;
     let json = answer.map_err(sweep_refused)?.map_err(Problem::internal)?;
-    Ok((
+    Ok(json_answer(json))
+}
+
+/// A computed answer already serialised (on the blocking pool, with the computation).
+pub(super) fn json_answer(json: Vec<u8>) -> Response {
+    (
         [(
             header::CONTENT_TYPE,
             HeaderValue::from_static("application/json"),
         )],
         json,
     )
-        .into_response())
+        .into_response()
 }
 
 /// The body's fields, each checked for its type; the ranges are the sweep's own (checked by
