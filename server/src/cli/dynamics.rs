@@ -49,22 +49,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         samples: args.samples as usize,
     };
     let dynamics = geometry.dynamics(args.side.into(), &load, &turn)?;
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    match args.format {
-        Format::Json => {
-            serde_json::to_writer_pretty(&mut out, &dynamics)?;
-            writeln!(out)?;
-        }
-        Format::Csv => write_csv(&mut out, &dynamics)?,
-    }
-    out.flush()?;
-    Ok(())
+    args.format.print(&dynamics, write_csv)
 }
 
 /// A `#` line with the model's scope, the header, then a row per sample: the scalars, then
 /// each joint's force as `A_x_n,A_y_n,...` in DYNAMICS.md's order.
-fn write_csv(out: &mut impl Write, dynamics: &Dynamics) -> std::io::Result<()> {
+fn write_csv(out: &mut dyn Write, dynamics: &Dynamics) -> std::io::Result<()> {
     writeln!(out, "# {UNLOADED_LEG_NOTE}")?;
     write!(
         out,

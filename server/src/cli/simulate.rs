@@ -35,23 +35,34 @@ pub enum Format {
     Csv,
 }
 
+impl Format {
+    /// Prints `answer` on standard output: pretty JSON, or the rows `csv` writes.
+    pub fn print<T: serde::Serialize>(
+        self,
+        answer: &T,
+        csv: impl FnOnce(&mut dyn Write, &T) -> std::io::Result<()>,
+    ) -> Result<(), CliError> {
+        let stdout = std::io::stdout();
+        let mut out = std::io::BufWriter::new(stdout.lock());
+        match self {
+            Format::Json => {
+                serde_json::to_writer_pretty(&mut out, answer)?;
+                writeln!(out)?;
+            }
+            Format::Csv => csv(&mut out, answer)?,
+        }
+        out.flush()?;
+        Ok(())
+    }
+}
+
 pub fn run(args: Args) -> Result<(), CliError> {
     let geometry = args.geometry.geometry()?;
     let sweep = geometry.sweep(args.side.into(), args.samples as usize, args.crank_speed)?;
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    match args.format {
-        Format::Json => {
-            serde_json::to_writer_pretty(&mut out, &sweep)?;
-            writeln!(out)?;
-        }
-        Format::Csv => write_csv(&mut out, &sweep)?,
-    }
-    out.flush()?;
-    Ok(())
+    args.format.print(&sweep, write_csv)
 }
 
-fn write_csv(out: &mut impl Write, sweep: &Sweep) -> std::io::Result<()> {
+fn write_csv(out: &mut dyn Write, sweep: &Sweep) -> std::io::Result<()> {
     writeln!(
         out,
         "crank_deg,hip_flexion_deg,knee_flexion_deg,hip_rate_deg_s,knee_rate_deg_s,\
