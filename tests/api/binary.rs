@@ -78,6 +78,24 @@ fn create_token(db: &std::path::Path) -> String {
     String::from_utf8(out.stdout).unwrap().trim().to_string()
 }
 
+/// The first recording of a patient's first session (as the list shows it).
+async fn first_recording(address: &str, token: &str, patient: &str) -> Value {
+    let sessions = get(
+        address,
+        token,
+        &format!("/api/v1/patients/{patient}/sessions"),
+    )
+    .await;
+    let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
+    let recordings = get(
+        address,
+        token,
+        &format!("/api/v1/sessions/{session}/recordings"),
+    )
+    .await;
+    recordings["items"][0].clone()
+}
+
 async fn get(address: &str, token: &str, path: &str) -> Value {
     // No kept-alive connection: each request closes its own.
     let client = reqwest::Client::builder()
@@ -105,37 +123,11 @@ async fn serve_demo_fills_an_empty_database_once_and_stops_cleanly_on_sigterm() 
     assert_eq!(items.len(), 2);
     assert_eq!(items[0]["identifier"], "DEMO-001");
     assert_eq!(items[1]["identifier"], "DEMO-002");
-    let patient = items[0]["id"].as_str().unwrap();
-    let sessions = get(
-        &address,
-        &token,
-        &format!("/api/v1/patients/{patient}/sessions"),
-    )
-    .await;
-    let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
-    let recordings = get(
-        &address,
-        &token,
-        &format!("/api/v1/sessions/{session}/recordings"),
-    )
-    .await;
-    assert_eq!(recordings["items"][0]["file_name"], "sagittal_angles.csv");
+    let winter = first_recording(&address, &token, items[0]["id"].as_str().unwrap()).await;
+    assert_eq!(winter["file_name"], "sagittal_angles.csv");
     // DEMO-002: the Vicon trial, both legs, with the file's foot-off events; fitted on both.
-    let vicon = items[1]["id"].as_str().unwrap();
-    let sessions = get(
-        &address,
-        &token,
-        &format!("/api/v1/patients/{vicon}/sessions"),
-    )
-    .await;
-    let session = sessions["items"][0]["id"].as_str().unwrap().to_string();
-    let recordings = get(
-        &address,
-        &token,
-        &format!("/api/v1/sessions/{session}/recordings"),
-    )
-    .await;
-    let recording = recordings["items"][0]["id"].as_str().unwrap().to_string();
+    let vicon = first_recording(&address, &token, items[1]["id"].as_str().unwrap()).await;
+    let recording = vicon["id"].as_str().unwrap();
     let analysis =
         &get(&address, &token, &format!("/api/v1/recordings/{recording}")).await["analysis"];
     assert!(analysis["toe_off_percent"]["left"].is_f64(), "{analysis}");
