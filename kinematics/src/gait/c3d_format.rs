@@ -10,7 +10,8 @@
 //!
 //! What a file cannot do here: make the reader allocate or index by a count it states (every
 //! count and offset is checked against the file's real size first), or make it slow
-//! (parameters are indexed once by `GROUP:NAME`; the record walk only moves forward). A record
+//! (parameters are indexed once by `GROUP:NAME`, groups by id; the record walk only moves
+//! forward: linear in the section's size, measured in `benches/c3d_params.rs`). A record
 //! offset that points at no record, as in some SGI files whose writer swapped its bytes, is
 //! replaced by the record's own end. Trials beyond 65,535 frames, which the 16-bit header
 //! cannot count, take their frames from `TRIAL:ACTUAL_START_FIELD` / `ACTUAL_END_FIELD`.
@@ -468,14 +469,17 @@ fn parse_parameters(
     start: usize,
     processor: Processor,
 ) -> Result<Vec<Parameter<'_>>, ImportError> {
-    let mut groups: Vec<(u8, String)> = Vec::new();
+    // Group names by id (1 to 128): a parameter's group is one index away, whatever the number
+    // of group records. A scan of a list of groups per parameter made a section of many
+    // one-letter groups quadratic (2.5 MB: over 30 s). The first group of an id is the one.
+    let mut groups: Vec<Option<String>> = vec![None; 129];
     let mut records = Vec::new();
     let mut at = start;
     // Every record moves `at` forward by at least its own header, so the walk ends within the
     // file; it is linear in the section's size.
     while let Some(record) = read_record(bytes, at, processor)? {
         if record.id < 0 {
-            groups.push((record.id.unsigned_abs(), record.name.clone()));
+            groups[usize::from(record.id.unsigned_abs())].get_or_insert(record.name.clone());
         } else {
             records.push((record.id as u8, record.name.clone(), record.offset_at + 2));
         }
@@ -492,7 +496,7 @@ fn parse_parameters(
     }
     let mut parameters = Vec::with_capacity(records.len());
     for (id, name, data_at) in records {
-        let Some((_, group)) = groups.iter().find(|(g, _)| *g == id) else {
+        let Some(group) = &groups[usize::from(id)] else {
             continue;
         };
         let [kind, dim_count] = take::<2>(bytes, data_at, "a parameter type")?;
