@@ -13,7 +13,9 @@
 //! seconds: Vicon's convention, in which frame 1 is at time 0 and event times are absolute.
 //! Frames that the file marks invalid at the start or end of the trial (angles undefined
 //! until every marker is seen) are trimmed with a warning; an invalid frame in between is an
-//! error, because filling it would be a guess.
+//! error, because filling it would be a guess. Only the points the analysis needs (hip and
+//! knee, and any the caller maps) decide the trim and can fail the file: an ankle angle with
+//! an invalid frame among the kept ones is left out with a warning naming it.
 //!
 //! Events: `EVENT:TIMES` holds (minutes, seconds) pairs, as a `[2, n]` array or, as Vicon
 //! Nexus also writes it, as a flat list of `2n` numbers; c3dio writes a flat list of seconds.
@@ -46,7 +48,17 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
     let selected: Vec<usize> = (0..layout.labels.len())
         .filter(|p| angle_channels.contains_key(p) || mapped.contains(p))
         .collect();
-    let (columns, kept) = read_points(&file, &layout, &selected, &mut warnings)?;
+    // The channel of each selected point the analysis can do without.
+    let optional: Vec<Option<Channel>> = selected
+        .iter()
+        .map(|p| {
+            angle_channels
+                .get(p)
+                .copied()
+                .filter(|&c| assemble::is_optional(c, mapped.contains(p)))
+        })
+        .collect();
+    let (columns, kept) = read_points(&file, &layout, &selected, &optional, &mut warnings)?;
 
     let file_rate = (layout.rate_hz.is_finite() && layout.rate_hz > 0.0).then_some(layout.rate_hz);
     let rate = file_rate
@@ -217,28 +229,34 @@ fn labels_not_read(layout: &PointLayout, selected: &[usize], unassigned: &[Strin
     for &p in selected {
         read[p] = true;
     }
+    // A set: every point may be read and none recognised (POINT:UNITS in degrees).
+    let unassigned: HashSet<&str> = unassigned.iter().map(String::as_str).collect();
     listed_labels(
         layout
             .labels
             .iter()
             .enumerate()
-            .filter(|(p, label)| !read[*p] || unassigned.iter().any(|u| *u == column_name(label)))
+            .filter(|(p, label)| !read[*p] || unassigned.contains(column_name(label).as_str()))
             .map(|(_, label)| label.as_str()),
     )
 }
 
-/// The first components of the selected points, trimmed to the frames where all are valid;
-/// also the range of frame indices kept.
+/// The first components of the selected points, trimmed to the frames where all the needed
+/// ones (`optional` None) are valid; also the range of frame indices kept. An optional point
+/// with an invalid or non-finite value among those frames is left out, with a warning.
 fn read_points(
     file: &C3dFile<'_>,
     layout: &PointLayout,
     selected: &[usize],
+    optional: &[Option<Channel>],
     warnings: &mut Vec<Warning>,
 ) -> Result<(Vec<RawColumn>, Range<usize>), ImportError> {
     let valid_at = |frame: usize| {
         selected
             .iter()
-            .all(|&p| file.point_x(layout, p, frame).is_some())
+            .zip(optional)
+            .filter(|(_, optional)| optional.is_none())
+            .all(|(&p, _)| file.point_x(layout, p, frame).is_some())
     };
     let first = (0..layout.frames)
         .find(|&f| valid_at(f))
@@ -260,33 +278,51 @@ fn read_points(
         ));
     }
     let mut columns = Vec::with_capacity(selected.len());
-    for &p in selected {
+    for (&p, &optional) in selected.iter().zip(optional) {
         let label = column_name(&layout.labels[p]);
-        let mut values = Vec::with_capacity(end - first);
-        for frame in first..end {
-            let at = || Position::Sample {
-                channel: label.clone(),
-                sample: frame - first,
-            };
-            let value = file
-                .point_x(layout, p, frame)
-                .ok_or_else(|| ImportError::MissingValue { at: at() })?;
-            if !value.is_finite() {
-                return Err(ImportError::NotFinite {
-                    at: at(),
-                    text: value.to_string(),
-                });
-            }
-            values.push(value);
+        match point_values(file, layout, p, &label, first..end) {
+            Ok(values) => columns.push(RawColumn {
+                name: label,
+                number: 0,
+                unit: None,
+                values,
+            }),
+            Err(why) => match optional {
+                Some(channel) => warnings.push(assemble::left_out(channel, &label, why)),
+                None => return Err(why),
+            },
         }
-        columns.push(RawColumn {
-            name: label,
-            number: 0,
-            unit: None,
-            values,
-        });
     }
     Ok((columns, first..end))
+}
+
+/// A point's first component over `frames`, every value valid and finite.
+fn point_values(
+    file: &C3dFile<'_>,
+    layout: &PointLayout,
+    point: usize,
+    label: &str,
+    frames: Range<usize>,
+) -> Result<Vec<f64>, ImportError> {
+    let first = frames.start;
+    let mut values = Vec::with_capacity(frames.len());
+    for frame in frames {
+        let at = || Position::Sample {
+            channel: label.to_string(),
+            sample: frame - first,
+        };
+        let value = file
+            .point_x(layout, point, frame)
+            .ok_or_else(|| ImportError::MissingValue { at: at() })?;
+        if !value.is_finite() {
+            return Err(ImportError::NotFinite {
+                at: at(),
+                text: value.to_string(),
+            });
+        }
+        values.push(value);
+    }
+    Ok(values)
 }
 
 /// The trial's time span, for checking event times.

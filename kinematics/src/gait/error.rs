@@ -248,6 +248,35 @@ pub enum ImportError {
         time_s: f64,
         limit_s: f64,
     },
+
+    // Import (issue 17): files of other tools that hold no joint angles.
+    /// An OpenSim marker file (TRC): marker positions, not joint angles. `markers`: the names
+    /// its header lists; `rate_hz` and `units` as its header states them.
+    #[error(
+        "a marker file (OpenSim TRC{}): joint angles are needed, and it holds the positions of \
+         {} markers ({}); compute the joint angles first (OpenSim's inverse kinematics writes \
+         them as a .mot file) and import that",
+        marker_file_details(rate_hz, units),
+        markers.len(),
+        listed(markers)
+    )]
+    MarkerFile {
+        markers: Vec<String>,
+        rate_hz: Option<f64>,
+        units: Option<String>,
+    },
+}
+
+/// `, 60 Hz, mm` for a marker file's message: what its header states.
+fn marker_file_details(rate_hz: &Option<f64>, units: &Option<String>) -> String {
+    let mut details = String::new();
+    if let Some(rate) = rate_hz {
+        details.push_str(&format!(", {} Hz", significant(*rate)));
+    }
+    if let Some(units) = units {
+        details.push_str(&format!(", {}", excerpt(units)));
+    }
+    details
 }
 
 /// Who stated a sample rate that is out of range.

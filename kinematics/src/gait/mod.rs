@@ -7,16 +7,21 @@
 //! Import, one module per job:
 //! - [`channel`]: the canonical channels (`hip_flexion_left`, ...) and the header spellings
 //!   that map to them.
-//! - `table`: rows of numbers in text (separator, decimal comma, column-name line), read
-//!   within the line, column and row limits.
-//! - `text`: goniometer CSV/TXT exports (header rate and units, time column).
+//! - `fields`: the cells of a line (separators, quotes) and numbers in them; `layout`: a text
+//!   table's separator, decimal mark, width and columns of text, read off its rows.
+//! - `table`: rows of numbers in text (column-name line, units line), read within the line,
+//!   column and row limits.
+//! - `text`: goniometer CSV/TXT exports (header rate and units, time column, text columns).
+//! - `trc`: OpenSim marker files, recognised and refused naming their markers.
 //! - `mot`: OpenSim `.mot` / `.sto` (`endheader`, `inDegrees`), found by content whatever
 //!   the file's name.
 //! - `nexus`: Vicon Nexus CSV/TXT exports (sections, subject-prefixed names over X, Y, Z,
 //!   a units line, empty cells); only the Model Outputs section is read.
 //! - `c3d_format`: the C3D binary layout, bounds-checked; `c3d`: angle points and events.
-//! - `assemble`: any parsed table to a [`Recording`]: mapping (planned before text values
-//!   are read, so only used columns are parsed), units, the knee sign, time axis, checks.
+//! - `assemble`: any parsed table to a [`Recording`]: units, optional channels left out,
+//!   checks; with `column_plan` (which column is which channel, planned before text values
+//!   are read, so only used columns are parsed), `unwrap` (angles written modulo a turn),
+//!   `knee_sign` and `time_axis`.
 //! - `validate`: time must increase; warnings for gaps, atypical values, radians, rates.
 //!
 //! Analysis:
@@ -27,8 +32,9 @@
 //! - `walking`: a side whose hip and knee barely move is not walking (thresholds there).
 //! - `analysis`: cadence, durations, range of motion, symmetry: the [`GaitAnalysis`].
 //!
-//! Shared: `recording` (the [`Recording`] and the import options), `error` (the errors and
-//! the limits they enforce), `warning` (warning codes and sentences).
+//! Shared: `recording` (the [`Recording`] and the import options), `spelling` (the options'
+//! one spelling for the command line and the API), `error` (the errors and the limits they
+//! enforce), `warning` (warning codes and sentences).
 //!
 //! Errors ([`ImportError`], [`AnalysisError`]) name the line and column or the channel and
 //! sample; warnings ([`Warning`]) carry a code and a sentence. All results serialise without
@@ -39,15 +45,23 @@ mod assemble;
 mod c3d;
 mod c3d_format;
 pub mod channel;
+mod column_plan;
 mod cycles;
 mod detect;
 mod error;
+mod fields;
+mod knee_sign;
+mod layout;
 mod mot;
 mod nexus;
 pub mod normalise;
 mod recording;
+mod spelling;
 mod table;
 mod text;
+mod time_axis;
+mod trc;
+mod unwrap;
 mod validate;
 mod walking;
 mod warning;
@@ -68,6 +82,7 @@ pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
+pub use spelling::UnknownSpelling;
 pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
 pub use warning::{Warning, WarningCode};
 

@@ -139,6 +139,12 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
     let assignment = assemble::plan(&ids, Some(("Frame", 1)), options, &naming)?;
     let mut wanted = vec![0];
     wanted.extend(assignment.iter().map(|a| ids[a.column].1 - 1));
+    let mut optional = vec![false];
+    optional.extend(
+        assignment
+            .iter()
+            .map(|a| assemble::is_optional(a.channel, a.explicit)),
+    );
     let layout = Layout {
         separator,
         decimal_comma: false,
@@ -158,22 +164,24 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
         });
     }
     let (mut values, row_lines) =
-        table::read_rows(rows, layout, &names, &wanted, RowShape::Ragged)?;
-    let frames = values.remove(0);
+        table::read_rows(rows, layout, &names, &wanted, &optional, RowShape::Ragged)?;
+    // The frame column is never optional: a bad cell in it was the error already.
+    let frames = values.remove(0)?;
     let time = frames.iter().map(|f| (f - 1.0) / rate).collect();
-    let columns = assignment
-        .iter()
-        .zip(values)
-        .map(|(a, values)| {
-            let (name, number) = ids[a.column];
-            RawColumn {
+    let mut warnings = Vec::new();
+    let mut columns = Vec::with_capacity(assignment.len());
+    for (a, read) in assignment.iter().zip(values) {
+        let (name, number) = ids[a.column];
+        match read {
+            Ok(values) => columns.push(RawColumn {
                 name: name.to_string(),
                 number,
                 unit: units.get(number - 1).and_then(|u| angle_units_word(u)),
                 values,
-            }
-        })
-        .collect();
+            }),
+            Err(why) => warnings.push(assemble::left_out(a.channel, name, why)),
+        }
+    }
     let unread = assemble::unassigned(&ids, &assignment);
     let raw = RawTable {
         format: Format::Csv,
@@ -185,7 +193,7 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
         file_units: None,
         row_lines: Some(row_lines),
         events: Vec::new(),
-        warnings: Vec::new(),
+        warnings,
     };
     assemble::assemble_read(raw, options, &naming, unread)
 }

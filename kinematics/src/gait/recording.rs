@@ -178,6 +178,12 @@ impl Recording {
                 });
             }
         }
+        // Every channel is stated by the caller, as a mapping states it: none is optional, so
+        // a bad one is refused rather than left out.
+        let options = ImportOptions {
+            mapping: channels.keys().map(|c| (c.name(), *c)).collect(),
+            ..ImportOptions::default()
+        };
         let columns = channels
             .into_iter()
             .map(|(channel, values)| super::assemble::RawColumn {
@@ -199,7 +205,7 @@ impl Recording {
             events: Vec::new(),
             warnings: Vec::new(),
         };
-        super::assemble::assemble(raw, &ImportOptions::default(), &super::assemble::recognise)
+        super::assemble::assemble(raw, &options, &super::assemble::recognise)
     }
 
     /// The format that was actually read (never `Auto`; `Csv` for [`Recording::new`]).

@@ -1,16 +1,21 @@
-//! Rows of numbers in text: the separator (tab, semicolon, comma or spaces) and the decimal
-//! mark (point, or comma when the separator is not a comma) are read off the data itself; the
-//! column-name line is the line just above the first run of numeric rows (or above a line of
-//! units such as `s, deg, deg` there, which is never taken for names).
+//! Rows of numbers in text: the layout is read off the data itself (`layout`: separator,
+//! decimal mark, columns of text); the column-name line is the line just above the first run
+//! of numeric rows (or above a line of units such as `s, deg, deg` there, which is never taken
+//! for names).
 //!
 //! Reading is in two steps so that nothing is spent on columns nobody uses: [`read_table`]
 //! finds the layout and the names, the caller decides which columns it needs, and
 //! [`Table::read_columns`] parses only those (every other cell is only counted, so an empty or
-//! odd cell in an unused column does not matter). Limits are checked while reading: a line
+//! odd cell in an unused column does not matter). A column the caller can do without is read
+//! to its first bad cell and given back as that error, for the caller to leave it out. Limits are checked while reading: a line
 //! longer than [`MAX_LINE_BYTES`] or wider than [`MAX_COLUMNS`] fields, or more rows than
 //! [`MAX_SAMPLES`], is refused before anything is split or allocated for it.
 
 use super::error::{ImportError, MAX_COLUMNS, MAX_LINE_BYTES, MAX_SAMPLES, Position};
+use super::fields::cell_text;
+pub(crate) use super::fields::{Separator, fields, parse_number};
+pub(crate) use super::layout::Layout;
+use super::layout::{detect_layout, is_units_line, numeric_count};
 
 /// Lines above the data (file headers, notes) a text file may have besides its rows.
 const MAX_HEADER_LINES: usize = 10_000;
@@ -24,6 +29,8 @@ pub(crate) struct Table<'a> {
     /// The unit each column's line of units states (`deg`, `s`), when the file has one just
     /// below its names.
     pub units: Option<Vec<String>>,
+    /// 0-based columns that hold text, not numbers, in the rows the layout was read from.
+    pub text_columns: Vec<usize>,
     layout: Layout,
     /// (1-based line, text) of each data row.
     rows: Vec<(usize, &'a str)>,
@@ -34,19 +41,6 @@ pub(crate) struct Table<'a> {
 pub(crate) enum NamesLine {
     Detect,
     First,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub(crate) enum Separator {
-    Byte(u8),
-    Whitespace,
-}
-
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Layout {
-    pub separator: Separator,
-    pub decimal_comma: bool,
-    pub width: usize,
 }
 
 /// How strictly a row must match the width: plain tables need every field; Vicon Nexus
@@ -118,16 +112,21 @@ pub(crate) fn read_table(
     // rows alone: a one-row file (a static pose) is still a table.
     let rows_from = usize::from(names_line == NamesLine::First).min(lines.len());
     let sample: Vec<(usize, &str)> = lines[rows_from..].iter().rev().take(10).copied().collect();
-    let layout = detect_layout(&sample)?.ok_or_else(|| ImportError::NoData {
+    let detected = detect_layout(&sample)?.ok_or_else(|| ImportError::NoData {
         reason: "no rows of numbers separated by tabs, semicolons, commas or spaces".into(),
     })?;
+    let (layout, text_columns) = (detected.layout, detected.text_columns);
+    let mut text_mask = vec![false; text_columns.last().map_or(0, |&c| c + 1)];
+    for &c in &text_columns {
+        text_mask[c] = true;
+    }
     let Layout {
         separator,
         decimal_comma,
         width,
     } = layout;
     let is_row = |line: &str| {
-        let (count, numeric) = numeric_count(line, separator, decimal_comma);
+        let (count, numeric) = numeric_count(line, separator, decimal_comma, &text_mask);
         count == width && numeric * 2 >= count
     };
     let start = match names_line {
@@ -135,7 +134,9 @@ pub(crate) fn read_table(
         NamesLine::Detect => {
             // The first run of three fully numeric rows of the width; each line is looked at
             // at most three times.
-            let full = |line: &str| numeric_count(line, separator, decimal_comma) == (width, width);
+            let full = |line: &str| {
+                numeric_count(line, separator, decimal_comma, &text_mask) == (width, width)
+            };
             let mut run = 0;
             let mut start = lines.len();
             for (k, (_, line)) in lines.iter().enumerate() {
@@ -204,38 +205,57 @@ pub(crate) fn read_table(
         header_lines,
         names,
         units,
+        text_columns,
         layout,
         rows,
     })
 }
 
+/// The values of one wanted column, or the first reason it cannot be read.
+pub(crate) type ColumnRead = Result<Vec<f64>, ImportError>;
+
 impl Table<'_> {
     /// The values of the columns `wanted` (0-based, in that order) and the 1-based line of
-    /// each row. Cells of other columns are counted, not read.
+    /// each row. Cells of other columns are counted, not read. A bad cell in a column
+    /// `optional` marks is that column's result; in any other column, the error.
     pub fn read_columns(
         &self,
         wanted: &[usize],
-    ) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
+        optional: &[bool],
+    ) -> Result<(Vec<ColumnRead>, Vec<usize>), ImportError> {
         read_rows(
             &self.rows,
             self.layout,
             &self.names,
             wanted,
+            optional,
             RowShape::Exact,
         )
+    }
+
+    /// The first non-empty cell of a column, with its line: an example for a message.
+    pub fn first_cell(&self, column: usize) -> Option<(usize, &str)> {
+        self.rows.iter().find_map(|&(line, text)| {
+            fields(text, self.layout.separator)
+                .nth(column)
+                .filter(|f| !f.is_empty())
+                .map(|f| (line, f))
+        })
     }
 }
 
 /// The values of the columns `wanted` of `rows` (see [`Table::read_columns`]). An empty cell
 /// in a wanted column is a missing value, named by its line and column; with
-/// [`RowShape::Ragged`], so is a row that ends before it.
+/// [`RowShape::Ragged`], so is a row that ends before it. `optional[k]` (missing: false)
+/// says whether wanted column `k` may fail on its own.
 pub(crate) fn read_rows(
     rows: &[(usize, &str)],
     layout: Layout,
     names: &[String],
     wanted: &[usize],
+    optional: &[bool],
     shape: RowShape,
-) -> Result<(Vec<Vec<f64>>, Vec<usize>), ImportError> {
+) -> Result<(Vec<ColumnRead>, Vec<usize>), ImportError> {
     let width = layout.width;
     let mut slot = vec![None; width];
     for (k, &c) in wanted.iter().enumerate() {
@@ -254,6 +274,8 @@ pub(crate) fn read_rows(
         .iter()
         .map(|_| Vec::with_capacity(rows.len()))
         .collect();
+    let mut failed: Vec<Option<ImportError>> = wanted.iter().map(|_| None).collect();
+    let may_fail = |k: usize| optional.get(k).copied().unwrap_or(false);
     let mut row_lines = Vec::with_capacity(rows.len());
     for &(number, line) in rows {
         let mut count = 0;
@@ -269,13 +291,21 @@ pub(crate) fn read_rows(
                 }
                 continue;
             }
-            if let Some(k) = slot[c] {
-                if field.is_empty() {
-                    return Err(ImportError::MissingValue {
-                        at: cell(number, c),
-                    });
-                }
-                columns[k].push(parse_cell(field, layout.decimal_comma, number, c, names)?);
+            let Some(k) = slot[c] else { continue };
+            if failed[k].is_some() {
+                continue;
+            }
+            let value = if field.is_empty() {
+                Err(ImportError::MissingValue {
+                    at: cell(number, c),
+                })
+            } else {
+                parse_cell(field, layout.decimal_comma, number, c, names)
+            };
+            match value {
+                Ok(v) => columns[k].push(v),
+                Err(why) if may_fail(k) => failed[k] = Some(why),
+                Err(why) => return Err(why),
             }
         }
         let wrong = match shape {
@@ -294,18 +324,28 @@ pub(crate) fn read_rows(
             });
         }
         // A ragged row that ended before a wanted column left it without a value.
-        if let Some((_, &c)) = columns
-            .iter()
-            .zip(wanted)
-            .find(|(values, _)| values.len() <= row_lines.len())
-        {
-            return Err(ImportError::MissingValue {
-                at: cell(number, c),
-            });
+        for (k, &c) in wanted.iter().enumerate() {
+            if failed[k].is_none() && columns[k].len() <= row_lines.len() {
+                let why = ImportError::MissingValue {
+                    at: cell(number, c),
+                };
+                if !may_fail(k) {
+                    return Err(why);
+                }
+                failed[k] = Some(why);
+            }
         }
         row_lines.push(number);
     }
-    Ok((columns, row_lines))
+    let read = columns
+        .into_iter()
+        .zip(failed)
+        .map(|(values, failed)| match failed {
+            Some(why) => Err(why),
+            None => Ok(values),
+        })
+        .collect();
+    Ok((read, row_lines))
 }
 
 fn parse_cell(
@@ -336,191 +376,14 @@ fn parse_cell(
     }
 }
 
-/// A cell for an error's `text`: as found, or its first 200 characters and an ellipsis (the
-/// message quotes less still: `crate::excerpt`).
-fn cell_text(field: &str) -> String {
-    const KEPT: usize = 200;
-    match field.char_indices().nth(KEPT) {
-        Some((end, _)) => format!("{}…", &field[..end]),
-        None => field.to_string(),
-    }
-}
-
-/// A number with a decimal point, or a decimal comma when `decimal_comma`. NaN and infinity
-/// parse (so the caller can name them), anything else is None.
-pub(crate) fn parse_number(field: &str, decimal_comma: bool) -> Option<f64> {
-    let mut field = field.trim();
-    if field.starts_with('"') || field.ends_with('"') {
-        field = field.trim_matches('"').trim();
-    }
-    if field.len() > 64 {
-        return None;
-    }
-    if decimal_comma && field.contains(',') {
-        let mut buffer = [0u8; 64];
-        let bytes = field.as_bytes();
-        let target = buffer.get_mut(..bytes.len())?;
-        for (t, &b) in target.iter_mut().zip(bytes) {
-            *t = if b == b',' { b'.' } else { b };
-        }
-        return std::str::from_utf8(target).ok()?.parse().ok();
-    }
-    field.parse().ok()
-}
-
-/// Which separator, decimal mark and field count make the sample lines rows of numbers.
-/// A numeric row wider than [`MAX_COLUMNS`] is refused.
-fn detect_layout(sample: &[(usize, &str)]) -> Result<Option<Layout>, ImportError> {
-    let candidates = [
-        Separator::Byte(b'\t'),
-        Separator::Byte(b';'),
-        Separator::Byte(b','),
-        Separator::Whitespace,
-    ];
-    for separator in candidates {
-        let decimal_comma = separator != Separator::Byte(b',')
-            && sample.iter().any(|(_, l)| {
-                fields(l, separator)
-                    .take(MAX_COLUMNS + 1)
-                    .any(|f| f.contains(','))
-            });
-        let mut widths = Vec::new();
-        for &(number, line) in sample {
-            let (count, numeric) = numeric_count(line, separator, decimal_comma);
-            if count > MAX_COLUMNS && numeric == count {
-                return Err(ImportError::TooManyColumns {
-                    limit: MAX_COLUMNS,
-                    line: number,
-                });
-            }
-            if count == numeric {
-                widths.push(count);
-            }
-        }
-        // Most of the sample, or at least three lines of it (a short file's header lines
-        // are in the sample too), must be numeric rows of one width of at least two fields;
-        // a stray bad row is reported later, with its position.
-        if let Some(&width) = widths.first()
-            && width >= 2
-            && (widths.len() * 2 > sample.len() || widths.len() >= 3)
-            && widths.iter().all(|&w| w == width)
-        {
-            return Ok(Some(Layout {
-                separator,
-                decimal_comma,
-                width,
-            }));
-        }
-    }
-    Ok(None)
-}
-
-/// (fields, fields that are numbers or empty) of a line, counting no further than one past
-/// [`MAX_COLUMNS`]. Empty cells count as numbers (a gap, or an unused column left blank:
-/// whether it matters is decided when the column is read); a line of nothing but empty
-/// cells, or with fewer than two numbers, counts as having none.
-fn numeric_count(line: &str, separator: Separator, decimal_comma: bool) -> (usize, usize) {
-    let mut count = 0;
-    let mut numeric = 0;
-    let mut empty = 0;
-    for field in fields(line, separator).take(MAX_COLUMNS + 1) {
-        count += 1;
-        if field.is_empty() {
-            empty += 1;
-        } else if parse_number(field, decimal_comma).is_some() {
-            numeric += 1;
-        }
-    }
-    if numeric < 2 {
-        return (count, numeric);
-    }
-    (count, numeric + empty)
-}
-
-/// Whether a line is a line of units rather than of names: at least one field an angle or
-/// time unit (`deg`, `rad`, `s`, `ms`), every other one empty or shaped like a unit (a short
-/// word without spaces: `mm`, `N.mm/kg`, `W`, `%`, `m/s^2`).
-fn is_units_line(line: &str, separator: Separator) -> bool {
-    let mut any = false;
-    for field in fields(line, separator).take(MAX_COLUMNS + 1) {
-        let f = field.to_ascii_lowercase();
-        let f = f.trim_matches(|c| c == '(' || c == ')' || c == '[' || c == ']');
-        match f {
-            "" => {}
-            "deg" | "degree" | "degrees" | "°" | "rad" | "radian" | "radians" | "s" | "sec"
-            | "ms" => any = true,
-            unit if unit.chars().count() <= 10
-                && unit
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "./^%°²*-".contains(c)) => {}
-            _ => return false,
-        }
-    }
-    any
-}
-
-/// The fields of a line: split at the separator (outside double quotes, so a quoted name may
-/// hold the separator), trimmed and unquoted; or at runs of whitespace.
-pub(crate) fn fields(line: &str, separator: Separator) -> Fields<'_> {
-    Fields {
-        rest: Some(line),
-        separator,
-    }
-}
-
-pub(crate) struct Fields<'a> {
-    rest: Option<&'a str>,
-    separator: Separator,
-}
-
-impl<'a> Iterator for Fields<'a> {
-    type Item = &'a str;
-
-    fn next(&mut self) -> Option<&'a str> {
-        let rest = self.rest?;
-        match self.separator {
-            Separator::Whitespace => {
-                let trimmed = rest.trim_start();
-                if trimmed.is_empty() {
-                    self.rest = None;
-                    return None;
-                }
-                let end = trimmed.find(char::is_whitespace).unwrap_or(trimmed.len());
-                self.rest = Some(&trimmed[end..]);
-                Some(&trimmed[..end])
-            }
-            Separator::Byte(sep) => {
-                let mut quoted = false;
-                for (i, b) in rest.bytes().enumerate() {
-                    if b == b'"' {
-                        quoted = !quoted;
-                    } else if b == sep && !quoted {
-                        self.rest = Some(&rest[i + 1..]);
-                        return Some(unquote(&rest[..i]));
-                    }
-                }
-                self.rest = None;
-                Some(unquote(rest))
-            }
-        }
-    }
-}
-
-fn unquote(field: &str) -> &str {
-    let field = field.trim();
-    field
-        .strip_prefix('"')
-        .and_then(|f| f.strip_suffix('"'))
-        .unwrap_or(field)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn all(table: &Table<'_>) -> Vec<Vec<f64>> {
         let wanted: Vec<usize> = (0..table.names.len()).collect();
-        table.read_columns(&wanted).unwrap().0
+        let (read, _) = table.read_columns(&wanted, &[]).unwrap();
+        read.into_iter().map(Result::unwrap).collect()
     }
 
     #[test]
@@ -532,7 +395,7 @@ mod tests {
             let table = read_table(text, 1, NamesLine::Detect).unwrap();
             assert_eq!(table.names, ["t", "a", "b"]);
             assert_eq!(all(&table)[1], [12.5, 13.5]);
-            assert_eq!(table.read_columns(&[0]).unwrap().1, [2, 3]);
+            assert_eq!(table.read_columns(&[0], &[]).unwrap().1, [2, 3]);
         }
     }
 
@@ -551,7 +414,7 @@ mod tests {
         let text = "time,hip,knee\n0.00,1.0,abc\n0.01,2.0,3.0\n0.02,2.0,3.0\n0.03,2.0,3.0\n";
         let table = read_table(text, 1, NamesLine::Detect).unwrap();
         assert_eq!(table.names, ["time", "hip", "knee"]);
-        let err = table.read_columns(&[0, 1, 2]).err().unwrap();
+        let err = table.read_columns(&[0, 1, 2], &[]).err().unwrap();
         assert!(
             matches!(
                 err,
@@ -564,7 +427,41 @@ mod tests {
             "{err:?}"
         );
         // An unused column is not read at all.
-        assert!(table.read_columns(&[0, 1]).is_ok());
+        assert!(table.read_columns(&[0, 1], &[]).is_ok());
+        // An optional one is read to its first bad cell, and that is its result.
+        let (read, lines) = table.read_columns(&[0, 2], &[false, true]).unwrap();
+        assert_eq!(lines, [2, 3, 4, 5]);
+        assert!(read[0].is_ok());
+        assert!(
+            matches!(
+                read[1],
+                Err(ImportError::NotANumber {
+                    line: 2,
+                    column: 3,
+                    ..
+                })
+            ),
+            "{read:?}"
+        );
+    }
+
+    #[test]
+    fn a_column_of_true_and_false_leaves_the_names_and_rows_where_they_are() {
+        let text = "# results\nStudy.t,hip,flag,knee\n0.00,1.0,True,5\n0.01,2.0,False,6\n\
+                    0.02,3.0,True,7\n0.03,4.0,True,8\n";
+        let table = read_table(text, 1, NamesLine::Detect).unwrap();
+        assert_eq!(table.names, ["Study.t", "hip", "flag", "knee"]);
+        assert_eq!(table.text_columns, [2]);
+        assert_eq!(table.first_cell(2), Some((3, "True")));
+        let (read, lines) = table.read_columns(&[0, 1, 3], &[]).unwrap();
+        assert_eq!(lines, [3, 4, 5, 6]);
+        assert_eq!(read[2].as_ref().unwrap(), &[5.0, 6.0, 7.0, 8.0]);
+        // Asked for, the text column is an error naming its first bad cell.
+        let err = table.read_columns(&[2], &[]).err().unwrap();
+        assert!(
+            matches!(&err, ImportError::NotANumber { line: 3, column: 3, text, .. } if text == "True"),
+            "{err:?}"
+        );
     }
 
     #[test]
@@ -582,14 +479,6 @@ mod tests {
         let table = read_table(text, 1, NamesLine::Detect).unwrap();
         assert_eq!(table.names, ["t", "hip", "knee"]);
         assert!(table.units.is_none());
-    }
-
-    #[test]
-    fn quoted_fields_may_hold_the_separator() {
-        let got: Vec<&str> = fields("\"a,b\", c ,\"d\"", Separator::Byte(b',')).collect();
-        assert_eq!(got, ["a,b", "c", "d"]);
-        let got: Vec<&str> = fields("  1  2\t3 ", Separator::Whitespace).collect();
-        assert_eq!(got, ["1", "2", "3"]);
     }
 
     #[test]

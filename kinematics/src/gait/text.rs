@@ -2,17 +2,29 @@
 //! optionally preceded by header lines that may state the sample rate (`Sample rate: 1000 Hz`,
 //! `Rate=100`) and the units (`Units: deg`); columns may carry their units (`L Knee (deg)`,
 //! or a line of units under the names). Vicon Nexus exports are recognised here and read by
-//! `nexus`.
+//! `nexus`; OpenSim marker files (TRC) are recognised and refused by `trc`.
+//!
+//! The time column is found by its name (`time`, `t`, `Time (s)`, `time_ms`), also as the
+//! last part of a path (`Study.t`, `/time`, `results/time`), as analysis pipelines write it.
+//! Columns that hold text (`True`/`False` flags, labels) are ignored and named in a warning,
+//! unless the caller maps them or the analysis needs them (then the first bad cell is the
+//! error).
 
 use super::assemble::{self, Naming, RawColumn, RawTable, angle_units_word, strip_unit_suffix};
-use super::error::ImportError;
+use super::error::{ImportError, quoted_name};
 use super::nexus;
 use super::recording::{AngleUnits, Format, ImportOptions, Recording, TimeSource};
 use super::table::{self, NamesLine, Table};
+use super::trc;
+use super::warning::{Warning, WarningCode};
+use crate::excerpt::excerpt;
 
 pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, ImportError> {
     if nexus::is_nexus(text) {
         return nexus::import(text, options);
+    }
+    if trc::is_trc(text) {
+        return Err(trc::refusal(text));
     }
     let table = table::read_table(text, 1, NamesLine::Detect)?;
     let mut header_rate = None;
@@ -69,12 +81,20 @@ pub(crate) fn read_planned(
     let assignment = assemble::plan(&ids, time_id, options, naming)?;
     // The file's columns to read: time first, then the assigned ones.
     let mut wanted: Vec<usize> = time_index.into_iter().collect();
+    let mut optional: Vec<bool> = time_index.iter().map(|_| false).collect();
     wanted.extend(assignment.iter().map(|a| ids[a.column].1 - 1));
-    let (mut values, row_lines) = table.read_columns(&wanted)?;
+    optional.extend(
+        assignment
+            .iter()
+            .map(|a| assemble::is_optional(a.channel, a.explicit)),
+    );
+    let (mut values, row_lines) = table.read_columns(&wanted, &optional)?;
+    let mut warnings = Vec::new();
     let mut time = None;
     let mut time_source = None;
     if let Some(index) = time_index {
-        let mut times = values.remove(0);
+        // Time is never optional: a bad cell in it was the error already.
+        let mut times = values.remove(0)?;
         let scale = time_scale(&table.names[index], unit_of(index)).unwrap_or(1.0);
         if scale != 1.0 {
             times.iter_mut().for_each(|t| *t *= scale);
@@ -85,23 +105,41 @@ pub(crate) fn read_planned(
             milliseconds: scale != 1.0,
         });
     }
-    let columns = assignment
-        .iter()
-        .zip(values)
-        .map(|(a, values)| {
-            let (name, number) = ids[a.column];
-            let unit = strip_unit_suffix(name)
-                .1
-                .or_else(|| unit_of(number - 1).and_then(angle_units_word));
-            RawColumn {
-                name: name.to_string(),
-                number,
-                unit,
-                values,
+    let mut columns = Vec::with_capacity(assignment.len());
+    for (a, read) in assignment.iter().zip(values) {
+        let (name, number) = ids[a.column];
+        let values = match read {
+            Ok(values) => values,
+            // Only optional columns come back failed: left out, named.
+            Err(why) => {
+                warnings.push(assemble::left_out(a.channel, name, why));
+                continue;
             }
-        })
+        };
+        let unit = strip_unit_suffix(name)
+            .1
+            .or_else(|| unit_of(number - 1).and_then(angle_units_word));
+        columns.push(RawColumn {
+            name: name.to_string(),
+            number,
+            unit,
+            values,
+        });
+    }
+    // Text columns nobody asked for: named once, here, not again among the unused ones.
+    let text: Vec<usize> = table
+        .text_columns
+        .iter()
+        .copied()
+        .filter(|c| !wanted.contains(c))
         .collect();
-    let unread = assemble::unassigned(&ids, &assignment);
+    if !text.is_empty() {
+        warnings.push(text_columns_warning(table, &text));
+    }
+    let text_names: std::collections::HashSet<&str> =
+        text.iter().map(|&c| table.names[c].as_str()).collect();
+    let mut unread = assemble::unassigned(&ids, &assignment);
+    unread.retain(|name| !text_names.contains(name.as_str()));
     let raw = RawTable {
         format,
         columns,
@@ -112,9 +150,36 @@ pub(crate) fn read_planned(
         file_units,
         row_lines: Some(row_lines),
         events: Vec::new(),
-        warnings: Vec::new(),
+        warnings,
     };
     assemble::assemble_read(raw, options, naming, unread)
+}
+
+/// `columns that hold text, not numbers, ignored: in_contact_r (line 2: False)`.
+fn text_columns_warning(table: &Table<'_>, text: &[usize]) -> Warning {
+    const LISTED: usize = 30;
+    let mut listed: Vec<String> = text
+        .iter()
+        .take(LISTED)
+        .map(|&c| {
+            let name = quoted_name(&table.names[c]);
+            match table.first_cell(c) {
+                Some((line, cell)) => format!("{name} (line {line}: {})", excerpt(cell)),
+                None => name,
+            }
+        })
+        .collect();
+    if text.len() > LISTED {
+        listed.push(format!("and {} more", text.len() - LISTED));
+    }
+    Warning::new(
+        WarningCode::NonNumericColumns,
+        format!(
+            "columns that hold text, not numbers, ignored: {}; map one to a channel only if it \
+             holds angles",
+            listed.join(", ")
+        ),
+    )
 }
 
 /// Seconds per unit of a time column, from its name (and the unit a line of units gives it),
@@ -127,8 +192,18 @@ pub(crate) fn time_scale(name: &str, unit_line: Option<&str>) -> Option<f64> {
     }
 }
 
+/// The time unit of a column name, or None when it does not name time. A path's last part
+/// names the column (`Study.t`, `/time`, `results/time (s)`): a name with spaces or a unit in
+/// brackets is not a path, so only the part before the unit is split.
 fn time_scale_of_name(name: &str) -> Option<f64> {
     let lower = name.trim().to_ascii_lowercase();
+    let lower = match lower.find(['(', '[']) {
+        Some(unit_at) => {
+            let (path, unit) = lower.split_at(unit_at);
+            format!("{} {unit}", last_part(path.trim_end()))
+        }
+        None => last_part(&lower).to_string(),
+    };
     let (base, unit) = match lower.rfind(['(', '[']) {
         Some(start) => (
             lower[..start].trim(),
@@ -146,6 +221,15 @@ fn time_scale_of_name(name: &str) -> Option<f64> {
         "" | "s" | "sec" | "seconds" => Some(1.0),
         "ms" => Some(0.001),
         _ => None,
+    }
+}
+
+/// `study.t` -> `t`, `/time` -> `time`; a name without a separator as it is. A trailing
+/// separator (`time.`) leaves the name whole.
+fn last_part(path: &str) -> &str {
+    match path.rsplit_once(['.', '/']) {
+        Some((_, last)) if !last.is_empty() => last,
+        _ => path,
     }
 }
 
@@ -221,6 +305,12 @@ mod tests {
         assert_eq!(time_scale("Time", Some("ms")), Some(0.001));
         assert_eq!(time_scale("L Knee", None), None);
         assert_eq!(time_scale("time (deg)", None), None);
+        assert_eq!(time_scale("Study.t", None), Some(1.0));
+        assert_eq!(time_scale("/time", None), Some(1.0));
+        assert_eq!(time_scale("results/Time (ms)", None), Some(0.001));
+        assert_eq!(time_scale("trial.time_ms", None), Some(0.001));
+        assert_eq!(time_scale("Study.tilt", None), None);
+        assert_eq!(time_scale("L.Knee", None), None);
     }
 
     #[test]

@@ -40,6 +40,15 @@ pub enum WarningCode {
     /// Events given twice (same side and kind, less than half a frame or sample apart): one
     /// kept. Seen in C3D files and in heel strikes merged by the analysis.
     DuplicateEvents,
+
+    // Import (issue 17): channels and columns the analysis can do without.
+    /// A channel the analysis does not need (an ankle found by its name) could not be used
+    /// (a value beyond half a turn, a cell that is not a number): left out, named.
+    ChannelLeftOut,
+    /// Angles written modulo 360 degrees (jumps of about a turn between samples): unwrapped.
+    AngleUnwrapped,
+    /// Columns of a text table that hold text, not numbers: ignored, named.
+    NonNumericColumns,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
