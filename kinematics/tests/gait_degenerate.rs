@@ -13,15 +13,29 @@ use kinematics::mechanism::Side;
 const RATE_HZ: f64 = 100.0;
 const STRIDE_S: f64 = 1.1;
 
-/// A leg's hip and knee cycling every stride with these ranges of motion (peak to peak).
-fn leg(hip_range: f64, knee_range: f64, samples: usize) -> (Vec<f64>, Vec<f64>) {
-    let t = (0..samples).map(|i| i as f64 / RATE_HZ);
-    let wave = |range: f64, offset: f64| {
-        t.clone()
-            .map(|t| offset + 0.5 * range * (TAU * t / STRIDE_S).sin())
-            .collect()
+/// A leg's hip and knee cycling every stride with these ranges of motion (peak to peak),
+/// shaped like walking from a heel strike at every multiple of the stride (the plausibility
+/// stage refuses other shapes): the hip most flexed at heel strike and most extended at 50 %,
+/// the knee straightest at heel strike with one swing flexion peaking at 70 % (a raised
+/// cosine, so its range is exactly `knee_range`). The right leg is half a stride later.
+fn leg(side: Side, hip_range: f64, knee_range: f64, samples: usize) -> (Vec<f64>, Vec<f64>) {
+    let later = if side == Side::Right { 0.5 } else { 0.0 };
+    let phase = |i: usize| (i as f64 / RATE_HZ / STRIDE_S - later).rem_euclid(1.0);
+    let hip = (0..samples)
+        .map(|i| 10.0 + 0.5 * hip_range * (TAU * phase(i)).cos())
+        .collect();
+    let swing = |p: f64| {
+        // 0 outside 40..100 %, 1 at 70 %.
+        if p < 0.4 {
+            0.0
+        } else {
+            0.5 - 0.5 * (TAU * (p - 0.4) / 0.6).cos()
+        }
     };
-    (wave(hip_range, 10.0), wave(knee_range, 20.0))
+    let knee = (0..samples)
+        .map(|i| 5.0 + knee_range * swing(phase(i)))
+        .collect();
+    (hip, knee)
 }
 
 fn recording(sides: &[(Side, f64, f64)]) -> Recording {
@@ -29,7 +43,7 @@ fn recording(sides: &[(Side, f64, f64)]) -> Recording {
     let times = (0..samples).map(|i| i as f64 / RATE_HZ).collect();
     let mut channels = BTreeMap::new();
     for &(side, hip_range, knee_range) in sides {
-        let (hip, knee) = leg(hip_range, knee_range, samples);
+        let (hip, knee) = leg(side, hip_range, knee_range, samples);
         channels.insert(Channel::new(Joint::Hip, side), hip);
         channels.insert(Channel::new(Joint::Knee, side), knee);
     }
@@ -53,7 +67,7 @@ fn a_standing_trial_is_refused_as_not_walking_whatever_the_heel_strikes() {
     let standing = recording(&[(Side::Left, 0.4, 0.5)]);
     for options in [AnalysisOptions::default(), every_stride(None)] {
         let err = gait::analyze(&standing, &options).unwrap_err();
-        let AnalysisError::NotWalking { sides } = &err else {
+        let AnalysisError::NotWalking { sides, .. } = &err else {
             panic!("{err:?}");
         };
         let [
@@ -138,7 +152,7 @@ fn a_recording_moving_only_between_its_cycles_is_refused_by_its_mean_cycle() {
             .to_vec(),
     };
     let err = gait::analyze(&recording, &options).unwrap_err();
-    let AnalysisError::NotWalking { sides } = &err else {
+    let AnalysisError::NotWalking { sides, .. } = &err else {
         panic!("{err:?}");
     };
     assert_eq!(sides[0].measured_over.to_string(), "the mean cycle");
@@ -214,7 +228,7 @@ fn the_standing_fixture_is_refused_as_not_walking_on_both_sides() {
     let bytes = std::fs::read(path).unwrap();
     let recording = gait::import(&bytes, &gait::ImportOptions::default()).unwrap();
     let err = gait::analyze(&recording, &AnalysisOptions::default()).unwrap_err();
-    let AnalysisError::NotWalking { sides } = &err else {
+    let AnalysisError::NotWalking { sides, .. } = &err else {
         panic!("{err:?}");
     };
     assert_eq!(

@@ -548,9 +548,42 @@ fn heel_strikes_of_which_none_applies_are_refused_not_replaced_by_detection() {
 
 #[test]
 fn implausible_cycle_durations_are_named() {
-    let (_, recording) = left_only();
-    // 200 ms apart: a cadence of 600 steps per minute (under 0.1 s is refused outright).
-    let analysis = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 0.7)])).unwrap();
+    let (s, with_knee) = left_only();
+    // With the knee, the cross-check against it leaves out a strike where no swing ends (the
+    // walk's strikes are 1.1 s apart): no 200 ms cycle is left to warn about.
+    let near = s.strikes_left[s.strikes_left.iter().position(|&t| t > 0.5).unwrap()];
+    let checked = gait::analyze(
+        &with_knee,
+        &strikes(&[(None, near), (None, near + 0.2), (None, near + 1.1)]),
+    )
+    .unwrap();
+    assert!(has_warning(
+        &checked.warnings,
+        WarningCode::EventInconsistent
+    ));
+    assert_eq!(checked.cycles.left.len(), 1, "{:?}", checked.cycles.left);
+    // With a knee that does not move (a fused knee), there is nothing to cross-check the
+    // heel strikes against: they are taken as given, and their durations judged.
+    let mut channels = with_knee.channels().clone();
+    channels.insert(
+        channel("knee_flexion_left"),
+        vec![5.0; with_knee.times_s().len()],
+    );
+    let recording = Recording::new(with_knee.times_s().to_vec(), channels).unwrap();
+    // 200 ms apart: a cadence of 600 steps per minute (under 0.1 s is refused outright),
+    // where the hip moves most (so the side is not too still to be walking).
+    let hip = &recording.channels()[&channel("hip_flexion_left")];
+    let times = recording.times_s();
+    let start = (0..times.len() - 20)
+        .filter(|&i| times[i] >= 0.5)
+        .max_by(|&i, &j| {
+            (hip[i] - hip[i + 20])
+                .abs()
+                .total_cmp(&(hip[j] - hip[j + 20]).abs())
+        })
+        .unwrap();
+    let (a, b) = (times[start], times[start + 20]);
+    let analysis = gait::analyze(&recording, &strikes(&[(None, a), (None, b)])).unwrap();
     let warning = analysis
         .warnings
         .iter()
@@ -558,8 +591,10 @@ fn implausible_cycle_durations_are_named() {
         .expect("a warning about the 200 ms cycle");
     assert_eq!(
         warning.message,
-        "left side: cycle 1 (0.500 to 0.700 s) lasts 0.200 s, outside the 0.4 to 4 s a walking \
-         cycle takes (cadence 30 to 300 steps/min): check the given heel strikes"
+        format!(
+            "left side: cycle 1 ({a:.3} to {b:.3} s) lasts 0.200 s, outside the 0.4 to 4 s a \
+             walking cycle takes (cadence 30 to 300 steps/min): check the given heel strikes"
+        )
     );
     // Too long, as well; a plausible cycle gets no such warning.
     let slow = gait::analyze(&recording, &strikes(&[(None, 0.5), (None, 5.0)])).unwrap();

@@ -12,16 +12,17 @@ use kinematics::gait::{
 };
 use kinematics::mechanism::Side;
 
-/// A cycle shape that is zero at heel strike (phase 0 and 1): a sum of sines, so cycles of
-/// different amplitude join without a step.
-struct Shape(&'static [(f64, f64)]);
+/// A cycle shape that is zero at heel strike (phase 0 and 1): a sum of sines and of cosines
+/// less one, so cycles of different amplitude join without a step.
+struct Shape(&'static [(f64, f64, f64)]);
 
 impl Shape {
-    /// `(harmonic, amplitude)` terms: sum of amplitude * sin(2 pi harmonic phase).
+    /// `(harmonic, s, c)` terms: sum of s sin(2 pi harmonic phase) + c (cos(2 pi harmonic
+    /// phase) - 1).
     fn at(&self, phase: f64) -> f64 {
         self.0
             .iter()
-            .map(|&(h, a)| a * (TAU * h * phase).sin())
+            .map(|&(h, s, c)| s * (TAU * h * phase).sin() + c * ((TAU * h * phase).cos() - 1.0))
             .sum()
     }
 
@@ -29,7 +30,7 @@ impl Shape {
     fn curvature_bound(&self) -> f64 {
         self.0
             .iter()
-            .map(|&(h, a)| a.abs() * (TAU * h).powi(2))
+            .map(|&(h, s, c)| (s.abs() + c.abs()) * (TAU * h).powi(2))
             .sum()
     }
 
@@ -46,8 +47,12 @@ impl Shape {
     }
 }
 
-const KNEE: Shape = Shape(&[(1.0, -20.0), (2.0, 12.0), (3.0, -4.0)]);
-const HIP: Shape = Shape(&[(1.0, 18.0), (2.0, 3.0)]);
+/// Shaped like walking, as the plausibility stage requires (and so the knee's extension after
+/// swing, which the event cross-check reads, is at the heel strike): the knee flexes 11
+/// degrees in stance and 48 at 72 % of the cycle, at its straightest at 95 %; the hip is most
+/// flexed at heel strike and most extended at 45 %.
+const KNEE: Shape = Shape(&[(1.0, -15.0, -2.0), (2.0, 7.0, -13.0), (3.0, 7.0, 2.5)]);
+const HIP: Shape = Shape(&[(1.0, 0.0, 18.0), (2.0, 3.0, 0.0)]);
 const KNEE_OFFSET_DEG: f64 = 30.0;
 const HIP_OFFSET_DEG: f64 = 10.0;
 const RATE_HZ: f64 = 200.0;

@@ -32,6 +32,26 @@ pub struct Cycle {
     pub duration_s: f64,
     /// Why the cycle is left out of the mean; None when it is included.
     pub excluded: Option<Exclusion>,
+    /// What the cross-check of the heel strikes against the knee changed about this cycle
+    /// (empty when nothing; always empty for detected heel strikes).
+    #[serde(default)]
+    pub flags: Vec<CycleFlag>,
+}
+
+/// A change the cross-check of events against the knee made to a cycle (`event_check`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum CycleFlag {
+    /// Its first heel strike was moved to where the knee shows it.
+    StartMoved,
+    /// Its last heel strike was moved to where the knee shows it.
+    EndMoved,
+    /// Its first heel strike was read off the knee: the interval between two events held two
+    /// swings (an event is missing) and was split there.
+    StartFromKnee,
+    /// Its last heel strike was read off the knee (as above).
+    EndFromKnee,
 }
 
 impl Cycle {
@@ -85,6 +105,7 @@ pub(crate) fn side_cycles(
             end_s,
             duration_s: end_s - start_s,
             excluded: gap_inside(times, rate_hz, start_s, end_s),
+            flags: Vec::new(),
         })
         .collect();
     // The heel strikes reaching here are in order, inside the recording and apart, so every

@@ -421,18 +421,18 @@ pub enum AnalysisError {
     /// 1-based places in the caller's list.
     #[error("none of the given heel strikes applies: {reason}")]
     NoApplicableEvent { events: Vec<usize>, reason: String },
-    /// Every analysable side moves its hip and knee less than walking does (a standing or
-    /// calibration trial): `sides` holds the ranges found, per side.
-    #[error(
-        "not walking: {}; a walking leg moves its hip at least {} or its knee at least {} \
-         degrees (even a stiff-knee gait keeps 15 to 20 degrees at the knee): this looks like a \
-         standing or calibration trial",
-        sides.iter().map(|s| s.to_string()).collect::<Vec<_>>().join("; "),
-        super::walking::MIN_WALKING_HIP_RANGE_DEG,
-        super::walking::MIN_WALKING_KNEE_RANGE_DEG
-    )]
+    /// Not a walk. `check` says which check failed: `still` (every analysable side moves its
+    /// hip and knee less than walking does, a standing or calibration trial: `sides` holds the
+    /// ranges found, per side), or one of the gait plausibility checks (`reason` says what was
+    /// found, in a clinician's words).
+    #[error("{}", not_walking_message(sides, *check, reason))]
     NotWalking {
+        #[serde(default)]
         sides: Vec<super::walking::StillSide>,
+        #[serde(default)]
+        check: super::walking::WalkingCheck,
+        #[serde(default)]
+        reason: String,
     },
     /// Two heel strikes of a side (the file's events, or detected ones) closer than any gait
     /// cycle lasts: the cycle between them would have no length to normalise.
@@ -448,6 +448,70 @@ pub enum AnalysisError {
         min_s: f64,
         reason: String,
     },
+    // Codes of the gait plausibility stage (issue 17), kept together.
+    /// Every side is too still for walking in degrees but moves like a walk if the values are
+    /// radians: the file's radians were read as degrees. The code is the one of the opposite
+    /// mistake (degrees read as radians): both are fixed by stating the units.
+    #[serde(rename = "implausible_radians")]
+    #[error("{}", radians_message(sides))]
+    RadiansReadAsDegrees {
+        sides: Vec<super::walking::StillSide>,
+    },
+    /// The cycles found are not one gait: durations that differ by half or more between the
+    /// sides, or within a side without a median to tell the wrong one.
+    #[error("the cycles are not one consistent gait: {reason}")]
+    InconsistentCycles { reason: String },
+}
+
+impl AnalysisError {
+    /// Not walking because every side is still (`sides`: their ranges).
+    pub(crate) fn not_walking_still(sides: Vec<super::walking::StillSide>) -> AnalysisError {
+        AnalysisError::NotWalking {
+            sides,
+            check: super::walking::WalkingCheck::Still,
+            reason: String::new(),
+        }
+    }
+}
+
+fn not_walking_message(
+    sides: &[super::walking::StillSide],
+    check: super::walking::WalkingCheck,
+    reason: &str,
+) -> String {
+    if check != super::walking::WalkingCheck::Still {
+        return format!("not walking: {reason}");
+    }
+    format!(
+        "not walking: {}; a walking leg moves its hip at least {} or its knee at least {} \
+         degrees (even a stiff-knee gait keeps 15 to 20 degrees at the knee): this looks like a \
+         standing or calibration trial",
+        sides
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join("; "),
+        super::walking::MIN_WALKING_HIP_RANGE_DEG,
+        super::walking::MIN_WALKING_KNEE_RANGE_DEG
+    )
+}
+
+fn radians_message(sides: &[super::walking::StillSide]) -> String {
+    let sides: Vec<String> = sides
+        .iter()
+        .map(|s| {
+            let as_radians: Vec<String> = [("hip", s.hip_range_deg), ("knee", s.knee_range_deg)]
+                .into_iter()
+                .filter_map(|(joint, r)| r.map(|r| format!("{joint} {:.0}", r.to_degrees())))
+                .collect();
+            format!("{s}, read as radians {} degrees", as_radians.join(", "))
+        })
+        .collect();
+    format!(
+        "these values look like radians, read as degrees: {}, the ranges of a walk; state the \
+         units (units rad, --units rad on the command line)",
+        sides.join("; ")
+    )
 }
 
 /// A duration for a message: three significant digits, in exponent form when far from the

@@ -42,10 +42,14 @@ pub mod channel;
 mod cycles;
 mod detect;
 mod error;
+mod event_check;
 mod mot;
 mod nexus;
 pub mod normalise;
+mod plausibility;
 mod recording;
+#[cfg(test)]
+mod synthetic;
 mod table;
 mod text;
 mod validate;
@@ -57,7 +61,7 @@ pub use analysis::{
     Symmetry, analyze,
 };
 pub use channel::{Channel, Joint, UnknownChannel};
-pub use cycles::{Cycle, Exclusion, ExclusionCode};
+pub use cycles::{Cycle, CycleFlag, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
 pub use error::{
     AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_COLUMNS, MAX_LINE_BYTES,
@@ -68,7 +72,9 @@ pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
-pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
+pub use walking::{
+    MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide, WalkingCheck,
+};
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.

@@ -50,6 +50,25 @@ pub enum MeasuredOver {
     MeanCycle,
 }
 
+/// Which check of a walk a `not_walking` refusal failed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum WalkingCheck {
+    /// Hip and knee barely move (the ranges found are in `sides`). The default: refusals
+    /// stored before the other checks were all of this kind.
+    #[default]
+    Still,
+    /// Both knees bend together instead of half a cycle apart (squats, sit-to-stand).
+    KneesInPhase,
+    /// The hip and knee of a side flex and extend together through the cycle (squats,
+    /// sit-to-stand), where in walking the hip extends through stance while the knee stays
+    /// nearly straight, and flexes in swing after the knee.
+    HipAndKneeTogether,
+    /// The knee shows no single large flexion in the swing part of its cycle.
+    NoSwing,
+}
+
 impl std::fmt::Display for MeasuredOver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {

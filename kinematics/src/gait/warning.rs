@@ -40,6 +40,22 @@ pub enum WarningCode {
     /// Events given twice (same side and kind, less than half a frame or sample apart): one
     /// kept. Seen in C3D files and in heel strikes merged by the analysis.
     DuplicateEvents,
+    // The gait plausibility stage and the event cross-check (`plausibility`, `event_check`).
+    /// An event heel strike that disagrees with the knee: moved to the knee's, left out, or a
+    /// cycle holding two swings split at the knee's (the message names the time).
+    EventInconsistent,
+    /// High cadence with an early toe-off or a large swing knee flexion: running, analysed as
+    /// gait.
+    Running,
+    /// The hip flexion curve is the mirror of walking's (most extended near heel strike):
+    /// flexion is probably written negative.
+    HipSignSuspect,
+    /// The knee flexion curve is mostly negative: flexion is probably written negative.
+    KneeSignSuspect,
+    /// Cycle durations vary more than even a pathological walk's.
+    IrregularCycles,
+    /// The two sides' cycles give cadences that disagree by more than a few percent.
+    SideCadenceMismatch,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
