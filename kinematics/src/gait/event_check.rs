@@ -3,7 +3,7 @@
 //! give a "cycle" of two strides, or one 13 % short, and a wrong cadence with no warning.
 //!
 //! The knee's own heel strikes ([`detect`](super::detect): the knee's extension after each
-//! swing, plus 3 % of a cycle) are the reference. With at least three of them:
+//! swing, plus 3 % of a cycle) are the reference. With at least two of them (a stride):
 //! - an event more than [`TOLERANCE`] of a knee stride from every knee strike is out of place:
 //!   it is **moved** to the nearest knee strike when no other event holds that one, else
 //!   **dropped**;
@@ -142,7 +142,7 @@ fn describe(side: Side, source: &str, change: &Change) -> String {
 
 /// The events reconciled with the knee's strikes (both sorted), and the changes made.
 fn reconcile(events: &[f64], knee: &[f64]) -> (Vec<f64>, Vec<Change>) {
-    if knee.len() < 3 {
+    if knee.len() < 2 {
         return (events.to_vec(), Vec::new());
     }
     let strides: Vec<f64> = knee.windows(2).map(|w| w[1] - w[0]).collect();
@@ -294,7 +294,7 @@ mod tests {
         let (strikes, changes) = reconcile(&[0.3, 1.0, 2.0, 3.0, 4.5, 6.0], &knee);
         assert_eq!(strikes, [0.3, 1.0, 2.0, 3.0, 4.5, 6.0]);
         assert!(changes.is_empty(), "{:?}", times(&changes));
-        let (strikes, changes) = reconcile(&[1.0, 1.5, 3.0], &[1.0, 2.0]);
+        let (strikes, changes) = reconcile(&[1.0, 1.5, 3.0], &[1.0]);
         assert_eq!(strikes, [1.0, 1.5, 3.0]);
         assert!(changes.is_empty());
     }

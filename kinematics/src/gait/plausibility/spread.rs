@@ -16,7 +16,9 @@
 //!   `inconsistent_cycles`: one side has strides missing or doubled.
 //! - **Within a side**: with three cycles or more, those beyond 25 % of the median are left
 //!   out (`cycles`); with two, there is no median, so two that differ by more than
-//!   [`SIDE_REFUSAL`] refuse the recording: whichever is wrong, their mean is no walk's.
+//!   [`SIDE_REFUSAL`] refuse the recording: whichever is wrong, their mean is no walk's. An
+//!   included cycle more than [`FAR_FROM_MEDIAN`] (10 %) from its side's median is named in
+//!   a warning, `irregular_cycles` (a strike the knee could not check, at a trial's edge).
 
 use crate::gait::analysis::GaitAnalysis;
 use crate::gait::error::AnalysisError;
@@ -25,6 +27,9 @@ use crate::mechanism::Side;
 
 /// Stride-time CV above which the cycles are irregular (module notes).
 pub(crate) const IRREGULAR_CV: f64 = 0.10;
+/// A cycle further than this from its side's median duration is named (about four SDs of a
+/// healthy walk's stride time, Hausdorff 2005; cycles beyond 25 % are left out by `cycles`).
+pub(crate) const FAR_FROM_MEDIAN: f64 = 0.10;
 /// Relative difference of the sides' mean durations above which they are warned about.
 pub(crate) const SIDE_MISMATCH: f64 = 0.05;
 /// Relative difference of durations above which no mean is reported.
@@ -69,6 +74,9 @@ pub(super) fn check(analysis: &GaitAnalysis) -> Result<Vec<Warning>, AnalysisErr
             ));
         }
     }
+    for side in [Side::Left, Side::Right] {
+        warnings.extend(far_from_median(side, analysis));
+    }
     let pooled = &analysis.cycle_duration_s;
     if pooled.count >= 3 && pooled.mean > 0.0 && pooled.sd / pooled.mean > IRREGULAR_CV {
         warnings.push(Warning::new(
@@ -85,6 +93,44 @@ pub(super) fn check(analysis: &GaitAnalysis) -> Result<Vec<Warning>, AnalysisErr
         ));
     }
     Ok(warnings)
+}
+
+/// A warning naming a side's included cycles more than [`FAR_FROM_MEDIAN`] from its median
+/// duration (with three or more: a median to compare with).
+fn far_from_median(side: Side, analysis: &GaitAnalysis) -> Option<Warning> {
+    let cycles: Vec<_> = analysis.included_cycles(side).collect();
+    if cycles.len() < 3 {
+        return None;
+    }
+    let durations: Vec<f64> = cycles.iter().map(|c| c.duration_s).collect();
+    let median = crate::gait::detect::median(&durations);
+    let far: Vec<String> = cycles
+        .iter()
+        .filter(|c| (c.duration_s - median).abs() > FAR_FROM_MEDIAN * median)
+        .map(|c| {
+            format!(
+                "{:.3} to {:.3} s ({:.3} s, {:+.0} %)",
+                c.start_s,
+                c.end_s,
+                c.duration_s,
+                100.0 * (c.duration_s - median) / median
+            )
+        })
+        .collect();
+    (!far.is_empty()).then(|| {
+        Warning::new(
+            WarningCode::IrregularCycles,
+            format!(
+                "{side} side: the cycle{} from {} differ{} from the median {median:.3} s by more \
+                 than {:.0} %, where a walk's strides vary by 1 to 3 %: a heel strike is likely \
+                 misplaced; check the heel strikes",
+                if far.len() == 1 { "" } else { "s" },
+                far.join(", "),
+                if far.len() == 1 { "s" } else { "" },
+                100.0 * FAR_FROM_MEDIAN
+            ),
+        )
+    })
 }
 
 /// |a - b| over the smaller of the two.
