@@ -49,14 +49,24 @@ mod column_plan;
 mod cycles;
 mod detect;
 mod error;
+<<<<<<< HEAD
 mod fields;
 mod knee_sign;
 mod layout;
+=======
+mod event_check;
+>>>>>>> h17-plaus
 mod mot;
 mod nexus;
 pub mod normalise;
+mod plausibility;
 mod recording;
+<<<<<<< HEAD
 mod spelling;
+=======
+#[cfg(test)]
+mod synthetic;
+>>>>>>> h17-plaus
 mod table;
 mod text;
 mod time_axis;
@@ -71,7 +81,7 @@ pub use analysis::{
     Symmetry, analyze,
 };
 pub use channel::{Channel, Joint, UnknownChannel};
-pub use cycles::{Cycle, Exclusion, ExclusionCode};
+pub use cycles::{Cycle, CycleFlag, Exclusion, ExclusionCode};
 pub use detect::HEEL_STRIKE_AFTER_EXTENSION;
 pub use error::{
     AnalysisError, ImportError, MAX_ABS_ANGLE_DEG, MAX_CHANNELS, MAX_COLUMNS, MAX_LINE_BYTES,
@@ -82,8 +92,14 @@ pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
+<<<<<<< HEAD
 pub use spelling::UnknownSpelling;
 pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
+=======
+pub use walking::{
+    MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide, WalkingCheck,
+};
+>>>>>>> h17-plaus
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.
