@@ -49,24 +49,18 @@ mod column_plan;
 mod cycles;
 mod detect;
 mod error;
-<<<<<<< HEAD
+mod event_check;
 mod fields;
 mod knee_sign;
 mod layout;
-=======
-mod event_check;
->>>>>>> h17-plaus
 mod mot;
 mod nexus;
 pub mod normalise;
 mod plausibility;
 mod recording;
-<<<<<<< HEAD
 mod spelling;
-=======
 #[cfg(test)]
 mod synthetic;
->>>>>>> h17-plaus
 mod table;
 mod text;
 mod time_axis;
@@ -92,14 +86,10 @@ pub use recording::{
     AngleUnits, ChannelSource, EventKind, Format, GaitEvent, ImportOptions, KneeSign, Recording,
     TimeSource,
 };
-<<<<<<< HEAD
 pub use spelling::UnknownSpelling;
-pub use walking::{MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide};
-=======
 pub use walking::{
     MIN_WALKING_HIP_RANGE_DEG, MIN_WALKING_KNEE_RANGE_DEG, MeasuredOver, StillSide, WalkingCheck,
 };
->>>>>>> h17-plaus
 pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.
