@@ -383,11 +383,13 @@ impl<'a> C3dFile<'a> {
 
 /// The index key of a parameter: `GROUP:NAME`, upper case (C3D names are case-insensitive).
 fn key(group: &str, name: &str) -> String {
-    format!(
-        "{}:{}",
-        group.to_ascii_uppercase(),
-        name.to_ascii_uppercase()
-    )
+    // One allocation: this runs for every parameter of the section.
+    let mut key = String::with_capacity(group.len() + 1 + name.len());
+    key.push_str(group);
+    key.push(':');
+    key.push_str(name);
+    key.make_ascii_uppercase();
+    key
 }
 
 /// One record of the parameter section as found: a group (negative id) or a parameter.
@@ -479,7 +481,8 @@ fn parse_parameters(
     // file; it is linear in the section's size.
     while let Some(record) = read_record(bytes, at, processor)? {
         if record.id < 0 {
-            groups[usize::from(record.id.unsigned_abs())].get_or_insert(record.name.clone());
+            groups[usize::from(record.id.unsigned_abs())]
+                .get_or_insert_with(|| record.name.clone());
         } else {
             records.push((record.id as u8, record.name.clone(), record.offset_at + 2));
         }
