@@ -34,8 +34,9 @@ pub struct ServeArgs {
     /// The page's files, served at `/`.
     #[arg(long, env = "EXOFIT_WEB", default_value = "web", value_name = "DIR")]
     pub web: PathBuf,
-    /// Fill an empty database with an example patient, a session and the Winter recording
-    /// (a database with patients is left alone).
+    /// Fill an empty database with two example patients, each with a session, a recording and
+    /// its fit: DEMO-001 (the Winter recording, right leg) and DEMO-002 (a Vicon trial, both
+    /// legs); also adds the clinician `demo` (a database with patients is left alone).
     #[arg(long)]
     pub demo: bool,
     /// The service sits behind a reverse proxy that terminates HTTPS: cookies get `Secure`.

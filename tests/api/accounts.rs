@@ -329,8 +329,11 @@ async fn changing_the_password_ends_the_other_sessions() {
 
 #[tokio::test]
 async fn a_session_unused_longer_than_the_inactivity_limit_ends() {
+    // The sessions' clock is moved by hand: no wait.
+    let clock = exofit::clock::ManualClock::default();
     let config = AppConfig {
         session_idle: Duration::from_secs(1),
+        clock: clock.shared(),
         ..AppConfig::default()
     };
     let (app, store) = spawn(config).await;
@@ -344,7 +347,7 @@ async fn a_session_unused_longer_than_the_inactivity_limit_ends() {
     .await;
     let session = sign_in(&app, "alice", ALICE_PASSWORD).await;
     assert_eq!(me(&app, &session).await.status(), StatusCode::OK);
-    tokio::time::sleep(Duration::from_millis(1500)).await;
+    clock.advance(Duration::from_millis(1500));
     problem(me(&app, &session).await, 401, "unauthenticated").await;
 }
 

@@ -3,6 +3,8 @@
 
 use std::io::Write;
 
+use exofit::accounts::names;
+
 use super::CliError;
 use super::accounts_db::{DbArg, db_error, open, runtime};
 
@@ -32,15 +34,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     runtime()?.block_on(async {
         match args.command {
             Command::Add { name, db } => {
-                let name = name.trim();
-                if name.is_empty()
-                    || name.chars().count() > 200
-                    || name.chars().any(char::is_control)
-                {
-                    return Err(CliError::input(
-                        "the clinic's name must be 1 to 200 characters, without control characters",
-                    ));
-                }
+                let name = names::check(&name, names::MAX_CLINIC_NAME_CHARS)
+                    .map_err(|e| CliError::input(format!("the clinic's name: {e}")))?;
                 let store = open(&db.db).await?;
                 let id = store.create_clinic(name).await.map_err(db_error)?;
                 store.close().await;

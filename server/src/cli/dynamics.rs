@@ -5,11 +5,13 @@
 
 use std::io::Write;
 
+use exofit::recording_query::parse_side;
+use exofit::service::sweep;
 use kinematics::dynamics::{CrankAngles, Dynamics, DynamicsLoad, Joint, UNLOADED_LEG_NOTE};
-use kinematics::mechanism::MAX_SWEEP_SAMPLES;
+use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Side};
 
 use super::CliError;
-use super::geometry_args::{GeometryArgs, SideArg};
+use super::geometry_args::GeometryArgs;
 use super::simulate::Format;
 
 /// What `--help` says after the options: the model's scope, in the same words as the output.
@@ -27,15 +29,15 @@ pub struct Args {
     mass_kg: f64,
     /// Number of equally spaced crank angles over the turn (sample k at 360 k / N degrees),
     /// 2 to 36000.
-    #[arg(long, default_value_t = 360, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
+    #[arg(long, default_value_t = sweep::SAMPLES, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
     samples: u32,
     /// Crank speed in rad/s, not 0; negative is clockwise, the walking direction.
-    #[arg(long, default_value_t = -2.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = sweep::CRANK_SPEED, allow_negative_numbers = true)]
     crank_speed: f64,
     /// Which leg: the right crank is half a turn from the left (the other leg is on the same
     /// motor, with the same setting).
-    #[arg(long, value_enum, default_value_t = SideArg::Left)]
-    side: SideArg,
+    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME, value_parser = parse_side)]
+    side: Side,
     /// json: every sample (power, drive torques, joint forces) and the summary of the turn;
     /// csv: one row per sample, after a `#` line saying the leg is unloaded.
     #[arg(long, value_enum, default_value_t = Format::Json)]
@@ -48,7 +50,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let turn = CrankAngles::Turn {
         samples: args.samples as usize,
     };
-    let dynamics = geometry.dynamics(args.side.into(), &load, &turn)?;
+    let dynamics = geometry.dynamics(args.side, &load, &turn)?;
     args.format.print(&dynamics, write_csv)
 }
 

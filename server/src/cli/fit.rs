@@ -9,11 +9,14 @@ use std::time::Duration;
 
 use kinematics::excerpt::excerpt;
 use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, JointWeights,
-    LegTiming, RecordingFit, RecordingFitRequest, SideChoice, SideFit,
+    self, BodyMeasurements, DeviceProfile, FitControl, FitError, FitOptions, LegTiming,
+    RecordingFit, SideChoice, SideFit,
 };
 use kinematics::mechanism::Dimension;
 use serde_json::Value;
+
+use exofit::recording_query::parse_side_choice;
+use exofit::service::fits::{self, DEFAULT_TIME_LIMIT_S, FitBody};
 
 use super::CliError;
 use super::recording_args::RecordingArgs;
@@ -35,29 +38,20 @@ pub struct Args {
     /// unloaded leg) need it; the kinematic fit does not use it.
     #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     mass_kg: Option<f64>,
-    /// Which leg to fit; default the left when it is recorded, else the right.
-    #[arg(long, value_enum)]
-    side: Option<SideArg>,
+    /// Which legs to fit: left, right, both, or auto (the default: the left when it is
+    /// recorded, else the right), as a fit's `side` in the API.
+    #[arg(long, value_name = "SIDE", value_parser = parse_side_choice)]
+    side: Option<SideChoice>,
     /// A device profile (JSON): `name`, `base` (every dimension, mm) and `adjustable`
     /// (`[{"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5}, ...]`); missing fields
     /// take the reference design's.
     #[arg(long, value_name = "PROFILE.json")]
     profile: Option<PathBuf>,
     /// Weight of the hip's squared error in the objective (the knee's is --knee-weight).
-    #[arg(
-        long,
-        value_name = "W",
-        default_value_t = 1.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "W", default_value_t = FitOptions::default().weights.hip, allow_negative_numbers = true)]
     hip_weight: f64,
     /// Weight of the knee's squared error in the objective.
-    #[arg(
-        long,
-        value_name = "W",
-        default_value_t = 1.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "W", default_value_t = FitOptions::default().weights.knee, allow_negative_numbers = true)]
     knee_weight: f64,
     /// Smallest transmission angle every dyad must keep over the whole turn, degrees.
     #[arg(long, value_name = "DEG", default_value_t = FitOptions::default().min_transmission_deg, allow_negative_numbers = true)]
@@ -77,17 +71,9 @@ pub struct Args {
     json: bool,
 }
 
-/// The fit of the default profile takes about 30 ms; a wide or every-dimension profile a few
-/// seconds (docs/fit.md). The service gives every fit such a limit too.
-const DEFAULT_TIME_LIMIT_S: f64 = 30.0;
+/// The longest fit the command line runs (the service allows less: its requests have a time
+/// limit).
 const MAX_TIME_LIMIT_S: f64 = 600.0;
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum SideArg {
-    Left,
-    Right,
-    Both,
-}
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let limit = args.time_limit_s;
@@ -102,31 +88,22 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(path) => read_profile(path)?,
         None => DeviceProfile::default(),
     };
-    let request = RecordingFitRequest {
-        side: match args.side {
-            None => SideChoice::Auto,
-            Some(SideArg::Left) => SideChoice::Left,
-            Some(SideArg::Right) => SideChoice::Right,
-            Some(SideArg::Both) => SideChoice::Both,
-        },
-        body: BodyMeasurements {
-            height_m: args.height_m,
-            mass_kg: args.mass_kg,
-            thigh_mm: args.thigh_mm,
-            shank_mm: args.shank_mm,
-        },
-        profile,
-        options: FitOptions {
-            seed: args.seed,
-            weights: JointWeights {
-                hip: args.hip_weight,
-                knee: args.knee_weight,
-            },
-            min_transmission_deg: args.min_transmission_deg,
-            min_margin_mm: args.min_margin_mm,
-            ..FitOptions::default()
-        },
+    let given = FitBody {
+        side: args.side,
+        hip_weight: Some(args.hip_weight),
+        knee_weight: Some(args.knee_weight),
+        min_transmission_deg: Some(args.min_transmission_deg),
+        min_margin_mm: Some(args.min_margin_mm),
+        seed: Some(args.seed),
+        ..FitBody::default()
     };
+    let body = BodyMeasurements {
+        height_m: args.height_m,
+        mass_kg: args.mass_kg,
+        thigh_mm: args.thigh_mm,
+        shank_mm: args.shank_mm,
+    };
+    let request = fits::request(&given, body, profile);
     let fit = fit::fit_recording(&analysis, &request, &control)
         .map_err(|e| CliError::input(cli_message(&e)))?;
 

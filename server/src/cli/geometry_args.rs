@@ -1,7 +1,7 @@
 //! The arguments `simulate` and `dynamics` share: the geometry (`--set NAME=VALUE` over the
-//! reference design) and the leg (`--side`).
+//! reference design). Their `--side` is read by `recording_query::parse_side`, as the API's.
 
-use kinematics::mechanism::{Dimension, Geometry, Side};
+use kinematics::mechanism::{Dimension, Geometry};
 
 use super::CliError;
 
@@ -23,21 +23,6 @@ impl GeometryArgs {
             geometry = geometry.with(*dimension, *value)?;
         }
         Ok(geometry)
-    }
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum SideArg {
-    Left,
-    Right,
-}
-
-impl From<SideArg> for Side {
-    fn from(s: SideArg) -> Side {
-        match s {
-            SideArg::Left => Side::Left,
-            SideArg::Right => Side::Right,
-        }
     }
 }
 

@@ -9,7 +9,9 @@ use kinematics::gait::{
     KneeSign, Recording,
 };
 
-use exofit::recording_query::{parse_heel_strike, parse_mapping};
+use exofit::recording_query::{
+    parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
+};
 
 use super::CliError;
 
@@ -20,23 +22,25 @@ pub struct RecordingArgs {
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
     /// The file's format; auto decides from the content (C3D signature, OpenSim header), then
-    /// the extension.
-    #[arg(long, value_enum, default_value_t = FormatArg::Auto)]
-    pub format: FormatArg,
+    /// the extension. [possible values: auto, csv, mot, c3d]
+    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_format)]
+    pub format: Format,
     /// Sample rate in Hz, for files without a time column.
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
     /// Angle units of the file. They override what the file's header states (OpenSim
     /// inDegrees, a Units: line, C3D ANGLE_UNITS), with a warning; a unit in a column's own
     /// name that says otherwise is refused. Unstated units are taken as degrees, with a warning.
-    #[arg(long, value_enum)]
-    pub units: Option<UnitsArg>,
+    /// [possible values: deg (degrees), rad (radians)]
+    #[arg(long, value_name = "UNITS", value_parser = parse_units)]
+    pub units: Option<AngleUnits>,
     /// How the file writes knee flexion. auto: OpenSim knee coordinates are read off the data
     /// (gait2354/gait2392 write flexion negative, Rajagopal/OpenCap positive) with a warning
     /// saying which; other files as written. flexion-positive: every knee channel as written;
-    /// flexion-negative: every knee channel (mapped ones too) negated.
-    #[arg(long, value_enum, default_value_t = KneeSignArg::Auto)]
-    pub knee_sign: KneeSignArg,
+    /// flexion-negative: every knee channel (mapped ones too) negated (`_` for `-` too, as the
+    /// upload's `knee_sign=`). [possible values: auto, flexion-positive, flexion-negative]
+    #[arg(long, value_name = "SIGN", default_value = "auto", value_parser = parse_knee_sign)]
+    pub knee_sign: KneeSign,
     /// Map a column (by name or 1-based number, or a C3D point label) to a channel:
     /// hip_flexion_left, hip_flexion_right, knee_flexion_left, knee_flexion_right,
     /// ankle_dorsiflexion_left, ankle_dorsiflexion_right. Values are taken as written
@@ -49,51 +53,18 @@ pub struct RecordingArgs {
     pub events: Vec<HeelStrike>,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum FormatArg {
-    Auto,
-    Csv,
-    Mot,
-    C3d,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum UnitsArg {
-    Deg,
-    Rad,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum KneeSignArg {
-    Auto,
-    FlexionPositive,
-    FlexionNegative,
-}
-
 impl RecordingArgs {
     pub fn import_options(&self) -> ImportOptions {
         ImportOptions {
-            format: match self.format {
-                FormatArg::Auto => Format::Auto,
-                FormatArg::Csv => Format::Csv,
-                FormatArg::Mot => Format::Mot,
-                FormatArg::C3d => Format::C3d,
-            },
+            format: self.format,
             file_name: self
                 .file
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned()),
             sample_rate_hz: self.rate,
-            units: self.units.map(|u| match u {
-                UnitsArg::Deg => AngleUnits::Degrees,
-                UnitsArg::Rad => AngleUnits::Radians,
-            }),
+            units: self.units,
             mapping: self.map.clone(),
-            knee_sign: match self.knee_sign {
-                KneeSignArg::Auto => KneeSign::Auto,
-                KneeSignArg::FlexionPositive => KneeSign::FlexionPositive,
-                KneeSignArg::FlexionNegative => KneeSign::FlexionNegative,
-            },
+            knee_sign: self.knee_sign,
         }
     }
 

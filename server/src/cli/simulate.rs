@@ -3,10 +3,12 @@
 
 use std::io::Write;
 
-use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Sweep};
+use exofit::recording_query::parse_side;
+use exofit::service::sweep;
+use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Side, Sweep};
 
 use super::CliError;
-use super::geometry_args::{GeometryArgs, SideArg};
+use super::geometry_args::GeometryArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -14,14 +16,14 @@ pub struct Args {
     geometry: GeometryArgs,
     /// Number of equally spaced crank angles over the turn (sample k at 360 k / N degrees),
     /// 2 to 36000 (a 0.01-degree grid: one answer stays near 50 MB of JSON).
-    #[arg(long, default_value_t = 360, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
+    #[arg(long, default_value_t = sweep::SAMPLES, value_parser = clap::value_parser!(u32).range(2..=MAX_SWEEP_SAMPLES as i64))]
     samples: u32,
     /// Crank speed in rad/s; negative is clockwise, the walking direction.
-    #[arg(long, default_value_t = -2.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = sweep::CRANK_SPEED, allow_negative_numbers = true)]
     crank_speed: f64,
     /// Which leg: the right crank is half a turn from the left.
-    #[arg(long, value_enum, default_value_t = SideArg::Left)]
-    side: SideArg,
+    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME, value_parser = parse_side)]
+    side: Side,
     /// json: the geometry and every sample with its joints and dyads; csv: one row of scalars
     /// per sample.
     #[arg(long, value_enum, default_value_t = Format::Json)]
@@ -58,7 +60,7 @@ impl Format {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let geometry = args.geometry.geometry()?;
-    let sweep = geometry.sweep(args.side.into(), args.samples as usize, args.crank_speed)?;
+    let sweep = geometry.sweep(args.side, args.samples as usize, args.crank_speed)?;
     args.format.print(&sweep, write_csv)
 }
 

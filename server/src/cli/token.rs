@@ -7,6 +7,8 @@ use std::io::Write;
 
 use exofit::access::Role;
 
+use exofit::accounts::names;
+
 use super::CliError;
 use super::accounts_db::{DbArg, clinic, db_error, open, runtime};
 
@@ -58,15 +60,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 expires_days,
                 db,
             } => {
-                let name = name.trim();
-                if name.is_empty()
-                    || name.chars().count() > 100
-                    || name.chars().any(char::is_control)
-                {
-                    return Err(CliError::input(
-                        "the token's name must be 1 to 100 characters, without control characters",
-                    ));
-                }
+                let name = names::check(&name, names::MAX_NAME_CHARS)
+                    .map_err(|e| CliError::input(format!("the token's name: {e}")))?;
                 let store = open(&db.db).await?;
                 let clinic = clinic(&store, given.as_deref()).await?;
                 let token = store

@@ -10,7 +10,7 @@
 use std::io::{BufRead, IsTerminal, Write};
 
 use exofit::access::Role;
-use exofit::accounts::{password, policy};
+use exofit::accounts::{names, password, policy};
 use exofit::store::StoreError;
 
 use super::CliError;
@@ -78,13 +78,8 @@ fn read_new_password() -> Result<String, CliError> {
 }
 
 fn valid_name(name: &str) -> Result<&str, CliError> {
-    let name = name.trim();
-    if name.is_empty() || name.chars().count() > 100 || name.chars().any(char::is_control) {
-        return Err(CliError::input(
-            "the user name must be 1 to 100 characters, without control characters",
-        ));
-    }
-    Ok(name)
+    names::check(name, names::MAX_NAME_CHARS)
+        .map_err(|e| CliError::input(format!("the user name: {e}")))
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {

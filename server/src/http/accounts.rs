@@ -16,9 +16,8 @@
 //!   admins (a token's secret is in the creation's answer only).
 //!
 //! Password hashing (argon2id, `crate::accounts::password`) is slow CPU work and 19 MiB of
-//! memory: it runs on the blocking pool, at most one per core at a time
-//! ([`AccountsState::password_slots`]), so a burst of sign-ins queues instead of exhausting
-//! memory.
+//! memory: it runs on the executor's password lane (`service::executor`), at most one per
+//! core at a time, so a burst of sign-ins queues instead of exhausting memory.
 //!
 //! The caller ([`caller`]) is the `Actor` the gate (`super::auth`) put in the request's
 //! extensions. Without a gate in front (a router built without it), the handlers find it
@@ -34,7 +33,6 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{AppendHeaders, IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
-use tokio::sync::Semaphore;
 
 use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
@@ -45,6 +43,7 @@ use super::problem::{FieldError, Kind, Problem, ProblemBody};
 use super::sign_in_limit::SignInLimiter;
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::{password, policy};
+use crate::service::executor::Executor;
 use crate::store::{ClinicId, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession};
 
 use super::audit::audited;
@@ -76,8 +75,6 @@ pub struct AccountsState {
     /// Cookies carry `Secure` (the service sits behind HTTPS).
     pub secure_cookies: bool,
     pub limiter: Arc<SignInLimiter>,
-    /// One permit per core: the password hashes that run at once.
-    pub password_slots: Arc<Semaphore>,
 }
 
 /// The client's address, when the server knows it (`ConnectInfo`; absent in process).
@@ -323,17 +320,14 @@ async fn admin(
     }
 }
 
-/// Runs `work` (password hashing) on the blocking pool, holding a password slot.
+/// Runs `work` (password hashing) on the executor's password lane.
 async fn hashing<T: Send + 'static>(
-    state: &AccountsState,
+    executor: &Executor,
     work: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, Problem> {
-    let _slot = state
-        .password_slots
-        .acquire()
-        .await
-        .map_err(Problem::internal)?;
-    tokio::task::spawn_blocking(work)
+    executor
+        .passwords
+        .run_to_end(work)
         .await
         .map_err(Problem::internal)
 }
@@ -546,7 +540,7 @@ pub async fn sign_in(
         || password::dummy_hash().to_string(),
         |c| c.password_hash.clone(),
     );
-    let matches = hashing(&state.accounts, move || password::verify(&password, &hash)).await?;
+    let matches = hashing(&state.executor, move || password::verify(&password, &hash)).await?;
     let user = credentials
         .filter(|c| matches && !c.user.disabled)
         .map(|c| c.user);
@@ -690,7 +684,7 @@ pub async fn change_password(
         return Err(unauthenticated("the user no longer exists"));
     };
     let hash = credentials.password_hash;
-    let new_hash = hashing(&state.accounts, move || {
+    let new_hash = hashing(&state.executor, move || {
         password::verify(&current, &hash).then(|| password::hash(&new))
     })
     .await?;
@@ -745,7 +739,7 @@ pub async fn setup(
     if !state.store.setup_link_usable(&token).await? {
         return Err(invalid());
     }
-    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     // The store names the new admin as the row's actor.
     let who = super::clinic::caller_from(None, &headers, address);
     let redeemed = state
@@ -798,7 +792,7 @@ pub async fn create_user(
     let (Some(name), Some(role), Some(password)) = (name, role, password) else {
         unreachable!("finish refuses a body without every field")
     };
-    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     let id = state
         .store
         .create_user_by(&actor.clinic, &name, role, &hash, Some(&who))

@@ -62,26 +62,22 @@ pub async fn dynamics(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let (request, mass_kg) = read_request(body)?;
-    // As a sweep: up to 36000 samples, off the async runtime, one per analysis slot.
-    let slot = state
-        .analysis_slots
-        .clone()
-        .acquire_owned()
+    // As a sweep: up to 36000 samples, on the executor's analysis lane.
+    let answer = state
+        .executor
+        .analyses
+        .run_to_end(move || {
+            let load = DynamicsLoad::new(mass_kg, request.crank_speed);
+            let turn = CrankAngles::Turn {
+                samples: request.samples,
+            };
+            request
+                .geometry
+                .dynamics(request.side, &load, &turn)
+                .map(|dynamics| serde_json::to_vec(&dynamics))
+        })
         .await
         .map_err(Problem::internal)?;
-    let answer = tokio::task::spawn_blocking(move || {
-        let _slot = slot;
-        let load = DynamicsLoad::new(mass_kg, request.crank_speed);
-        let turn = CrankAngles::Turn {
-            samples: request.samples,
-        };
-        request
-            .geometry
-            .dynamics(request.side, &load, &turn)
-            .map(|dynamics| serde_json::to_vec(&dynamics))
-    })
-    .await
-    .map_err(Problem::internal)?;
     let json = answer.map_err(refused)?.map_err(Problem::internal)?;
     Ok(json_answer(json))
 }

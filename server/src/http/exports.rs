@@ -186,7 +186,7 @@ async fn stored(
     id: &str,
 ) -> Result<(RecordingFit, i64), Problem> {
     let fit = found(state.store.fit(clinic, id).await?, "fit")?;
-    let result = serde_json::from_str(&fit.result).map_err(Problem::internal)?;
+    let result = fit.result.parse().map_err(Problem::internal)?;
     Ok((result, fit.meta.version))
 }
 

@@ -4,7 +4,7 @@
 //! The body takes what `exofit fit` takes ([`FitBody`]), checked as the command line checks
 //! it (unknown fields refused, a height of 172 "looks like centimetres"). A measurement not
 //! given comes from the recording's session, then its patient, field by field. The fit runs
-//! on the bounded pool (`fit_pool`) with the body's time limit; the stored result is exactly
+//! on the executor's fit lane (`service::fits`) with the body's time limit; the stored result is exactly
 //! the [`RecordingFit`] that `exofit fit --json` prints for the same recording, options and
 //! measurements, and the stored request ([`StoredFitRequest`]) says what was given and what
 //! it resolved to. A fit that cannot be done answers 422 with the fit error's `code` and
@@ -16,11 +16,7 @@ use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::Response;
 use kinematics::excerpt::excerpt;
-use kinematics::fit::{
-    self, BodyMeasurements, DeviceProfile, FitError, FitOptions, JointWeights, RecordingFit,
-    RecordingFitRequest, SideChoice,
-};
-use kinematics::gait::GaitAnalysis;
+use kinematics::fit::{DeviceProfile, FitError, RecordingFit};
 use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Map, Value};
@@ -28,7 +24,6 @@ use serde_json::{Map, Value};
 use super::audit::audited;
 use super::body::{Fields, JsonObject, Patch};
 use super::clinic::Clinic;
-use super::fit_pool::PoolError;
 use super::openapi::{
     BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType,
@@ -36,8 +31,12 @@ use super::openapi::{
 use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
 use super::respond::{API, created, entity, found, list};
-use super::{AppState, measurements, profiles};
-use crate::store::{Caller, FitMeta, NewFit, PatientData, SessionData};
+use super::{AppState, measurements};
+use crate::recording_query::parse_side_choice;
+use crate::service::fits::{self, FitFailure};
+pub use crate::service::fits::{FitBody, StoredFitRequest};
+use crate::store::json::JsonText;
+use crate::store::{Caller, FitMeta};
 
 const FIELDS: &[&str] = &[
     "side",
@@ -55,130 +54,18 @@ const FIELDS: &[&str] = &[
     "time_limit_s",
 ];
 
-/// A fit's time limit: by default `exofit fit --time-limit-s`'s; at most what the default
-/// request time limit (60 s) leaves after `FIT_ANSWER_MARGIN` (a longer fit is one for the
-/// command line, which allows 600 s). A service with a shorter request limit allows less.
-pub const DEFAULT_TIME_LIMIT_S: f64 = 30.0;
+/// A fit's longest time limit: what the default request time limit (60 s) leaves after
+/// `FIT_ANSWER_MARGIN` (a longer fit is one for the command line, which allows 600 s). A
+/// service with a shorter request limit allows less. The default is the service layer's
+/// (`service::fits::DEFAULT_TIME_LIMIT_S`), as the command line's.
 pub const MAX_TIME_LIMIT_S: f64 = 50.0;
 
 /// What a 503 for a full fit queue tells the client to wait: a typical fit takes tens of
 /// milliseconds, a wide profile a few seconds.
 const RETRY_AFTER_S: &str = "2";
 
-/// The id a fit's request records when it named no profile: the built-in one.
-const DEFAULT_PROFILE_ID: &str = "default";
-
 pub fn location(id: &str) -> String {
     format!("{API}/fits/{id}")
-}
-
-/// The body of `POST /recordings/{recording_id}/fits`: what `exofit fit` takes, every field
-/// optional. Stored as given in [`StoredFitRequest::given`] (fields left out are absent).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, utoipa::ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"side": "both", "thigh_mm": 420.0, "shank_mm": 410.0, "seed": 7}))]
-pub struct FitBody {
-    /// Which legs to fit: `left`, `right`, `both`, or `auto` (the left when it is recorded,
-    /// else the right). Default `auto`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub side: Option<SideChoice>,
-    /// Thigh length, hip to knee joint centre, mm (150-700). Default: the session's, then the
-    /// patient's; estimated from height when none has it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 150, maximum = 700)]
-    pub thigh_mm: Option<f64>,
-    /// Shank length, knee to ankle joint centre, mm (150-700). Default as for `thigh_mm`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 150, maximum = 700)]
-    pub shank_mm: Option<f64>,
-    /// Height, m (0.5-2.5): estimates a thigh or shank length that no one gives.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.5, maximum = 2.5)]
-    pub height_m: Option<f64>,
-    /// Body mass, kg (10-300): the fit's dynamics (motor torque and power, joint loads, for
-    /// an unloaded leg) need it; the kinematic fit does not use it.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 10, maximum = 300)]
-    pub mass_kg: Option<f64>,
-    /// A device profile by id (`default` is the built-in one). Not with `profile`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    pub profile_id: Option<String>,
-    /// A device profile given inline (fields left out take the default profile's). Not with
-    /// `profile_id`; neither means `default`. Stored as sent.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<DeviceProfile>)]
-    pub profile: Option<Value>,
-    /// Weight of the hip's squared error (0, or 0.01-100). Default 1.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0, maximum = 100)]
-    pub hip_weight: Option<f64>,
-    /// Weight of the knee's squared error (0, or 0.01-100). Default 1.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0, maximum = 100)]
-    pub knee_weight: Option<f64>,
-    /// Smallest transmission angle every dyad keeps over the whole turn, degrees [0, 90).
-    /// Default 30.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0, exclusive_maximum = 90)]
-    pub min_transmission_deg: Option<f64>,
-    /// Smallest closure margin every dyad keeps over the whole turn, mm (>= 0). Default 2.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0)]
-    pub min_margin_mm: Option<f64>,
-    /// Seed of the global search: the same seed gives the same fit. Default 1.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub seed: Option<u64>,
-    /// Stop the search after this many seconds (more than 0, at most 50: the service's 60 s
-    /// request time limit less the time to store and answer) and keep the best setting found
-    /// by then, marked as stopped early. Default 30. Longer fits are for the command line's
-    /// `--time-limit-s` (up to 600).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0, maximum = 50)]
-    pub time_limit_s: Option<f64>,
-}
-
-/// Where a body measurement of a fit came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, utoipa::ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum MeasurementSource {
-    /// The fit's body.
-    Request,
-    /// The recording's session (that visit's measurements).
-    Session,
-    /// The patient.
-    Patient,
-}
-
-/// For each body measurement, where its value came from; `null` when none had it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, utoipa::ToSchema)]
-pub struct MeasurementSources {
-    pub height_m: Option<MeasurementSource>,
-    pub mass_kg: Option<MeasurementSource>,
-    pub thigh_mm: Option<MeasurementSource>,
-    pub shank_mm: Option<MeasurementSource>,
-}
-
-/// A fit's request as stored: what was given and what the fit ran with.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
-pub struct StoredFitRequest {
-    /// The body as given (fields left out are absent).
-    pub given: FitBody,
-    /// What the fit ran with: the side, the body measurements after filling in the session's
-    /// and the patient's, the device profile used and the options. `exofit fit` with these
-    /// on the recording's file gives the stored result.
-    pub resolved: RecordingFitRequest,
-    /// Where each measurement in `resolved.body` came from.
-    pub measurement_sources: MeasurementSources,
-    /// The profile used, by id (`default` when the body named none), or `null` for an
-    /// inline profile.
-    pub profile_id: Option<String>,
-    /// The fit's time limit, seconds.
-    pub time_limit_s: f64,
 }
 
 /// A stored fit.
@@ -200,13 +87,13 @@ pub struct FitView {
     pub version: i64,
 }
 
-fn view(meta: &FitMeta, result: Option<&str>) -> Result<FitView, Problem> {
+fn view(meta: &FitMeta, result: Option<&JsonText<RecordingFit>>) -> Result<FitView, Problem> {
     let raw = |text: &str| RawValue::from_string(text.to_string()).map_err(Problem::internal);
     Ok(FitView {
         id: meta.id.clone(),
         recording_id: meta.recording_id.clone(),
         request: raw(&meta.request)?,
-        result: result.map(raw).transpose()?,
+        result: result.map(|r| raw(r.as_str())).transpose()?,
         created_at: meta.created_at.clone(),
         updated_at: meta.updated_at.clone(),
         version: meta.version,
@@ -248,87 +135,33 @@ pub async fn create(
     Path(recording_id): Path<String>,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    // 404 or 410 for the recording comes before the body's errors.
-    let recording = found(
-        state.store.recording(&clinic, &recording_id).await?,
-        "recording",
-    )?;
-    let (given, inline_profile) = parse(body, state.max_fit_time)?;
-    let session = found(
-        state
-            .store
-            .session(&clinic, &recording.meta.session_id)
-            .await?,
-        "recording",
-    )?;
-    let patient = found(
-        state.store.patient(&clinic, &session.patient_id).await?,
-        "recording",
-    )?;
-    let (body, measurement_sources) = resolve_measurements(&given, &session.data, &patient.data);
-    // No thigh or shank anywhere (nor a height to estimate them): refused before queueing.
-    body.segments().map_err(|e| fit_problem(&e))?;
-    let (profile_id, profile) = match (&given.profile_id, inline_profile) {
-        (Some(id), _) => (
-            Some(id.clone()),
-            profiles::resolve(&state, &clinic, id).await?,
-        ),
-        (None, Some(inline)) => (None, inline),
-        (None, None) => (
-            Some(DEFAULT_PROFILE_ID.to_string()),
-            DeviceProfile::default(),
-        ),
+    let (given, inline_profile) = match parse(body, state.max_fit_time) {
+        Ok(parsed) => parsed,
+        // 404 or 410 for the recording comes before the body's errors.
+        Err(problem) => {
+            found(
+                state.store.recording(&clinic, &recording_id).await?,
+                "recording",
+            )?;
+            return Err(problem);
+        }
     };
-    let defaults = FitOptions::default();
-    let resolved = RecordingFitRequest {
-        side: given.side.unwrap_or_default(),
-        body,
-        profile,
-        options: FitOptions {
-            weights: JointWeights {
-                hip: given.hip_weight.unwrap_or(defaults.weights.hip),
-                knee: given.knee_weight.unwrap_or(defaults.weights.knee),
-            },
-            min_transmission_deg: given
-                .min_transmission_deg
-                .unwrap_or(defaults.min_transmission_deg),
-            min_margin_mm: given.min_margin_mm.unwrap_or(defaults.min_margin_mm),
-            seed: given.seed.unwrap_or(defaults.seed),
-            ..defaults
-        },
-    };
-    let time_limit_s = given.time_limit_s.unwrap_or(DEFAULT_TIME_LIMIT_S);
-    let analysis = recording.analysis;
-    let job_request = resolved.clone();
-    let result = state
-        .fit_pool
-        .run(Duration::from_secs_f64(time_limit_s), move |control| {
-            run_fit(&analysis, &job_request, control)
-        })
-        .await
-        .map_err(pool_problem)??;
-    let stored = StoredFitRequest {
+    let fit = fits::create(
+        &state.store,
+        &state.executor,
+        &clinic,
+        &recording_id,
         given,
-        resolved,
-        measurement_sources,
-        profile_id,
-        time_limit_s,
-    };
-    let request = serde_json::to_string(&stored).map_err(Problem::internal)?;
-    match state
-        .store
-        .create_fit(&clinic, &recording_id, &request, &result, &caller)
-        .await?
-    {
-        NewFit::Created(fit) => Ok(audited(created(
-            &location(&fit.meta.id),
-            fit.meta.version,
-            view(&fit.meta, Some(&fit.result))?,
-        ))),
-        // Deleted while the fit ran.
-        NewFit::RecordingGone => Err(Problem::gone("recording")),
-        NewFit::RecordingMissing => Err(Problem::not_found("recording")),
-    }
+        inline_profile,
+        &caller,
+    )
+    .await
+    .map_err(failure_problem)?;
+    Ok(audited(created(
+        &location(&fit.meta.id),
+        fit.meta.version,
+        view(&fit.meta, Some(&fit.result))?,
+    )))
 }
 
 /// Lists a recording's fits, oldest first, without their results.
@@ -417,33 +250,21 @@ pub async fn delete(
     .map(audited)
 }
 
-/// On a pool thread: reads the stored analysis, fits, and writes the result as JSON text,
-/// checked to read back as the same fit (serde_json would write a non-finite number as
-/// `null`: such a result is refused, never stored).
-fn run_fit(
-    analysis: &str,
-    request: &RecordingFitRequest,
-    control: &fit::FitControl,
-) -> Result<String, Problem> {
-    let analysis: GaitAnalysis = serde_json::from_str(analysis).map_err(Problem::internal)?;
-    let fit = fit::fit_recording(&analysis, request, control).map_err(|e| fit_problem(&e))?;
-    let text = serde_json::to_string(&fit).map_err(Problem::internal)?;
-    match serde_json::from_str::<RecordingFit>(&text) {
-        Ok(back) if back == fit => Ok(text),
-        _ => Err(Problem::internal(
-            "a fit result does not read back as itself (a number that is not finite?)",
-        )),
-    }
-}
-
-fn pool_problem(e: PoolError) -> Problem {
+/// The answer for a fit not made.
+fn failure_problem(e: FitFailure) -> Problem {
     match e {
-        PoolError::Full => Problem::new(
+        FitFailure::RecordingMissing => Problem::not_found("recording"),
+        FitFailure::RecordingGone => Problem::gone("recording"),
+        FitFailure::ProfileMissing => Problem::not_found("profile"),
+        FitFailure::ProfileGone => Problem::gone("profile"),
+        FitFailure::Refused(e) => fit_problem(&e),
+        FitFailure::Busy => Problem::new(
             Kind::Unavailable,
             format!("every fit worker is busy and the queue is full: retry in {RETRY_AFTER_S} s"),
         )
         .with_header(header::RETRY_AFTER, HeaderValue::from_static(RETRY_AFTER_S)),
-        PoolError::Failed(message) => Problem::internal(message),
+        FitFailure::Internal(message) => Problem::internal(message),
+        FitFailure::Store(e) => e.into(),
     }
 }
 
@@ -458,19 +279,9 @@ fn parse(
     let mut f = Fields::new(body, FIELDS);
     let mut given = FitBody::default();
     if let Patch::Set(side) = f.text("side", 10, false) {
-        match side.as_str() {
-            "auto" => given.side = Some(SideChoice::Auto),
-            "left" => given.side = Some(SideChoice::Left),
-            "right" => given.side = Some(SideChoice::Right),
-            "both" => given.side = Some(SideChoice::Both),
-            _ => f.error(
-                "side",
-                "invalid",
-                format!(
-                    "{} is not a side: left, right, both or auto",
-                    excerpt(&side)
-                ),
-            ),
+        match parse_side_choice(&side) {
+            Ok(side) => given.side = Some(side),
+            Err(message) => f.error("side", "invalid", message),
         }
     }
     let number = |f: &mut Fields, name: &str| match f.number(name) {
@@ -557,40 +368,6 @@ fn quoted(e: &serde_json::Error) -> String {
     }
 }
 
-/// Each measurement from the body, else the session, else the patient.
-fn resolve_measurements(
-    given: &FitBody,
-    session: &SessionData,
-    patient: &PatientData,
-) -> (BodyMeasurements, MeasurementSources) {
-    let pick = |request: Option<f64>, session: Option<f64>, patient: Option<f64>| match (
-        request, session, patient,
-    ) {
-        (Some(v), _, _) => (Some(v), Some(MeasurementSource::Request)),
-        (None, Some(v), _) => (Some(v), Some(MeasurementSource::Session)),
-        (None, None, Some(v)) => (Some(v), Some(MeasurementSource::Patient)),
-        (None, None, None) => (None, None),
-    };
-    let height = pick(given.height_m, session.height_m, patient.height_m);
-    let mass = pick(given.mass_kg, session.mass_kg, patient.mass_kg);
-    let thigh = pick(given.thigh_mm, session.thigh_mm, patient.thigh_mm);
-    let shank = pick(given.shank_mm, session.shank_mm, patient.shank_mm);
-    (
-        BodyMeasurements {
-            height_m: height.0,
-            mass_kg: mass.0,
-            thigh_mm: thigh.0,
-            shank_mm: shank.0,
-        },
-        MeasurementSources {
-            height_m: height.1,
-            mass_kg: mass.1,
-            thigh_mm: thigh.1,
-            shank_mm: shank.1,
-        },
-    )
-}
-
 /// The body's name for a field the fit library names (its options are nested).
 fn api_field(field: &str) -> &str {
     match field {
@@ -653,6 +430,7 @@ pub fn fit_problem(e: &FitError) -> Problem {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kinematics::fit::SideChoice;
     use serde_json::json;
 
     fn body(value: Value) -> Map<String, Value> {
@@ -711,33 +489,6 @@ mod tests {
         );
         let height = e.errors.iter().find(|e| e.field == "height_m").unwrap();
         assert!(height.message.contains("centimetres"), "{}", height.message);
-    }
-
-    #[test]
-    fn a_measurement_comes_from_the_body_then_the_session_then_the_patient() {
-        let given = FitBody {
-            thigh_mm: Some(400.0),
-            ..FitBody::default()
-        };
-        let session = SessionData {
-            thigh_mm: Some(410.0),
-            shank_mm: Some(420.0),
-            ..SessionData::default()
-        };
-        let patient = PatientData {
-            shank_mm: Some(430.0),
-            height_m: Some(1.8),
-            ..PatientData::default()
-        };
-        let (m, s) = resolve_measurements(&given, &session, &patient);
-        assert_eq!(
-            (m.thigh_mm, m.shank_mm, m.height_m, m.mass_kg),
-            (Some(400.0), Some(420.0), Some(1.8), None)
-        );
-        assert_eq!(s.thigh_mm, Some(MeasurementSource::Request));
-        assert_eq!(s.shank_mm, Some(MeasurementSource::Session));
-        assert_eq!(s.height_m, Some(MeasurementSource::Patient));
-        assert_eq!(s.mass_kg, None);
     }
 
     #[test]

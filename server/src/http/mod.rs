@@ -11,7 +11,6 @@
 //! - `auth`: the gate: credentials (API token or session cookie) to an `Actor`, 401, CSRF,
 //!   the role each route needs (403);
 //! - `clinic`: the clinic a request acts for (the gate's actor's);
-//! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core);
 //! - `exports`: a fit's curves as CSV and OpenSim `.mot`;
 //! - `profiles`: device profiles, as a fit's `profile_id` names them;
 //! - `health`: `/healthz`, `/readyz`;
@@ -41,7 +40,6 @@ mod body;
 mod clinic;
 mod dynamics;
 mod exports;
-pub mod fit_pool;
 mod fits;
 mod health;
 mod idempotency;
@@ -66,7 +64,6 @@ use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request};
 use axum::middleware::{from_fn, from_fn_with_state};
 use axum::{Extension, Router};
-use tokio::sync::Semaphore;
 use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -78,6 +75,8 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 use utoipa_swagger_ui::SwaggerUi;
 
+use crate::clock::SharedClock;
+use crate::service::executor::{Executor, cores};
 use crate::store::Store;
 
 /// The largest JSON body accepted.
@@ -110,6 +109,8 @@ pub struct AppConfig {
     pub secure_cookies: bool,
     /// Failed sign-ins allowed per user name and per address (`sign_in_limit`).
     pub sign_in_limits: sign_in_limit::SignInLimits,
+    /// The clock of the sign-in sessions' times (the system's; tests move one by hand).
+    pub clock: SharedClock,
 }
 
 impl Default for AppConfig {
@@ -123,25 +124,20 @@ impl Default for AppConfig {
             session_lifetime: Duration::from_secs(12 * 60 * 60),
             secure_cookies: false,
             sign_in_limits: sign_in_limit::SignInLimits::default(),
+            clock: crate::clock::system(),
         }
     }
-}
-
-/// The fits' default pool size.
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(2, |n| n.get())
 }
 
 /// What every handler can reach.
 #[derive(Debug, Clone)]
 pub struct AppState {
     pub store: Store,
-    /// One permit per core: imports and analyses (CPU work, off the async runtime) wait for
-    /// one, so a burst of uploads queues instead of running hundreds of threads at once.
-    pub analysis_slots: Arc<Semaphore>,
-    /// Where fits run: at most `fit_workers` at a time, `fit_queue` waiting.
-    pub fit_pool: fit_pool::FitPool,
-    /// The longest time limit a fit may ask for: the request's own less [`FIT_ANSWER_MARGIN`].
+    /// Where CPU work runs (`service::executor`): fits (at most `fit_workers` at a time,
+    /// `fit_queue` waiting), imports and analyses, sweeps and password hashes.
+    pub executor: Executor,
+    /// The longest time limit a fit may ask for, and an upload's analysis's deadline: the
+    /// request's own less [`FIT_ANSWER_MARGIN`].
     pub max_fit_time: Duration,
     /// Sessions' limits, cookies, the sign-in limiter, the password-hashing slots.
     pub accounts: accounts::AccountsState,
@@ -201,16 +197,14 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
 /// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, the OpenAPI document at
 /// `/api/openapi.json` with Swagger UI at `/api/docs`, and the page at `/`.
 pub fn app(store: Store, config: &AppConfig) -> Router {
+    let store = store.with_clock(config.clock.clone());
     let (router, doc) = routes().split_for_parts();
     router
         .merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)))
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store: store.clone(),
-            analysis_slots: Arc::new(Semaphore::new(
-                std::thread::available_parallelism().map_or(2, |n| n.get()),
-            )),
-            fit_pool: fit_pool::FitPool::new(config.fit_workers, config.fit_queue),
+            executor: Executor::new(config.fit_workers, config.fit_queue),
             // Half of a short request time limit (tests set a few seconds).
             max_fit_time: config
                 .request_timeout
@@ -223,7 +217,6 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 },
                 secure_cookies: config.secure_cookies,
                 limiter: Arc::new(sign_in_limit::SignInLimiter::new(config.sign_in_limits)),
-                password_slots: Arc::new(Semaphore::new(cores())),
             },
         })
         // Authentication and roles, before any route runs (so the idempotency guard and the

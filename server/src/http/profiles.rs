@@ -33,10 +33,10 @@ use super::problem::{FieldError, Kind, Problem};
 use super::query::{ListParams, PageQuery};
 use super::respond::{API, created, entity, found};
 use super::simulate::{kinematics_error, read_geometry};
-use crate::store::{Caller, ClinicId, Cursor, ProfileRow};
+use crate::store::{Caller, Cursor, ProfileRow};
 
 /// The built-in profile's id.
-pub const BUILT_IN_ID: &str = "default";
+pub const BUILT_IN_ID: &str = crate::service::fits::DEFAULT_PROFILE_ID;
 
 /// The built-in profile's version and the time it last changed: when
 /// `DeviceProfile::default()` changes, the test `the_built_in_profile_is_pinned` fails, and
@@ -195,20 +195,6 @@ fn built_in() -> Profile {
         updated_at: BUILT_IN_CHANGED_AT.to_string(),
         version: BUILT_IN_VERSION,
     }
-}
-
-/// The device profile `id` names for `clinic`: `default` is the built-in one; an unknown id
-/// is 404, a deleted profile 410.
-pub async fn resolve(
-    state: &AppState,
-    clinic: &ClinicId,
-    id: &str,
-) -> Result<DeviceProfile, Problem> {
-    if id == BUILT_IN_ID {
-        return Ok(DeviceProfile::default());
-    }
-    let row = found(state.store.profile(clinic, id).await?, "profile")?;
-    stored_profile(&row)
 }
 
 fn stored_profile(row: &ProfileRow) -> Result<DeviceProfile, Problem> {

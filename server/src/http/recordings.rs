@@ -11,13 +11,15 @@ use axum::body::Bytes;
 use axum::extract::{FromRequest, Multipart, Path, RawQuery, Request, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use std::time::Duration;
+
 use kinematics::gait::{
-    self, AnalysisOptions, AngleUnits, Channel, Format, HeelStrike, ImportOptions, KneeSign,
+    AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions, KneeSign,
 };
 use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Value, json};
-use sha2::{Digest, Sha256};
+use tokio::time::Instant;
 
 use super::AppState;
 use super::audit::audited;
@@ -30,8 +32,12 @@ use super::problem::{FieldError, Kind, Problem};
 use super::query::PageQuery;
 use super::query::{ListParams, bad_parameters, pairs};
 use super::respond::{API, created, entity, found, list};
-use crate::recording_query::{parse_heel_strike, parse_mapping};
-use crate::store::{Caller, NewRecording, Recording, RecordingMeta, Upload};
+use crate::recording_query::{
+    parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
+};
+use crate::service::recordings::{self, NewUpload, UploadFailure};
+use crate::store::json::JsonText;
+use crate::store::{Caller, Recording, RecordingMeta};
 
 /// The file name used when neither the query nor the multipart part gives one.
 const DEFAULT_FILE_NAME: &str = "recording";
@@ -65,7 +71,10 @@ struct View<'a> {
     version: i64,
 }
 
-fn view<'a>(meta: &'a RecordingMeta, analysis: Option<&'a str>) -> Result<View<'a>, Problem> {
+fn view<'a>(
+    meta: &'a RecordingMeta,
+    analysis: Option<&'a JsonText<GaitAnalysis>>,
+) -> Result<View<'a>, Problem> {
     let raw = |text: &'a str| serde_json::from_str::<&RawValue>(text).map_err(Problem::internal);
     Ok(View {
         id: &meta.id,
@@ -74,7 +83,7 @@ fn view<'a>(meta: &'a RecordingMeta, analysis: Option<&'a str>) -> Result<View<'
         size_bytes: meta.size_bytes,
         sha256: &meta.sha256,
         options: raw(&meta.options)?,
-        analysis: analysis.map(raw).transpose()?,
+        analysis: analysis.map(|a| raw(a.as_str())).transpose()?,
         created_at: &meta.created_at,
         updated_at: &meta.updated_at,
         version: meta.version,
@@ -218,9 +227,13 @@ pub async fn upload(
     RawQuery(query): RawQuery,
     request: Request,
 ) -> Result<Response, Problem> {
+    // The analysis's deadline counts from the request's start, as its time limit does.
+    let deadline = Instant::now() + state.max_fit_time;
     let params = UploadParams::parse(query.as_deref())?;
     // 404 or 410 for the session before reading the body.
-    found(state.store.session(&clinic, &session_id).await?, "session")?;
+    recordings::check_session(&state.store, &clinic, &session_id)
+        .await
+        .map_err(|e| failure_problem(e, state.max_fit_time))?;
     let (part_name, content) = read_file(request).await?;
     if content.is_empty() {
         return Err(Problem::validation(vec![FieldError::new(
@@ -230,57 +243,61 @@ pub async fn upload(
         )]));
     }
     let file_name = file_name(params.filename.as_deref().or(part_name.as_deref()))?;
-    let options_json = params.to_json(&file_name);
-    let import = params.import_options(&file_name);
-    let analysis = AnalysisOptions {
-        heel_strikes: params.events.clone(),
-    };
-    let slot = state
-        .analysis_slots
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(Problem::internal)?;
-    // Hashing tens of MB is CPU work too: off the async runtime with the analysis.
-    let (content, sha256, analysis) = tokio::task::spawn_blocking(move || {
-        let _slot = slot;
-        let result = analyse(&content, &import, &analysis);
-        let sha256 = hex(&Sha256::digest(&content));
-        (content, sha256, result)
-    })
-    .await
-    .map_err(Problem::internal)?;
-    let analysis = analysis?;
-    let new = NewRecording {
+    let upload = NewUpload {
+        options: params.to_json(&file_name).to_string(),
+        import: params.import_options(&file_name),
+        analysis: AnalysisOptions {
+            heel_strikes: params.events.clone(),
+        },
         file_name,
-        sha256,
-        content: content.into(),
-        options: options_json.to_string(),
-        analysis,
+        content,
     };
-    match state
-        .store
-        .create_recording(&clinic, &session_id, &new, &caller)
-        .await?
-    {
-        Upload::Created(recording) => Ok(audited(created(
-            &location(&recording.meta.id),
-            recording.meta.version,
-            view(&recording.meta, Some(&recording.analysis))?,
-        ))),
-        Upload::Duplicate(id) => {
+    let recording = recordings::upload(
+        &state.store,
+        &state.executor,
+        &clinic,
+        &session_id,
+        upload,
+        deadline,
+        &caller,
+    )
+    .await
+    .map_err(|e| failure_problem(e, state.max_fit_time))?;
+    Ok(audited(created(
+        &location(&recording.meta.id),
+        recording.meta.version,
+        view(&recording.meta, Some(&recording.analysis))?,
+    )))
+}
+
+/// The answer for an upload not stored.
+fn failure_problem(e: UploadFailure, time_limit: Duration) -> Problem {
+    match e {
+        UploadFailure::SessionMissing => Problem::not_found("session"),
+        UploadFailure::SessionGone => Problem::gone("session"),
+        UploadFailure::Duplicate(id) => {
             let at = location(&id);
-            Err(Problem::new(
-                Kind::Conflict,
-                format!("this session already has a recording with these bytes: {at}"),
-            )
-            .with_header(
-                header::LOCATION,
-                HeaderValue::from_str(&at).map_err(Problem::internal)?,
-            ))
+            match HeaderValue::from_str(&at) {
+                Ok(value) => Problem::new(
+                    Kind::Conflict,
+                    format!("this session already has a recording with these bytes: {at}"),
+                )
+                .with_header(header::LOCATION, value),
+                Err(e) => Problem::internal(e),
+            }
         }
-        Upload::SessionGone => Err(Problem::gone("session")),
-        Upload::SessionMissing => Err(Problem::not_found("session")),
+        UploadFailure::Import(e) => rejected(e.to_string(), &e),
+        UploadFailure::Analysis(e) => rejected(e.to_string(), &e),
+        UploadFailure::TimedOut => Problem::new(
+            Kind::Unavailable,
+            format!(
+                "the recording's import and analysis did not finish within the service's time \
+                 limit of {} s: nothing is stored",
+                time_limit.as_secs_f64()
+            ),
+        ),
+        UploadFailure::Internal(message) => Problem::internal(message),
+        UploadFailure::Store(e) => e.into(),
     }
 }
 
@@ -403,17 +420,6 @@ pub async fn delete(
     .map(audited)
 }
 
-/// Imports and analyses; the analysis as JSON text, or a 422 naming the place in the file.
-fn analyse(
-    content: &[u8],
-    import: &ImportOptions,
-    analysis: &AnalysisOptions,
-) -> Result<String, Problem> {
-    let recording = gait::import(content, import).map_err(|e| rejected(e.to_string(), &e))?;
-    let analysis = gait::analyze(&recording, analysis).map_err(|e| rejected(e.to_string(), &e))?;
-    serde_json::to_string(&analysis).map_err(Problem::internal)
-}
-
 /// A 422 for the file: the error's own fields (`code`, `line`, `column`, `channel`...) in
 /// `errors[0]`, under `field: "file"`.
 fn rejected(message: String, error: &impl Serialize) -> Problem {
@@ -531,10 +537,6 @@ fn content_disposition(name: &str) -> String {
     format!("attachment; filename=\"{ascii}\"; filename*=UTF-8''{encoded}")
 }
 
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
 /// The upload's query parameters.
 #[derive(Debug, Clone, Default)]
 struct UploadParams {
@@ -563,27 +565,21 @@ impl UploadParams {
             let mut bad = |message: String| errors.push(FieldError::new(&name, "invalid", message));
             match name.as_str() {
                 "filename" => params.filename = Some(value),
-                "format" => match value.to_ascii_lowercase().as_str() {
-                    "auto" => params.format = Format::Auto,
-                    "csv" => params.format = Format::Csv,
-                    "mot" => params.format = Format::Mot,
-                    "c3d" => params.format = Format::C3d,
-                    _ => bad("expected auto, csv, mot or c3d".into()),
+                "format" => match parse_format(&value) {
+                    Ok(format) => params.format = format,
+                    Err(message) => bad(message),
                 },
                 "rate_hz" => match value.trim().parse::<f64>() {
                     Ok(r) if r.is_finite() && r > 0.0 => params.rate_hz = Some(r),
                     _ => bad(format!("{value:?} is not a positive finite rate in Hz")),
                 },
-                "units" => match value.to_ascii_lowercase().as_str() {
-                    "deg" | "degrees" => params.units = Some(AngleUnits::Degrees),
-                    "rad" | "radians" => params.units = Some(AngleUnits::Radians),
-                    _ => bad("expected deg or rad".into()),
+                "units" => match parse_units(&value) {
+                    Ok(units) => params.units = Some(units),
+                    Err(message) => bad(message),
                 },
-                "knee_sign" => match value.to_ascii_lowercase().replace('-', "_").as_str() {
-                    "auto" => params.knee_sign = KneeSign::Auto,
-                    "flexion_positive" => params.knee_sign = KneeSign::FlexionPositive,
-                    "flexion_negative" => params.knee_sign = KneeSign::FlexionNegative,
-                    _ => bad("expected auto, flexion_positive or flexion_negative".into()),
+                "knee_sign" => match parse_knee_sign(&value) {
+                    Ok(sign) => params.knee_sign = sign,
+                    Err(message) => bad(message),
                 },
                 "map" => match parse_mapping(&value) {
                     Ok(m) => params.map.push(m),

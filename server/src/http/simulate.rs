@@ -18,6 +18,7 @@ use super::AppState;
 use super::body::{Fields, JsonObject, Patch};
 use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
 use super::problem::{FieldError, Problem};
+use crate::service::sweep;
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side"];
 
@@ -45,9 +46,9 @@ impl Default for SimulateRequest {
     fn default() -> SimulateRequest {
         SimulateRequest {
             geometry: Geometry::reference(),
-            samples: 360,
-            crank_speed: -2.0,
-            side: Side::Left,
+            samples: sweep::SAMPLES as usize,
+            crank_speed: sweep::CRANK_SPEED,
+            side: sweep::SIDE,
         }
     }
 }
@@ -90,22 +91,18 @@ pub async fn simulate(
 ) -> Result<Response, Problem> {
     let request = read_request(body)?;
     // A 36000-sample sweep takes a noticeable time and its JSON is tens of MB: both happen
-    // off the async runtime, one per analysis slot like recording analyses.
-    let slot = state
-        .analysis_slots
-        .clone()
-        .acquire_owned()
+    // on the executor's analysis lane, like recording analyses.
+    let answer = state
+        .executor
+        .analyses
+        .run_to_end(move || {
+            request
+                .geometry
+                .sweep(request.side, request.samples, request.crank_speed)
+                .map(|sweep| serde_json::to_vec(&sweep))
+        })
         .await
         .map_err(Problem::internal)?;
-    let answer = tokio::task::spawn_blocking(move || {
-        let _slot = slot;
-        request
-            .geometry
-            .sweep(request.side, request.samples, request.crank_speed)
-            .map(|sweep| serde_json::to_vec(&sweep))
-    })
-    .await
-    .map_err(Problem::internal)?;
     let json = answer.map_err(sweep_refused)?.map_err(Problem::internal)?;
     Ok(json_answer(json))
 }

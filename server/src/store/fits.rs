@@ -1,8 +1,12 @@
 //! Fits: the `fits` table, a fit's request (as given and as resolved) and its result, both
-//! JSON text written by the HTTP layer. A fit under a deleted recording, session or patient is
-//! gone too.
+//! JSON written by the service layer; and a fit's context, what a new fit of a recording
+//! needs, read in one query. A fit under a deleted recording, session or patient is gone too.
+
+use kinematics::fit::{BodyMeasurements, DeviceProfile, RecordingFit};
+use kinematics::gait::GaitAnalysis;
 
 use super::audit::{self, Caller, resource_path};
+use super::json::JsonText;
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, state,
 };
@@ -21,12 +25,41 @@ pub struct FitMeta {
     pub version: i64,
 }
 
-/// A stored fit with its result (JSON text).
+/// A stored fit with its result.
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
 pub struct Fit {
     #[sqlx(flatten)]
     pub meta: FitMeta,
-    pub result: String,
+    #[sqlx(try_from = "String")]
+    pub result: JsonText<RecordingFit>,
+}
+
+/// What a new fit of a recording needs: its analysis, the body measurements of its session and
+/// of its patient, and the stored profile the fit names (if it names one).
+#[derive(Debug)]
+pub struct FitContext {
+    pub analysis: JsonText<GaitAnalysis>,
+    pub session: BodyMeasurements,
+    pub patient: BodyMeasurements,
+    /// The profile asked for by id: found, deleted or never there; `None` when none was asked.
+    pub profile: Option<Lookup<DeviceProfile>>,
+}
+
+#[derive(sqlx::FromRow)]
+struct ContextRow {
+    #[sqlx(try_from = "String")]
+    analysis: JsonText<GaitAnalysis>,
+    gone: bool,
+    s_height_m: Option<f64>,
+    s_mass_kg: Option<f64>,
+    s_thigh_mm: Option<f64>,
+    s_shank_mm: Option<f64>,
+    p_height_m: Option<f64>,
+    p_mass_kg: Option<f64>,
+    p_thigh_mm: Option<f64>,
+    p_shank_mm: Option<f64>,
+    profile: Option<String>,
+    profile_gone: Option<bool>,
 }
 
 /// The outcome of storing a new fit.
@@ -76,7 +109,7 @@ impl Store {
         clinic: &ClinicId,
         recording_id: &str,
         request: &str,
-        result: &str,
+        result: &JsonText<RecordingFit>,
         caller: &Caller,
     ) -> Result<NewFit, StoreError> {
         let mut tx = self.write().await?;
@@ -97,13 +130,74 @@ impl Store {
         .bind(&clinic.0)
         .bind(recording_id)
         .bind(request)
-        .bind(result)
+        .bind(result.as_str())
         .fetch_one(&mut *tx)
         .await?;
         let resource = resource_path("fits", &fit.meta.id);
         audit::append(&mut tx, &caller.entry(clinic, "fit.create", resource, 201)).await?;
         tx.commit().await?;
         Ok(NewFit::Created(fit))
+    }
+
+    /// A fit's context in one read: the recording (with its session and patient, which decide
+    /// whether it is gone) and, when `profile_id` names one, the clinic's stored profile.
+    pub async fn fit_context(
+        &self,
+        clinic: &ClinicId,
+        recording_id: &str,
+        profile_id: Option<&str>,
+    ) -> Result<Lookup<FitContext>, StoreError> {
+        let row = sqlx::query_as::<_, ContextRow>(
+            "SELECT r.analysis, \
+             (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
+             AS gone, \
+             s.height_m AS s_height_m, s.mass_kg AS s_mass_kg, s.thigh_mm AS s_thigh_mm, \
+             s.shank_mm AS s_shank_mm, p.height_m AS p_height_m, p.mass_kg AS p_mass_kg, \
+             p.thigh_mm AS p_thigh_mm, p.shank_mm AS p_shank_mm, \
+             pr.profile, pr.deleted_at IS NOT NULL AS profile_gone \
+             FROM recordings r JOIN sessions s ON s.id = r.session_id \
+             JOIN patients p ON p.id = s.patient_id \
+             LEFT JOIN profiles pr ON pr.id = ?3 AND pr.clinic_id = r.clinic_id \
+             WHERE r.id = ?1 AND r.clinic_id = ?2",
+        )
+        .bind(recording_id)
+        .bind(&clinic.0)
+        .bind(profile_id)
+        .fetch_optional(self.reader())
+        .await?;
+        let context = |r: ContextRow| -> Result<FitContext, StoreError> {
+            let profile = match (profile_id, r.profile, r.profile_gone) {
+                (None, _, _) => None,
+                (Some(_), Some(_), Some(true)) => Some(Lookup::Gone),
+                (Some(_), Some(text), _) => Some(Lookup::Found(
+                    // Written by the store from a checked profile: a fault of ours otherwise.
+                    serde_json::from_str(&text)
+                        .map_err(|e| StoreError::Database(sqlx::Error::Decode(e.into())))?,
+                )),
+                (Some(_), None, _) => Some(Lookup::Missing),
+            };
+            Ok(FitContext {
+                analysis: r.analysis,
+                session: BodyMeasurements {
+                    height_m: r.s_height_m,
+                    mass_kg: r.s_mass_kg,
+                    thigh_mm: r.s_thigh_mm,
+                    shank_mm: r.s_shank_mm,
+                },
+                patient: BodyMeasurements {
+                    height_m: r.p_height_m,
+                    mass_kg: r.p_mass_kg,
+                    thigh_mm: r.p_thigh_mm,
+                    shank_mm: r.p_shank_mm,
+                },
+                profile,
+            })
+        };
+        Ok(match row {
+            None => Lookup::Missing,
+            Some(r) if r.gone => Lookup::Gone,
+            Some(r) => Lookup::Found(context(r)?),
+        })
     }
 
     pub async fn fit(&self, clinic: &ClinicId, id: &str) -> Result<Lookup<Fit>, StoreError> {

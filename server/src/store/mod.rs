@@ -1,9 +1,11 @@
 //! # Storage: SQLite through sqlx
 //!
-//! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`, `fits`, `profiles`) and see domain rows and
-//! [`StoreError`], never a connection, so a PostgreSQL store can be added later behind the
-//! same methods.
+//! The only place with SQL. The service layer (`crate::service`) and the HTTP handlers call
+//! the methods of [`Store`] (one file per resource: `patients`, `sessions`, `recordings`,
+//! `fits`, `profiles`, `accounts/`) and see domain rows and [`StoreError`], never a
+//! connection. The SQL is SQLite's own (`strftime`/`julianday` times, `BEGIN IMMEDIATE`,
+//! `rowid` cursors, STRICT tables): a PostgreSQL store needs its own queries behind these
+//! methods, not these ones run elsewhere.
 //!
 //! - Two pools on one file: readers (read-only connections, four per core) and
 //!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
@@ -25,6 +27,7 @@ pub mod audit;
 mod backup;
 mod fits;
 mod idempotency;
+pub mod json;
 mod patients;
 mod profiles;
 mod recordings;
@@ -39,12 +42,14 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+use crate::clock::SharedClock;
+
 pub use accounts::{
     ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
 };
 pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
-pub use fits::{Fit, FitMeta, NewFit};
+pub use fits::{Fit, FitContext, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
 pub use patients::{Patient, PatientData};
 pub use profiles::ProfileRow;
@@ -54,7 +59,8 @@ pub use sessions::{Session, SessionData};
 /// The migrations in `migrations/`, compiled into the binary.
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
 
-/// The clinic every row belongs to until accounts exist (inserted by the first migration).
+/// The first clinic (inserted by the first migration): the rows written before clinics had
+/// accounts belong to it, and `exofit serve --demo` fills it.
 pub const DEFAULT_CLINIC_ID: &str = "00000000-0000-4000-8000-000000000001";
 
 /// STRICT tables arrived in SQLite 3.37.0.
@@ -188,6 +194,8 @@ pub struct Store {
     /// Where audit rows written on their own wait to be written in a batch; `None` in the
     /// writer of those batches itself.
     audit_queue: Option<audit::Queue>,
+    /// The clock of the sign-in sessions' times (`crate::clock`).
+    clock: SharedClock,
 }
 
 /// How late the broken variant commits: long enough that a SIGKILL under load nearly always
@@ -287,6 +295,7 @@ impl Store {
             sqlite_version,
             late_commit: None,
             audit_queue: None,
+            clock: crate::clock::system(),
         };
         store.audit_queue = Some(audit::Queue::start(store.clone()));
         Ok(store)
@@ -303,6 +312,17 @@ impl Store {
         batches.audit_queue = None;
         self.audit_queue = Some(audit::Queue::start(batches));
         self
+    }
+
+    /// This store reading the sign-in sessions' times from `clock` (tests move it by hand).
+    pub fn with_clock(mut self, clock: SharedClock) -> Store {
+        self.clock = clock;
+        self
+    }
+
+    /// Now by the store's clock, in seconds since 1970 (bound as `?, 'unixepoch'` in SQL).
+    fn now(&self) -> f64 {
+        crate::clock::unix_seconds(self.clock.now())
     }
 
     /// The SQLite library's version, as `sqlite_version()` reports it.

@@ -1,15 +1,17 @@
 //! Recordings: the `recordings` table, the original bytes with their analysis. A recording
 //! under a deleted session or patient is gone too.
 
+use kinematics::gait::GaitAnalysis;
 use serde::Serialize;
 
 use super::audit::{self, Caller, resource_path};
+use super::json::JsonText;
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, sessions,
     state,
 };
 
-/// An upload, checked and analysed by the HTTP layer.
+/// An upload, checked and analysed by the service layer.
 #[derive(Debug, Clone)]
 pub struct NewRecording {
     pub file_name: String,
@@ -18,8 +20,7 @@ pub struct NewRecording {
     pub sha256: String,
     /// The import and analysis options, JSON text.
     pub options: String,
-    /// The analysis, JSON text.
-    pub analysis: String,
+    pub analysis: JsonText<GaitAnalysis>,
 }
 
 /// A stored recording without its bytes or analysis (for lists).
@@ -40,12 +41,13 @@ pub struct RecordingMeta {
     pub version: i64,
 }
 
-/// A stored recording with its analysis (JSON text), without its bytes.
+/// A stored recording with its analysis, without its bytes.
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
 pub struct Recording {
     #[sqlx(flatten)]
     pub meta: RecordingMeta,
-    pub analysis: String,
+    #[sqlx(try_from = "String")]
+    pub analysis: JsonText<GaitAnalysis>,
 }
 
 /// The original bytes and their file name.
@@ -134,7 +136,7 @@ impl Store {
         .bind(&new.content)
         .bind(&new.sha256)
         .bind(&new.options)
-        .bind(&new.analysis)
+        .bind(new.analysis.as_str())
         .bind(session_id)
         .fetch_optional(&mut *tx)
         .await?;

@@ -1,0 +1,18 @@
+//! # The service layer: the use cases, between the adapters and the store
+//!
+//! The HTTP handlers (`http`), the command line (`exofit fit`) and the demo data call these;
+//! each use case holds the rules of one operation (what is read, which value wins, what runs
+//! where, what is stored) and answers in its own terms, never in HTTP's:
+//! - [`fits`]: fitting a recording (its context read in one query, the measurements resolved,
+//!   the fit run on the executor with its time limit, stored with its request);
+//! - [`recordings`]: uploading a recording (hashed, imported and analysed on the executor
+//!   under the request's deadline, stored with its analysis);
+//! - [`executor`]: the one executor for CPU work (fits, analyses, sweeps, password hashes),
+//!   with its deadlines and cancellation;
+//! - [`sweep`]: the defaults of a sweep of the linkage, shared by `exofit simulate`,
+//!   `exofit dynamics` and `POST /simulate`.
+
+pub mod executor;
+pub mod fits;
+pub mod recordings;
+pub mod sweep;

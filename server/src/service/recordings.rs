@@ -1,0 +1,133 @@
+//! Uploading a recording: the use case behind `POST /sessions/{id}/recordings`.
+//!
+//! The session is checked first (before the body is read), then the bytes are hashed,
+//! imported and analysed on the executor's analysis lane under the request's deadline, and
+//! stored with their options and analysis (refused as a duplicate when the session already
+//! has these bytes). The analysis is exactly what `exofit analyze --json` prints for the same
+//! bytes and options.
+//!
+//! The deadline bounds the wait for a worker and the work: past it the upload answers
+//! [`UploadFailure::TimedOut`] and nothing is stored; a client that goes away drops the
+//! upload the same way. The import and analysis have no cooperative cancellation yet: a
+//! job already running goes on to its end on its blocking thread (holding its worker), and
+//! only its result is dropped.
+
+use axum::body::Bytes;
+use kinematics::gait::{self, AnalysisError, AnalysisOptions, ImportError, ImportOptions};
+use sha2::{Digest, Sha256};
+use tokio::time::Instant;
+
+use super::executor::{Executor, ExecutorError};
+use crate::store::json::JsonText;
+use crate::store::{Caller, ClinicId, Lookup, NewRecording, Recording, Store, StoreError, Upload};
+
+/// An upload, read and checked by the adapter.
+#[derive(Debug, Clone)]
+pub struct NewUpload {
+    pub file_name: String,
+    pub content: Bytes,
+    pub import: ImportOptions,
+    pub analysis: AnalysisOptions,
+    /// The options as stored with the recording (JSON text).
+    pub options: String,
+}
+
+/// Why an upload was not stored.
+#[derive(Debug, thiserror::Error)]
+pub enum UploadFailure {
+    #[error("no such session")]
+    SessionMissing,
+    #[error("the session is deleted")]
+    SessionGone,
+    /// The session already has a recording with these bytes: its id.
+    #[error("the session already has a recording with these bytes")]
+    Duplicate(String),
+    #[error(transparent)]
+    Import(ImportError),
+    #[error(transparent)]
+    Analysis(AnalysisError),
+    /// The deadline passed before the analysis ended.
+    #[error("the recording's analysis did not finish within the request's time limit")]
+    TimedOut,
+    /// A fault of ours: a job that panicked, an analysis that does not serialise.
+    #[error("{0}")]
+    Internal(String),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+/// 404 or 410 for the session comes before the body is read.
+pub async fn check_session(
+    store: &Store,
+    clinic: &ClinicId,
+    session_id: &str,
+) -> Result<(), UploadFailure> {
+    match store.session(clinic, session_id).await? {
+        Lookup::Found(_) => Ok(()),
+        Lookup::Gone => Err(UploadFailure::SessionGone),
+        Lookup::Missing => Err(UploadFailure::SessionMissing),
+    }
+}
+
+/// Hashes, imports and analyses `upload` on the executor before `deadline`, and stores it.
+pub async fn upload(
+    store: &Store,
+    executor: &Executor,
+    clinic: &ClinicId,
+    session_id: &str,
+    upload: NewUpload,
+    deadline: Instant,
+    caller: &Caller,
+) -> Result<Recording, UploadFailure> {
+    let NewUpload {
+        file_name,
+        content,
+        import,
+        analysis,
+        options,
+    } = upload;
+    // Hashing tens of MB is CPU work too: off the async runtime with the analysis.
+    let (content, sha256, analysis) = executor
+        .analyses
+        .run_until(deadline, move |_control| {
+            let analysis = analyse(&content, &import, &analysis);
+            let sha256 = hex(&Sha256::digest(&content));
+            (content, sha256, analysis)
+        })
+        .await
+        .map_err(|e| match e {
+            ExecutorError::TimedOut => UploadFailure::TimedOut,
+            other => UploadFailure::Internal(other.to_string()),
+        })?;
+    let new = NewRecording {
+        file_name,
+        sha256,
+        content: content.into(),
+        options,
+        analysis: analysis?,
+    };
+    match store
+        .create_recording(clinic, session_id, &new, caller)
+        .await?
+    {
+        Upload::Created(recording) => Ok(recording),
+        Upload::Duplicate(id) => Err(UploadFailure::Duplicate(id)),
+        Upload::SessionGone => Err(UploadFailure::SessionGone),
+        Upload::SessionMissing => Err(UploadFailure::SessionMissing),
+    }
+}
+
+/// Imports and analyses; the analysis as JSON.
+fn analyse(
+    content: &[u8],
+    import: &ImportOptions,
+    analysis: &AnalysisOptions,
+) -> Result<JsonText<gait::GaitAnalysis>, UploadFailure> {
+    let recording = gait::import(content, import).map_err(UploadFailure::Import)?;
+    let analysis = gait::analyze(&recording, analysis).map_err(UploadFailure::Analysis)?;
+    JsonText::of(&analysis).map_err(|e| UploadFailure::Internal(e.to_string()))
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
