@@ -2,13 +2,12 @@
 //!
 //! - [`Role`]: what a user or token may do (`admin` ⊃ `clinician` ⊃ `viewer`);
 //! - [`Principal`]: the user (signed in on the page) or API token behind a request;
+//! - [`ClinicId`]: the clinic a request acts for (every query is scoped by it);
 //! - [`Actor`]: a principal, its clinic and its role: what the authentication layer
 //!   (`http::auth`) puts in a request's extensions, what handlers scope every query by
 //!   (`http::clinic`), and what the audit trail records.
 
 use serde::{Deserialize, Serialize};
-
-use crate::store::ClinicId;
 
 /// A user's or token's role. Ordered: each role may do everything the ones before it may.
 #[derive(
@@ -86,6 +85,19 @@ impl Principal {
         }
     }
 }
+
+/// The clinic a request acts for: every query is scoped by it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ClinicId(pub String);
+
+impl ClinicId {
+    pub fn default_clinic() -> ClinicId {
+        ClinicId(DEFAULT_CLINIC_ID.to_string())
+    }
+}
+
+/// The clinic the first migration inserts: a fresh database's only clinic, the first admin's.
+pub const DEFAULT_CLINIC_ID: &str = "00000000-0000-4000-8000-000000000001";
 
 /// An authenticated caller: who, for which clinic, with which role.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -1,30 +1,19 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`, `profiles`),
-//! each handler parsing its input, calling one [`Store`] method and answering (`simulate`
-//! and `dynamics` run the linkage and store nothing); shared pieces:
+//! it). The layout says what is what:
+//! - `resources/`: one module per path family (patients, sessions, recordings, fits,
+//!   profiles, exports, simulate, dynamics, accounts, audit, health), each handler
+//!   translating HTTP around one store call (or the linkage, for simulate and dynamics);
+//! - `middleware/`: what every request passes: the gate (`auth`), the audit trail, security
+//!   headers, idempotency, the sign-in limit;
+//! - `extract/`: how handlers read their input: bodies, queries, measurements, the clinic;
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
-//!   response into one;
-//! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
-//!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
-//! - `auth`: the gate: credentials (API token or session cookie) to an `Actor`, 401, CSRF,
-//!   the role each route needs (403);
-//! - `clinic`: the clinic a request acts for (the gate's actor's);
-//! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core);
-//! - `exports`: a fit's curves as CSV and OpenSim `.mot`;
-//! - `profiles`: device profiles, as a fit's `profile_id` names them;
-//! - `health`: `/healthz`, `/readyz`;
+//!   response into one; `respond`: ETags, `If-Match`, answers;
 //! - `openapi`: the OpenAPI document, built from [`routes`] (each handler's
 //!   `#[utoipa::path]`), served at `/api/openapi.json` with Swagger UI (vendored) at
-//!   `/api/docs`; its module comment says how to add a route.
-//!
-//! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
-//! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
-//! - `accounts`: sign-in, sign-out, me, password change, first-admin setup, the admin API of
-//!   users and tokens; `sign_in_limit`: failed sign-ins per name and address (429).
-//! - `audit`: the audit trail: a row for every `/api/v1` request not already recorded in
-//!   its change's transaction, and `GET /api/v1/audit`.
+//!   `/api/docs`; its module comment says how to add a route;
+//! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core).
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
@@ -34,29 +23,18 @@
 //! (`auth`: 401 and 403 before any route runs), then per route the idempotency guard. The
 //! page in `web/` is served at `/`.
 
-pub mod accounts;
-pub mod audit;
-pub mod auth;
-mod body;
-mod clinic;
-mod dynamics;
-mod exports;
+pub mod extract;
 pub mod fit_pool;
-mod fits;
-mod health;
-mod idempotency;
-mod measurements;
+pub mod middleware;
 pub mod openapi;
-mod patients;
 pub mod problem;
-mod profiles;
-mod query;
-mod recordings;
+pub mod resources;
 mod respond;
-mod security_headers;
-mod sessions;
-pub mod sign_in_limit;
-mod simulate;
+
+use middleware::{audit, auth, idempotency, security_headers, sign_in_limit};
+use resources::{
+    accounts, dynamics, exports, fits, health, patients, profiles, recordings, sessions, simulate,
+};
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -191,7 +169,7 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(accounts::list_users, accounts::create_user))
         .routes(routes!(accounts::list_tokens, accounts::create_token))
         .routes(routes!(accounts::revoke_token))
-        .routes(routes!(audit::list));
+        .routes(routes!(resources::audit::list));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))

@@ -54,8 +54,8 @@ pub use sessions::{Session, SessionData};
 /// The migrations in `migrations/`, compiled into the binary.
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
 
-/// The clinic every row belongs to until accounts exist (inserted by the first migration).
-pub const DEFAULT_CLINIC_ID: &str = "00000000-0000-4000-8000-000000000001";
+// Clinic ids belong to `access` (every layer names clinics; the store scopes by them).
+pub use crate::access::{ClinicId, DEFAULT_CLINIC_ID};
 
 /// STRICT tables arrived in SQLite 3.37.0.
 const MIN_SQLITE: (u32, u32, u32) = (3, 37, 0);
@@ -63,16 +63,6 @@ const MIN_SQLITE: (u32, u32, u32) = (3, 37, 0);
 /// How long a request waits for a connection (the writer is one connection; writes are
 /// short, so a long wait means the server is overloaded).
 const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(30);
-
-/// The clinic a request acts for: every query is scoped by it.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ClinicId(pub String);
-
-impl ClinicId {
-    pub fn default_clinic() -> ClinicId {
-        ClinicId(DEFAULT_CLINIC_ID.to_string())
-    }
-}
 
 /// A row looked up by id: there, deleted (or under something deleted), or never there.
 #[derive(Debug)]

@@ -1,7 +1,7 @@
 //! Query strings: read as name-value pairs (a name may repeat, as `map=` does), every name
 //! checked against the route's list, so a misspelt parameter is refused rather than ignored.
 
-use super::problem::{FieldError, Kind, Problem};
+use crate::http::problem::{FieldError, Kind, Problem};
 use crate::store::Cursor;
 
 /// The most items a list answers at once, and the number when `limit` is not given.

@@ -21,18 +21,18 @@ use kinematics::mechanism::Geometry;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::AppState;
-use super::audit::audited;
-use super::body::{Fields, JsonObject, Patch};
-use super::clinic::Clinic;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
     PreconditionFailed, UnsupportedMediaType, Validation,
 };
-use super::problem::{FieldError, Kind, Problem};
-use super::query::{ListParams, PageQuery};
-use super::respond::{API, created, entity, found};
-use super::simulate::{kinematics_error, read_geometry};
+use crate::http::problem::{FieldError, Kind, Problem};
+use crate::http::resources::simulate::{kinematics_error, read_geometry};
+use crate::http::respond::{API, created, entity, found};
 use crate::store::{Caller, ClinicId, Cursor, ProfileRow};
 
 /// The built-in profile's id.
@@ -228,7 +228,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
 
 /// Creates a device profile of the clinic's own.
 #[utoipa::path(post, operation_id = "create_profile", path = "/profiles", tag = "profiles",
-    params(super::openapi::IdempotencyKey),
+    params(crate::http::openapi::IdempotencyKey),
     request_body(content = NewProfile, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = ProfileSchema, headers(
@@ -351,7 +351,7 @@ pub async fn update(
     }
     let JsonObject(patch) = body?;
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let row = super::respond::patch(
+    let row = crate::http::respond::patch(
         &headers,
         "profile",
         |row: &ProfileRow| row.version,
@@ -398,7 +398,7 @@ pub async fn delete(
     if id == BUILT_IN_ID {
         return Err(read_only());
     }
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "profile",
         state.store.profile(&clinic, &id).await?,

@@ -7,18 +7,19 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 use serde_json::{Map, Value};
 
-use super::audit::audited;
-use super::body::{Fields, JsonObject, Patch};
-use super::clinic::Clinic;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::measurements;
+use crate::http::extract::query::ListParams;
+use crate::http::extract::query::PageQuery;
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed, UnsupportedMediaType,
     Validation,
 };
-use super::problem::Problem;
-use super::query::ListParams;
-use super::query::PageQuery;
-use super::respond::{API, created, entity, found, list};
-use super::{AppState, measurements};
+use crate::http::problem::Problem;
+use crate::http::respond::{API, created, entity, found, list};
 use crate::store::{Caller, Session, SessionData};
 
 const FIELDS: &[&str] = &[
@@ -114,7 +115,7 @@ const SESSION_ID: &str = "The session's id (opaque)";
 
 /// Adds a session (a visit) to a patient.
 #[utoipa::path(post, operation_id = "create_session", path = "/patients/{patient_id}/sessions", tag = "sessions",
-    params(("patient_id" = String, Path, description = PATIENT_ID), super::openapi::IdempotencyKey),
+    params(("patient_id" = String, Path, description = PATIENT_ID), crate::http::openapi::IdempotencyKey),
     request_body(content = NewSession, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = Session, headers(
@@ -218,7 +219,7 @@ pub async fn update(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let session = super::respond::patch(
+    let session = crate::http::respond::patch(
         &headers,
         "session",
         |session: &Session| session.version,
@@ -250,7 +251,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "session",
         state.store.session(&clinic, &id).await?,

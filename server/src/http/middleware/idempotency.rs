@@ -25,7 +25,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
 
-use super::problem::{FieldError, Kind, Problem};
+use crate::http::problem::{FieldError, Kind, Problem};
 use crate::store::{Claim, ClinicId, Store, StoredAnswer};
 
 pub const HEADER: HeaderName = HeaderName::from_static("idempotency-key");
@@ -41,7 +41,7 @@ const MAX_STORED_ANSWER: usize = 16 * 1024 * 1024;
 pub struct BodyLimit(pub usize);
 
 /// The middleware: see the module comment. The store comes from the request's extensions
-/// (`super::app` puts it there), the clinic too (the default clinic until accounts exist).
+/// (`crate::http::app` puts it there), the clinic too (the default clinic until accounts exist).
 pub async fn guard(
     State(BodyLimit(limit)): State<BodyLimit>,
     request: Request,
@@ -65,7 +65,7 @@ async fn run(limit: usize, request: Request, next: Next) -> Result<Response, Pro
         .get::<Store>()
         .cloned()
         .ok_or_else(|| Problem::internal("the idempotency guard has no store"))?;
-    let clinic = super::clinic::of_request(request.extensions())?;
+    let clinic = crate::http::extract::clinic::of_request(request.extensions())?;
     // The whole path: inside `nest` the request's own URI has lost `/api/v1`.
     let path = request
         .extensions()
@@ -226,7 +226,7 @@ fn replayable(name: &HeaderName) -> bool {
         header::TRANSFER_ENCODING,
         header::CONNECTION,
         header::DATE,
-        super::REQUEST_ID,
+        crate::http::REQUEST_ID,
     ]
     .contains(name)
 }

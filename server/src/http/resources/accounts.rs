@@ -3,10 +3,10 @@
 //!
 //! - `POST /auth/sign-in` `{name, password}`: 200 with the user, role, clinic and CSRF token,
 //!   and two cookies: [`SESSION_COOKIE`] (HttpOnly) and [`CSRF_COOKIE`] (readable by the page,
-//!   which sends it back in [`super::auth::CSRF_HEADER`]); both SameSite=Strict, Path=/, Secure when
+//!   which sends it back in [`crate::http::middleware::auth::CSRF_HEADER`]); both SameSite=Strict, Path=/, Secure when
 //!   `AppConfig::secure_cookies`. A wrong password and an unknown name are the same 401 in the
 //!   same time (an unknown name is verified against a dummy hash). Failures are rate-limited
-//!   (`super::sign_in_limit`: 429 with `Retry-After`). The response's extensions carry the
+//!   (`crate::http::middleware::sign_in_limit`: 429 with `Retry-After`). The response's extensions carry the
 //!   signed-in [`Actor`], or on failure [`SignInName`], for the audit trail.
 //! - `POST /auth/sign-out`, `GET /auth/me`, `POST /auth/password` (ends the user's other
 //!   sessions) for any signed-in actor; `POST /auth/setup` redeems a one-time setup link
@@ -20,7 +20,7 @@
 //! ([`AccountsState::password_slots`]), so a burst of sign-ins queues instead of exhausting
 //! memory.
 //!
-//! The caller ([`caller`]) is the `Actor` the gate (`super::auth`) put in the request's
+//! The caller ([`caller`]) is the `Actor` the gate (`crate::http::middleware::auth`) put in the request's
 //! extensions. Without a gate in front (a router built without it), the handlers find it
 //! themselves from the same credentials, checking the CSRF token as the gate does.
 
@@ -36,19 +36,19 @@ use axum::{Extension, Json};
 use serde::Serialize;
 use tokio::sync::Semaphore;
 
-use super::AppState;
-use super::body::{Fields, JsonObject, Patch};
-use super::openapi::{
-    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
-};
-use super::problem::{FieldError, Kind, Problem, ProblemBody};
-use super::sign_in_limit::SignInLimiter;
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::{password, policy};
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::middleware::sign_in_limit::SignInLimiter;
+use crate::http::openapi::{
+    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
+};
+use crate::http::problem::{FieldError, Kind, Problem, ProblemBody};
 use crate::store::{ClinicId, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession};
 
-use super::audit::audited;
-use super::auth::{CSRF_COOKIE, SESSION_COOKIE};
+use crate::http::middleware::audit::audited;
+use crate::http::middleware::auth::{CSRF_COOKIE, SESSION_COOKIE};
 use crate::store::Caller as AuditCaller;
 
 /// The longest user or token name, in characters (the tables' CHECK).
@@ -299,8 +299,10 @@ async fn caller(
         ));
     };
     // The session the gate signed the request in with, read by the gate's own parser.
-    let session = match super::auth::credentials(headers) {
-        super::auth::Credentials::Session(secret) => state.store.web_session(secret).await?,
+    let session = match crate::http::middleware::auth::credentials(headers) {
+        crate::http::middleware::auth::Credentials::Session(secret) => {
+            state.store.web_session(secret).await?
+        }
         _ => None,
     };
     let session = session.filter(|s| s.actor.principal == actor.principal);
@@ -495,10 +497,12 @@ fn too_many(wait: std::time::Duration, name: &str) -> Response {
     response
         .extensions_mut()
         .insert(SignInName(name.to_string()));
-    response.extensions_mut().insert(super::auth::Denied {
-        actor: None,
-        reason: "too many failed sign-ins",
-    });
+    response
+        .extensions_mut()
+        .insert(crate::http::middleware::auth::Denied {
+            actor: None,
+            reason: "too many failed sign-ins",
+        });
     response
 }
 
@@ -557,10 +561,12 @@ pub async fn sign_in(
         if let Some(clinic) = clinic_of_name {
             response.extensions_mut().insert(SignInClinic(clinic));
         }
-        response.extensions_mut().insert(super::auth::Denied {
-            actor: None,
-            reason: "bad credentials",
-        });
+        response
+            .extensions_mut()
+            .insert(crate::http::middleware::auth::Denied {
+                actor: None,
+                reason: "bad credentials",
+            });
         return Ok(response);
     };
     limiter.succeeded(&name, address);
@@ -572,7 +578,7 @@ pub async fn sign_in(
         clinic: ClinicId(user.clinic_id.clone()),
         role: user.role,
     };
-    let who = super::clinic::caller_from(Some(&actor), &headers, address);
+    let who = crate::http::extract::clinic::caller_from(Some(&actor), &headers, address);
     let session = state
         .store
         .create_web_session_by(&user.id, state.accounts.limits, Some((&who, &actor.clinic)))
@@ -598,7 +604,7 @@ pub async fn sign_out(
         // records it.
         return Ok(signed_out(&state));
     };
-    let who = super::clinic::caller_from(Some(&caller.actor), &headers, address);
+    let who = crate::http::extract::clinic::caller_from(Some(&caller.actor), &headers, address);
     state
         .store
         .end_web_session_by(&session.id, Some((&who, &caller.actor.clinic)))
@@ -747,7 +753,7 @@ pub async fn setup(
     }
     let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
     // The store names the new admin as the row's actor.
-    let who = super::clinic::caller_from(None, &headers, address);
+    let who = crate::http::extract::clinic::caller_from(None, &headers, address);
     let redeemed = state
         .store
         .redeem_setup_link(&token, &name, &hash, state.accounts.limits, Some(&who))

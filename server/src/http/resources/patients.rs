@@ -5,18 +5,19 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 use serde_json::{Map, Value};
 
-use super::audit::audited;
-use super::body::{Fields, JsonObject, Patch};
-use super::clinic::Clinic;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::measurements;
+use crate::http::extract::query::ListParams;
+use crate::http::extract::query::SearchQuery;
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType, Validation,
 };
-use super::problem::Problem;
-use super::query::ListParams;
-use super::query::SearchQuery;
-use super::respond::{API, created, entity, found, list};
-use super::{AppState, measurements};
+use crate::http::problem::Problem;
+use crate::http::respond::{API, created, entity, found, list};
 use crate::store::{Caller, Patient, PatientData};
 
 const FIELDS: &[&str] = &[
@@ -150,7 +151,7 @@ const PATIENT_ID: &str = "The patient's id (opaque)";
 
 /// Creates a patient.
 #[utoipa::path(post, operation_id = "create_patient", path = "/patients", tag = "patients",
-    params(super::openapi::IdempotencyKey),
+    params(crate::http::openapi::IdempotencyKey),
     request_body(content = NewPatient, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = Patient, headers(
@@ -244,7 +245,7 @@ pub async fn update(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let patient = super::respond::patch(
+    let patient = crate::http::respond::patch(
         &headers,
         "patient",
         |patient: &Patient| patient.version,
@@ -276,7 +277,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "patient",
         state.store.patient(&clinic, &id).await?,

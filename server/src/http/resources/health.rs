@@ -6,8 +6,8 @@ use axum::extract::State;
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
 
-use super::AppState;
-use super::problem::{Kind, Problem};
+use crate::http::AppState;
+use crate::http::problem::{Kind, Problem};
 
 /// `/healthz`'s answer.
 #[allow(dead_code)]

@@ -19,17 +19,17 @@ use serde_json::value::RawValue;
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 
-use super::AppState;
-use super::audit::audited;
-use super::clinic::Clinic;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::query::PageQuery;
+use crate::http::extract::query::{ListParams, bad_parameters, pairs};
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     RecordingRejected,
 };
-use super::problem::{FieldError, Kind, Problem};
-use super::query::PageQuery;
-use super::query::{ListParams, bad_parameters, pairs};
-use super::respond::{API, created, entity, found, list};
+use crate::http::problem::{FieldError, Kind, Problem};
+use crate::http::respond::{API, created, entity, found, list};
 use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::store::{Caller, NewRecording, Recording, RecordingMeta, Upload};
 
@@ -191,7 +191,7 @@ const RECORDING_ID: &str = "The recording's id (opaque)";
 
 /// Uploads a recording to a session: stores the bytes and their analysis.
 #[utoipa::path(post, operation_id = "upload_recording", path = "/sessions/{session_id}/recordings", tag = "recordings",
-    params(("session_id" = String, Path, description = SESSION_ID), UploadQuery, super::openapi::IdempotencyKey),
+    params(("session_id" = String, Path, description = SESSION_ID), UploadQuery, crate::http::openapi::IdempotencyKey),
     request_body(
         description = "The file itself (any content type), or multipart form data with one file part",
         content(
@@ -388,7 +388,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "recording",
         state.store.recording(&clinic, &id).await?,

@@ -14,8 +14,8 @@ use axum::extract::{ConnectInfo, FromRequestParts};
 use axum::http::request::Parts;
 use axum::http::{Extensions, HeaderMap};
 
-use super::problem::Problem;
 use crate::access::{Actor, Principal};
+use crate::http::problem::Problem;
 use crate::store::audit::ANONYMOUS;
 use crate::store::{Caller, ClinicId};
 
@@ -58,7 +58,7 @@ pub fn caller_from(actor: Option<&Actor>, headers: &HeaderMap, client: Option<Ip
         actor: name,
         actor_name: display,
         request_id: headers
-            .get(super::REQUEST_ID)
+            .get(crate::http::REQUEST_ID)
             .map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned()),
         client: client.map(|ip| ip.to_string()),
     }

@@ -10,11 +10,13 @@ use kinematics::dynamics::{CrankAngles, Dynamics, DynamicsError, DynamicsLoad, M
 use kinematics::mechanism::{Geometry, Side};
 use serde_json::{Map, Value};
 
-use super::AppState;
-use super::body::{JsonObject, Patch};
-use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
-use super::problem::{FieldError, Problem};
-use super::simulate::{SimulateRequest, json_answer, kinematics_error, read_turn_request};
+use crate::http::AppState;
+use crate::http::extract::body::{JsonObject, Patch};
+use crate::http::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
+use crate::http::problem::{FieldError, Problem};
+use crate::http::resources::simulate::{
+    SimulateRequest, json_answer, kinematics_error, read_turn_request,
+};
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side", "mass_kg"];
 

@@ -1,6 +1,6 @@
 //! # The gate: who is asking, and may they
 //!
-//! [`gate`] is the middleware every request passes (a layer of [`super::app`], inside the body
+//! [`gate`] is the middleware every request passes (a layer of [`crate::http::app`], inside the body
 //! limits, outside the routes). For a route that is not public ([`access`]) it:
 //! 1. finds the credentials ([`credentials`]): an API token in `Authorization: Bearer ...`,
 //!    else the session cookie [`SESSION_COOKIE`] of a user signed in on the page;
@@ -15,7 +15,7 @@
 //! 4. checks the route's role ([`access`]; 403 `forbidden` below it).
 //!
 //! The actor goes into the request's extensions (handlers scope every query by its clinic,
-//! `super::clinic`) and, once the route has answered, into the response's, where the audit
+//! `crate::http::extract::clinic`) and, once the route has answered, into the response's, where the audit
 //! middleware (outside this one) reads it; a 401 or 403 of the gate carries [`Denied`] instead.
 //!
 //! ## Who needs what ([`access`], one rule per line, first match wins)
@@ -39,8 +39,8 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
 
-use super::problem::{Kind, Problem};
 use crate::access::{Actor, Principal, Role};
+use crate::http::problem::{Kind, Problem};
 use crate::store::Store;
 
 /// The session cookie the page signs in with (HttpOnly).
@@ -406,7 +406,7 @@ mod tests {
             .create_token(&clinic, "reader", Role::Viewer, None)
             .await
             .unwrap();
-        let router = super::super::app(store.clone(), &super::super::AppConfig::default());
+        let router = crate::http::app(store.clone(), &crate::http::AppConfig::default());
         let call = |method: &str, token: Option<&str>| {
             let mut request = Request::builder()
                 .method(method)

@@ -14,10 +14,10 @@ use kinematics::mechanism::{
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use super::AppState;
-use super::body::{Fields, JsonObject, Patch};
-use super::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
-use super::problem::{FieldError, Problem};
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
+use crate::http::problem::{FieldError, Problem};
 
 const FIELDS: &[&str] = &["geometry", "samples", "crank_speed", "side"];
 

@@ -4,7 +4,7 @@
 
 use kinematics::fit::BodyMeasurements;
 
-use super::body::Fields;
+use crate::http::extract::body::Fields;
 
 /// In-range stand-ins for the measurements not under test: the model checks height, then
 /// mass, then thigh, then shank, and needs a thigh and a shank.

@@ -20,11 +20,11 @@ use axum::response::{IntoResponse, Response};
 use kinematics::fit::{RecordingFit, SideFit};
 use kinematics::mechanism::CYCLE_POINTS;
 
-use super::AppState;
-use super::clinic::Clinic;
-use super::openapi::{Gone, NotFound};
-use super::problem::Problem;
-use super::respond::{etag, found};
+use crate::http::AppState;
+use crate::http::extract::clinic::Clinic;
+use crate::http::openapi::{Gone, NotFound};
+use crate::http::problem::Problem;
+use crate::http::respond::{etag, found};
 
 /// The curves' columns and rows, without the time: shared by both writers.
 struct Table {

@@ -8,7 +8,7 @@ use axum::extract::{FromRequest, Request};
 use axum::http::header;
 use serde_json::{Map, Value, json};
 
-use super::problem::{FieldError, Kind, Problem};
+use crate::http::problem::{FieldError, Kind, Problem};
 
 /// A JSON object body (`application/json`, `application/merge-patch+json`, or any
 /// `+json` type).

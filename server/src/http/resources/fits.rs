@@ -25,18 +25,20 @@ use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Map, Value};
 
-use super::audit::audited;
-use super::body::{Fields, JsonObject, Patch};
-use super::clinic::Clinic;
-use super::fit_pool::PoolError;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::measurements;
+use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::fit_pool::PoolError;
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType,
 };
-use super::problem::{FieldError, Kind, Problem};
-use super::query::{ListParams, PageQuery};
-use super::respond::{API, created, entity, found, list};
-use super::{AppState, measurements, profiles};
+use crate::http::problem::{FieldError, Kind, Problem};
+use crate::http::resources::profiles;
+use crate::http::respond::{API, created, entity, found, list};
 use crate::store::{Caller, FitMeta, NewFit, PatientData, SessionData};
 
 const FIELDS: &[&str] = &[
@@ -227,7 +229,7 @@ const FIT_ID: &str = "The fit's id (opaque)";
 
 /// Fits the device to a recording and stores the fit: what `exofit fit --json` gives.
 #[utoipa::path(post, operation_id = "create_fit", path = "/recordings/{recording_id}/fits", tag = "fits",
-    params(("recording_id" = String, Path, description = RECORDING_ID), super::openapi::IdempotencyKey),
+    params(("recording_id" = String, Path, description = RECORDING_ID), crate::http::openapi::IdempotencyKey),
     request_body(content = FitBody, content_type = "application/json"),
     responses(
         (status = 201, description = "Fitted and stored", body = FitView, headers(
@@ -406,7 +408,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "fit",
         state.store.fit(&clinic, &id).await?,

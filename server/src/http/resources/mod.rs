@@ -1,0 +1,18 @@
+//! # The API's resources: one module per path family, each handler translating HTTP
+//!
+//! Each handler reads its input (path, query, body), calls the store (or the linkage, for
+//! `simulate` and `dynamics`, which store nothing) and answers; the rules shared by every
+//! handler (authentication, audit, idempotency, limits) are middleware (`super::middleware`),
+//! and the readers of bodies and queries are extractors (`super::extract`).
+
+pub mod accounts;
+pub mod audit;
+pub mod dynamics;
+pub mod exports;
+pub mod fits;
+pub mod health;
+pub mod patients;
+pub mod profiles;
+pub mod recordings;
+pub mod sessions;
+pub mod simulate;
