@@ -27,6 +27,11 @@ impl NameRefusal {
     }
 }
 
+/// The rule in a sentence, for `what` ("the user name") at most `max_chars` long.
+pub fn rule(what: &str, max_chars: usize) -> String {
+    format!("{what} must be 1 to {max_chars} characters, without control characters")
+}
+
 /// The name as stored (trimmed), or why it is refused.
 pub fn check(name: &str, max_chars: usize) -> Result<&str, NameRefusal> {
     let trimmed = name.trim();
@@ -60,5 +65,9 @@ mod tests {
         let long = "x".repeat(MAX_NAME_CHARS + 1);
         assert_eq!(check(&long, MAX_NAME_CHARS).unwrap_err().code(), "too_long");
         assert!(check(&long, MAX_CLINIC_NAME_CHARS).is_ok());
+        assert_eq!(
+            rule("the token's name", MAX_NAME_CHARS),
+            "the token's name must be 1 to 100 characters, without control characters"
+        );
     }
 }

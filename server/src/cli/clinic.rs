@@ -34,8 +34,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     runtime()?.block_on(async {
         match args.command {
             Command::Add { name, db } => {
-                let name = names::check(&name, names::MAX_CLINIC_NAME_CHARS)
-                    .map_err(|e| CliError::input(format!("the clinic's name: {e}")))?;
+                let name = names::check(&name, names::MAX_CLINIC_NAME_CHARS).map_err(|_| {
+                    CliError::input(names::rule(
+                        "the clinic's name",
+                        names::MAX_CLINIC_NAME_CHARS,
+                    ))
+                })?;
                 let store = open(&db.db).await?;
                 let id = store.create_clinic(name).await.map_err(db_error)?;
                 store.close().await;

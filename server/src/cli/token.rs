@@ -60,8 +60,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 expires_days,
                 db,
             } => {
-                let name = names::check(&name, names::MAX_NAME_CHARS)
-                    .map_err(|e| CliError::input(format!("the token's name: {e}")))?;
+                let name = names::check(&name, names::MAX_NAME_CHARS).map_err(|_| {
+                    CliError::input(names::rule("the token's name", names::MAX_NAME_CHARS))
+                })?;
                 let store = open(&db.db).await?;
                 let clinic = clinic(&store, given.as_deref()).await?;
                 let token = store

@@ -79,7 +79,7 @@ fn read_new_password() -> Result<String, CliError> {
 
 fn valid_name(name: &str) -> Result<&str, CliError> {
     names::check(name, names::MAX_NAME_CHARS)
-        .map_err(|e| CliError::input(format!("the user name: {e}")))
+        .map_err(|_| CliError::input(names::rule("the user name", names::MAX_NAME_CHARS)))
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {

@@ -7,9 +7,7 @@ use kinematics::gait::GaitAnalysis;
 
 use super::audit::{self, Caller, resource_path};
 use super::json::JsonText;
-use super::{
-    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, state,
-};
+use super::{Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, state};
 
 /// A stored fit without its result (for lists).
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
@@ -201,7 +199,7 @@ impl Store {
     }
 
     pub async fn fit(&self, clinic: &ClinicId, id: &str) -> Result<Lookup<Fit>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT f.rowid AS seq, f.id, f.recording_id, f.request, f.created_at, f.updated_at, \
              f.version, f.result, \
              (f.deleted_at IS NOT NULL OR r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
@@ -209,12 +207,11 @@ impl Store {
              FROM fits f JOIN recordings r ON r.id = f.recording_id \
              JOIN sessions s ON s.id = r.session_id JOIN patients p ON p.id = s.patient_id \
              WHERE f.id = ? AND f.clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.fit, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.fit, r.gone))))
+        .await
     }
 
     /// A recording's fits not deleted, oldest first (the caller checks the recording).
@@ -225,19 +222,18 @@ impl Store {
         limit: u32,
         after: Option<&Cursor>,
     ) -> Result<Page<FitMeta>, StoreError> {
-        let rows = sqlx::query_as::<_, FitMeta>(
+        self.children(
             "SELECT rowid AS seq, id, recording_id, request, created_at, updated_at, version \
              FROM fits WHERE clinic_id = ?1 AND recording_id = ?2 AND deleted_at IS NULL \
              AND (?3 IS NULL OR rowid > ?3) \
              ORDER BY rowid LIMIT ?4",
+            clinic,
+            recording_id,
+            limit,
+            after,
+            |r: &FitMeta| r.seq,
         )
-        .bind(&clinic.0)
-        .bind(recording_id)
-        .bind(after.map(|c| c.seq))
-        .bind(i64::from(limit) + 1)
-        .fetch_all(self.reader())
-        .await?;
-        Ok(page(rows, limit, |f| Cursor { seq: f.seq }))
+        .await
     }
 
     /// Marks the fit deleted, with its audit row (`fit.delete`) in the same transaction.

@@ -385,12 +385,77 @@ impl Store {
         Ok(change)
     }
 
+    /// Looks one row up with `sql` (`?1` the id, `?2` the clinic), whose row `split`s into
+    /// the value and whether it (or what it is under) is deleted.
+    async fn lookup<R, T>(
+        &self,
+        sql: &'static str,
+        clinic: &ClinicId,
+        id: &str,
+        split: fn(R) -> (T, bool),
+    ) -> Result<Lookup<T>, StoreError>
+    where
+        R: for<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> + Send + Unpin,
+    {
+        let row = sqlx::query_as::<_, R>(sql)
+            .bind(id)
+            .bind(&clinic.0)
+            .fetch_optional(self.reader())
+            .await?;
+        Ok(Lookup::from_row(row.map(split)))
+    }
+
+    /// A page of the rows `sql` lists under a parent (`?1` the clinic, `?2` the parent's id,
+    /// `?3` the cursor's position or NULL, `?4` the page's size plus one), oldest first.
+    async fn children<T>(
+        &self,
+        sql: &'static str,
+        clinic: &ClinicId,
+        parent: &str,
+        limit: u32,
+        after: Option<&Cursor>,
+        seq: fn(&T) -> i64,
+    ) -> Result<Page<T>, StoreError>
+    where
+        T: for<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> + Send + Unpin,
+    {
+        let rows = sqlx::query_as::<_, T>(sql)
+            .bind(&clinic.0)
+            .bind(parent)
+            .bind(after.map(|c| c.seq))
+            .bind(i64::from(limit) + 1)
+            .fetch_all(self.reader())
+            .await?;
+        Ok(page(rows, limit, |r| Cursor { seq: seq(r) }))
+    }
+
     /// A write transaction on the one writer connection, taken with `BEGIN IMMEDIATE`.
     async fn write(&self) -> Result<WriteTx, sqlx::Error> {
         Ok(WriteTx {
             tx: self.writer.begin_with("BEGIN IMMEDIATE").await?,
             late_commit: self.late_commit,
         })
+    }
+}
+
+/// After a conditional update in `tx` of the row `id`: the row it returned gets its audit row
+/// (`action` on `collection`/`id`); none, and `state_sql` tells why (see [`state`]).
+async fn changed<T>(
+    tx: &mut WriteTx,
+    updated: Option<T>,
+    state_sql: &'static str,
+    clinic: &ClinicId,
+    id: &str,
+    caller: &Caller,
+    (action, collection): (&str, &str),
+) -> Result<Change<T>, StoreError> {
+    match updated {
+        Some(row) => {
+            let resource = audit::resource_path(collection, id);
+            audit::append(tx, &caller.entry(clinic, action, resource, 200)).await?;
+            Ok(Change::Done(row))
+        }
+        None => Ok(state(tx, state_sql, clinic, id).await?.into()),
     }
 }
 

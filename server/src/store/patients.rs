@@ -4,8 +4,8 @@ use serde::Serialize;
 
 use super::audit::{self, Caller, resource_path};
 use super::{
-    Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, contains_pattern, new_id, page,
-    state, unique_violation,
+    Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, changed, contains_pattern, new_id,
+    page, unique_violation,
 };
 
 /// What a client sets on a patient (validated by the HTTP layer before it gets here).
@@ -88,17 +88,16 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<Patient>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT rowid AS seq, id, identifier, display_name, birth_year, sex, height_m, mass_kg, \
              thigh_mm, shank_mm, notes, created_at, updated_at, version, \
              deleted_at IS NOT NULL AS gone \
              FROM patients WHERE id = ? AND clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.patient, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.patient, r.gone))))
+        .await
     }
 
     /// Patients not deleted, oldest first; `q` matches part of the identifier or the name
@@ -161,18 +160,16 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
-        let change = match updated {
-            Some(p) => {
-                let resource = resource_path("patients", id);
-                audit::append(
-                    &mut tx,
-                    &caller.entry(clinic, "patient.update", resource, 200),
-                )
-                .await?;
-                Change::Done(p)
-            }
-            None => state(&mut tx, STATE, clinic, id).await?.into(),
-        };
+        let change = changed(
+            &mut tx,
+            updated,
+            STATE,
+            clinic,
+            id,
+            caller,
+            ("patient.update", "patients"),
+        )
+        .await?;
         tx.commit().await?;
         Ok(change)
     }

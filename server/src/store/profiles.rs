@@ -5,7 +5,7 @@
 
 use super::audit::{self, Caller, resource_path};
 use super::{
-    Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state,
+    Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, changed, new_id, page,
     unique_violation,
 };
 
@@ -86,17 +86,18 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<ProfileRow>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(concat!(
-            "SELECT ",
-            columns!(),
-            ", deleted_at IS NOT NULL AS gone \
+        self.lookup(
+            concat!(
+                "SELECT ",
+                columns!(),
+                ", deleted_at IS NOT NULL AS gone \
              FROM profiles WHERE id = ? AND clinic_id = ?"
-        ))
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.profile, r.gone))))
+            ),
+            clinic,
+            id,
+            |r: Row| (r.profile, r.gone),
+        )
+        .await
     }
 
     /// The clinic's profiles not deleted, oldest first.
@@ -146,18 +147,16 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "name"))?;
-        let change = match updated {
-            Some(p) => {
-                let resource = resource_path("profiles", id);
-                audit::append(
-                    &mut tx,
-                    &caller.entry(clinic, "profile.update", resource, 200),
-                )
-                .await?;
-                Change::Done(p)
-            }
-            None => state(&mut tx, STATE, clinic, id).await?.into(),
-        };
+        let change = changed(
+            &mut tx,
+            updated,
+            STATE,
+            clinic,
+            id,
+            caller,
+            ("profile.update", "profiles"),
+        )
+        .await?;
         tx.commit().await?;
         Ok(change)
     }

@@ -7,8 +7,7 @@ use serde::Serialize;
 use super::audit::{self, Caller, resource_path};
 use super::json::JsonText;
 use super::{
-    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, sessions,
-    state,
+    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, sessions, state,
 };
 
 /// An upload, checked and analysed by the service layer.
@@ -160,7 +159,7 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<Recording>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT r.rowid AS seq, r.id, r.session_id, r.file_name, r.size_bytes, r.sha256, r.options, \
              r.analysis, r.created_at, r.updated_at, r.version, \
              (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
@@ -168,12 +167,11 @@ impl Store {
              FROM recordings r JOIN sessions s ON s.id = r.session_id \
              JOIN patients p ON p.id = s.patient_id \
              WHERE r.id = ? AND r.clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.recording, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.recording, r.gone))))
+        .await
     }
 
     pub async fn recording_file(
@@ -187,19 +185,18 @@ impl Store {
             file: RecordingFile,
             gone: bool,
         }
-        let row = sqlx::query_as::<_, FileRow>(
+        self.lookup(
             "SELECT r.file_name, r.content, \
              (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
              AS gone \
              FROM recordings r JOIN sessions s ON s.id = r.session_id \
              JOIN patients p ON p.id = s.patient_id \
              WHERE r.id = ? AND r.clinic_id = ?",
+            clinic,
+            id,
+            |r: FileRow| (r.file, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.file, r.gone))))
+        .await
     }
 
     /// A session's recordings not deleted, oldest first (the caller checks the session).
@@ -210,20 +207,19 @@ impl Store {
         limit: u32,
         after: Option<&Cursor>,
     ) -> Result<Page<RecordingMeta>, StoreError> {
-        let rows = sqlx::query_as::<_, RecordingMeta>(
+        self.children(
             "SELECT rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, created_at, \
              updated_at, version \
              FROM recordings WHERE clinic_id = ?1 AND session_id = ?2 AND deleted_at IS NULL \
              AND (?3 IS NULL OR rowid > ?3) \
              ORDER BY rowid LIMIT ?4",
+            clinic,
+            session_id,
+            limit,
+            after,
+            |r: &RecordingMeta| r.seq,
         )
-        .bind(&clinic.0)
-        .bind(session_id)
-        .bind(after.map(|c| c.seq))
-        .bind(i64::from(limit) + 1)
-        .fetch_all(self.reader())
-        .await?;
-        Ok(page(rows, limit, |r| Cursor { seq: r.seq }))
+        .await
     }
 
     /// Marks the recording deleted, with its audit row (`recording.delete`) in the same

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::audit::{self, Caller, resource_path};
-use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state};
+use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, changed, new_id};
 
 /// What a client sets on a session (validated by the HTTP layer before it gets here).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, sqlx::FromRow, utoipa::ToSchema)]
@@ -109,18 +109,17 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<Session>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT s.rowid AS seq, s.id, s.patient_id, s.date, s.clinician, s.height_m, s.mass_kg, s.thigh_mm, \
              s.shank_mm, s.notes, s.created_at, s.updated_at, s.version, \
              (s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) AS gone \
              FROM sessions s JOIN patients p ON p.id = s.patient_id \
              WHERE s.id = ? AND s.clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.session, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.session, r.gone))))
+        .await
     }
 
     /// A patient's sessions not deleted, oldest first (the caller checks the patient).
@@ -131,20 +130,19 @@ impl Store {
         limit: u32,
         after: Option<&Cursor>,
     ) -> Result<Page<Session>, StoreError> {
-        let rows = sqlx::query_as::<_, Session>(
+        self.children(
             "SELECT rowid AS seq, id, patient_id, date, clinician, height_m, mass_kg, thigh_mm, shank_mm, \
              notes, created_at, updated_at, version \
              FROM sessions WHERE clinic_id = ?1 AND patient_id = ?2 AND deleted_at IS NULL \
              AND (?3 IS NULL OR rowid > ?3) \
              ORDER BY rowid LIMIT ?4",
+            clinic,
+            patient_id,
+            limit,
+            after,
+            |r: &Session| r.seq,
         )
-        .bind(&clinic.0)
-        .bind(patient_id)
-        .bind(after.map(|c| c.seq))
-        .bind(i64::from(limit) + 1)
-        .fetch_all(self.reader())
-        .await?;
-        Ok(page(rows, limit, |s| Cursor { seq: s.seq }))
+        .await
     }
 
     /// Replaces the session's data if its version is still `version` and its patient is
@@ -179,18 +177,16 @@ impl Store {
         .bind(version)
         .fetch_optional(&mut *tx)
         .await?;
-        let change = match updated {
-            Some(s) => {
-                let resource = resource_path("sessions", id);
-                audit::append(
-                    &mut tx,
-                    &caller.entry(clinic, "session.update", resource, 200),
-                )
-                .await?;
-                Change::Done(s)
-            }
-            None => state(&mut tx, STATE, clinic, id).await?.into(),
-        };
+        let change = changed(
+            &mut tx,
+            updated,
+            STATE,
+            clinic,
+            id,
+            caller,
+            ("session.update", "sessions"),
+        )
+        .await?;
         tx.commit().await?;
         Ok(change)
     }
