@@ -1,30 +1,18 @@
 //! # The HTTP layer: axum routes over the store
 //!
 //! [`app`] builds the whole router without binding a socket (tests and `exofit serve` bind
-//! it). One file per resource (`patients`, `sessions`, `recordings`, `fits`, `profiles`),
-//! each handler parsing its input, calling one [`Store`] method and answering (`simulate`
-//! and `dynamics` run the linkage and store nothing); shared pieces:
+//! it). The layout says what is what:
+//! - `resources/`: one module per path family (patients, sessions, recordings, fits,
+//!   profiles, exports, simulate, dynamics, accounts, audit, health), each handler
+//!   translating HTTP around one store call (or the linkage, for simulate and dynamics);
+//! - `middleware/`: what every request passes: the gate (`auth`), the audit trail, security
+//!   headers, idempotency, the sign-in limit;
+//! - `extract/`: how handlers read their input: bodies, queries, measurements, the clinic;
 //! - `problem`: RFC 9457 error answers, and the middleware that turns any other error
-//!   response into one;
-//! - `body` (JSON objects, field by field), `query` (query strings, lists), `measurements`
-//!   (body measurements, by the model's rules), `respond` (ETags, `If-Match`, answers);
-//! - `auth`: the gate: credentials (API token or session cookie) to an `Actor`, 401, CSRF,
-//!   the role each route needs (403);
-//! - `clinic`: the clinic a request acts for (the gate's actor's);
-//! - `fit_pool`: the bounded pool fits run on (off the async runtime, one per core);
-//! - `exports`: a fit's curves as CSV and OpenSim `.mot`;
-//! - `profiles`: device profiles, as a fit's `profile_id` names them;
-//! - `health`: `/healthz`, `/readyz`;
+//!   response into one; `respond`: ETags, `If-Match`, answers;
 //! - `openapi`: the OpenAPI document, built from [`routes`] (each handler's
 //!   `#[utoipa::path]`), served at `/api/openapi.json` with Swagger UI (vendored) at
-//!   `/api/docs`; its module comment says how to add a route.
-//!
-//! - `security_headers`: CSP, nosniff, framing, referrer, `no-store` on `/api/v1`;
-//! - `idempotency`: `Idempotency-Key` on the POSTs that create (store: `store::idempotency`).
-//! - `accounts`: sign-in, sign-out, me, password change, first-admin setup, the admin API of
-//!   users and tokens; `sign_in_limit`: failed sign-ins per name and address (429).
-//! - `audit`: the audit trail: a row for every `/api/v1` request not already recorded in
-//!   its change's transaction, and `GET /api/v1/audit`.
+//!   `/api/docs`; its module comment says how to add a route;
 //!
 //! Middleware, outermost first: request id (`x-request-id`, made when absent, returned),
 //! tracing span per request, the security headers, the problem+json guarantee, the time
@@ -34,29 +22,17 @@
 //! (`auth`: 401 and 403 before any route runs), then per route the idempotency guard. The
 //! page in `web/` is served at `/`.
 
-pub mod accounts;
-pub mod audit;
-pub mod auth;
-mod body;
-mod clinic;
-mod dynamics;
-mod exports;
-pub mod fit_pool;
-mod fits;
-mod health;
-mod idempotency;
-mod measurements;
+pub mod extract;
+pub mod middleware;
 pub mod openapi;
-mod patients;
 pub mod problem;
-mod profiles;
-mod query;
-mod recordings;
+pub mod resources;
 mod respond;
-mod security_headers;
-mod sessions;
-pub mod sign_in_limit;
-mod simulate;
+
+use middleware::{audit, auth, idempotency, security_headers, sign_in_limit};
+use resources::{
+    accounts, dynamics, exports, fits, health, patients, profiles, recordings, sessions, simulate,
+};
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -66,7 +42,6 @@ use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request};
 use axum::middleware::{from_fn, from_fn_with_state};
 use axum::{Extension, Router};
-use tokio::sync::Semaphore;
 use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -78,6 +53,8 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 use utoipa_swagger_ui::SwaggerUi;
 
+use crate::clock::SharedClock;
+use crate::service::executor::{Executor, cores};
 use crate::store::Store;
 
 /// The largest JSON body accepted.
@@ -110,6 +87,8 @@ pub struct AppConfig {
     pub secure_cookies: bool,
     /// Failed sign-ins allowed per user name and per address (`sign_in_limit`).
     pub sign_in_limits: sign_in_limit::SignInLimits,
+    /// The clock of the sign-in sessions' times (the system's; tests move one by hand).
+    pub clock: SharedClock,
 }
 
 impl Default for AppConfig {
@@ -123,25 +102,20 @@ impl Default for AppConfig {
             session_lifetime: Duration::from_secs(12 * 60 * 60),
             secure_cookies: false,
             sign_in_limits: sign_in_limit::SignInLimits::default(),
+            clock: crate::clock::system(),
         }
     }
-}
-
-/// The fits' default pool size.
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(2, |n| n.get())
 }
 
 /// What every handler can reach.
 #[derive(Debug, Clone)]
 pub struct AppState {
     pub store: Store,
-    /// One permit per core: imports and analyses (CPU work, off the async runtime) wait for
-    /// one, so a burst of uploads queues instead of running hundreds of threads at once.
-    pub analysis_slots: Arc<Semaphore>,
-    /// Where fits run: at most `fit_workers` at a time, `fit_queue` waiting.
-    pub fit_pool: fit_pool::FitPool,
-    /// The longest time limit a fit may ask for: the request's own less [`FIT_ANSWER_MARGIN`].
+    /// Where CPU work runs (`service::executor`): fits (at most `fit_workers` at a time,
+    /// `fit_queue` waiting), imports and analyses, sweeps and password hashes.
+    pub executor: Executor,
+    /// The longest time limit a fit may ask for, and an upload's analysis's deadline: the
+    /// request's own less [`FIT_ANSWER_MARGIN`].
     pub max_fit_time: Duration,
     /// Sessions' limits, cookies, the sign-in limiter, the password-hashing slots.
     pub accounts: accounts::AccountsState,
@@ -191,7 +165,7 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(accounts::list_users, accounts::create_user))
         .routes(routes!(accounts::list_tokens, accounts::create_token))
         .routes(routes!(accounts::revoke_token))
-        .routes(routes!(audit::list));
+        .routes(routes!(resources::audit::list));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
         .routes(routes!(health::healthz))
@@ -201,16 +175,14 @@ pub(crate) fn routes() -> OpenApiRouter<AppState> {
 /// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, the OpenAPI document at
 /// `/api/openapi.json` with Swagger UI at `/api/docs`, and the page at `/`.
 pub fn app(store: Store, config: &AppConfig) -> Router {
+    let store = store.with_clock(config.clock.clone());
     let (router, doc) = routes().split_for_parts();
     router
         .merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)))
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store: store.clone(),
-            analysis_slots: Arc::new(Semaphore::new(
-                std::thread::available_parallelism().map_or(2, |n| n.get()),
-            )),
-            fit_pool: fit_pool::FitPool::new(config.fit_workers, config.fit_queue),
+            executor: Executor::new(config.fit_workers, config.fit_queue),
             // Half of a short request time limit (tests set a few seconds).
             max_fit_time: config
                 .request_timeout
@@ -223,7 +195,6 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 },
                 secure_cookies: config.secure_cookies,
                 limiter: Arc::new(sign_in_limit::SignInLimiter::new(config.sign_in_limits)),
-                password_slots: Arc::new(Semaphore::new(cores())),
             },
         })
         // Authentication and roles, before any route runs (so the idempotency guard and the

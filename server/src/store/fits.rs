@@ -1,11 +1,13 @@
 //! Fits: the `fits` table, a fit's request (as given and as resolved) and its result, both
-//! JSON text written by the HTTP layer. A fit under a deleted recording, session or patient is
-//! gone too.
+//! JSON written by the service layer; and a fit's context, what a new fit of a recording
+//! needs, read in one query. A fit under a deleted recording, session or patient is gone too.
+
+use kinematics::fit::{BodyMeasurements, DeviceProfile, RecordingFit};
+use kinematics::gait::GaitAnalysis;
 
 use super::audit::{self, Caller, resource_path};
-use super::{
-    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, state,
-};
+use super::json::JsonText;
+use super::{Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, state};
 
 /// A stored fit without its result (for lists).
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
@@ -21,12 +23,41 @@ pub struct FitMeta {
     pub version: i64,
 }
 
-/// A stored fit with its result (JSON text).
+/// A stored fit with its result.
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
 pub struct Fit {
     #[sqlx(flatten)]
     pub meta: FitMeta,
-    pub result: String,
+    #[sqlx(try_from = "String")]
+    pub result: JsonText<RecordingFit>,
+}
+
+/// What a new fit of a recording needs: its analysis, the body measurements of its session and
+/// of its patient, and the stored profile the fit names (if it names one).
+#[derive(Debug)]
+pub struct FitContext {
+    pub analysis: JsonText<GaitAnalysis>,
+    pub session: BodyMeasurements,
+    pub patient: BodyMeasurements,
+    /// The profile asked for by id: found, deleted or never there; `None` when none was asked.
+    pub profile: Option<Lookup<DeviceProfile>>,
+}
+
+#[derive(sqlx::FromRow)]
+struct ContextRow {
+    #[sqlx(try_from = "String")]
+    analysis: JsonText<GaitAnalysis>,
+    gone: bool,
+    s_height_m: Option<f64>,
+    s_mass_kg: Option<f64>,
+    s_thigh_mm: Option<f64>,
+    s_shank_mm: Option<f64>,
+    p_height_m: Option<f64>,
+    p_mass_kg: Option<f64>,
+    p_thigh_mm: Option<f64>,
+    p_shank_mm: Option<f64>,
+    profile: Option<String>,
+    profile_gone: Option<bool>,
 }
 
 /// The outcome of storing a new fit.
@@ -76,7 +107,7 @@ impl Store {
         clinic: &ClinicId,
         recording_id: &str,
         request: &str,
-        result: &str,
+        result: &JsonText<RecordingFit>,
         caller: &Caller,
     ) -> Result<NewFit, StoreError> {
         let mut tx = self.write().await?;
@@ -97,7 +128,7 @@ impl Store {
         .bind(&clinic.0)
         .bind(recording_id)
         .bind(request)
-        .bind(result)
+        .bind(result.as_str())
         .fetch_one(&mut *tx)
         .await?;
         let resource = resource_path("fits", &fit.meta.id);
@@ -106,8 +137,69 @@ impl Store {
         Ok(NewFit::Created(fit))
     }
 
+    /// A fit's context in one read: the recording (with its session and patient, which decide
+    /// whether it is gone) and, when `profile_id` names one, the clinic's stored profile.
+    pub async fn fit_context(
+        &self,
+        clinic: &ClinicId,
+        recording_id: &str,
+        profile_id: Option<&str>,
+    ) -> Result<Lookup<FitContext>, StoreError> {
+        let row = sqlx::query_as::<_, ContextRow>(
+            "SELECT r.analysis, \
+             (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
+             AS gone, \
+             s.height_m AS s_height_m, s.mass_kg AS s_mass_kg, s.thigh_mm AS s_thigh_mm, \
+             s.shank_mm AS s_shank_mm, p.height_m AS p_height_m, p.mass_kg AS p_mass_kg, \
+             p.thigh_mm AS p_thigh_mm, p.shank_mm AS p_shank_mm, \
+             pr.profile, pr.deleted_at IS NOT NULL AS profile_gone \
+             FROM recordings r JOIN sessions s ON s.id = r.session_id \
+             JOIN patients p ON p.id = s.patient_id \
+             LEFT JOIN profiles pr ON pr.id = ?3 AND pr.clinic_id = r.clinic_id \
+             WHERE r.id = ?1 AND r.clinic_id = ?2",
+        )
+        .bind(recording_id)
+        .bind(&clinic.0)
+        .bind(profile_id)
+        .fetch_optional(self.reader())
+        .await?;
+        let context = |r: ContextRow| -> Result<FitContext, StoreError> {
+            let profile = match (profile_id, r.profile, r.profile_gone) {
+                (None, _, _) => None,
+                (Some(_), Some(_), Some(true)) => Some(Lookup::Gone),
+                (Some(_), Some(text), _) => Some(Lookup::Found(
+                    // Written by the store from a checked profile: a fault of ours otherwise.
+                    serde_json::from_str(&text)
+                        .map_err(|e| StoreError::Database(sqlx::Error::Decode(e.into())))?,
+                )),
+                (Some(_), None, _) => Some(Lookup::Missing),
+            };
+            Ok(FitContext {
+                analysis: r.analysis,
+                session: BodyMeasurements {
+                    height_m: r.s_height_m,
+                    mass_kg: r.s_mass_kg,
+                    thigh_mm: r.s_thigh_mm,
+                    shank_mm: r.s_shank_mm,
+                },
+                patient: BodyMeasurements {
+                    height_m: r.p_height_m,
+                    mass_kg: r.p_mass_kg,
+                    thigh_mm: r.p_thigh_mm,
+                    shank_mm: r.p_shank_mm,
+                },
+                profile,
+            })
+        };
+        Ok(match row {
+            None => Lookup::Missing,
+            Some(r) if r.gone => Lookup::Gone,
+            Some(r) => Lookup::Found(context(r)?),
+        })
+    }
+
     pub async fn fit(&self, clinic: &ClinicId, id: &str) -> Result<Lookup<Fit>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT f.rowid AS seq, f.id, f.recording_id, f.request, f.created_at, f.updated_at, \
              f.version, f.result, \
              (f.deleted_at IS NOT NULL OR r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
@@ -115,12 +207,11 @@ impl Store {
              FROM fits f JOIN recordings r ON r.id = f.recording_id \
              JOIN sessions s ON s.id = r.session_id JOIN patients p ON p.id = s.patient_id \
              WHERE f.id = ? AND f.clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.fit, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.fit, r.gone))))
+        .await
     }
 
     /// A recording's fits not deleted, oldest first (the caller checks the recording).
@@ -131,19 +222,18 @@ impl Store {
         limit: u32,
         after: Option<&Cursor>,
     ) -> Result<Page<FitMeta>, StoreError> {
-        let rows = sqlx::query_as::<_, FitMeta>(
+        self.children(
             "SELECT rowid AS seq, id, recording_id, request, created_at, updated_at, version \
              FROM fits WHERE clinic_id = ?1 AND recording_id = ?2 AND deleted_at IS NULL \
              AND (?3 IS NULL OR rowid > ?3) \
              ORDER BY rowid LIMIT ?4",
+            clinic,
+            recording_id,
+            limit,
+            after,
+            |r: &FitMeta| r.seq,
         )
-        .bind(&clinic.0)
-        .bind(recording_id)
-        .bind(after.map(|c| c.seq))
-        .bind(i64::from(limit) + 1)
-        .fetch_all(self.reader())
-        .await?;
-        Ok(page(rows, limit, |f| Cursor { seq: f.seq }))
+        .await
     }
 
     /// Marks the fit deleted, with its audit row (`fit.delete`) in the same transaction.

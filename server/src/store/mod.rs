@@ -1,9 +1,11 @@
 //! # Storage: SQLite through sqlx
 //!
-//! The only place with SQL. Handlers call the methods of [`Store`] (one file per resource:
-//! `patients`, `sessions`, `recordings`, `fits`, `profiles`) and see domain rows and
-//! [`StoreError`], never a connection, so a PostgreSQL store can be added later behind the
-//! same methods.
+//! The only place with SQL. The service layer (`crate::service`) and the HTTP handlers call
+//! the methods of [`Store`] (one file per resource: `patients`, `sessions`, `recordings`,
+//! `fits`, `profiles`, `accounts/`) and see domain rows and [`StoreError`], never a
+//! connection. The SQL is SQLite's own (`strftime`/`julianday` times, `BEGIN IMMEDIATE`,
+//! `rowid` cursors, STRICT tables): a PostgreSQL store needs its own queries behind these
+//! methods, not these ones run elsewhere.
 //!
 //! - Two pools on one file: readers (read-only connections, four per core) and
 //!   one writer connection. Every write runs in a `BEGIN IMMEDIATE` transaction on the writer,
@@ -25,6 +27,7 @@ pub mod audit;
 mod backup;
 mod fits;
 mod idempotency;
+pub mod json;
 mod patients;
 mod profiles;
 mod recordings;
@@ -39,12 +42,14 @@ use sqlx::sqlite::{
 };
 use sqlx::{Sqlite, Transaction};
 
+use crate::clock::SharedClock;
+
 pub use accounts::{
     ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
 };
 pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
-pub use fits::{Fit, FitMeta, NewFit};
+pub use fits::{Fit, FitContext, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
 pub use patients::{Patient, PatientData};
 pub use profiles::ProfileRow;
@@ -54,8 +59,8 @@ pub use sessions::{Session, SessionData};
 /// The migrations in `migrations/`, compiled into the binary.
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("../migrations");
 
-/// The clinic every row belongs to until accounts exist (inserted by the first migration).
-pub const DEFAULT_CLINIC_ID: &str = "00000000-0000-4000-8000-000000000001";
+// Clinic ids belong to `access` (every layer names clinics; the store scopes by them).
+pub use crate::access::{ClinicId, DEFAULT_CLINIC_ID};
 
 /// STRICT tables arrived in SQLite 3.37.0.
 const MIN_SQLITE: (u32, u32, u32) = (3, 37, 0);
@@ -63,16 +68,6 @@ const MIN_SQLITE: (u32, u32, u32) = (3, 37, 0);
 /// How long a request waits for a connection (the writer is one connection; writes are
 /// short, so a long wait means the server is overloaded).
 const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(30);
-
-/// The clinic a request acts for: every query is scoped by it.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ClinicId(pub String);
-
-impl ClinicId {
-    pub fn default_clinic() -> ClinicId {
-        ClinicId(DEFAULT_CLINIC_ID.to_string())
-    }
-}
 
 /// A row looked up by id: there, deleted (or under something deleted), or never there.
 #[derive(Debug)]
@@ -188,6 +183,8 @@ pub struct Store {
     /// Where audit rows written on their own wait to be written in a batch; `None` in the
     /// writer of those batches itself.
     audit_queue: Option<audit::Queue>,
+    /// The clock of the sign-in sessions' times (`crate::clock`).
+    clock: SharedClock,
 }
 
 /// How late the broken variant commits: long enough that a SIGKILL under load nearly always
@@ -287,6 +284,7 @@ impl Store {
             sqlite_version,
             late_commit: None,
             audit_queue: None,
+            clock: crate::clock::system(),
         };
         store.audit_queue = Some(audit::Queue::start(store.clone()));
         Ok(store)
@@ -303,6 +301,17 @@ impl Store {
         batches.audit_queue = None;
         self.audit_queue = Some(audit::Queue::start(batches));
         self
+    }
+
+    /// This store reading the sign-in sessions' times from `clock` (tests move it by hand).
+    pub fn with_clock(mut self, clock: SharedClock) -> Store {
+        self.clock = clock;
+        self
+    }
+
+    /// Now by the store's clock, in seconds since 1970 (bound as `?, 'unixepoch'` in SQL).
+    fn now(&self) -> f64 {
+        crate::clock::unix_seconds(self.clock.now())
     }
 
     /// The SQLite library's version, as `sqlite_version()` reports it.
@@ -376,12 +385,77 @@ impl Store {
         Ok(change)
     }
 
+    /// Looks one row up with `sql` (`?1` the id, `?2` the clinic), whose row `split`s into
+    /// the value and whether it (or what it is under) is deleted.
+    async fn lookup<R, T>(
+        &self,
+        sql: &'static str,
+        clinic: &ClinicId,
+        id: &str,
+        split: fn(R) -> (T, bool),
+    ) -> Result<Lookup<T>, StoreError>
+    where
+        R: for<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> + Send + Unpin,
+    {
+        let row = sqlx::query_as::<_, R>(sql)
+            .bind(id)
+            .bind(&clinic.0)
+            .fetch_optional(self.reader())
+            .await?;
+        Ok(Lookup::from_row(row.map(split)))
+    }
+
+    /// A page of the rows `sql` lists under a parent (`?1` the clinic, `?2` the parent's id,
+    /// `?3` the cursor's position or NULL, `?4` the page's size plus one), oldest first.
+    async fn children<T>(
+        &self,
+        sql: &'static str,
+        clinic: &ClinicId,
+        parent: &str,
+        limit: u32,
+        after: Option<&Cursor>,
+        seq: fn(&T) -> i64,
+    ) -> Result<Page<T>, StoreError>
+    where
+        T: for<'r> sqlx::FromRow<'r, sqlx::sqlite::SqliteRow> + Send + Unpin,
+    {
+        let rows = sqlx::query_as::<_, T>(sql)
+            .bind(&clinic.0)
+            .bind(parent)
+            .bind(after.map(|c| c.seq))
+            .bind(i64::from(limit) + 1)
+            .fetch_all(self.reader())
+            .await?;
+        Ok(page(rows, limit, |r| Cursor { seq: seq(r) }))
+    }
+
     /// A write transaction on the one writer connection, taken with `BEGIN IMMEDIATE`.
     async fn write(&self) -> Result<WriteTx, sqlx::Error> {
         Ok(WriteTx {
             tx: self.writer.begin_with("BEGIN IMMEDIATE").await?,
             late_commit: self.late_commit,
         })
+    }
+}
+
+/// After a conditional update in `tx` of the row `id`: the row it returned gets its audit row
+/// (`action` on `collection`/`id`); none, and `state_sql` tells why (see [`state`]).
+async fn changed<T>(
+    tx: &mut WriteTx,
+    updated: Option<T>,
+    state_sql: &'static str,
+    clinic: &ClinicId,
+    id: &str,
+    caller: &Caller,
+    (action, collection): (&str, &str),
+) -> Result<Change<T>, StoreError> {
+    match updated {
+        Some(row) => {
+            let resource = audit::resource_path(collection, id);
+            audit::append(tx, &caller.entry(clinic, action, resource, 200)).await?;
+            Ok(Change::Done(row))
+        }
+        None => Ok(state(tx, state_sql, clinic, id).await?.into()),
     }
 }
 

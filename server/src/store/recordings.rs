@@ -1,15 +1,16 @@
 //! Recordings: the `recordings` table, the original bytes with their analysis. A recording
 //! under a deleted session or patient is gone too.
 
+use kinematics::gait::GaitAnalysis;
 use serde::Serialize;
 
 use super::audit::{self, Caller, resource_path};
+use super::json::JsonText;
 use super::{
-    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, sessions,
-    state,
+    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, sessions, state,
 };
 
-/// An upload, checked and analysed by the HTTP layer.
+/// An upload, checked and analysed by the service layer.
 #[derive(Debug, Clone)]
 pub struct NewRecording {
     pub file_name: String,
@@ -18,8 +19,7 @@ pub struct NewRecording {
     pub sha256: String,
     /// The import and analysis options, JSON text.
     pub options: String,
-    /// The analysis, JSON text.
-    pub analysis: String,
+    pub analysis: JsonText<GaitAnalysis>,
 }
 
 /// A stored recording without its bytes or analysis (for lists).
@@ -40,12 +40,13 @@ pub struct RecordingMeta {
     pub version: i64,
 }
 
-/// A stored recording with its analysis (JSON text), without its bytes.
+/// A stored recording with its analysis, without its bytes.
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
 pub struct Recording {
     #[sqlx(flatten)]
     pub meta: RecordingMeta,
-    pub analysis: String,
+    #[sqlx(try_from = "String")]
+    pub analysis: JsonText<GaitAnalysis>,
 }
 
 /// The original bytes and their file name.
@@ -134,7 +135,7 @@ impl Store {
         .bind(&new.content)
         .bind(&new.sha256)
         .bind(&new.options)
-        .bind(&new.analysis)
+        .bind(new.analysis.as_str())
         .bind(session_id)
         .fetch_optional(&mut *tx)
         .await?;
@@ -158,7 +159,7 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<Recording>, StoreError> {
-        let row = sqlx::query_as::<_, Row>(
+        self.lookup(
             "SELECT r.rowid AS seq, r.id, r.session_id, r.file_name, r.size_bytes, r.sha256, r.options, \
              r.analysis, r.created_at, r.updated_at, r.version, \
              (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
@@ -166,12 +167,11 @@ impl Store {
              FROM recordings r JOIN sessions s ON s.id = r.session_id \
              JOIN patients p ON p.id = s.patient_id \
              WHERE r.id = ? AND r.clinic_id = ?",
+            clinic,
+            id,
+            |r: Row| (r.recording, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.recording, r.gone))))
+        .await
     }
 
     pub async fn recording_file(
@@ -185,19 +185,18 @@ impl Store {
             file: RecordingFile,
             gone: bool,
         }
-        let row = sqlx::query_as::<_, FileRow>(
+        self.lookup(
             "SELECT r.file_name, r.content, \
              (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
              AS gone \
              FROM recordings r JOIN sessions s ON s.id = r.session_id \
              JOIN patients p ON p.id = s.patient_id \
              WHERE r.id = ? AND r.clinic_id = ?",
+            clinic,
+            id,
+            |r: FileRow| (r.file, r.gone),
         )
-        .bind(id)
-        .bind(&clinic.0)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(Lookup::from_row(row.map(|r| (r.file, r.gone))))
+        .await
     }
 
     /// A session's recordings not deleted, oldest first (the caller checks the session).
@@ -208,20 +207,19 @@ impl Store {
         limit: u32,
         after: Option<&Cursor>,
     ) -> Result<Page<RecordingMeta>, StoreError> {
-        let rows = sqlx::query_as::<_, RecordingMeta>(
+        self.children(
             "SELECT rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, created_at, \
              updated_at, version \
              FROM recordings WHERE clinic_id = ?1 AND session_id = ?2 AND deleted_at IS NULL \
              AND (?3 IS NULL OR rowid > ?3) \
              ORDER BY rowid LIMIT ?4",
+            clinic,
+            session_id,
+            limit,
+            after,
+            |r: &RecordingMeta| r.seq,
         )
-        .bind(&clinic.0)
-        .bind(session_id)
-        .bind(after.map(|c| c.seq))
-        .bind(i64::from(limit) + 1)
-        .fetch_all(self.reader())
-        .await?;
-        Ok(page(rows, limit, |r| Cursor { seq: r.seq }))
+        .await
     }
 
     /// Marks the recording deleted, with its audit row (`recording.delete`) in the same

@@ -20,11 +20,11 @@ use axum::response::{IntoResponse, Response};
 use kinematics::fit::{RecordingFit, SideFit};
 use kinematics::mechanism::CYCLE_POINTS;
 
-use super::AppState;
-use super::clinic::Clinic;
-use super::openapi::{Gone, NotFound};
-use super::problem::Problem;
-use super::respond::{etag, found};
+use crate::http::AppState;
+use crate::http::extract::clinic::Clinic;
+use crate::http::openapi::{Gone, NotFound};
+use crate::http::problem::Problem;
+use crate::http::respond::{etag, found};
 
 /// The curves' columns and rows, without the time: shared by both writers.
 struct Table {
@@ -186,7 +186,7 @@ async fn stored(
     id: &str,
 ) -> Result<(RecordingFit, i64), Problem> {
     let fit = found(state.store.fit(clinic, id).await?, "fit")?;
-    let result = serde_json::from_str(&fit.result).map_err(Problem::internal)?;
+    let result = fit.result.parse().map_err(Problem::internal)?;
     Ok((result, fit.meta.version))
 }
 

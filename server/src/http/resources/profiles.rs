@@ -21,22 +21,22 @@ use kinematics::mechanism::Geometry;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::AppState;
-use super::audit::audited;
-use super::body::{Fields, JsonObject, Patch};
-use super::clinic::Clinic;
-use super::openapi::{
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::clinic::Clinic;
+use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::middleware::audit::audited;
+use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
     PreconditionFailed, UnsupportedMediaType, Validation,
 };
-use super::problem::{FieldError, Kind, Problem};
-use super::query::{ListParams, PageQuery};
-use super::respond::{API, created, entity, found};
-use super::simulate::{kinematics_error, read_geometry};
-use crate::store::{Caller, ClinicId, Cursor, ProfileRow};
+use crate::http::problem::{FieldError, Kind, Problem};
+use crate::http::resources::simulate::{kinematics_error, read_geometry};
+use crate::http::respond::{API, created, entity, found};
+use crate::store::{Caller, Cursor, ProfileRow};
 
 /// The built-in profile's id.
-pub const BUILT_IN_ID: &str = "default";
+pub const BUILT_IN_ID: &str = crate::service::fits::DEFAULT_PROFILE_ID;
 
 /// The built-in profile's version and the time it last changed: when
 /// `DeviceProfile::default()` changes, the test `the_built_in_profile_is_pinned` fails, and
@@ -197,20 +197,6 @@ fn built_in() -> Profile {
     }
 }
 
-/// The device profile `id` names for `clinic`: `default` is the built-in one; an unknown id
-/// is 404, a deleted profile 410.
-pub async fn resolve(
-    state: &AppState,
-    clinic: &ClinicId,
-    id: &str,
-) -> Result<DeviceProfile, Problem> {
-    if id == BUILT_IN_ID {
-        return Ok(DeviceProfile::default());
-    }
-    let row = found(state.store.profile(clinic, id).await?, "profile")?;
-    stored_profile(&row)
-}
-
 fn stored_profile(row: &ProfileRow) -> Result<DeviceProfile, Problem> {
     serde_json::from_str(&row.profile).map_err(Problem::internal)
 }
@@ -228,7 +214,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
 
 /// Creates a device profile of the clinic's own.
 #[utoipa::path(post, operation_id = "create_profile", path = "/profiles", tag = "profiles",
-    params(super::openapi::IdempotencyKey),
+    params(crate::http::openapi::IdempotencyKey),
     request_body(content = NewProfile, content_type = "application/json"),
     responses(
         (status = 201, description = "Created", body = ProfileSchema, headers(
@@ -351,7 +337,7 @@ pub async fn update(
     }
     let JsonObject(patch) = body?;
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let row = super::respond::patch(
+    let row = crate::http::respond::patch(
         &headers,
         "profile",
         |row: &ProfileRow| row.version,
@@ -398,7 +384,7 @@ pub async fn delete(
     if id == BUILT_IN_ID {
         return Err(read_only());
     }
-    super::respond::delete(
+    crate::http::respond::delete(
         &headers,
         "profile",
         state.store.profile(&clinic, &id).await?,

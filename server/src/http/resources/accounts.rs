@@ -3,10 +3,10 @@
 //!
 //! - `POST /auth/sign-in` `{name, password}`: 200 with the user, role, clinic and CSRF token,
 //!   and two cookies: [`SESSION_COOKIE`] (HttpOnly) and [`CSRF_COOKIE`] (readable by the page,
-//!   which sends it back in [`super::auth::CSRF_HEADER`]); both SameSite=Strict, Path=/, Secure when
+//!   which sends it back in [`crate::http::middleware::auth::CSRF_HEADER`]); both SameSite=Strict, Path=/, Secure when
 //!   `AppConfig::secure_cookies`. A wrong password and an unknown name are the same 401 in the
 //!   same time (an unknown name is verified against a dummy hash). Failures are rate-limited
-//!   (`super::sign_in_limit`: 429 with `Retry-After`). The response's extensions carry the
+//!   (`crate::http::middleware::sign_in_limit`: 429 with `Retry-After`). The response's extensions carry the
 //!   signed-in [`Actor`], or on failure [`SignInName`], for the audit trail.
 //! - `POST /auth/sign-out`, `GET /auth/me`, `POST /auth/password` (ends the user's other
 //!   sessions) for any signed-in actor; `POST /auth/setup` redeems a one-time setup link
@@ -16,11 +16,10 @@
 //!   admins (a token's secret is in the creation's answer only).
 //!
 //! Password hashing (argon2id, `crate::accounts::password`) is slow CPU work and 19 MiB of
-//! memory: it runs on the blocking pool, at most one per core at a time
-//! ([`AccountsState::password_slots`]), so a burst of sign-ins queues instead of exhausting
-//! memory.
+//! memory: it runs on the executor's password lane (`service::executor`), at most one per
+//! core at a time, so a burst of sign-ins queues instead of exhausting memory.
 //!
-//! The caller ([`caller`]) is the `Actor` the gate (`super::auth`) put in the request's
+//! The caller ([`caller`]) is the `Actor` the gate (`crate::http::middleware::auth`) put in the request's
 //! extensions. Without a gate in front (a router built without it), the handlers find it
 //! themselves from the same credentials, checking the CSRF token as the gate does.
 
@@ -34,21 +33,21 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{AppendHeaders, IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::Serialize;
-use tokio::sync::Semaphore;
 
-use super::AppState;
-use super::body::{Fields, JsonObject, Patch};
-use super::openapi::{
-    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
-};
-use super::problem::{FieldError, Kind, Problem, ProblemBody};
-use super::sign_in_limit::SignInLimiter;
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::{password, policy};
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::middleware::sign_in_limit::SignInLimiter;
+use crate::http::openapi::{
+    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
+};
+use crate::http::problem::{FieldError, Kind, Problem, ProblemBody};
+use crate::service::executor::Executor;
 use crate::store::{ClinicId, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession};
 
-use super::audit::audited;
-use super::auth::{CSRF_COOKIE, SESSION_COOKIE};
+use crate::http::middleware::audit::audited;
+use crate::http::middleware::auth::{CSRF_COOKIE, SESSION_COOKIE};
 use crate::store::Caller as AuditCaller;
 
 /// The longest user or token name, in characters (the tables' CHECK).
@@ -76,8 +75,6 @@ pub struct AccountsState {
     /// Cookies carry `Secure` (the service sits behind HTTPS).
     pub secure_cookies: bool,
     pub limiter: Arc<SignInLimiter>,
-    /// One permit per core: the password hashes that run at once.
-    pub password_slots: Arc<Semaphore>,
 }
 
 /// The client's address, when the server knows it (`ConnectInfo`; absent in process).
@@ -299,8 +296,10 @@ async fn caller(
         ));
     };
     // The session the gate signed the request in with, read by the gate's own parser.
-    let session = match super::auth::credentials(headers) {
-        super::auth::Credentials::Session(secret) => state.store.web_session(secret).await?,
+    let session = match crate::http::middleware::auth::credentials(headers) {
+        crate::http::middleware::auth::Credentials::Session(secret) => {
+            state.store.web_session(secret).await?
+        }
         _ => None,
     };
     let session = session.filter(|s| s.actor.principal == actor.principal);
@@ -323,17 +322,14 @@ async fn admin(
     }
 }
 
-/// Runs `work` (password hashing) on the blocking pool, holding a password slot.
+/// Runs `work` (password hashing) on the executor's password lane.
 async fn hashing<T: Send + 'static>(
-    state: &AccountsState,
+    executor: &Executor,
     work: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, Problem> {
-    let _slot = state
-        .password_slots
-        .acquire()
-        .await
-        .map_err(Problem::internal)?;
-    tokio::task::spawn_blocking(work)
+    executor
+        .passwords
+        .run_to_end(work)
         .await
         .map_err(Problem::internal)
 }
@@ -495,10 +491,12 @@ fn too_many(wait: std::time::Duration, name: &str) -> Response {
     response
         .extensions_mut()
         .insert(SignInName(name.to_string()));
-    response.extensions_mut().insert(super::auth::Denied {
-        actor: None,
-        reason: "too many failed sign-ins",
-    });
+    response
+        .extensions_mut()
+        .insert(crate::http::middleware::auth::Denied {
+            actor: None,
+            reason: "too many failed sign-ins",
+        });
     response
 }
 
@@ -546,7 +544,7 @@ pub async fn sign_in(
         || password::dummy_hash().to_string(),
         |c| c.password_hash.clone(),
     );
-    let matches = hashing(&state.accounts, move || password::verify(&password, &hash)).await?;
+    let matches = hashing(&state.executor, move || password::verify(&password, &hash)).await?;
     let user = credentials
         .filter(|c| matches && !c.user.disabled)
         .map(|c| c.user);
@@ -557,10 +555,12 @@ pub async fn sign_in(
         if let Some(clinic) = clinic_of_name {
             response.extensions_mut().insert(SignInClinic(clinic));
         }
-        response.extensions_mut().insert(super::auth::Denied {
-            actor: None,
-            reason: "bad credentials",
-        });
+        response
+            .extensions_mut()
+            .insert(crate::http::middleware::auth::Denied {
+                actor: None,
+                reason: "bad credentials",
+            });
         return Ok(response);
     };
     limiter.succeeded(&name, address);
@@ -572,7 +572,7 @@ pub async fn sign_in(
         clinic: ClinicId(user.clinic_id.clone()),
         role: user.role,
     };
-    let who = super::clinic::caller_from(Some(&actor), &headers, address);
+    let who = crate::http::extract::clinic::caller_from(Some(&actor), &headers, address);
     let session = state
         .store
         .create_web_session_by(&user.id, state.accounts.limits, Some((&who, &actor.clinic)))
@@ -598,7 +598,7 @@ pub async fn sign_out(
         // records it.
         return Ok(signed_out(&state));
     };
-    let who = super::clinic::caller_from(Some(&caller.actor), &headers, address);
+    let who = crate::http::extract::clinic::caller_from(Some(&caller.actor), &headers, address);
     state
         .store
         .end_web_session_by(&session.id, Some((&who, &caller.actor.clinic)))
@@ -690,7 +690,7 @@ pub async fn change_password(
         return Err(unauthenticated("the user no longer exists"));
     };
     let hash = credentials.password_hash;
-    let new_hash = hashing(&state.accounts, move || {
+    let new_hash = hashing(&state.executor, move || {
         password::verify(&current, &hash).then(|| password::hash(&new))
     })
     .await?;
@@ -745,9 +745,9 @@ pub async fn setup(
     if !state.store.setup_link_usable(&token).await? {
         return Err(invalid());
     }
-    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     // The store names the new admin as the row's actor.
-    let who = super::clinic::caller_from(None, &headers, address);
+    let who = crate::http::extract::clinic::caller_from(None, &headers, address);
     let redeemed = state
         .store
         .redeem_setup_link(&token, &name, &hash, state.accounts.limits, Some(&who))
@@ -798,7 +798,7 @@ pub async fn create_user(
     let (Some(name), Some(role), Some(password)) = (name, role, password) else {
         unreachable!("finish refuses a body without every field")
     };
-    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     let id = state
         .store
         .create_user_by(&actor.clinic, &name, role, &hash, Some(&who))
