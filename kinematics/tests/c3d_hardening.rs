@@ -340,8 +340,21 @@ fn a_group_id_of_minus_128_does_not_overflow() {
     let (mut bytes, layout) = walking().build_with_layout();
     let group = layout.records.iter().find(|r| r.name.is_empty()).unwrap();
     bytes[group.start + 1] = 0x80;
-    // POINT has no group now: its parameters are not read, the header's values are.
-    let _ = import(&bytes);
+    // POINT has no group now: its parameters are not read, the header's values are. So no
+    // label names a channel: the import refuses the file as having none of the four, without
+    // an overflow or a panic.
+    match import(&bytes) {
+        Err(ImportError::MissingChannels {
+            missing,
+            found,
+            unrecognised_columns,
+        }) => {
+            assert_eq!(missing.len(), 4, "{missing:?}");
+            assert!(found.is_empty(), "{found:?}");
+            assert!(unrecognised_columns.is_empty(), "{unrecognised_columns:?}");
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
