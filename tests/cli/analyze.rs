@@ -1,7 +1,7 @@
 //! `exofit analyze` end to end: the real binary on the Winter recording and on a rejected
 //! file. JSON has the documented keys; errors exit with status 2 and name the place.
 
-use crate::support::{exofit, fixture, refused, scratch};
+use crate::support::{exofit, fixture, refused, scratch, succeeded};
 
 fn winter_args() -> Vec<String> {
     vec![
@@ -24,11 +24,7 @@ fn analyze_json_has_the_documented_keys() {
     args.push("--json".into());
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let out = exofit(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "channels",
@@ -82,11 +78,7 @@ fn analyze_uses_the_given_heel_strikes() {
     args.extend(["--events".into(), "0.40,1.37".into(), "--json".into()]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let out = exofit(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["cycle_source"]["right"], "given");
     assert_eq!(json["cycles"]["right"][0]["start_s"], 0.40);
@@ -231,11 +223,7 @@ fn unmapped_winter_and_a_mapped_time_column_get_clear_messages() {
 
 fn json_of(args: &[&str]) -> serde_json::Value {
     let out = exofit(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -325,11 +313,7 @@ fn fit_takes_the_knee_sign_too() {
         "flexion-positive",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let out = exofit(&["fit", path.to_str().unwrap(), "--knee-sign", "sideways"]);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
 }
@@ -396,11 +380,7 @@ fn unrecognised_columns_get_the_map_that_would_use_them() {
         "--map",
         "R Hip Flex raw=hip_flexion_right",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
 }
 
 #[test]

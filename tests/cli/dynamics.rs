@@ -3,15 +3,11 @@
 
 use serde_json::Value;
 
-use crate::support::{exofit, refused};
+use crate::support::{exofit, refused, succeeded};
 
 fn json_of(args: &[&str]) -> Value {
     let out = exofit(&[&["dynamics"], args].concat());
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -147,7 +143,9 @@ fn the_summary_of_a_whole_turn_is_the_reference_figures() {
 fn without_a_patient_the_device_alone_gives_its_column() {
     let json = json_of(&["--mass-kg", "0", "--samples", "6"]);
     let expected = [0.2947, 0.4671, 0.1668, -0.3100, -0.4530, -0.1729];
-    for (s, power) in json["samples"].as_array().unwrap().iter().zip(expected) {
+    let samples = json["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), expected.len(), "one sample per --samples");
+    for (s, power) in samples.iter().zip(expected) {
         close(&s["power_w"], power, 1e-3, "power, no patient");
         close(
             &s["drive_torque_nm"],

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use kinematics::mechanism::{Geometry, Point, Side};
 use serde_json::Value;
 
-use crate::support::{exofit, fixture, refused, scratch};
+use crate::support::{exofit, fixture, refused, scratch, succeeded};
 
 fn winter_fit(extra: &[&str]) -> std::process::Output {
     let file = fixture("winter2009/sagittal_angles.csv");
@@ -31,11 +31,7 @@ fn patient_fit(extra: &[&str]) -> std::process::Output {
 }
 
 fn json(out: &std::process::Output) -> Value {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -264,11 +260,7 @@ fn winter_fit_is_the_documented_setting_with_figures_recomputed_independently() 
 #[test]
 fn the_summary_says_what_to_set_and_how_close_it_comes() {
     let out = patient_fit(&[]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     for needle in [
         "set the device to",
@@ -592,11 +584,7 @@ fn a_profile_that_fixes_everything_only_chooses_the_phase() {
         "--profile",
         profile.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("nothing to adjust"), "{text}");
 }

@@ -1,15 +1,11 @@
 //! `exofit simulate`, run as a user would.
 
-use crate::support::{exofit, refused};
+use crate::support::{exofit, refused, succeeded};
 
 #[test]
 fn json_output_has_one_sample_per_crank_angle_with_every_field() {
     let out = exofit(&["simulate", "--samples", "6"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["geometry"]["FG"], 90.0);
     let samples = json["samples"].as_array().unwrap();
@@ -56,11 +52,7 @@ fn set_overrides_a_dimension_and_crank_speed_scales_rates() {
         "--set",
         "hi=160",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["geometry"]["FG"], 100.0);
     assert_eq!(json["geometry"]["HI"], 160.0);

@@ -16,6 +16,15 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// Asserts the run succeeded, showing its standard error if not.
+pub fn succeeded(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// Asserts the run was refused as bad input (exit status 2) and returns its message.
 pub fn refused(out: &Output) -> String {
     assert_eq!(out.status.code(), Some(2), "{out:?}");
