@@ -41,7 +41,7 @@ const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
 const FUZZ_FIT_TIME_LIMIT_S: f64 = 1.0;
 
 /// Every field name of every body (and their nested objects').
-const NAMES: &[&str] = &[
+const NAMES: &[&str] = json::with_dimensions![
     "identifier",
     "display_name",
     "birth_year",
@@ -72,20 +72,6 @@ const NAMES: &[&str] = &[
     "geometry",
     "samples",
     "crank_speed",
-    "AB",
-    "BC",
-    "BD",
-    "EC",
-    "DG",
-    "DI",
-    "FG",
-    "FH",
-    "HI",
-    "HM",
-    "Ax",
-    "Ay",
-    "Ex",
-    "Ey",
 ];
 
 /// One fuzzed request's target.
@@ -114,25 +100,17 @@ const TARGETS: [Target; 8] = [
 
 impl Target {
     fn request(self, ids: &Ids) -> (&'static str, String, &'static str) {
-        const JSON: &str = "application/json";
-        const PATCH: &str = "application/merge-patch+json";
+        let post = |path: String| ("POST", path, "application/json");
+        let patch = |path: String| ("PATCH", path, "application/merge-patch+json");
         match self {
-            Target::CreatePatient => ("POST", "/api/v1/patients".into(), JSON),
-            Target::PatchPatient => ("PATCH", format!("/api/v1/patients/{}", ids.patient), PATCH),
-            Target::CreateSession => (
-                "POST",
-                format!("/api/v1/patients/{}/sessions", ids.patient),
-                JSON,
-            ),
-            Target::PatchSession => ("PATCH", format!("/api/v1/sessions/{}", ids.session), PATCH),
-            Target::CreateProfile => ("POST", "/api/v1/profiles".into(), JSON),
-            Target::PatchProfile => ("PATCH", format!("/api/v1/profiles/{}", ids.profile), PATCH),
-            Target::CreateFit => (
-                "POST",
-                format!("/api/v1/recordings/{}/fits", ids.recording),
-                JSON,
-            ),
-            Target::Simulate => ("POST", "/api/v1/simulate".into(), JSON),
+            Target::CreatePatient => post("/api/v1/patients".into()),
+            Target::PatchPatient => patch(format!("/api/v1/patients/{}", ids.patient)),
+            Target::CreateSession => post(format!("/api/v1/patients/{}/sessions", ids.patient)),
+            Target::PatchSession => patch(format!("/api/v1/sessions/{}", ids.session)),
+            Target::CreateProfile => post("/api/v1/profiles".into()),
+            Target::PatchProfile => patch(format!("/api/v1/profiles/{}", ids.profile)),
+            Target::CreateFit => post(format!("/api/v1/recordings/{}/fits", ids.recording)),
+            Target::Simulate => post("/api/v1/simulate".into()),
         }
     }
 

@@ -282,3 +282,15 @@ pub fn field<'a>(value: &'a Value, name: &str) -> Option<&'a Value> {
         .as_object()
         .and_then(|m: &Map<String, Value>| m.get(name))
 }
+
+/// A field-name list for [`value`] and its kin: the names given, then the fourteen dimensions
+/// of the linkage (`AB` ... `Ey`), which every body with a geometry or a profile's `base` has.
+macro_rules! with_dimensions {
+    ($($name:literal),* $(,)?) => {
+        &[
+            $($name,)*
+            "AB", "BC", "BD", "EC", "DG", "DI", "FG", "FH", "HI", "HM", "Ax", "Ay", "Ex", "Ey",
+        ]
+    };
+}
+pub(crate) use with_dimensions;

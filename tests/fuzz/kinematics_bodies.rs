@@ -16,7 +16,7 @@ use serde_json::{Value, json};
 use super::json;
 
 /// Every field name of the five types (and their nested ones).
-const NAMES: &[&str] = &[
+const NAMES: &[&str] = json::with_dimensions![
     "name",
     "base",
     "adjustable",
@@ -39,20 +39,6 @@ const NAMES: &[&str] = &[
     "mass_kg",
     "thigh_mm",
     "shank_mm",
-    "AB",
-    "BC",
-    "BD",
-    "EC",
-    "DG",
-    "DI",
-    "FG",
-    "FH",
-    "HI",
-    "HM",
-    "Ax",
-    "Ay",
-    "Ex",
-    "Ey",
 ];
 
 /// A valid value of each type, to mutate.
@@ -126,7 +112,13 @@ fn read_all(value: &Value) -> Result<(), TestCaseError> {
     })?;
     // The same value as the text a client sends: the same outcome as from the value.
     let text = value.to_string();
-    let _ = serde_json::from_str::<RecordingFitRequest>(&text);
+    let from_value = serde_json::from_value::<RecordingFitRequest>(value.clone());
+    let from_text = serde_json::from_str::<RecordingFitRequest>(&text);
+    match (from_value, from_text) {
+        (Ok(a), Ok(b)) => prop_assert_eq!(a, b, "{}", text),
+        (Err(_), Err(_)) => {}
+        (a, b) => prop_assert!(false, "{text}: from the value {a:?}, from the text {b:?}"),
+    }
     Ok(())
 }
 
