@@ -4,10 +4,10 @@
 //! setup link, the demo data's credentials, and what sign-in leaves in its response's
 //! extensions for the audit trail.
 //!
-//! Every request here builds its own client and sends its own credentials (a session cookie
-//! with its CSRF token, or a Bearer token), so the tests hold with or without the harness's
-//! default credentials. Users are made through a second `Store` on the server's file, as
-//! `exofit user add` would.
+//! Every request here goes through a client without credentials (`TestApp::anonymous`) and
+//! sends its own (a session cookie with its CSRF token, or a Bearer token), so the tests hold
+//! with or without the harness's default credentials. Users are made through the store, as
+//! `exofit user add` would (`TestApp::add_user`).
 
 use std::time::Duration;
 
@@ -18,128 +18,26 @@ use exofit::http::AppConfig;
 use exofit::http::accounts::SignInName;
 use exofit::http::sign_in_limit::SignInLimits;
 use exofit::store::{ClinicId, Store};
-use reqwest::{Client, RequestBuilder, Response, StatusCode};
+use reqwest::StatusCode;
 use serde_json::{Value, json};
 use tower::ServiceExt;
 
-use crate::support::{TestApp, error_fields, problem, spawn_app_in};
+use crate::support::{
+    SignedIn, client_with, error_fields, problem, set_cookie, sorted_error_fields, spawn_app,
+    spawn_app_in, spawn_app_with, strings_of, validation,
+};
 
 const ALICE_PASSWORD: &str = "alice's long passphrase";
 const NEW_PASSWORD: &str = "a different long passphrase";
 
-/// A server with `config`, and a store on its database file.
-async fn spawn(config: AppConfig) -> (TestApp, Store) {
-    let app = spawn_app_in(tempfile::tempdir().unwrap(), config).await;
-    let store = Store::open(&app.dir.path().join("exofit.db"))
-        .await
-        .unwrap();
-    (app, store)
-}
-
-async fn add_user(store: &Store, clinic: &ClinicId, name: &str, role: Role, pw: &str) -> String {
-    store
-        .create_user(clinic, name, role, &password::hash(pw))
-        .await
-        .unwrap()
-}
-
-/// A client without credentials (no cookies kept, no default headers).
-fn client() -> Client {
-    Client::builder()
-        .timeout(Duration::from_secs(60))
-        .build()
-        .unwrap()
-}
-
-/// One cookie of a `Set-Cookie` answer: its value and attributes.
-#[derive(Debug)]
-struct SetCookie {
-    value: String,
-    attributes: Vec<String>,
-}
-
-impl SetCookie {
-    fn has(&self, attribute: &str) -> bool {
-        self.attributes
-            .iter()
-            .any(|a| a.eq_ignore_ascii_case(attribute))
-    }
-}
-
-fn set_cookie(response: &Response, name: &str) -> Option<SetCookie> {
-    response
-        .headers()
-        .get_all("set-cookie")
-        .iter()
-        .map(|v| v.to_str().unwrap())
-        .find_map(|v| {
-            let mut parts = v.split(';').map(str::trim);
-            let (n, value) = parts.next()?.split_once('=')?;
-            (n == name).then(|| SetCookie {
-                value: value.to_string(),
-                attributes: parts.map(str::to_string).collect(),
-            })
-        })
-}
-
-/// A signed-in page: its cookies and CSRF token.
-#[derive(Debug, Clone)]
-struct Session {
-    secret: String,
-    csrf: String,
-}
-
-impl Session {
-    /// `request` with the cookies, and the CSRF header (as the page sends it on changes).
-    fn send(&self, request: RequestBuilder) -> RequestBuilder {
-        request
-            .header(
-                "cookie",
-                format!("exofit_session={}; exofit_csrf={}", self.secret, self.csrf),
-            )
-            .header("x-csrf-token", &self.csrf)
-    }
-}
-
-async fn sign_in_response(app: &TestApp, name: &str, password: &str) -> Response {
-    client()
-        .post(app.url("/api/v1/auth/sign-in"))
-        .json(&json!({"name": name, "password": password}))
-        .send()
-        .await
-        .unwrap()
-}
-
-async fn sign_in(app: &TestApp, name: &str, password: &str) -> Session {
-    let response = sign_in_response(app, name, password).await;
-    assert_eq!(response.status(), StatusCode::OK, "{response:?}");
-    session_of(response).await
-}
-
-async fn session_of(response: Response) -> Session {
-    let secret = set_cookie(&response, "exofit_session").unwrap().value;
-    let csrf = set_cookie(&response, "exofit_csrf").unwrap().value;
-    let body: Value = response.json().await.unwrap();
-    assert_eq!(body["csrf_token"], csrf.as_str());
-    Session { secret, csrf }
-}
-
-async fn me(app: &TestApp, session: &Session) -> Response {
-    session
-        .send(client().get(app.url("/api/v1/auth/me")))
-        .send()
-        .await
-        .unwrap()
-}
-
 #[tokio::test]
 async fn sign_in_sets_the_two_cookies_and_me_knows_the_user() {
-    let (app, store) = spawn(AppConfig::default()).await;
+    let app = spawn_app().await;
     let clinic = ClinicId::default_clinic();
-    let id = add_user(&store, &clinic, "alice", Role::Clinician, ALICE_PASSWORD).await;
+    let id = app.add_user("alice", Role::Clinician, ALICE_PASSWORD).await;
 
     // The name in another letter case finds the user.
-    let response = sign_in_response(&app, "Alice", ALICE_PASSWORD).await;
+    let response = app.sign_in_response("Alice", ALICE_PASSWORD).await;
     assert_eq!(response.status(), StatusCode::OK);
     let session = set_cookie(&response, "exofit_session").unwrap();
     assert!(session.has("HttpOnly") && session.has("SameSite=Strict") && session.has("Path=/"));
@@ -157,11 +55,11 @@ async fn sign_in_sets_the_two_cookies_and_me_knows_the_user() {
                "csrf_token": csrf.value})
     );
 
-    let session = Session {
-        secret: session.value,
-        csrf: csrf.value,
+    let session = SignedIn {
+        session: session.value,
+        csrf_token: csrf.value,
     };
-    let response = me(&app, &session).await;
+    let response = app.me(&session).await;
     assert_eq!(response.status(), StatusCode::OK);
     let body: Value = response.json().await.unwrap();
     assert_eq!(
@@ -177,16 +75,9 @@ async fn behind_https_the_cookies_are_secure() {
         secure_cookies: true,
         ..AppConfig::default()
     };
-    let (app, store) = spawn(config).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Viewer,
-        ALICE_PASSWORD,
-    )
-    .await;
-    let response = sign_in_response(&app, "alice", ALICE_PASSWORD).await;
+    let app = spawn_app_with(config).await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
+    let response = app.sign_in_response("alice", ALICE_PASSWORD).await;
     assert!(
         set_cookie(&response, "exofit_session")
             .unwrap()
@@ -197,18 +88,11 @@ async fn behind_https_the_cookies_are_secure() {
 
 #[tokio::test]
 async fn a_wrong_password_and_an_unknown_name_get_the_same_401() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Viewer,
-        ALICE_PASSWORD,
-    )
-    .await;
+    let app = spawn_app().await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
     let mut bodies = Vec::new();
     for (name, pw) in [("alice", "not her passphrase"), ("nobody", ALICE_PASSWORD)] {
-        let response = sign_in_response(&app, name, pw).await;
+        let response = app.sign_in_response(name, pw).await;
         assert!(set_cookie(&response, "exofit_session").is_none());
         assert_eq!(
             response.headers().get("www-authenticate").unwrap(),
@@ -218,48 +102,39 @@ async fn a_wrong_password_and_an_unknown_name_get_the_same_401() {
     }
     assert_eq!(bodies[0], bodies[1]);
     // Missing fields and unknown ones are 422, each named.
-    let response = client()
+    let response = app
+        .anonymous()
         .post(app.url("/api/v1/auth/sign-in"))
         .json(&json!({"name": "alice", "pasword": "x"}))
         .send()
         .await
         .unwrap();
-    let body = problem(response, 422, "validation").await;
+    let body = validation(response).await;
     assert_eq!(error_fields(&body), ["pasword", "password"]);
     // Without credentials, me is 401.
-    let response = client()
-        .get(app.url("/api/v1/auth/me"))
-        .send()
-        .await
-        .unwrap();
+    let response = app.get_anonymously("/api/v1/auth/me").await;
     problem(response, 401, "unauthenticated").await;
 }
 
 #[tokio::test]
 async fn sign_out_ends_the_session_and_clears_the_cookies() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Viewer,
-        ALICE_PASSWORD,
-    )
-    .await;
-    let session = sign_in(&app, "alice", ALICE_PASSWORD).await;
+    let app = spawn_app().await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
+    let session = app.sign_in("alice", ALICE_PASSWORD).await;
 
     // Without the CSRF token, a change made with the cookie is refused.
-    let response = client()
+    let response = app
+        .anonymous()
         .post(app.url("/api/v1/auth/sign-out"))
-        .header("cookie", format!("exofit_session={}", session.secret))
+        .header("cookie", format!("exofit_session={}", session.session))
         .send()
         .await
         .unwrap();
     problem(response, 403, "csrf").await;
-    assert_eq!(me(&app, &session).await.status(), StatusCode::OK);
+    assert_eq!(app.me(&session).await.status(), StatusCode::OK);
 
     let response = session
-        .send(client().post(app.url("/api/v1/auth/sign-out")))
+        .send(app.anonymous().post(app.url("/api/v1/auth/sign-out")))
         .send()
         .await
         .unwrap();
@@ -269,62 +144,45 @@ async fn sign_out_ends_the_session_and_clears_the_cookies() {
         assert_eq!(cleared.value, "");
         assert!(cleared.has("Max-Age=0"), "{cleared:?}");
     }
-    problem(me(&app, &session).await, 401, "unauthenticated").await;
+    problem(app.me(&session).await, 401, "unauthenticated").await;
 }
 
 #[tokio::test]
 async fn changing_the_password_ends_the_other_sessions() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Clinician,
-        ALICE_PASSWORD,
-    )
-    .await;
-    let this = sign_in(&app, "alice", ALICE_PASSWORD).await;
-    let other = sign_in(&app, "alice", ALICE_PASSWORD).await;
+    let app = spawn_app().await;
+    app.add_user("alice", Role::Clinician, ALICE_PASSWORD).await;
+    let this = app.sign_in("alice", ALICE_PASSWORD).await;
+    let other = app.sign_in("alice", ALICE_PASSWORD).await;
     let change = |current: &str, new: &str| {
-        this.send(client().post(app.url("/api/v1/auth/password")))
+        this.send(app.anonymous().post(app.url("/api/v1/auth/password")))
             .json(&json!({"current_password": current, "new_password": new}))
             .send()
     };
 
-    let body = problem(
-        change("wrong", NEW_PASSWORD).await.unwrap(),
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(change("wrong", NEW_PASSWORD).await.unwrap()).await;
     assert_eq!(error_fields(&body), ["current_password"]);
     for (weak, code) in [
         ("short", "too_short"),
         ("1q2w3e4r5t6y", "common"),
         ("PASSWORD1234", "common"),
     ] {
-        let body = problem(
-            change(ALICE_PASSWORD, weak).await.unwrap(),
-            422,
-            "validation",
-        )
-        .await;
+        let body = validation(change(ALICE_PASSWORD, weak).await.unwrap()).await;
         assert_eq!(error_fields(&body), ["new_password"]);
         assert_eq!(body["errors"][0]["code"], code, "{weak}: {body}");
     }
-    assert_eq!(me(&app, &other).await.status(), StatusCode::OK);
+    assert_eq!(app.me(&other).await.status(), StatusCode::OK);
 
     let response = change(ALICE_PASSWORD, NEW_PASSWORD).await.unwrap();
     assert_eq!(response.status(), StatusCode::NO_CONTENT);
-    assert_eq!(me(&app, &this).await.status(), StatusCode::OK);
-    problem(me(&app, &other).await, 401, "unauthenticated").await;
+    assert_eq!(app.me(&this).await.status(), StatusCode::OK);
+    problem(app.me(&other).await, 401, "unauthenticated").await;
     problem(
-        sign_in_response(&app, "alice", ALICE_PASSWORD).await,
+        app.sign_in_response("alice", ALICE_PASSWORD).await,
         401,
         "unauthenticated",
     )
     .await;
-    sign_in(&app, "alice", NEW_PASSWORD).await;
+    app.sign_in("alice", NEW_PASSWORD).await;
 }
 
 #[tokio::test]
@@ -333,42 +191,33 @@ async fn a_session_unused_longer_than_the_inactivity_limit_ends() {
         session_idle: Duration::from_secs(1),
         ..AppConfig::default()
     };
-    let (app, store) = spawn(config).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Viewer,
-        ALICE_PASSWORD,
-    )
-    .await;
-    let session = sign_in(&app, "alice", ALICE_PASSWORD).await;
-    assert_eq!(me(&app, &session).await.status(), StatusCode::OK);
+    let app = spawn_app_with(config).await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
+    let session = app.sign_in("alice", ALICE_PASSWORD).await;
+    assert_eq!(app.me(&session).await.status(), StatusCode::OK);
     tokio::time::sleep(Duration::from_millis(1500)).await;
-    problem(me(&app, &session).await, 401, "unauthenticated").await;
+    problem(app.me(&session).await, 401, "unauthenticated").await;
 }
 
 #[tokio::test]
 async fn a_setup_link_makes_one_admin_once() {
-    let (app, store) = spawn(AppConfig::default()).await;
+    let app = spawn_app().await;
     let clinic = ClinicId::default_clinic();
-    let token = exofit::serve::setup_link_if_no_admin(&store)
+    let token = exofit::serve::setup_link_if_no_admin(&app.store)
         .await
         .unwrap()
         .expect("no admin yet: a link");
     let setup = |body: Value| {
-        client()
+        app.anonymous()
             .post(app.url("/api/v1/auth/setup"))
             .json(&body)
             .send()
     };
     // A weak password is refused and leaves the link usable.
-    let body = problem(
+    let body = validation(
         setup(json!({"setup_token": token, "name": "root", "password": "password1234"}))
             .await
             .unwrap(),
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["password"]);
@@ -384,8 +233,8 @@ async fn a_setup_link_makes_one_admin_once() {
     .await
     .unwrap();
     assert_eq!(response.status(), StatusCode::OK);
-    let session = session_of(response).await;
-    let me: Value = me(&app, &session).await.json().await.unwrap();
+    let session = SignedIn::from_answer(response).await;
+    let me: Value = app.me(&session).await.json().await.unwrap();
     assert_eq!(
         (me["name"].as_str(), me["role"].as_str()),
         (Some("root"), Some("admin"))
@@ -400,25 +249,28 @@ async fn a_setup_link_makes_one_admin_once() {
     problem(response, 401, "unauthenticated").await;
     // An admin exists: no new link.
     assert_eq!(
-        exofit::serve::setup_link_if_no_admin(&store).await.unwrap(),
+        exofit::serve::setup_link_if_no_admin(&app.store)
+            .await
+            .unwrap(),
         None
     );
-    sign_in(&app, "root", "the admin's long passphrase").await;
+    app.sign_in("root", "the admin's long passphrase").await;
 }
 
 #[tokio::test]
 async fn a_newer_setup_link_retires_the_older() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    let older = exofit::serve::setup_link_if_no_admin(&store)
+    let app = spawn_app().await;
+    let older = exofit::serve::setup_link_if_no_admin(&app.store)
         .await
         .unwrap()
         .unwrap();
-    let newer = exofit::serve::setup_link_if_no_admin(&store)
+    let newer = exofit::serve::setup_link_if_no_admin(&app.store)
         .await
         .unwrap()
         .unwrap();
     for (token, status) in [(older, 401), (newer, 200)] {
-        let response = client()
+        let response = app
+            .anonymous()
             .post(app.url("/api/v1/auth/setup"))
             .json(
                 &json!({"setup_token": token, "name": format!("admin{status}"),
@@ -433,20 +285,17 @@ async fn a_newer_setup_link_retires_the_older() {
 
 #[tokio::test]
 async fn admins_manage_users_and_tokens() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    let clinic = ClinicId::default_clinic();
-    add_user(
-        &store,
-        &clinic,
-        "root",
-        Role::Admin,
-        "the admin's long passphrase",
-    )
-    .await;
-    add_user(&store, &clinic, "carol", Role::Clinician, ALICE_PASSWORD).await;
-    let admin = sign_in(&app, "root", "the admin's long passphrase").await;
-    let post =
-        |path: &str, body: Value| admin.send(client().post(app.url(path))).json(&body).send();
+    let app = spawn_app().await;
+    app.add_user("root", Role::Admin, "the admin's long passphrase")
+        .await;
+    app.add_user("carol", Role::Clinician, ALICE_PASSWORD).await;
+    let admin = app.sign_in("root", "the admin's long passphrase").await;
+    let post = |path: &str, body: Value| {
+        admin
+            .send(app.anonymous().post(app.url(path)))
+            .json(&body)
+            .send()
+    };
 
     let response = post(
         "/api/v1/users",
@@ -461,7 +310,7 @@ async fn admins_manage_users_and_tokens() {
         (Some("bob"), Some("viewer"))
     );
     assert!(bob.get("password_hash").is_none());
-    sign_in(&app, "bob", "bob's long passphrase").await;
+    app.sign_in("bob", "bob's long passphrase").await;
     // Taken names (any case), weak passwords, bad roles and unknown fields are refused.
     let response = post(
         "/api/v1/users",
@@ -476,25 +325,19 @@ async fn admins_manage_users_and_tokens() {
     )
     .await
     .unwrap();
-    let body = problem(response, 422, "validation").await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let body = validation(response).await;
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["password", "role", "x"]);
 
     let users: Value = admin
-        .send(client().get(app.url("/api/v1/users")))
+        .send(app.anonymous().get(app.url("/api/v1/users")))
         .send()
         .await
         .unwrap()
         .json()
         .await
         .unwrap();
-    let names: Vec<&str> = users["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|u| u["name"].as_str().unwrap())
-        .collect();
+    let names: Vec<&str> = strings_of(&users["items"], "name");
     assert_eq!(names, ["root", "carol", "bob"]);
 
     // A token: its secret once, then usable, listed without it, revoked.
@@ -511,7 +354,7 @@ async fn admins_manage_users_and_tokens() {
     let id = created["token"]["id"].as_str().unwrap().to_string();
     assert!(created["token"]["expires_at"].is_string());
     let as_token = || {
-        client()
+        app.anonymous()
             .get(app.url("/api/v1/auth/me"))
             .bearer_auth(&secret)
             .send()
@@ -522,7 +365,7 @@ async fn admins_manage_users_and_tokens() {
         (Some("token"), Some(id.as_str()), Some("clinician"))
     );
     let listed = admin
-        .send(client().get(app.url("/api/v1/tokens")))
+        .send(app.anonymous().get(app.url("/api/v1/tokens")))
         .send()
         .await
         .unwrap()
@@ -539,14 +382,14 @@ async fn admins_manage_users_and_tokens() {
     )
     .await
     .unwrap();
-    assert_eq!(
-        error_fields(&problem(response, 422, "validation").await),
-        ["expires_days"]
-    );
+    assert_eq!(error_fields(&validation(response).await), ["expires_days"]);
 
     let revoke = |id: String| {
         admin
-            .send(client().delete(app.url(&format!("/api/v1/tokens/{id}"))))
+            .send(
+                app.anonymous()
+                    .delete(app.url(&format!("/api/v1/tokens/{id}"))),
+            )
             .send()
     };
     assert_eq!(
@@ -562,9 +405,9 @@ async fn admins_manage_users_and_tokens() {
     .await;
 
     // A clinician is not an admin.
-    let carol = sign_in(&app, "carol", ALICE_PASSWORD).await;
+    let carol = app.sign_in("carol", ALICE_PASSWORD).await;
     let response = carol
-        .send(client().get(app.url("/api/v1/users")))
+        .send(app.anonymous().get(app.url("/api/v1/users")))
         .send()
         .await
         .unwrap();
@@ -573,22 +416,21 @@ async fn admins_manage_users_and_tokens() {
 
 #[tokio::test]
 async fn repeated_failures_for_a_name_answer_429_with_retry_after() {
-    let (app, store) = spawn(AppConfig::default()).await;
-    let clinic = ClinicId::default_clinic();
-    add_user(&store, &clinic, "alice", Role::Viewer, ALICE_PASSWORD).await;
-    add_user(&store, &clinic, "bob", Role::Viewer, ALICE_PASSWORD).await;
+    let app = spawn_app().await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
+    app.add_user("bob", Role::Viewer, ALICE_PASSWORD).await;
 
     // Four failures, a success (which resets the name's count), then five more failures.
     for _ in 0..4 {
-        assert_eq!(sign_in_response(&app, "bob", "wrong").await.status(), 401);
+        assert_eq!(app.sign_in_response("bob", "wrong").await.status(), 401);
     }
-    sign_in(&app, "bob", ALICE_PASSWORD).await;
+    app.sign_in("bob", ALICE_PASSWORD).await;
     for _ in 0..5 {
-        assert_eq!(sign_in_response(&app, "alice", "wrong").await.status(), 401);
+        assert_eq!(app.sign_in_response("alice", "wrong").await.status(), 401);
     }
-    assert_eq!(sign_in_response(&app, "bob", "wrong").await.status(), 401);
+    assert_eq!(app.sign_in_response("bob", "wrong").await.status(), 401);
     // Now even the right password waits, in any letter case.
-    let response = sign_in_response(&app, "ALICE", ALICE_PASSWORD).await;
+    let response = app.sign_in_response("ALICE", ALICE_PASSWORD).await;
     let retry: u64 = response.headers()["retry-after"]
         .to_str()
         .unwrap()
@@ -597,7 +439,7 @@ async fn repeated_failures_for_a_name_answer_429_with_retry_after() {
     assert!((1..=900).contains(&retry), "{retry}");
     problem(response, 429, "too-many-requests").await;
     // Other names are not held up.
-    sign_in(&app, "bob", ALICE_PASSWORD).await;
+    app.sign_in("bob", ALICE_PASSWORD).await;
 }
 
 #[tokio::test]
@@ -610,19 +452,12 @@ async fn repeated_failures_from_an_address_answer_429() {
         },
         ..AppConfig::default()
     };
-    let (app, store) = spawn(config).await;
-    add_user(
-        &store,
-        &ClinicId::default_clinic(),
-        "alice",
-        Role::Viewer,
-        ALICE_PASSWORD,
-    )
-    .await;
+    let app = spawn_app_with(config).await;
+    app.add_user("alice", Role::Viewer, ALICE_PASSWORD).await;
     for name in ["a", "b", "c"] {
-        assert_eq!(sign_in_response(&app, name, "wrong").await.status(), 401);
+        assert_eq!(app.sign_in_response(name, "wrong").await.status(), 401);
     }
-    let response = sign_in_response(&app, "alice", ALICE_PASSWORD).await;
+    let response = app.sign_in_response("alice", ALICE_PASSWORD).await;
     assert!(response.headers().contains_key("retry-after"));
     problem(response, 429, "too-many-requests").await;
 }
@@ -634,7 +469,15 @@ async fn sign_in_leaves_the_actor_or_the_attempted_name_in_its_response() {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(&dir.path().join("exofit.db")).await.unwrap();
     let clinic = ClinicId::default_clinic();
-    let id = add_user(&store, &clinic, "alice", Role::Clinician, ALICE_PASSWORD).await;
+    let id = store
+        .create_user(
+            &clinic,
+            "alice",
+            Role::Clinician,
+            &password::hash(ALICE_PASSWORD),
+        )
+        .await
+        .unwrap();
     let router = exofit::http::app(store.clone(), &AppConfig::default());
     let attempt = |pw: &str| {
         axum::http::Request::post("/api/v1/auth/sign-in")
@@ -697,8 +540,8 @@ async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_
     );
     store.close().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
-    let session = sign_in(&app, "demo", &password).await;
-    let me: Value = me(&app, &session).await.json().await.unwrap();
+    let session = app.sign_in("demo", &password).await;
+    let me: Value = app.me(&session).await.json().await.unwrap();
     assert_eq!(me["role"], "clinician");
 }
 
@@ -733,7 +576,7 @@ async fn serve_prints_a_working_setup_link_and_the_demo_password() {
     std::thread::spawn(move || for _ in lines {});
     let (address, token) = link.split_once("/setup.html#token=").unwrap();
     let base = format!("http://{address}");
-    let response = client()
+    let response = client_with(None)
         .post(format!("{base}/api/v1/auth/setup"))
         .json(&json!({"setup_token": token, "name": "first-admin",
                       "password": "the admin's long passphrase"}))
@@ -741,7 +584,7 @@ async fn serve_prints_a_working_setup_link_and_the_demo_password() {
         .await
         .unwrap();
     assert_eq!(response.status(), StatusCode::OK);
-    let response = client()
+    let response = client_with(None)
         .post(format!("{base}/api/v1/auth/sign-in"))
         .json(&json!({"name": "demo", "password": demo_password.expect("the demo password")}))
         .send()

@@ -260,7 +260,7 @@ async fn every_write_of_patient_data_has_its_row() {
     use reqwest::Method;
     let app = spawn_app().await;
     let session = app.create_session("P1").await;
-    let patient: Value = app.get(&session).await.json().await.unwrap();
+    let patient: Value = app.get_json(&session).await;
     let patient = format!(
         "/api/v1/patients/{}",
         patient["patient_id"].as_str().unwrap()
@@ -475,7 +475,7 @@ async fn a_change_and_its_row_commit_together_or_not_at_all() {
     let refused = create("refused").await.unwrap();
     // The change failed with its row, and the failure's own row could not be written: 503.
     problem(refused, 503, "unavailable").await;
-    let patients: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let patients: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(
         patients["items"],
         json!([]),

@@ -28,7 +28,7 @@ use exofit::access::Role;
 use reqwest::Method;
 use serde_json::{Value, json};
 
-use crate::support::{TestApp, fixture, read, spawn_app};
+use crate::support::{TestApp, fixture, read, spawn_app, strings_of};
 
 const WINTER_QUERY: &str = "filename=w.csv&map=hip_flex_filt6Hz_deg%3Dhip_flexion_right\
                             &map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
@@ -543,11 +543,8 @@ async fn check_audit_rows(
 async fn every_operation_answers_every_caller_as_the_issue_says() {
     let app = spawn_app().await;
     let doc: Value = app
-        .anonymous()
-        .get(app.url("/api/openapi.json"))
-        .send()
+        .get_anonymously("/api/openapi.json")
         .await
-        .unwrap()
         .json()
         .await
         .unwrap();
@@ -698,13 +695,8 @@ async fn each_clinic_lists_its_own_data_only() {
     assert_eq!(theirs.status(), 201);
     let theirs = crate::support::location(&theirs);
     assert_ne!(theirs, ours);
-    let listed: Value = app.get("/api/v1/patients").await.json().await.unwrap();
-    let ids: Vec<&str> = listed["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["id"].as_str().unwrap())
-        .collect();
+    let listed: Value = app.get_json("/api/v1/patients").await;
+    let ids: Vec<&str> = strings_of(&listed["items"], "id");
     assert_eq!(ids.len(), 1, "{listed}");
     assert!(ours.ends_with(ids[0]), "{listed}");
     // Each reads its own, and the other's is 404 with the body of a missing one.
@@ -713,7 +705,7 @@ async fn each_clinic_lists_its_own_data_only() {
         .get("/api/v1/patients/00000000-0000-4000-8000-00000000ffff")
         .await;
     let absent: Value = absent.json().await.unwrap();
-    let hidden: Value = app.get(&theirs).await.json().await.unwrap();
+    let hidden: Value = app.get_json(&theirs).await;
     assert_eq!(hidden, absent);
     let read = other.get(app.url(&theirs)).send().await.unwrap();
     assert_eq!(read.status(), 200);
@@ -806,12 +798,7 @@ async fn public_routes_ignore_credentials_good_or_bad() {
         }
     }
     // An unknown path under /api/ needs credentials like every other: its 404 is for actors.
-    let unknown = app
-        .anonymous()
-        .get(app.url("/api/v1/nothing"))
-        .send()
-        .await
-        .unwrap();
+    let unknown = app.get_anonymously("/api/v1/nothing").await;
     crate::support::problem(unknown, 401, "unauthenticated").await;
     assert_eq!(app.get("/api/v1/nothing").await.status(), 404);
 }

@@ -4,26 +4,13 @@
 
 use serde_json::{Value, json};
 
-use crate::support::{error_fields, problem, spawn_app};
+use crate::support::{SWEEP_FLAGS, cli_json, error_fields, spawn_app, validation};
 
 const DYNAMICS: &str = "/api/v1/dynamics";
 
 /// What `exofit dynamics ARGS --format json` prints, parsed; or its exit status and stderr.
 fn cli(args: &[&str]) -> Result<Value, (Option<i32>, String)> {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .arg("dynamics")
-        .args(args)
-        .args(["--format", "json"])
-        .output()
-        .expect("the exofit binary runs");
-    if out.status.success() {
-        Ok(serde_json::from_slice(&out.stdout).expect("JSON"))
-    } else {
-        Err((
-            out.status.code(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        ))
-    }
+    cli_json("dynamics", args)
 }
 
 fn num(v: &Value) -> f64 {
@@ -38,20 +25,7 @@ async fn the_dynamics_are_what_the_command_line_prints_for_the_same_settings() {
         (
             json!({"mass_kg": 60.5, "geometry": {"FG": 100, "HI": 160.5}, "samples": 24,
                    "crank_speed": -3.5, "side": "right"}),
-            vec![
-                "--mass-kg",
-                "60.5",
-                "--set",
-                "FG=100",
-                "--set",
-                "HI=160.5",
-                "--samples",
-                "24",
-                "--crank-speed",
-                "-3.5",
-                "--side",
-                "right",
-            ],
+            [&["--mass-kg", "60.5"][..], &SWEEP_FLAGS].concat(),
         ),
         (
             json!({"mass_kg": 0, "samples": null, "side": null}),
@@ -119,18 +93,14 @@ async fn a_75_kg_patient_at_2_rad_s_gives_the_reference_figures_said_to_be_for_a
 #[tokio::test]
 async fn a_geometry_that_cannot_assemble_is_a_422_as_for_simulate() {
     let app = spawn_app().await;
-    let body = problem(
+    let body = validation(
         app.post_json(DYNAMICS, &json!({"mass_kg": 75, "geometry": {"AB": 30}}))
             .await,
-        422,
-        "validation",
     )
     .await;
-    let simulated = problem(
+    let simulated = validation(
         app.post_json("/api/v1/simulate", &json!({"geometry": {"AB": 30}}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["geometry"]);
@@ -182,24 +152,19 @@ async fn each_bad_field_is_named_with_its_code() {
         ),
         (json!({"mass_kg": 75, "mass": 75}), "mass", "unknown_field"),
     ] {
-        let answer = problem(app.post_json(DYNAMICS, &body).await, 422, "validation").await;
+        let answer = validation(app.post_json(DYNAMICS, &body).await).await;
         assert_eq!(error_fields(&answer), [field], "{body}: {answer}");
         assert_eq!(answer["errors"][0]["code"], code, "{body}: {answer}");
     }
     // The crate's own fields come along: the mass refused.
-    let answer = problem(
-        app.post_json(DYNAMICS, &json!({"mass_kg": 600})).await,
-        422,
-        "validation",
-    )
-    .await;
+    let answer = validation(app.post_json(DYNAMICS, &json!({"mass_kg": 600})).await).await;
     assert_eq!(answer["errors"][0]["body_mass_kg"], 600.0);
 }
 
 #[tokio::test]
 async fn the_document_describes_the_route_its_body_and_its_answer() {
     let app = spawn_app().await;
-    let doc: Value = app.get("/api/openapi.json").await.json().await.unwrap();
+    let doc: Value = app.get_json("/api/openapi.json").await;
     let op = &doc["paths"]["/api/v1/dynamics"]["post"];
     assert_eq!(op["operationId"], "dynamics");
     assert_eq!(op["x-required-role"], "clinician");

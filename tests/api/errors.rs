@@ -5,7 +5,9 @@ use std::time::Duration;
 use exofit::http::AppConfig;
 use serde_json::json;
 
-use crate::support::{error_fields, problem, spawn_app, spawn_app_in};
+use crate::support::{
+    error_fields, problem, sorted_error_fields, spawn_app, spawn_app_in, validation,
+};
 
 #[tokio::test]
 async fn an_unknown_route_is_a_404_problem() {
@@ -17,12 +19,7 @@ async fn an_unknown_route_is_a_404_problem() {
 #[tokio::test]
 async fn an_unknown_method_is_a_405_problem_with_allow() {
     let app = spawn_app().await;
-    let response = app
-        .client
-        .put(app.url("/api/v1/patients"))
-        .send()
-        .await
-        .unwrap();
+    let response = app.put_empty("/api/v1/patients").await;
     let allow = response.headers()["allow"].to_str().unwrap().to_string();
     assert!(allow.contains("GET") && allow.contains("POST"), "{allow}");
     problem(response, 405, "method-not-allowed").await;
@@ -64,30 +61,22 @@ async fn a_body_that_is_not_json_by_its_content_type_is_a_415_problem() {
 #[tokio::test]
 async fn json_that_is_not_an_object_is_a_422_problem() {
     let app = spawn_app().await;
-    let body = problem(
-        app.post_json("/api/v1/patients", &json!(["P1"])).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.post_json("/api/v1/patients", &json!(["P1"])).await).await;
     assert_eq!(error_fields(&body), ["body"]);
 }
 
 #[tokio::test]
 async fn missing_mistyped_and_unknown_fields_are_each_named() {
     let app = spawn_app().await;
-    let body = problem(
+    let body = validation(
         app.post_json(
             "/api/v1/patients",
             &json!({"birth_year": "1980", "min_transmision_deg": 30, "mass_kg": 70}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["birth_year", "identifier", "min_transmision_deg"]);
     let code = |field: &str| {
         body["errors"]
@@ -115,7 +104,7 @@ async fn a_json_body_over_1_mib_is_a_413_problem() {
         .await;
     problem(response, 413, "payload-too-large").await;
     // Nothing was stored.
-    let list: serde_json::Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: serde_json::Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"], json!([]));
 }
 

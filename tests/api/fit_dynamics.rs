@@ -4,15 +4,10 @@
 
 use serde_json::{Value, json};
 
-use crate::fits::{WINTER, cli_fit, fit, recording_of, without_timing};
-use crate::support::{fixture, location};
-
-const WINTER_FLAGS: [&str; 4] = [
-    "--map",
-    "hip_flex_filt6Hz_deg=hip_flexion_right",
-    "--map",
-    "knee_flex_filt6Hz_deg=knee_flexion_right",
-];
+use crate::fits::{
+    WINTER, WINTER_BODY_FLAGS, WINTER_FLAGS, cli_fit, fit, recording_of, without_timing,
+};
+use crate::support::{fixture, location, strings_of};
 
 fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
@@ -100,12 +95,7 @@ async fn a_patient_s_body_mass_gives_the_fit_its_dynamics_and_the_motor_limits_t
         check["limits"],
         json!({"rated_torque_nm": 0.001, "peak_torque_nm": 50.0, "top_speed_rpm": 40.0})
     );
-    let exceeded: Vec<&str> = check["exceeded"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["limit"].as_str().unwrap())
-        .collect();
+    let exceeded: Vec<&str> = strings_of(&check["exceeded"], "limit");
     assert_eq!(exceeded, ["rated_torque_nm", "top_speed_rpm"]);
     assert_eq!(check["exceeded"][0]["needed"], motor["rms_drive_torque_nm"]);
     assert_eq!(check["exceeded"][1]["needed"], f["motor_rpm"]);
@@ -143,16 +133,8 @@ async fn a_patient_s_body_mass_gives_the_fit_its_dynamics_and_the_motor_limits_t
         &fixture(WINTER),
         &[
             &WINTER_FLAGS[..],
-            &[
-                "--thigh-mm",
-                "314",
-                "--shank-mm",
-                "417",
-                "--mass-kg",
-                "56.7",
-                "--profile",
-                file.to_str().unwrap(),
-            ],
+            &WINTER_BODY_FLAGS[..],
+            &["--profile", file.to_str().unwrap()],
         ]
         .concat(),
     );
@@ -187,6 +169,6 @@ async fn without_a_body_mass_the_fit_says_its_dynamics_need_one() {
     let (_, with_mass) = fit(&app, &recording, json!({"mass_kg": 70})).await;
     assert_eq!(with_mass["result"]["fit"]["dynamics"]["body_mass_kg"], 70.0);
     // The first fit reads back as stored.
-    let shown: Value = app.get(&at).await.json().await.unwrap();
+    let shown: Value = app.get_json(&at).await;
     assert_eq!(shown, created);
 }

@@ -10,7 +10,8 @@ use exofit::http::AppConfig;
 use serde_json::{Value, json};
 
 use crate::support::{
-    TestApp, error_fields, etag, fixture, location, problem, read, spawn_app, spawn_app_in,
+    TestApp, cli_file_json, error_fields, etag, fixture, location, problem, read,
+    sorted_error_fields, spawn_app, spawn_app_in, strings_of, validation,
 };
 
 #[path = "../../kinematics/tests/fit_support/mod.rs"]
@@ -19,26 +20,39 @@ mod fit_support;
 pub const WINTER: &str = "winter2009/sagittal_angles.csv";
 pub const WINTER_MAP: &str =
     "map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
-const WINTER_FLAGS: [&str; 4] = [
+pub const WINTER_FLAGS: [&str; 4] = [
     "--map",
     "hip_flex_filt6Hz_deg=hip_flexion_right",
     "--map",
     "knee_flex_filt6Hz_deg=knee_flexion_right",
+];
+/// The demo patient DEMO-001's body, as `exofit fit` flags: Table A.1's thigh and shank and a
+/// body mass (so that the fit has dynamics).
+pub const WINTER_BODY_FLAGS: [&str; 6] = [
+    "--thigh-mm",
+    "314",
+    "--shank-mm",
+    "417",
+    "--mass-kg",
+    "56.7",
 ];
 /// A recording of both legs (an OpenCap export layout).
 pub const BOTH_LEGS: &str = "layouts/opencap_rajagopal.mot";
 
 /// What `exofit fit FILE ARGS --json` prints, parsed.
 pub fn cli_fit(file: &Path, args: &[&str]) -> Value {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .arg("fit")
-        .arg(file)
-        .args(args)
-        .arg("--json")
-        .output()
-        .expect("the exofit binary runs");
-    assert!(out.status.success(), "{out:?}");
-    serde_json::from_slice(&out.stdout).expect("JSON")
+    cli_file_json("fit", file, args)
+}
+
+/// What `exofit fit` prints for the Winter recording's right leg with DEMO-001's body.
+fn cli_fit_winter_right() -> Value {
+    let args = [
+        &WINTER_FLAGS[..],
+        &["--side", "right"],
+        &WINTER_BODY_FLAGS[..],
+    ]
+    .concat();
+    cli_fit(&fixture(WINTER), &args)
 }
 
 /// A fit's JSON without the optimiser's wall-clock times (the only figures that differ
@@ -128,23 +142,7 @@ async fn a_one_leg_fit_is_what_the_command_line_prints_with_the_measurements_it_
     assert!(at.starts_with("/api/v1/fits/"), "{at}");
     let tag = etag(&response);
     let created: Value = response.json().await.unwrap();
-    let cli = cli_fit(
-        &fixture(WINTER),
-        &[
-            &WINTER_FLAGS[..],
-            &[
-                "--side",
-                "right",
-                "--thigh-mm",
-                "314",
-                "--shank-mm",
-                "417",
-                "--mass-kg",
-                "56.7",
-            ],
-        ]
-        .concat(),
-    );
+    let cli = cli_fit_winter_right();
     assert_eq!(
         without_timing(created["result"].clone()),
         without_timing(cli)
@@ -262,12 +260,7 @@ async fn fits_are_listed_by_cursor_and_deleted_softly() {
     let recording = winter_recording(&app, "W1").await;
     let (first, _) = fit(&app, &recording, json!({"seed": 1})).await;
     let (second, _) = fit(&app, &recording, json!({"seed": 2})).await;
-    let page: Value = app
-        .get(&format!("{recording}/fits?limit=1"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let page: Value = app.get_json(&format!("{recording}/fits?limit=1")).await;
     assert_eq!(page["items"].as_array().unwrap().len(), 1);
     assert_eq!(
         format!("/api/v1/fits/{}", page["items"][0]["id"].as_str().unwrap()),
@@ -278,11 +271,8 @@ async fn fits_are_listed_by_cursor_and_deleted_softly() {
     assert_eq!(page["items"][0]["request"]["given"], json!({"seed": 1}));
     let cursor = page["next_cursor"].as_str().unwrap();
     let page: Value = app
-        .get(&format!("{recording}/fits?limit=1&cursor={cursor}"))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .get_json(&format!("{recording}/fits?limit=1&cursor={cursor}"))
+        .await;
     assert_eq!(
         format!("/api/v1/fits/{}", page["items"][0]["id"].as_str().unwrap()),
         second
@@ -302,18 +292,8 @@ async fn fits_are_listed_by_cursor_and_deleted_softly() {
     problem(app.get(&format!("{first}/curves.csv")).await, 410, "gone").await;
     problem(app.get(&format!("{first}/curves.mot")).await, 410, "gone").await;
     problem(app.delete(&first, None).await, 410, "gone").await;
-    let page: Value = app
-        .get(&format!("{recording}/fits"))
-        .await
-        .json()
-        .await
-        .unwrap();
-    let ids: Vec<&str> = page["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f["id"].as_str().unwrap())
-        .collect();
+    let page: Value = app.get_json(&format!("{recording}/fits")).await;
+    let ids: Vec<&str> = strings_of(&page["items"], "id");
     assert_eq!(ids, [second.rsplit('/').next().unwrap()]);
 
     // The recording deleted: its fits and its fit list are gone, and it takes no new fit.
@@ -336,12 +316,12 @@ async fn a_fit_under_a_deleted_session_or_patient_is_gone() {
     for deleted in ["session", "patient"] {
         let recording = winter_recording(&app, deleted).await;
         let (at, _) = fit(&app, &recording, json!({})).await;
-        let meta: Value = app.get(&recording).await.json().await.unwrap();
+        let meta: Value = app.get_json(&recording).await;
         let session = format!("/api/v1/sessions/{}", meta["session_id"].as_str().unwrap());
         let target = if deleted == "session" {
             session
         } else {
-            let s: Value = app.get(&session).await.json().await.unwrap();
+            let s: Value = app.get_json(&session).await;
             format!("/api/v1/patients/{}", s["patient_id"].as_str().unwrap())
         };
         assert_eq!(app.delete(&target, None).await.status(), 204, "{deleted}");
@@ -395,12 +375,7 @@ async fn unknown_ids_are_404() {
 
 /// The recording's fit list is empty: a refused fit stores nothing.
 async fn assert_no_fit(app: &TestApp, recording: &str) {
-    let page: Value = app
-        .get(&format!("{recording}/fits"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let page: Value = app.get_json(&format!("{recording}/fits")).await;
     assert_eq!(page["items"], json!([]), "{page}");
 }
 
@@ -409,19 +384,16 @@ async fn bad_bodies_are_422_naming_each_field_like_the_command_line() {
     let app = spawn_app().await;
     let recording = winter_recording(&app, "W1").await;
     let fits = format!("{recording}/fits");
-    let body = problem(
+    let body = validation(
         app.post_json(
             &fits,
             &json!({"min_transmision_deg": 10, "height_m": 172, "side": "up", "seed": -1,
                     "time_limit_s": 0, "profile": "wide"}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(
         fields,
         [
@@ -447,65 +419,47 @@ async fn bad_bodies_are_422_naming_each_field_like_the_command_line() {
         "{height}"
     );
     // Both a profile id and an inline profile.
-    let body = problem(
+    let body = validation(
         app.post_json(&fits, &json!({"profile_id": "default", "profile": {}}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["profile_id"]);
     // A profile that is not one: serde's message, under `profile`.
-    let body = problem(
+    let body = validation(
         app.post_json(
             &fits,
             &json!({"profile": {"adjustable": [{"dimension": "ZZ"}]}}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["profile"]);
     // Limits the fit library refuses, under the body's names, with its code.
-    let body = problem(
-        app.post_json(&fits, &json!({"knee_weight": 1000})).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.post_json(&fits, &json!({"knee_weight": 1000})).await).await;
     assert_eq!(error_fields(&body), ["knee_weight"]);
     assert_eq!(body["errors"][0]["code"], "options");
-    let body = problem(
+    let body = validation(
         app.post_json(&fits, &json!({"hip_weight": 0, "knee_weight": 0}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["hip_weight", "knee_weight"]);
     // A profile the library refuses names its entry and dimension.
-    let body = problem(
+    let body = validation(
         app.post_json(
             &fits,
             &json!({"profile": {"adjustable": [
                 {"dimension": "FG", "min_mm": 200, "max_mm": 60, "step_mm": 1}]}}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["profile.adjustable[0]"]);
     assert_eq!(body["errors"][0]["code"], "profile");
     assert_eq!(body["errors"][0]["dimension"], "FG");
     // A time limit beyond the service's request time limit (60 s) is one for the CLI.
-    let body = problem(
-        app.post_json(&fits, &json!({"time_limit_s": 120})).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.post_json(&fits, &json!({"time_limit_s": 120})).await).await;
     assert_eq!(error_fields(&body), ["time_limit_s"]);
     assert_no_fit(&app, &recording).await;
 }
@@ -515,12 +469,7 @@ async fn a_fit_that_cannot_be_done_is_422_with_the_fit_error_and_stores_nothing(
     let app = spawn_app().await;
     // No thigh, shank or height anywhere.
     let bare = recording_of(&app, json!({"identifier": "bare"}), json!({}), WINTER).await;
-    let body = problem(
-        app.post_json(&format!("{bare}/fits"), &json!({})).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.post_json(&format!("{bare}/fits"), &json!({})).await).await;
     assert_eq!(error_fields(&body), ["thigh_mm"]);
     assert_eq!(body["errors"][0]["code"], "measurement");
     assert!(
@@ -596,16 +545,13 @@ async fn one_worker_app() -> (std::sync::Arc<TestApp>, String, String) {
         BOTH_LEGS,
     )
     .await;
-    let meta: Value = app.get(&recording).await.json().await.unwrap();
+    let meta: Value = app.get_json(&recording).await;
     let session: Value = app
-        .get(&format!(
+        .get_json(&format!(
             "/api/v1/sessions/{}",
             meta["session_id"].as_str().unwrap()
         ))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .await;
     let patient = format!(
         "/api/v1/patients/{}",
         session["patient_id"].as_str().unwrap()
@@ -682,7 +628,7 @@ async fn a_stored_fit_reads_back_after_a_restart() {
         .unwrap();
     let dir = app.stop().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
-    let shown: Value = app.get(&at).await.json().await.unwrap();
+    let shown: Value = app.get_json(&at).await;
     assert_eq!(shown, created);
     // It reads back as the library's type, unchanged.
     let back: kinematics::fit::RecordingFit =
@@ -708,60 +654,32 @@ async fn the_demo_data_includes_a_fit_of_the_winter_recording() {
     assert!(exofit::demo::fill_if_empty(&router, &store).await.unwrap());
     store.close().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
-    let patients: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let patients: Value = app.get_json("/api/v1/patients").await;
     let patient = patients["items"][0]["id"].as_str().unwrap();
     let sessions: Value = app
-        .get(&format!("/api/v1/patients/{patient}/sessions"))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .get_json(&format!("/api/v1/patients/{patient}/sessions"))
+        .await;
     let session = sessions["items"][0]["id"].as_str().unwrap();
     let recordings: Value = app
-        .get(&format!("/api/v1/sessions/{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .get_json(&format!("/api/v1/sessions/{session}/recordings"))
+        .await;
     let recording = recordings["items"][0]["id"].as_str().unwrap();
     let fits: Value = app
-        .get(&format!("/api/v1/recordings/{recording}/fits"))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .get_json(&format!("/api/v1/recordings/{recording}/fits"))
+        .await;
     let items = fits["items"].as_array().unwrap();
     assert_eq!(items.len(), 1);
     assert_eq!(items[0]["request"]["profile_id"], "default");
     assert_eq!(items[0]["request"]["resolved"]["side"], "right");
     let shown: Value = app
-        .get(&format!(
+        .get_json(&format!(
             "/api/v1/fits/{}",
             items[0]["id"].as_str().unwrap()
         ))
-        .await
-        .json()
-        .await
-        .unwrap();
+        .await;
     // The patient's Table A.1 lengths and body mass: the command line's fit of the same file,
     // with its dynamics.
-    let cli = cli_fit(
-        &fixture(WINTER),
-        &[
-            &WINTER_FLAGS[..],
-            &[
-                "--side",
-                "right",
-                "--thigh-mm",
-                "314",
-                "--shank-mm",
-                "417",
-                "--mass-kg",
-                "56.7",
-            ],
-        ]
-        .concat(),
-    );
+    let cli = cli_fit_winter_right();
     assert_eq!(shown["result"]["fit"]["dynamics"]["body_mass_kg"], 56.7);
     assert_eq!(without_timing(shown["result"].clone()), without_timing(cli));
 }
@@ -788,12 +706,7 @@ async fn a_client_that_goes_away_cancels_its_fit_and_frees_the_worker() {
     assert_eq!(quick.status(), 201);
     // The abandoned fit stored nothing: had it run to its end, its handler would have stored
     // it before the quick fit that waited for its worker.
-    let page: Value = app.get(&fits).await.json().await.unwrap();
-    let ids: Vec<&str> = page["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f["id"].as_str().unwrap())
-        .collect();
+    let page: Value = app.get_json(&fits).await;
+    let ids: Vec<&str> = strings_of(&page["items"], "id");
     assert_eq!(ids, [location(&quick).rsplit('/').next().unwrap()]);
 }

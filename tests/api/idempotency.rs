@@ -8,7 +8,7 @@ use reqwest::Response;
 use serde_json::{Value, json};
 
 use crate::support::{
-    TestApp, error_fields, fixture, location, problem, read, spawn_app, spawn_app_in,
+    TestApp, error_fields, fixture, location, problem, read, spawn_app, spawn_app_in, validation,
 };
 
 const KEY: &str = "5f0c2a54-3f4e-4d0b-9a57-0d7d6c1e4b21";
@@ -44,7 +44,7 @@ async fn answer(response: Response) -> (u16, Option<String>, Option<String>, Str
 }
 
 async fn count(app: &TestApp, path: &str) -> usize {
-    let list: Value = app.get(path).await.json().await.unwrap();
+    let list: Value = app.get_json(path).await;
     list["items"].as_array().unwrap().len()
 }
 
@@ -88,7 +88,7 @@ async fn the_key_with_another_body_is_422_naming_the_header() {
     let first = post_with_key(&app, "/api/v1/patients", KEY, &json!({"identifier": "P-1"})).await;
     assert_eq!(first.status(), 201);
     let other = post_with_key(&app, "/api/v1/patients", KEY, &json!({"identifier": "P-2"})).await;
-    let body = problem(other, 422, "validation").await;
+    let body = validation(other).await;
     assert_eq!(error_fields(&body), ["Idempotency-Key"]);
     assert!(body["detail"].as_str().unwrap().contains("Idempotency-Key"));
     assert_eq!(count(&app, "/api/v1/patients").await, 1);
@@ -134,10 +134,7 @@ async fn an_upload_retried_with_its_key_is_replayed_not_a_duplicate() {
     assert_eq!(count(&app, &format!("{session}/recordings")).await, 1);
     // The same bytes with other options (the query) are another request.
     let other = upload("filename=other.csv").await.unwrap();
-    assert_eq!(
-        error_fields(&problem(other, 422, "validation").await),
-        ["Idempotency-Key"]
-    );
+    assert_eq!(error_fields(&validation(other).await), ["Idempotency-Key"]);
 }
 
 #[tokio::test]

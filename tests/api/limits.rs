@@ -198,7 +198,7 @@ async fn a_chunked_json_body_over_1_mib_is_413() {
         tokio::task::block_in_place(|| send_chunked(&app, path, "application/json", &chunk, total));
     assert_eq!(status, 413, "{body}");
     assert_eq!(body["type"], "urn:exofit:problem:payload-too-large");
-    let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"], json!([]));
 }
 
@@ -214,12 +214,7 @@ async fn a_chunked_upload_over_64_mib_is_413() {
     });
     assert_eq!(status, 413, "{body}");
     assert_eq!(body["type"], "urn:exofit:problem:payload-too-large");
-    let list: Value = app
-        .get(&format!("{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let list: Value = app.get_json(&format!("{session}/recordings")).await;
     assert_eq!(list["items"], json!([]));
 }
 
@@ -344,7 +339,7 @@ async fn a_small_compressed_body_that_expands_beyond_the_limit_is_413() {
     )
     .await;
     problem(answer, 413, "payload-too-large").await;
-    let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"].as_array().unwrap().len(), 1, "{list}");
 }
 

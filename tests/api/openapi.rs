@@ -184,12 +184,7 @@ fn every_route_of_the_issue_is_in_the_document() {
 #[tokio::test]
 async fn a_documented_path_with_an_undocumented_method_is_405_with_allow_as_problem_json() {
     let app = spawn_app().await;
-    let response = app
-        .client
-        .put(app.url("/api/v1/patients"))
-        .send()
-        .await
-        .unwrap();
+    let response = app.put_empty("/api/v1/patients").await;
     assert_eq!(response.status(), 405);
     let allow = response.headers()["allow"].to_str().unwrap().to_string();
     assert!(allow.contains("GET") && allow.contains("POST"), "{allow}");

@@ -2,7 +2,9 @@
 
 use serde_json::{Value, json};
 
-use crate::support::{error_fields, etag, location, problem, spawn_app};
+use crate::support::{
+    error_fields, etag, location, problem, sorted_error_fields, spawn_app, validation,
+};
 
 #[tokio::test]
 async fn a_created_patient_answers_201_with_location_etag_and_reads_back() {
@@ -55,14 +57,12 @@ fn uuid_version(id: &str) -> Option<char> {
 #[tokio::test]
 async fn a_height_in_centimetres_is_refused_with_the_hint_that_it_is_metres() {
     let app = spawn_app().await;
-    let body = problem(
+    let body = validation(
         app.post_json(
             "/api/v1/patients",
             &json!({"identifier": "P1", "height_m": 172, "thigh_mm": 0.42}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["height_m", "thigh_mm"]);
@@ -76,7 +76,7 @@ async fn a_height_in_centimetres_is_refused_with_the_hint_that_it_is_metres() {
         thigh.contains("metres") && thigh.contains("420 mm"),
         "{thigh}"
     );
-    let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"], json!([]), "nothing stored");
 }
 
@@ -92,26 +92,23 @@ async fn a_number_too_large_for_a_double_never_reaches_the_database() {
         .await
         .unwrap();
     problem(response, 400, "bad-request").await;
-    let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"], json!([]));
 }
 
 #[tokio::test]
 async fn other_invalid_values_are_named() {
     let app = spawn_app().await;
-    let body = problem(
+    let body = validation(
         app.post_json(
             "/api/v1/patients",
             &json!({"identifier": "  ", "birth_year": 1850, "sex": "F", "mass_kg": 5000,
                     "display_name": "a\u{0007}b"}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(
         fields,
         ["birth_year", "display_name", "identifier", "mass_kg", "sex"]
@@ -187,7 +184,7 @@ async fn the_list_searches_identifier_and_name_and_pages_with_a_cursor() {
     let mut path = "/api/v1/patients?limit=2".to_string();
     let mut pages = 0;
     loop {
-        let page: Value = app.get(&path).await.json().await.unwrap();
+        let page: Value = app.get_json(&path).await;
         pages += 1;
         assert!(page["items"].as_array().unwrap().len() <= 2);
         seen.extend(identifiers(&page));
@@ -254,7 +251,7 @@ async fn a_stale_if_match_is_412_and_changes_nothing() {
         "precondition-failed",
     )
     .await;
-    let now: Value = app.get(&path).await.json().await.unwrap();
+    let now: Value = app.get_json(&path).await;
     assert_eq!(now["display_name"], "A");
     assert_eq!(now["version"], 2);
     // `*` and a list holding the current tag pass.
@@ -272,21 +269,18 @@ async fn a_stale_if_match_is_412_and_changes_nothing() {
 async fn a_patch_is_validated_like_a_create() {
     let app = spawn_app().await;
     let path = app.create_patient("P1").await;
-    let body = problem(
+    let body = validation(
         app.patch_json(
             &path,
             &json!({"identifier": null, "height_m": 172, "hieght_m": 1.7}),
             None,
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["height_m", "hieght_m", "identifier"]);
-    let now: Value = app.get(&path).await.json().await.unwrap();
+    let now: Value = app.get_json(&path).await;
     assert_eq!(now["version"], 1);
 }
 
@@ -318,7 +312,7 @@ async fn a_deleted_patient_is_gone_and_everything_under_it_too() {
     .await;
     problem(app.get(&session).await, 410, "gone").await;
     problem(app.get(&format!("{session}/recordings")).await, 410, "gone").await;
-    let list: Value = app.get("/api/v1/patients").await.json().await.unwrap();
+    let list: Value = app.get_json("/api/v1/patients").await;
     assert_eq!(list["items"], json!([]));
     // The identifier is free again for a new patient.
     app.create_patient("P1").await;

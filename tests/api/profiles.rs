@@ -6,7 +6,10 @@
 use exofit::http::AppConfig;
 use serde_json::{Value, json};
 
-use crate::support::{error_fields, etag, fixture, location, problem, spawn_app, spawn_app_in};
+use crate::support::{
+    error_fields, etag, fixture, location, problem, sorted_error_fields, spawn_app, spawn_app_in,
+    strings_of, validation,
+};
 
 const PROFILES: &str = "/api/v1/profiles";
 
@@ -70,7 +73,7 @@ async fn the_built_in_profile_is_first_readable_and_read_only() {
         assert!(built_in[key].as_str().unwrap().ends_with('Z'), "{key}");
     }
 
-    let list: Value = app.get(PROFILES).await.json().await.unwrap();
+    let list: Value = app.get_json(PROFILES).await;
     assert_eq!(list["items"], json!([built_in]));
     assert_eq!(list["next_cursor"], Value::Null);
 
@@ -95,12 +98,7 @@ async fn the_built_in_profile_is_first_readable_and_read_only() {
             "{body}"
         );
     }
-    let again: Value = app
-        .get(&format!("{PROFILES}/default"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let again: Value = app.get_json(&format!("{PROFILES}/default")).await;
     assert_eq!(again, built_in);
 }
 
@@ -139,22 +137,12 @@ async fn a_created_profile_is_whole_reads_back_and_lists_after_the_built_in() {
         .json()
         .await
         .unwrap();
-    let built_in: Value = app
-        .get(&format!("{PROFILES}/default"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let built_in: Value = app.get_json(&format!("{PROFILES}/default")).await;
     assert_eq!(bare["adjustable"], built_in["adjustable"]);
     assert_eq!(bare["base"], reference_base());
 
-    let list: Value = app.get(PROFILES).await.json().await.unwrap();
-    let ids: Vec<&str> = list["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["id"].as_str().unwrap())
-        .collect();
+    let list: Value = app.get_json(PROFILES).await;
+    let ids: Vec<&str> = strings_of(&list["items"], "id");
     assert_eq!(ids, ["default", id, bare["id"].as_str().unwrap()]);
     assert_eq!(list["items"][1], created);
 }
@@ -257,14 +245,12 @@ async fn motor_limits_are_created_merged_limit_by_limit_read_back_and_checked() 
         let mut body = slotted();
         body["name"] = json!("Bad motor");
         body["motor_limits"] = limits.clone();
-        let answer = problem(app.post_json(PROFILES, &body).await, 422, "validation").await;
+        let answer = validation(app.post_json(PROFILES, &body).await).await;
         assert_eq!(error_fields(&answer), [field], "{limits}: {answer}");
         assert_eq!(answer["errors"][0]["code"], code, "{limits}: {answer}");
-        let answer = problem(
+        let answer = validation(
             app.patch_json(&path, &json!({"motor_limits": limits}), None)
                 .await,
-            422,
-            "validation",
         )
         .await;
         assert_eq!(error_fields(&answer), [field], "{answer}");
@@ -295,12 +281,7 @@ async fn pages_of_profiles_follow_the_cursor_from_the_built_in_on() {
                 Some(c) => format!("?limit={limit}&cursor={c}"),
                 None => format!("?limit={limit}"),
             };
-            let page: Value = app
-                .get(&format!("{PROFILES}{query}"))
-                .await
-                .json()
-                .await
-                .unwrap();
+            let page: Value = app.get_json(&format!("{PROFILES}{query}")).await;
             let items = page["items"].as_array().unwrap();
             assert!(items.len() <= limit, "{limit}: {page}");
             seen.extend(items.iter().map(|p| p["id"].as_str().unwrap().to_string()));
@@ -369,34 +350,21 @@ async fn a_merge_patch_with_if_match_changes_a_profile_and_a_stale_one_is_412() 
         .json()
         .await
         .unwrap();
-    let built_in: Value = app
-        .get(&format!("{PROFILES}/default"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let built_in: Value = app.get_json(&format!("{PROFILES}/default")).await;
     assert_eq!(reset["adjustable"], built_in["adjustable"]);
     assert_eq!(reset["base"]["FG"], 90.0);
     assert_eq!(reset["base"]["HI"], 170.0);
     assert_eq!(reset["version"], 3);
 
     // An invalid result is refused and leaves the profile as it was.
-    let body = problem(
+    let body = validation(
         app.patch_json(&path, &json!({"base": {"HI": 500}, "nmae": "x"}), None)
             .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["base.HI", "nmae"]);
-    let name_removed = problem(
-        app.patch_json(&path, &json!({"name": null}), None).await,
-        422,
-        "validation",
-    )
-    .await;
+    let name_removed = validation(app.patch_json(&path, &json!({"name": null}), None).await).await;
     assert_eq!(error_fields(&name_removed), ["name"]);
     assert_eq!(etag(&app.get(&path).await), "\"3\"");
 }
@@ -458,7 +426,7 @@ async fn a_deleted_profile_is_gone_and_unknown_ones_are_not_found() {
     )
     .await;
     problem(app.delete(&path, None).await, 410, "gone").await;
-    let list: Value = app.get(PROFILES).await.json().await.unwrap();
+    let list: Value = app.get_json(PROFILES).await;
     assert_eq!(list["items"].as_array().unwrap().len(), 1, "{list}");
 
     let unknown = format!("{PROFILES}/00000000-0000-4000-8000-00000000beef");
@@ -533,7 +501,7 @@ async fn a_profile_is_refused_by_the_rules_exofit_fit_applies_naming_the_field()
         (json!({"name": "x".repeat(101)}), "name", Value::Null),
     ];
     for (profile, field, dimension) in cases {
-        let body = problem(app.post_json(PROFILES, &profile).await, 422, "validation").await;
+        let body = validation(app.post_json(PROFILES, &profile).await).await;
         assert_eq!(error_fields(&body), [field], "{body}");
         let error = &body["errors"][0];
         assert_eq!(error["code"], "profile", "{body}");
@@ -544,11 +512,9 @@ async fn a_profile_is_refused_by_the_rules_exofit_fit_applies_naming_the_field()
         assert!(cli.contains(message), "API: {message}\nCLI: {cli}");
     }
     // Geometry: the kinematics error's code and fields, under base.DIMENSION.
-    let body = problem(
+    let body = validation(
         app.post_json(PROFILES, &json!({"name": "e", "base": {"FG": 460}}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["base.FG"]);
@@ -557,19 +523,16 @@ async fn a_profile_is_refused_by_the_rules_exofit_fit_applies_naming_the_field()
     assert_eq!(body["errors"][0]["of_value"], 450.0);
     cli_refusal(&json!({"name": "e", "base": {"FG": 460}}));
     // Types, unknown fields and a missing name, each named at once.
-    let body = problem(
+    let body = validation(
         app.post_json(
             PROFILES,
             &json!({"base": {"FQ": 1, "AB": "long"}, "adjustable": [{"dimension": "XX"}, 3],
                     "adjustible": []}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(
         fields,
         [
@@ -586,24 +549,21 @@ async fn a_profile_is_refused_by_the_rules_exofit_fit_applies_naming_the_field()
         json!({"name": "f", "base": [1]}),
         json!({"name": 3}),
     ] {
-        let body = problem(app.post_json(PROFILES, &wrong).await, 422, "validation").await;
+        let body = validation(app.post_json(PROFILES, &wrong).await).await;
         assert_eq!(body["errors"][0]["code"], "wrong_type", "{body}");
     }
     // Read-only fields of the resource are not fields of a body.
-    let body = problem(
+    let body = validation(
         app.post_json(
             PROFILES,
             &json!({"name": "g", "id": "default", "version": 3}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["id", "version"]);
-    let list: Value = app.get(PROFILES).await.json().await.unwrap();
+    let list: Value = app.get_json(PROFILES).await;
     assert_eq!(list["items"].as_array().unwrap().len(), 1, "nothing stored");
 }
 
@@ -647,7 +607,7 @@ async fn bodies_too_large_not_json_or_malformed_are_refused() {
         .await
         .unwrap();
     problem(response, 400, "bad-request").await;
-    let response = app.client.put(app.url(PROFILES)).send().await.unwrap();
+    let response = app.put_empty(PROFILES).await;
     problem(response, 405, "method-not-allowed").await;
     assert_eq!(etag(&app.get(&path).await), "\"1\"");
 }
@@ -662,8 +622,8 @@ async fn a_clinic_profile_survives_a_restart() {
     assert_eq!(patched.status(), 200);
     let deleted = location(&app.post_json(PROFILES, &json!({"name": "Old"})).await);
     assert_eq!(app.delete(&deleted, None).await.status(), 204);
-    let before: Value = app.get(PROFILES).await.json().await.unwrap();
-    let kept_before: Value = app.get(&kept).await.json().await.unwrap();
+    let before: Value = app.get_json(PROFILES).await;
+    let kept_before: Value = app.get_json(&kept).await;
 
     let dir = app.stop().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
@@ -671,7 +631,7 @@ async fn a_clinic_profile_survives_a_restart() {
     assert_eq!(etag(&read), "\"2\"");
     assert_eq!(read.json::<Value>().await.unwrap(), kept_before);
     assert_eq!(kept_before["base"]["DG"], 260.0);
-    let after: Value = app.get(PROFILES).await.json().await.unwrap();
+    let after: Value = app.get_json(PROFILES).await;
     assert_eq!(after, before);
     problem(app.get(&deleted).await, 410, "gone").await;
 }

@@ -4,7 +4,7 @@
 use serde_json::{Value, json};
 
 use crate::support::{
-    TestApp, cli_analysis, error_fields, fixture, location, problem, read, spawn_app,
+    TestApp, cli_analysis, error_fields, fixture, location, problem, read, spawn_app, validation,
 };
 
 const WINTER: &str = "winter2009/sagittal_angles.csv";
@@ -83,7 +83,7 @@ async fn each_format_uploads_and_its_analysis_is_what_the_command_line_prints() 
             }
         }
         // Read back: the same analysis; the file: the same bytes and name.
-        let shown: Value = app.get(&at).await.json().await.unwrap();
+        let shown: Value = app.get_json(&at).await;
         assert_eq!(shown, created, "{name}");
         let file = app.get(&format!("{at}/file")).await;
         assert_eq!(file.status(), 200);
@@ -97,12 +97,7 @@ async fn each_format_uploads_and_its_analysis_is_what_the_command_line_prints() 
         );
         assert_eq!(file.bytes().await.unwrap().to_vec(), bytes, "{name}");
     }
-    let list: Value = app
-        .get(&format!("{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let list: Value = app.get_json(&format!("{session}/recordings")).await;
     let items = list["items"].as_array().unwrap();
     assert_eq!(items.len(), 4);
     assert!(
@@ -203,7 +198,7 @@ async fn a_multipart_upload_takes_its_one_part_and_its_file_name() {
         .send()
         .await
         .unwrap();
-    problem(response, 422, "validation").await;
+    validation(response).await;
 }
 
 #[tokio::test]
@@ -224,12 +219,7 @@ async fn a_file_the_importer_refuses_is_422_naming_line_and_column() {
     assert_eq!(error["line"], 3);
     assert_eq!(error["column"], 3);
     assert_eq!(error["column_name"], "knee_flexion_right");
-    let list: Value = app
-        .get(&format!("{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let list: Value = app.get_json(&format!("{session}/recordings")).await;
     assert_eq!(list["items"], json!([]), "nothing stored");
 }
 
@@ -237,12 +227,7 @@ async fn a_file_the_importer_refuses_is_422_naming_line_and_column() {
 async fn an_empty_body_and_bad_parameters_are_refused() {
     let app = spawn_app().await;
     let session = app.create_session("P1").await;
-    let body = problem(
-        app.upload(&session, "", Vec::new()).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.upload(&session, "", Vec::new()).await).await;
     assert_eq!(error_fields(&body), ["file"]);
     let body = problem(
         app.upload(
@@ -315,12 +300,7 @@ async fn a_deleted_recording_is_gone_with_its_file() {
     problem(app.get(&at).await, 410, "gone").await;
     problem(app.get(&format!("{at}/file")).await, 410, "gone").await;
     problem(app.delete(&at, None).await, 410, "gone").await;
-    let list: Value = app
-        .get(&format!("{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let list: Value = app.get_json(&format!("{session}/recordings")).await;
     assert_eq!(list["items"], json!([]));
 }
 

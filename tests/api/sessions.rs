@@ -2,7 +2,9 @@
 
 use serde_json::{Value, json};
 
-use crate::support::{error_fields, etag, location, problem, spawn_app};
+use crate::support::{
+    error_fields, etag, location, problem, sorted_error_fields, spawn_app, strings_of, validation,
+};
 
 #[tokio::test]
 async fn a_session_is_created_under_its_patient_listed_changed_and_deleted() {
@@ -34,18 +36,8 @@ async fn a_session_is_created_under_its_patient_listed_changed_and_deleted() {
         )
         .await;
     assert_eq!(second.status(), 201);
-    let list: Value = app
-        .get(&format!("{patient}/sessions"))
-        .await
-        .json()
-        .await
-        .unwrap();
-    let dates: Vec<&str> = list["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| s["date"].as_str().unwrap())
-        .collect();
+    let list: Value = app.get_json(&format!("{patient}/sessions")).await;
+    let dates: Vec<&str> = strings_of(&list["items"], "date");
     assert_eq!(dates, ["2026-02-28", "2026-03-28"]);
     assert_eq!(list["next_cursor"], Value::Null);
 
@@ -74,12 +66,7 @@ async fn a_session_is_created_under_its_patient_listed_changed_and_deleted() {
 
     assert_eq!(app.delete(&path, Some("\"2\"")).await.status(), 204);
     problem(app.get(&path).await, 410, "gone").await;
-    let list: Value = app
-        .get(&format!("{patient}/sessions"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let list: Value = app.get_json(&format!("{patient}/sessions")).await;
     assert_eq!(list["items"].as_array().unwrap().len(), 1);
 }
 
@@ -88,25 +75,17 @@ async fn a_session_needs_a_real_date_and_plausible_measurements() {
     let app = spawn_app().await;
     let patient = app.create_patient("P1").await;
     let sessions = format!("{patient}/sessions");
-    let body = problem(
-        app.post_json(&sessions, &json!({})).await,
-        422,
-        "validation",
-    )
-    .await;
+    let body = validation(app.post_json(&sessions, &json!({})).await).await;
     assert_eq!(error_fields(&body), ["date"]);
-    let body = problem(
+    let body = validation(
         app.post_json(
             &sessions,
             &json!({"date": "2026-02-30", "height_m": 131, "shank_mm": 30, "visit": 2}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&body);
-    fields.sort();
+    let fields = sorted_error_fields(&body);
     assert_eq!(fields, ["date", "height_m", "shank_mm", "visit"]);
     let shank = body["errors"]
         .as_array()

@@ -3,26 +3,15 @@
 
 use serde_json::{Value, json};
 
-use crate::support::{error_fields, problem, spawn_app};
+use crate::support::{
+    SWEEP_FLAGS, cli_json, error_fields, problem, sorted_error_fields, spawn_app, validation,
+};
 
 const SIMULATE: &str = "/api/v1/simulate";
 
 /// What `exofit simulate ARGS --format json` prints, parsed; or its exit status and stderr.
 fn cli(args: &[&str]) -> Result<Value, (Option<i32>, String)> {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .arg("simulate")
-        .args(args)
-        .args(["--format", "json"])
-        .output()
-        .expect("the exofit binary runs");
-    if out.status.success() {
-        Ok(serde_json::from_slice(&out.stdout).expect("JSON"))
-    } else {
-        Err((
-            out.status.code(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        ))
-    }
+    cli_json("simulate", args)
 }
 
 #[tokio::test]
@@ -33,18 +22,7 @@ async fn the_sweep_is_what_the_command_line_prints_for_the_same_settings() {
         (
             json!({"geometry": {"FG": 100, "HI": 160.5}, "samples": 24, "crank_speed": -3.5,
                    "side": "right"}),
-            vec![
-                "--set",
-                "FG=100",
-                "--set",
-                "HI=160.5",
-                "--samples",
-                "24",
-                "--crank-speed",
-                "-3.5",
-                "--side",
-                "right",
-            ],
+            SWEEP_FLAGS.to_vec(),
         ),
         (
             json!({"samples": 2, "crank_speed": 0, "side": "left"}),
@@ -79,11 +57,9 @@ async fn the_sweep_is_what_the_command_line_prints_for_the_same_settings() {
 #[tokio::test]
 async fn a_geometry_that_cannot_assemble_is_a_422_naming_the_dyads_and_crank_ranges() {
     let app = spawn_app().await;
-    let body = problem(
+    let body = validation(
         app.post_json(SIMULATE, &json!({"geometry": {"AB": 30}}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(error_fields(&body), ["geometry"]);
@@ -149,33 +125,28 @@ async fn each_bad_setting_is_named_with_the_kinematics_code() {
         (json!({"geometry": [1, 2]}), "geometry", "wrong_type"),
         (json!({"sampels": 10}), "sampels", "unknown_field"),
     ] {
-        let answer = problem(app.post_json(SIMULATE, &body).await, 422, "validation").await;
+        let answer = validation(app.post_json(SIMULATE, &body).await).await;
         assert_eq!(error_fields(&answer), [field], "{body}: {answer}");
         assert_eq!(answer["errors"][0]["code"], code, "{body}: {answer}");
     }
     // A kinematics error keeps its fields: the dimension and the value refused.
-    let answer = problem(
+    let answer = validation(
         app.post_json(SIMULATE, &json!({"geometry": {"AB": -1}}))
             .await,
-        422,
-        "validation",
     )
     .await;
     assert_eq!(answer["errors"][0]["dimension"], "AB");
     assert_eq!(answer["errors"][0]["value"], -1.0);
     // Several at once.
-    let answer = problem(
+    let answer = validation(
         app.post_json(
             SIMULATE,
             &json!({"side": 1, "geometry": {"XY": 1}, "speed": 2}),
         )
         .await,
-        422,
-        "validation",
     )
     .await;
-    let mut fields = error_fields(&answer);
-    fields.sort();
+    let fields = sorted_error_fields(&answer);
     assert_eq!(fields, ["geometry.XY", "side", "speed"]);
 }
 
@@ -207,7 +178,7 @@ async fn bodies_too_large_not_json_or_malformed_and_other_methods_are_refused() 
         .await
         .unwrap();
     problem(response, 400, "bad-request").await;
-    let body = problem(app.post_json(SIMULATE, &json!([])).await, 422, "validation").await;
+    let body = validation(app.post_json(SIMULATE, &json!([])).await).await;
     assert_eq!(error_fields(&body), ["body"]);
     let response = app.get(SIMULATE).await;
     assert_eq!(response.headers()["allow"], "POST");

@@ -5,7 +5,7 @@ use exofit::http::AppConfig;
 use exofit::store::Store;
 use serde_json::{Value, json};
 
-use crate::support::{fixture, location, read, spawn_app, spawn_app_in};
+use crate::support::{fixture, location, read, spawn_app, spawn_app_in, strings_of};
 
 #[tokio::test]
 async fn a_restart_on_the_same_file_loses_nothing() {
@@ -29,7 +29,7 @@ async fn a_restart_on_the_same_file_loses_nothing() {
     let before: Vec<Value> = {
         let mut all = Vec::new();
         for path in [&patient, &session, &recording] {
-            all.push(app.get(path).await.json().await.unwrap());
+            all.push(app.get_json(path).await);
         }
         all
     };
@@ -37,7 +37,7 @@ async fn a_restart_on_the_same_file_loses_nothing() {
     let dir = app.stop().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
     for (path, was) in [&patient, &session, &recording].into_iter().zip(&before) {
-        let now: Value = app.get(path).await.json().await.unwrap();
+        let now: Value = app.get_json(path).await;
         assert_eq!(&now, was, "{path}");
     }
     let file = app
@@ -102,37 +102,12 @@ async fn many_clients_at_once_all_get_their_201_and_nothing_is_locked() {
         let body: Value = serde_json::from_str(&body).unwrap();
         created.push(body["id"].as_str().unwrap().to_string());
     }
-    let patients: Value = app
-        .get("/api/v1/patients?limit=100")
-        .await
-        .json()
-        .await
-        .unwrap();
-    let listed: Vec<&str> = patients["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["id"].as_str().unwrap())
-        .collect();
-    let recordings: Value = app
-        .get(&format!("{session}/recordings"))
-        .await
-        .json()
-        .await
-        .unwrap();
-    let listed_recordings: Vec<&str> = recordings["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["id"].as_str().unwrap())
-        .collect();
-    let fits: Value = app.get(&fits_path).await.json().await.unwrap();
-    let listed_fits: Vec<&str> = fits["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f["id"].as_str().unwrap())
-        .collect();
+    let patients: Value = app.get_json("/api/v1/patients?limit=100").await;
+    let listed: Vec<&str> = strings_of(&patients["items"], "id");
+    let recordings: Value = app.get_json(&format!("{session}/recordings")).await;
+    let listed_recordings: Vec<&str> = strings_of(&recordings["items"], "id");
+    let fits: Value = app.get_json(&fits_path).await;
+    let listed_fits: Vec<&str> = strings_of(&fits["items"], "id");
     assert_eq!(listed.len(), 33);
     assert_eq!(listed_recordings.len(), 9);
     assert_eq!(listed_fits.len(), 6);

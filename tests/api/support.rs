@@ -13,7 +13,7 @@ use exofit::access::Role;
 use exofit::http::AppConfig;
 use exofit::store::{ClinicId, Store};
 use reqwest::header::{AUTHORIZATION, HeaderMap, HeaderValue};
-use reqwest::{Client, Response, StatusCode};
+use reqwest::{Client, RequestBuilder, Response, StatusCode};
 use serde_json::{Value, json};
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
@@ -36,11 +36,12 @@ pub struct TestApp {
 
 /// A server over a fresh database.
 pub async fn spawn_app() -> TestApp {
-    spawn_app_in(
-        tempfile::tempdir().expect("a temporary directory"),
-        AppConfig::default(),
-    )
-    .await
+    spawn_app_with(AppConfig::default()).await
+}
+
+/// A server with `config` over a fresh database.
+pub async fn spawn_app_with(config: AppConfig) -> TestApp {
+    spawn_app_in(tempfile::tempdir().expect("a temporary directory"), config).await
 }
 
 /// A server over the database `exofit.db` in `dir` (kept, so a restart finds it).
@@ -95,6 +96,16 @@ impl TestApp {
 
     pub async fn get(&self, path: &str) -> Response {
         self.client.get(self.url(path)).send().await.unwrap()
+    }
+
+    /// The JSON body of `GET path`, whatever its status (the test asserts what it needs).
+    pub async fn get_json(&self, path: &str) -> Value {
+        self.get(path).await.json().await.unwrap()
+    }
+
+    /// `PUT path` without a body.
+    pub async fn put_empty(&self, path: &str) -> Response {
+        self.client.put(self.url(path)).send().await.unwrap()
     }
 
     pub async fn post_json(&self, path: &str, body: &Value) -> Response {
@@ -202,6 +213,28 @@ pub async fn problem(response: Response, status: u16, kind: &str) -> Value {
     body
 }
 
+/// The string `field` of each member of the array `list` (a list page's `items`, a
+/// problem's `errors`).
+pub fn strings_of<'a>(list: &'a Value, field: &str) -> Vec<&'a str> {
+    list.as_array()
+        .unwrap_or_else(|| panic!("not an array: {list}"))
+        .iter()
+        .map(|item| item[field].as_str().unwrap())
+        .collect()
+}
+
+/// Asserts the answer is a 422 `validation` problem (as [`problem`]), and returns its body.
+pub async fn validation(response: Response) -> Value {
+    problem(response, 422, "validation").await
+}
+
+/// The fields named in a problem's `errors`, sorted.
+pub fn sorted_error_fields(problem: &Value) -> Vec<String> {
+    let mut fields = error_fields(problem);
+    fields.sort();
+    fields
+}
+
 /// The fields named in a problem's `errors`.
 pub fn error_fields(problem: &Value) -> Vec<String> {
     problem["errors"]
@@ -229,8 +262,13 @@ pub fn read(path: &Path) -> Vec<u8> {
 
 /// What `exofit analyze FILE ARGS --json` prints, parsed.
 pub fn cli_analysis(file: &Path, args: &[&str]) -> Value {
+    cli_file_json("analyze", file, args)
+}
+
+/// What `exofit SUBCOMMAND FILE ARGS --json` prints, parsed (success asserted).
+pub fn cli_file_json(subcommand: &str, file: &Path, args: &[&str]) -> Value {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .arg("analyze")
+        .arg(subcommand)
         .arg(file)
         .args(args)
         .arg("--json")
@@ -238,6 +276,40 @@ pub fn cli_analysis(file: &Path, args: &[&str]) -> Value {
         .expect("the exofit binary runs");
     assert!(out.status.success(), "{out:?}");
     serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// `exofit simulate` and `exofit dynamics` settings other than the defaults, as flags: the
+/// body `{"geometry": {"FG": 100, "HI": 160.5}, "samples": 24, "crank_speed": -3.5,
+/// "side": "right"}` says the same.
+pub const SWEEP_FLAGS: [&str; 10] = [
+    "--set",
+    "FG=100",
+    "--set",
+    "HI=160.5",
+    "--samples",
+    "24",
+    "--crank-speed",
+    "-3.5",
+    "--side",
+    "right",
+];
+
+/// What `exofit SUBCOMMAND ARGS --format json` prints, parsed; or its exit status and stderr.
+pub fn cli_json(subcommand: &str, args: &[&str]) -> Result<Value, (Option<i32>, String)> {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .arg(subcommand)
+        .args(args)
+        .args(["--format", "json"])
+        .output()
+        .expect("the exofit binary runs");
+    if out.status.success() {
+        Ok(serde_json::from_slice(&out.stdout).expect("JSON"))
+    } else {
+        Err((
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ))
+    }
 }
 
 /// A client sending `token` (`Authorization: Bearer ...`) with every request, or no
@@ -260,6 +332,11 @@ impl TestApp {
     /// A client without credentials.
     pub fn anonymous(&self) -> Client {
         client_with(None)
+    }
+
+    /// `GET path` without credentials.
+    pub async fn get_anonymously(&self, path: &str) -> Response {
+        self.anonymous().get(self.url(path)).send().await.unwrap()
     }
 
     /// A new API token of this clinic with `role`.
@@ -345,6 +422,101 @@ impl SignedIn {
             "exofit_session={}; exofit_csrf={}",
             self.session, self.csrf_token
         )
+    }
+
+    /// `request` with the cookies, and the CSRF header (as the page sends it on changes).
+    pub fn send(&self, request: RequestBuilder) -> RequestBuilder {
+        request
+            .header("cookie", self.cookie_header())
+            .header("x-csrf-token", &self.csrf_token)
+    }
+
+    /// The session a sign-in (or setup) answer begins: its two cookies, the CSRF one also in
+    /// the body's `csrf_token`.
+    pub async fn from_answer(response: Response) -> SignedIn {
+        let session = set_cookie(&response, "exofit_session").unwrap().value;
+        let csrf_token = set_cookie(&response, "exofit_csrf").unwrap().value;
+        let body: Value = response.json().await.unwrap();
+        assert_eq!(body["csrf_token"], csrf_token.as_str());
+        SignedIn {
+            session,
+            csrf_token,
+        }
+    }
+}
+
+/// One cookie of a `Set-Cookie` answer: its value and attributes.
+#[derive(Debug)]
+pub struct SetCookie {
+    pub value: String,
+    pub attributes: Vec<String>,
+}
+
+impl SetCookie {
+    pub fn has(&self, attribute: &str) -> bool {
+        self.attributes
+            .iter()
+            .any(|a| a.eq_ignore_ascii_case(attribute))
+    }
+}
+
+/// The cookie `name` that `response` sets, if it sets it.
+pub fn set_cookie(response: &Response, name: &str) -> Option<SetCookie> {
+    response
+        .headers()
+        .get_all("set-cookie")
+        .iter()
+        .map(|v| v.to_str().unwrap())
+        .find_map(|v| {
+            let mut parts = v.split(';').map(str::trim);
+            let (n, value) = parts.next()?.split_once('=')?;
+            (n == name).then(|| SetCookie {
+                value: value.to_string(),
+                attributes: parts.map(str::to_string).collect(),
+            })
+        })
+}
+
+impl TestApp {
+    /// A new user `name` of this clinic with `role` and `password` (hashed here: a password of
+    /// the test's own), made through the store as `exofit user add` makes one; its id.
+    pub async fn add_user(&self, name: &str, role: Role, password: &str) -> String {
+        self.store
+            .create_user(
+                &self.clinic,
+                name,
+                role,
+                &exofit::accounts::password::hash(password),
+            )
+            .await
+            .expect("the user is made")
+    }
+
+    /// What `POST /api/v1/auth/sign-in` answers for `name` and `password`, sent without
+    /// credentials.
+    pub async fn sign_in_response(&self, name: &str, password: &str) -> Response {
+        self.anonymous()
+            .post(self.url("/api/v1/auth/sign-in"))
+            .json(&json!({"name": name, "password": password}))
+            .send()
+            .await
+            .unwrap()
+    }
+
+    /// Signs `name` in through the API (200 asserted); the page's session.
+    pub async fn sign_in(&self, name: &str, password: &str) -> SignedIn {
+        let response = self.sign_in_response(name, password).await;
+        assert_eq!(response.status(), StatusCode::OK, "{response:?}");
+        SignedIn::from_answer(response).await
+    }
+
+    /// `GET /api/v1/auth/me` with `session`'s cookies.
+    pub async fn me(&self, session: &SignedIn) -> Response {
+        session
+            .send(self.anonymous().get(self.url("/api/v1/auth/me")))
+            .send()
+            .await
+            .unwrap()
     }
 }
 
