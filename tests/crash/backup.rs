@@ -6,11 +6,13 @@ use std::path::Path;
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crate::server::{Variant, start};
 use crate::verify::{Findings, after_restart};
 use crate::workload::{Acked, Kind, Rng, client};
+
+const KINDS: [Kind; 4] = [Kind::Patient, Kind::Session, Kind::Recording, Kind::Fit];
 
 fn backup(db: &Path, out: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_exofit"))
@@ -56,13 +58,24 @@ async fn a_backup_taken_under_writes_restores_everything_acknowledged_before_it(
     let acked = Arc::new(Mutex::new(Acked::default()));
     let stop = Arc::new(AtomicBool::new(false));
     let writers = write_from(&server.address, &server.token, 3, 1, &acked, &stop);
-    tokio::time::sleep(Duration::from_millis(1500)).await;
+    // Until every kind has been acknowledged (not a fixed time: a loaded machine is slower),
+    // for at most a minute; the assertion below says which kind is missing if one is.
+    let every_kind = || {
+        let acked = acked.lock().unwrap();
+        KINDS
+            .iter()
+            .all(|kind| acked.all.iter().any(|a| a.kind == *kind))
+    };
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !every_kind() && Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     stop.store(true, Ordering::SeqCst);
     for w in writers {
         w.await.unwrap();
     }
     let before = std::mem::take(&mut acked.lock().unwrap().all);
-    for kind in [Kind::Patient, Kind::Session, Kind::Recording, Kind::Fit] {
+    for kind in KINDS {
         assert!(
             before.iter().any(|a| a.kind == kind),
             "no {kind:?} written before the backup"
@@ -113,16 +126,22 @@ async fn a_backup_taken_under_writes_restores_everything_acknowledged_before_it(
     assert!(status.success(), "{status:?}");
 }
 
+/// Asserts `exofit backup` refused (exit status 2) with a message naming `what` and saying
+/// `why`.
+fn assert_refused(out: &std::process::Output, what: &str, why: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(stderr.contains(what) && stderr.contains(why), "{stderr}");
+}
+
 #[test]
 fn backup_refuses_a_missing_database_an_existing_out_and_a_missing_directory() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing.db");
-    let out = backup(&missing, &dir.path().join("copy.db"));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{out:?}");
-    assert!(
-        stderr.contains("missing.db") && stderr.contains("does not exist"),
-        "{stderr}"
+    assert_refused(
+        &backup(&missing, &dir.path().join("copy.db")),
+        "missing.db",
+        "does not exist",
     );
     assert!(!dir.path().join("copy.db").exists());
 
@@ -131,20 +150,12 @@ fn backup_refuses_a_missing_database_an_existing_out_and_a_missing_directory() {
     start(Variant::Real, &db).kill();
     let taken = dir.path().join("taken.db");
     std::fs::write(&taken, b"keep me").unwrap();
-    let out = backup(&db, &taken);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{out:?}");
-    assert!(
-        stderr.contains("taken.db") && stderr.contains("already exists"),
-        "{stderr}"
-    );
+    assert_refused(&backup(&db, &taken), "taken.db", "already exists");
     assert_eq!(std::fs::read(&taken).unwrap(), b"keep me");
 
-    let out = backup(&db, &dir.path().join("no/such/dir/copy.db"));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{out:?}");
-    assert!(
-        stderr.contains("no/such/dir") && stderr.contains("does not exist"),
-        "{stderr}"
+    assert_refused(
+        &backup(&db, &dir.path().join("no/such/dir/copy.db")),
+        "no/such/dir",
+        "does not exist",
     );
 }

@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::server::{Variant, start};
-use crate::verify::{Findings, after_restart, file_state};
+use crate::server::{Server, Variant, start};
+use crate::verify::{FileState, Findings, after_restart, file_state};
 use crate::workload::{Acked, Kind, Rng, client};
 
 /// Client tasks writing at once.
@@ -47,14 +47,7 @@ async fn run(variant: Variant, kills: usize, seed: u64) -> Report {
     let mut checks = 0;
     for cycle in 0..kills {
         let server = start(variant, &db);
-        checks += after_restart(
-            &server.address,
-            &server.token,
-            &mut acked,
-            file.as_ref(),
-            &mut findings,
-        )
-        .await;
+        checks += check_after_restart(&server, &mut acked, file.as_ref(), &mut findings).await;
         let shared = Arc::new(Mutex::new(std::mem::take(&mut acked)));
         let stop = Arc::new(AtomicBool::new(false));
         let clients: Vec<_> = (0..CLIENTS)
@@ -87,14 +80,7 @@ async fn run(variant: Variant, kills: usize, seed: u64) -> Report {
         file = Some(state);
     }
     let server = start(variant, &db);
-    checks += after_restart(
-        &server.address,
-        &server.token,
-        &mut acked,
-        file.as_ref(),
-        &mut findings,
-    )
-    .await;
+    checks += check_after_restart(&server, &mut acked, file.as_ref(), &mut findings).await;
     if variant == Variant::Real {
         let status = server.terminate();
         assert!(status.success(), "{status:?}");
@@ -112,6 +98,16 @@ async fn run(variant: Variant, kills: usize, seed: u64) -> Report {
         refused: acked.refused,
         findings,
     }
+}
+
+/// [`after_restart`] against the restarted `server`: the checks it made.
+async fn check_after_restart(
+    server: &Server,
+    acked: &mut Acked,
+    file: Option<&FileState>,
+    findings: &mut Findings,
+) -> usize {
+    after_restart(&server.address, &server.token, acked, file, findings).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
