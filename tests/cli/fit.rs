@@ -31,7 +31,7 @@ fn patient_fit(extra: &[&str]) -> std::process::Output {
 }
 
 fn json(out: &std::process::Output) -> Value {
-    succeeded(&out);
+    succeeded(out);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
