@@ -25,7 +25,11 @@
 //! - [`normalise`]: one cycle resampled at 101 points.
 //! - `cycles`: a side's cycles, outliers with their reason, mean and SD.
 //! - `walking`: a side whose hip and knee barely move is not walking (thresholds there).
-//! - `analysis`: cadence, durations, range of motion, symmetry: the [`GaitAnalysis`].
+//! - `event_check`: heel strikes from events cross-checked against the knee's (moved,
+//!   dropped, cycles split), each change a warning and a cycle flag.
+//! - `plausibility`: is what was found a consistent walk? One check per module (knees
+//!   alternating, hip and knee not together, one swing, spread, signs, running, radians).
+//! - `analysis`: the pipeline (strikes, sides, totals, plausibility) and the [`GaitAnalysis`].
 //!
 //! Shared: `recording` (the [`Recording`] and the import options), `error` (the errors and
 //! the limits they enforce), `warning` (warning codes and sentences).

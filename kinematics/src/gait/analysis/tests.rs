@@ -143,6 +143,80 @@ mod pipeline {
         assert_eq!(sides[0].knee_range_deg, knee);
     }
 
+    /// Both sides' hips walking every 1.1 s (the right half a cycle later) over knees that do
+    /// not move (fused knees: nothing to cross-check the heel strikes against).
+    fn fused_knees() -> Recording {
+        let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+        let hip = |later: f64| t.iter().map(|t| synthetic::hip(t / 1.1 - later)).collect();
+        let mut channels = BTreeMap::new();
+        channels.insert(Channel::new(Joint::Hip, Side::Left), hip(0.0));
+        channels.insert(Channel::new(Joint::Hip, Side::Right), hip(0.5));
+        for side in [Side::Left, Side::Right] {
+            channels.insert(Channel::new(Joint::Knee, side), vec![5.0; t.len()]);
+        }
+        Recording::new(t, channels).unwrap()
+    }
+
+    fn given(left: &[f64], right: &[f64]) -> AnalysisOptions {
+        let on = |side, times: &[f64]| {
+            times
+                .iter()
+                .map(move |&time_s| HeelStrike {
+                    side: Some(side),
+                    time_s,
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut heel_strikes = on(Side::Left, left);
+        heel_strikes.extend(on(Side::Right, right));
+        AnalysisOptions { heel_strikes }
+    }
+
+    #[test]
+    fn sides_whose_cycles_differ_by_a_stride_are_refused_and_a_few_percent_warned() {
+        let recording = fused_knees();
+        // Every right strike but every other one: right cycles of 2.2 s against 1.1.
+        let err = analyze(
+            &recording,
+            &given(&[1.1, 2.2, 3.3, 4.4, 5.5], &[1.65, 3.85, 6.05]),
+        )
+        .unwrap_err();
+        let AnalysisError::InconsistentCycles { reason } = &err else {
+            panic!("{err:?}");
+        };
+        assert!(
+            reason.starts_with(
+                "the left cycles last 1.100 s on average (109.1 steps/min), the right 2.200 s \
+                 (54.5 steps/min): 100 % apart"
+            ),
+            "{reason}"
+        );
+        // 1.1 against 1.17 s: 6 % apart, a warning; 1.1 against 1.12: none.
+        for (right, warned) in [(1.17, true), (1.12, false)] {
+            let strikes: Vec<f64> = (0..4).map(|k| 1.65 + k as f64 * right).collect();
+            let analysis =
+                analyze(&recording, &given(&[1.1, 2.2, 3.3, 4.4, 5.5], &strikes)).unwrap();
+            let found = analysis
+                .warnings
+                .iter()
+                .any(|w| w.code == WarningCode::SideCadenceMismatch);
+            assert_eq!(found, warned, "{right}: {:?}", analysis.warnings);
+        }
+    }
+
+    #[test]
+    fn two_cycles_a_stride_apart_are_never_averaged() {
+        // Left: 1.1 and 2.2 s (a strike missing, no knee to find it): no median to tell.
+        let err = analyze(&fused_knees(), &given(&[1.1, 2.2, 4.4], &[])).unwrap_err();
+        assert!(
+            err.to_string().starts_with(
+                "the cycles are not one consistent gait: left side: its two cycles last 1.100 \
+                 and 2.200 s"
+            ),
+            "{err}"
+        );
+    }
+
     #[test]
     fn file_events_closer_than_any_cycle_are_refused() {
         // Two frames apart: not one strike marked twice, not a cycle either.
