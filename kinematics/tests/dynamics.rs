@@ -9,6 +9,7 @@ use kinematics::dynamics::{
 };
 use kinematics::mechanism::{Dimension, Dyad, Geometry, Point, Side};
 use proptest::prelude::*;
+use std::f64::consts::PI;
 
 mod geometry_support;
 
@@ -563,13 +564,19 @@ proptest! {
                 .collect()
         };
         let zero = at(0.0);
+        // Each value's step from `zero`; a link angle is reported in (-pi, pi], so its step is
+        // taken modulo a turn (a crank near 180 degrees crosses the cut within one step).
+        let step = |v: &[[f64; 3]], l: usize, i: usize| -> f64 {
+            let d = v[l][i] - zero[l][i];
+            if i == 2 { (d + PI).rem_euclid(2.0 * PI) - PI } else { d }
+        };
         let first = |h: f64| -> Vec<[f64; 3]> {
             let (p, m) = (at(h), at(-h));
-            (0..7).map(|l| [0, 1, 2].map(|i| (p[l][i] - m[l][i]) / (2.0 * h))).collect()
+            (0..7).map(|l| [0, 1, 2].map(|i| (step(&p, l, i) - step(&m, l, i)) / (2.0 * h))).collect()
         };
         let second = |h: f64| -> Vec<[f64; 3]> {
             let (p, m) = (at(h), at(-h));
-            (0..7).map(|l| [0, 1, 2].map(|i| (p[l][i] - 2.0 * zero[l][i] + m[l][i]) / (h * h))).collect()
+            (0..7).map(|l| [0, 1, 2].map(|i| (step(&p, l, i) + step(&m, l, i)) / (h * h))).collect()
         };
         // (4 D(h/2) - D(h)) / 3: the differences' own error is of order h^4.
         let richardson = |d: &dyn Fn(f64) -> Vec<[f64; 3]>, h: f64| -> Vec<[f64; 3]> {
