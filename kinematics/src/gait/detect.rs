@@ -2,9 +2,9 @@
 //!
 //! The method, in order:
 //! 1. **Stride period** T: the first strong peak of the autocorrelation of the (detrended,
-//!    decimated to at most 50 Hz) knee curve at lags of 0.5 to 3 s, over at most the central
+//!    decimated to at most 50 Hz) knee curve at lags of 0.4 to 3 s, over at most the central
 //!    10 minutes: the first lag whose correlation is within 80 % of the best, refined by a
-//!    parabola. The cost is bounded (125 lags over 30,000 samples) whatever the length.
+//!    parabola. The cost is bounded (130 lags over 30,000 samples) whatever the length.
 //! 2. **Smoothing**: a centred moving average of about 4 % of T, applied twice (zero phase).
 //! 3. **Swing peaks**: the largest knee flexion of each stride (about 70 % of the cycle),
 //!    found greedily from the highest local maximum down, at least 0.6 T apart (each checked
@@ -40,7 +40,10 @@ pub const HEEL_STRIKE_AFTER_EXTENSION: f64 = 0.03;
 /// instruments use; see the module notes).
 pub(crate) const MIN_DETECTION_RATE_HZ: f64 = 20.0;
 
-const MIN_PERIOD_S: f64 = 0.5;
+/// The shortest stride searched for: a sprint's (stride frequencies up to about 2.4 Hz,
+/// 0.42 s, in elite sprinting: Weyand et al. 2000; 259 steps/min, 0.46 s, in the corpus's
+/// 9 m/s treadmill run). At 0.5 s the search missed it and found two strides.
+const MIN_PERIOD_S: f64 = 0.4;
 const MAX_PERIOD_S: f64 = 3.0;
 const DECIMATED_RATE_HZ: f64 = 50.0;
 /// The stride period is measured over at most this much of the recording, around its middle.
@@ -114,7 +117,7 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
     if !rate_hz.is_finite() || duration_s.is_nan() || duration_s < MIN_PERIOD_S {
         return Err(too_short(duration_s));
     }
-    // Decimated to at most 50 Hz, so at most 125 lags are tried whatever the rate: the cost
+    // Decimated to at most 50 Hz, so at most 130 lags are tried whatever the rate: the cost
     // is one pass over the decimated samples per lag, linear in the recording's length.
     let factor = ((rate_hz / DECIMATED_RATE_HZ)
         .ceil()
@@ -122,7 +125,7 @@ fn stride_period(values: &[f64], rate_hz: f64, duration_s: f64) -> Result<f64, S
         .max(1);
     let dt = factor as f64 / rate_hz;
     // At most the central 10 minutes: enough strides for the period, and a bounded cost
-    // (125 lags over 30,000 samples) however long the recording.
+    // (130 lags over 30,000 samples) however long the recording.
     let window = ((CORRELATION_WINDOW_S / dt) as usize).saturating_mul(factor);
     let skip = values.len().saturating_sub(window) / 2;
     let central = &values[skip..values.len() - skip];
@@ -420,7 +423,7 @@ mod tests {
         let reason = failure(1e5, 600, 1.1);
         assert_eq!(
             reason,
-            "the recording lasts 0.00599 s, too short to show a stride of 0.5 to 3 s"
+            "the recording lasts 0.00599 s, too short to show a stride of 0.4 to 3 s"
         );
         let reason = failure(1e9, 600, 1.1);
         assert!(reason.contains("lasts 5.99e-7 s, too short"), "{reason}");
@@ -430,12 +433,12 @@ mod tests {
     }
 
     #[test]
-    fn no_rhythm_in_strides_of_half_a_second_to_three() {
+    fn no_rhythm_in_strides_of_four_tenths_of_a_second_to_three() {
         // A 6 s stride: periodic, but slower than any walk.
         let reason = failure(100.0, 3000, 6.0);
         assert!(
             reason
-                .contains("does not repeat with a stride of 0.5 to 3 s over the recording's 30 s"),
+                .contains("does not repeat with a stride of 0.4 to 3 s over the recording's 30 s"),
             "{reason}"
         );
     }

@@ -21,6 +21,17 @@ pub(crate) const HIP_WALK_DEG: (f64, f64) = (20.0, 80.0);
 /// Knee ranges (degrees, once read as radians) a walk may have.
 pub(crate) const KNEE_WALK_DEG: (f64, f64) = (35.0, 100.0);
 
+/// Two strides of a slow walk (about 1.25 s each, Winter 2009): a shorter recording cannot
+/// show the knee's rhythm.
+const TWO_STRIDES_S: f64 = 2.5;
+
+fn recording_seconds(recording: &Recording) -> f64 {
+    match (recording.times_s.first(), recording.times_s.last()) {
+        (Some(first), Some(last)) => last - first,
+        _ => 0.0,
+    }
+}
+
 /// The refusal when every still side moves like a walk in radians.
 pub(crate) fn radians_read_as_degrees(
     recording: &Recording,
@@ -30,11 +41,14 @@ pub(crate) fn radians_read_as_degrees(
         let fits = |range: Option<f64>, (lo, hi): (f64, f64)| {
             range.is_none_or(|r| (lo..=hi).contains(&r.to_degrees()))
         };
-        let rhythm = recording.channel(s.side, Joint::Knee).is_some_and(|knee| {
-            let degrees: Vec<f64> = knee.iter().map(|v| v.to_degrees()).collect();
-            detect::heel_strikes(&recording.times_s, &degrees, recording.sample_rate_hz)
-                .is_ok_and(|strikes| strikes.len() >= 2)
-        });
+        // A clip shorter than two strides cannot show a rhythm either way; its ranges alone
+        // then decide, and the refusal names the fix rather than calling it a standing trial.
+        let rhythm = recording_seconds(recording) < TWO_STRIDES_S
+            || recording.channel(s.side, Joint::Knee).is_some_and(|knee| {
+                let degrees: Vec<f64> = knee.iter().map(|v| v.to_degrees()).collect();
+                detect::heel_strikes(&recording.times_s, &degrees, recording.sample_rate_hz)
+                    .is_ok_and(|strikes| strikes.len() >= 2)
+            });
         s.knee_range_deg.is_some()
             && fits(s.hip_range_deg, HIP_WALK_DEG)
             && fits(s.knee_range_deg, KNEE_WALK_DEG)
