@@ -5,7 +5,9 @@
 //! (gait2354/gait2392: negative in flexion; Rajagopal, OpenCap: positive): the knee columns
 //! are read as written here and `assemble` settles the sign from the data or the caller's
 //! `knee_sign`. Only the columns used are parsed, so a 165-column result costs what its
-//! angles do.
+//! angles do. Some writers (pyomeca, spreadsheets) save the whole file comma-separated, the
+//! header lines padded with empty fields (`endheader,,,`, `inDegrees=yes,,,`): the padding
+//! is not part of a header line, and the table's separator is detected from its rows.
 
 use super::assemble;
 use super::channel::{Channel, Joint};
@@ -19,10 +21,17 @@ use crate::mechanism::Side;
 /// Whether text starts as an OpenSim file does: `key=value` lines (or a title) up to an
 /// `endheader` line within its first lines, before any row of data.
 pub(crate) fn is_opensim(text: &str) -> bool {
-    text.lines()
-        .take(64)
-        .map(str::trim)
-        .any(|l| l.eq_ignore_ascii_case("endheader"))
+    text.lines().take(64).any(|l| is_endheader(l))
+}
+
+/// A header line without its padding: the trailing empty fields of a file saved
+/// comma-separated (`inDegrees=yes,,,` is `inDegrees=yes`).
+fn header_text(line: &str) -> &str {
+    line.trim().trim_end_matches([',', ';', '\t', ' ']).trim()
+}
+
+fn is_endheader(line: &str) -> bool {
+    header_text(line).eq_ignore_ascii_case("endheader")
 }
 
 pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, ImportError> {
@@ -30,7 +39,7 @@ pub(crate) fn import(text: &str, options: &ImportOptions) -> Result<Recording, I
     let mut units = None;
     let mut rate = None;
     for (index, line) in header.lines().enumerate() {
-        let Some((key, value)) = line.split_once('=') else {
+        let Some((key, value)) = header_text(line).split_once('=') else {
             continue;
         };
         let (key, value) = (key.trim().to_ascii_lowercase(), value.trim());
@@ -60,7 +69,7 @@ fn split_header(text: &str) -> Result<(&str, &str, usize), ImportError> {
     let mut offset = 0;
     for (index, line) in text.split_inclusive('\n').enumerate() {
         offset += line.len();
-        if line.trim().eq_ignore_ascii_case("endheader") {
+        if is_endheader(line) {
             return Ok((&text[..offset - line.len()], &text[offset..], index + 2));
         }
     }
@@ -104,5 +113,25 @@ mod tests {
         );
         assert_eq!(opensim_naming("/jointset/knee_r/knee_angle_r/speed"), None);
         assert_eq!(opensim_naming("pelvis_tilt"), None);
+    }
+
+    #[test]
+    fn a_comma_separated_file_is_read_as_opensim() {
+        // As pyomeca writes an IK result: every header line padded with commas.
+        let text = "Coordinates,,,\nversion=1,,,\nnRows=2,,,\ninDegrees=no,,,\n,,,\n\
+                    endheader,,,\ntime,hip_flexion_r,knee_angle_r,shoulder_elv\n\
+                    0.00,0.1,0.2,0.3\n0.01,0.2,0.3,0.4\n";
+        assert!(is_opensim(text));
+        let (header, _, body_line) = split_header(text).unwrap();
+        assert_eq!(body_line, 7);
+        assert!(header.ends_with(",,,\n"));
+        let recording = import(text, &ImportOptions::default()).unwrap();
+        assert_eq!(recording.times_s(), [0.0, 0.01]);
+        let values = recording.channel(Side::Right, Joint::Knee).unwrap();
+        // inDegrees=no (padded) was read: radians become degrees.
+        assert!(
+            (values[0] - 0.2_f64.to_degrees()).abs() < 1e-9,
+            "{values:?}"
+        );
     }
 }

@@ -12,6 +12,9 @@
 //! Frame#  Time  R.ASIS        L.ASIS        ...     <- each name over its X, Y, Z
 //!               X1  Y1  Z1    X2  Y2  Z2    ...
 //! ```
+//!
+//! Other writers (pyomeca, spreadsheets) save the same layout comma-separated, every line
+//! padded with empty fields, so each header line is split by the separator it uses.
 
 use super::error::ImportError;
 use super::table::{Separator, fields};
@@ -38,13 +41,14 @@ pub(crate) fn refusal(text: &str) -> ImportError {
         .collect();
     // The keys line and the values line under it: `DataRate ... Units ...`.
     let stated = |key: &str| -> Option<String> {
-        let k = lines.iter().position(|l| {
-            fields(l, Separator::Whitespace).any(|f| f.eq_ignore_ascii_case("DataRate"))
-        })?;
-        let column =
-            fields(lines[k], Separator::Whitespace).position(|f| f.eq_ignore_ascii_case(key))?;
-        fields(lines.get(k + 1)?, Separator::Whitespace)
+        let k = lines
+            .iter()
+            .position(|l| header_fields(l).any(|f| f.trim().eq_ignore_ascii_case("DataRate")))?;
+        let column = header_fields(lines[k]).position(|f| f.trim().eq_ignore_ascii_case(key))?;
+        header_fields(lines.get(k + 1)?)
             .nth(column)
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
             .map(str::to_string)
     };
     let markers = lines
@@ -55,14 +59,10 @@ pub(crate) fn refusal(text: &str) -> ImportError {
                 .is_some_and(|w| w.eq_ignore_ascii_case("Frame#"))
         })
         .map(|l| {
-            // Tabs separate the columns; a name sits over the first of its three.
-            let separator = if l.contains('\t') {
-                Separator::Byte(b'\t')
-            } else {
-                Separator::Whitespace
-            };
-            fields(l, separator)
+            // A name sits over the first of its three columns, the other two empty.
+            header_fields(l)
                 .skip(2)
+                .map(str::trim)
                 .filter(|f| !f.is_empty())
                 .map(str::to_string)
                 .collect()
@@ -73,6 +73,19 @@ pub(crate) fn refusal(text: &str) -> ImportError {
         rate_hz: stated("DataRate").and_then(|r| r.parse().ok()),
         units: stated("Units"),
     }
+}
+
+/// A header line's fields, split by the separator the line uses: a tab where there is one
+/// (OpenSim; the empty fields between names matter), else a comma, else runs of spaces.
+fn header_fields(line: &str) -> impl Iterator<Item = &str> {
+    let separator = if line.contains('\t') {
+        Separator::Byte(b'\t')
+    } else if line.contains(',') {
+        Separator::Byte(b',')
+    } else {
+        Separator::Whitespace
+    };
+    fields(line, separator)
 }
 
 #[cfg(test)]
@@ -99,6 +112,51 @@ mod tests {
                 assert_eq!(markers, ["RASI", "LKNE"]);
                 assert_eq!(rate_hz, Some(100.0));
                 assert_eq!(units.as_deref(), Some("mm"));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_comma_separated_trc_header_gives_its_markers_rate_and_units() {
+        // As pyomeca writes it: commas, every line padded with empty fields.
+        let text = "PathFileType,4,(X/Y/Z),markers.trc,,,,,\n\
+                    DataRate,CameraRate,NumFrames,NumMarkers,Units,OrigDataRate,,,\n\
+                    100,100,2,2,mm,100,,,\n\
+                    Frame#,Time,ASISl,,,ASISr,,,\n\
+                    ,,X1,Y1,Z1,X2,Y2,Z2\n\
+                    ,,,,,,,,\n\
+                    1,0,1,2,3,4,5,6\n";
+        assert!(is_trc(text));
+        match refusal(text) {
+            ImportError::MarkerFile {
+                markers,
+                rate_hz,
+                units,
+            } => {
+                assert_eq!(markers, ["ASISl", "ASISr"]);
+                assert_eq!(rate_hz, Some(100.0));
+                assert_eq!(units.as_deref(), Some("mm"));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_space_separated_trc_header_still_gives_its_rate() {
+        let text = "PathFileType 4 (X/Y/Z) walk.trc\n\
+                    DataRate CameraRate NumFrames NumMarkers Units\n\
+                    60.00 60.00 2 1 m\n\
+                    Frame#\tTime\tRKNE\t\t\t\n";
+        match refusal(text) {
+            ImportError::MarkerFile {
+                markers,
+                rate_hz,
+                units,
+            } => {
+                assert_eq!(markers, ["RKNE"]);
+                assert_eq!(rate_hz, Some(60.0));
+                assert_eq!(units.as_deref(), Some("m"));
             }
             other => panic!("{other:?}"),
         }
