@@ -436,3 +436,48 @@ fn trials_beyond_65535_frames_take_their_length_from_the_trial_group() {
     let knee = recording.channel(Side::Left, Joint::Knee).unwrap();
     assert!((knee[frames - 1] - rows[frames - 1][1]).abs() < 0.006);
 }
+
+#[test]
+fn a_data_section_shorter_than_stated_is_read_as_far_as_it_holds_whole_frames() {
+    // Kyowa Dengyo and NDI Optotrak files (corpus) state more frames, in the header and in
+    // POINT:FRAMES, than their data section holds; ezc3d reads the frames present.
+    let spec = walking();
+    let (whole, layout) = spec.build_with_layout();
+    let frame_bytes = spec.labels.len() * if spec.scale < 0.0 { 16 } else { 8 };
+    let stated = spec.frames.len();
+    let kept = stated * 2 / 3;
+    let mut bytes = whole.clone();
+    bytes.truncate(layout.data_start + kept * frame_bytes + frame_bytes / 2);
+    let recording = import(&bytes).unwrap();
+    assert_eq!(recording.times_s().len(), kept);
+    let warning = recording
+        .warnings()
+        .iter()
+        .find(|w| w.code == WarningCode::MissingFrames)
+        .expect("a missing_frames warning");
+    assert!(
+        warning.message.contains(&format!("states {stated} frames"))
+            && warning
+                .message
+                .contains(&format!("holds {kept} whole frames")),
+        "{}",
+        warning.message
+    );
+    let whole = import(&whole).unwrap();
+    assert!(!has_warning(&whole, WarningCode::MissingFrames));
+    for side in [Side::Left, Side::Right] {
+        let all = whole.channel(side, Joint::Knee).unwrap();
+        assert_eq!(recording.channel(side, Joint::Knee).unwrap(), &all[..kept]);
+    }
+    // Not one whole frame: not a recording.
+    bytes.truncate(layout.data_start + frame_bytes - 1);
+    match import(&bytes) {
+        Err(ImportError::InvalidC3d { reason, .. }) => {
+            assert!(
+                reason.contains("does not fit in the data section"),
+                "{reason}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+}

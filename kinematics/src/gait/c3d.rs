@@ -43,6 +43,16 @@ pub(crate) fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording,
     let file = C3dFile::parse(bytes)?;
     let layout = file.point_layout()?;
     let mut warnings = Vec::new();
+    if let Some(stated) = layout.stated_frames {
+        warnings.push(Warning::new(
+            WarningCode::MissingFrames,
+            format!(
+                "the file states {stated} frames but its data section holds {} whole frames: \
+                 those were read (the file may have been cut short)",
+                layout.frames
+            ),
+        ));
+    }
     let angle_channels = angle_points(&file, &layout);
     let mapped = mapped_points(&layout, options)?;
     let selected: Vec<usize> = (0..layout.labels.len())

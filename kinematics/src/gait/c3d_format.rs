@@ -15,6 +15,8 @@
 //! offset that points at no record, as in some SGI files whose writer swapped its bytes, is
 //! replaced by the record's own end. Trials beyond 65,535 frames, which the 16-bit header
 //! cannot count, take their frames from `TRIAL:ACTUAL_START_FIELD` / `ACTUAL_END_FIELD`.
+//! A data section that holds fewer whole frames than stated is read as far as it goes (as
+//! ezc3d reads it), and the import warns.
 
 use std::collections::HashMap;
 
@@ -62,6 +64,10 @@ struct Parameter<'a> {
 pub(crate) struct PointLayout {
     pub labels: Vec<String>,
     pub frames: usize,
+    /// The frames the header and `POINT:FRAMES` state when the data section holds fewer
+    /// whole frames (a file cut short, or a writer that kept the count of the whole capture):
+    /// only the frames present are read, and the import says so.
+    pub stated_frames: Option<usize>,
     pub first_frame: usize,
     pub rate_hz: f64,
     float: bool,
@@ -332,16 +338,20 @@ impl<'a> C3dFile<'a> {
                     data_offset,
                 )
             })?;
+        // The frames stated and the frames present: as ezc3d does, a data section shorter
+        // than the stated count is read as far as it holds whole frames (Kyowa Dengyo and
+        // NDI Optotrak files state more frames than they hold). One frame at least fits: a
+        // section too short for one was refused above.
         let fits = frames.checked_mul(frame_bytes).is_some_and(|n| n <= room);
+        let mut stated_frames = None;
         if !fits {
-            return Err(invalid(
-                format!("{frames} frames of {frame_bytes} bytes do not fit in the file"),
-                data_offset,
-            ));
+            stated_frames = Some(frames);
+            frames = room / frame_bytes;
         }
         Ok(PointLayout {
             labels,
             frames,
+            stated_frames,
             first_frame,
             rate_hz,
             float,

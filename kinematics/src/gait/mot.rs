@@ -21,7 +21,7 @@ use crate::mechanism::Side;
 /// Whether text starts as an OpenSim file does: `key=value` lines (or a title) up to an
 /// `endheader` line within its first lines, before any row of data.
 pub(crate) fn is_opensim(text: &str) -> bool {
-    text.lines().take(64).any(|l| is_endheader(l))
+    text.lines().take(64).any(is_endheader)
 }
 
 /// A header line without its padding: the trailing empty fields of a file saved

@@ -49,6 +49,9 @@ pub enum WarningCode {
     AngleUnwrapped,
     /// Columns of a text table that hold text, not numbers: ignored, named.
     NonNumericColumns,
+    /// A C3D file states more frames than its data section holds: the frames present were
+    /// read.
+    MissingFrames,
 
     // The gait plausibility stage and the event cross-check (`plausibility`, `event_check`).
     /// An event heel strike that disagrees with the knee: moved to the knee's, left out, or a
