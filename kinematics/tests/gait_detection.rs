@@ -155,7 +155,7 @@ fn below_twenty_hertz_detection_refuses_rather_than_guesses() {
         let err = analyse(rate_hz).unwrap_err().to_string();
         assert!(
             err.contains(
-                "too coarse to follow a stride of 0.5 to 3 s (detection needs at least 20 Hz"
+                "too coarse to follow a stride of 0.4 to 3 s (detection needs at least 20 Hz"
             ),
             "{rate_hz} Hz: {err}"
         );

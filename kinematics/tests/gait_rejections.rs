@@ -177,7 +177,7 @@ fn a_time_column_in_milliseconds_is_named_as_the_likely_cause() {
     assert!(
         reason.contains(
             "left side: 800 samples over 7990 s: one every 10 s, too coarse to follow a stride \
-             of 0.5 to 3 s (detection needs at least 20 Hz; this is 0.1 Hz)"
+             of 0.4 to 3 s (detection needs at least 20 Hz; this is 0.1 Hz)"
         ),
         "{reason}"
     );
@@ -240,7 +240,7 @@ fn a_wrong_rate_is_named_with_the_option_that_states_it() {
     // The duration is the recording's, not one decimated sample's (0.02 s).
     let fast = analyse(1e5);
     assert!(
-        fast.contains("the recording lasts 0.00599 s, too short to show a stride of 0.5 to 3 s"),
+        fast.contains("the recording lasts 0.00599 s, too short to show a stride of 0.4 to 3 s"),
         "{fast}"
     );
     assert!(
