@@ -1,6 +1,7 @@
 //! Who is asking: the types every layer shares once a request is authenticated.
 //!
-//! - [`Role`]: what a user or token may do (`admin` ⊃ `clinician` ⊃ `viewer`);
+//! - [`Role`]: what a user or token may do (`admin` ⊃ `clinician` ⊃ `viewer`), and
+//!   [`Access`]: what an operation needs;
 //! - [`Principal`]: the user (signed in on the page) or API token behind a request;
 //! - [`ClinicId`]: the clinic a request acts for (every query is scoped by it);
 //! - [`Actor`]: a principal, its clinic and its role: what the authentication layer
@@ -65,6 +66,15 @@ impl std::str::FromStr for Role {
             .find(|r| r.as_str() == text)
             .ok_or_else(|| format!("unknown role {text:?}: expected admin, clinician or viewer"))
     }
+}
+
+/// What an operation needs (each route declares it: `crate::audit::AuditAction::access`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    /// No credentials: health, the document and its docs, the page, sign-in and setup.
+    Public,
+    /// An actor with this role or a higher one.
+    Needs(Role),
 }
 
 /// The user or API token behind a request.

@@ -4,6 +4,7 @@
 //! what is here:
 //! - [`access`]: roles, principals and actors (who a request acts as);
 //! - [`accounts`]: password hashes and policy, random secrets (no HTTP, no SQL);
+//! - [`audit`]: the operations as the audit trail names them, and the access each needs;
 //! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
@@ -16,6 +17,7 @@
 
 pub mod access;
 pub mod accounts;
+pub mod audit;
 pub mod demo;
 pub mod http;
 pub mod recording_query;

@@ -6,7 +6,7 @@
 //! authentication layer is merged; the harness's token after): [`the_actor`] checks that
 //! every row names the same one, and that it is a name the trail uses.
 
-use exofit::store::{AuditFilter, Caller, ClinicId, Entry, Store};
+use exofit::store::{AuditAction, AuditFilter, Caller, ClinicId, Entry, Outcome, Store};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 
@@ -578,8 +578,9 @@ async fn a_clinic_sees_only_its_own_rows() {
             detail: None,
             ..theirs.entry(
                 &other,
-                "patient.read",
+                AuditAction::PatientRead,
                 format!("/api/v1/patients/theirs-{n}"),
+                Outcome::Ok,
                 200,
             )
         };

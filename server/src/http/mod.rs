@@ -56,6 +56,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 use utoipa_swagger_ui::SwaggerUi;
 
+use crate::audit::AuditAction;
 use crate::store::Store;
 
 /// The largest JSON body accepted.
@@ -125,63 +126,123 @@ pub struct AppState {
     pub accounts: accounts::AccountsState,
 }
 
-/// Every documented operation, each path with its handlers in one `routes!` (the handlers'
-/// `#[utoipa::path]` give the paths; see `openapi` for how to add one). The API's paths are
-/// nested under `/api/v1`.
+/// Every documented operation, each handler routed with its declaration ([`op`]: the
+/// [`AuditAction`] whose access the gate checks and the audit trail records, and that the
+/// document's `x-required-role` and `security` show). The handlers' `#[utoipa::path]` give the
+/// paths (see `openapi` for how to add one); the API's are nested under `/api/v1`.
 pub(crate) fn routes() -> OpenApiRouter<AppState> {
-    // The POSTs that create take an `Idempotency-Key` (the guard passes other methods by).
-    let creates = OpenApiRouter::new()
-        .routes(routes!(patients::list_all, patients::create))
-        .routes(routes!(sessions::list_all, sessions::create))
-        .routes(routes!(fits::list_all, fits::create))
-        .routes(routes!(profiles::list_all, profiles::create))
-        .layer(from_fn_with_state(
-            idempotency::BodyLimit(JSON_LIMIT),
-            idempotency::guard,
-        ));
+    use AuditAction as A;
+    // The POSTs that create take an `Idempotency-Key`.
+    let json = |r| idempotent(JSON_LIMIT, r);
     let api = OpenApiRouter::new()
-        .merge(creates)
-        .routes(routes!(patients::show, patients::update, patients::delete))
-        .routes(routes!(sessions::show, sessions::update, sessions::delete))
-        .merge(
+        .routes(op(A::PatientList, routes!(patients::list_all)))
+        .routes(op(A::PatientCreate, json(routes!(patients::create))))
+        .routes(op(A::SessionList, routes!(sessions::list_all)))
+        .routes(op(A::SessionCreate, json(routes!(sessions::create))))
+        .routes(op(A::FitList, routes!(fits::list_all)))
+        .routes(op(A::FitCreate, json(routes!(fits::create))))
+        .routes(op(A::ProfileList, routes!(profiles::list_all)))
+        .routes(op(A::ProfileCreate, json(routes!(profiles::create))))
+        .routes(op(A::PatientRead, routes!(patients::show)))
+        .routes(op(A::PatientUpdate, routes!(patients::update)))
+        .routes(op(A::PatientDelete, routes!(patients::delete)))
+        .routes(op(A::SessionRead, routes!(sessions::show)))
+        .routes(op(A::SessionUpdate, routes!(sessions::update)))
+        .routes(op(A::SessionDelete, routes!(sessions::delete)))
+        .routes(op(A::RecordingList, routes!(recordings::list_all)))
+        .routes(op(
+            A::RecordingUpload,
             // Uploads may be larger than the JSON limit set for everything else.
-            OpenApiRouter::new()
-                .routes(routes!(recordings::list_all, recordings::upload))
-                .layer(from_fn_with_state(
-                    idempotency::BodyLimit(RECORDING_LIMIT),
-                    idempotency::guard,
-                ))
-                .layer(DefaultBodyLimit::max(RECORDING_LIMIT)),
-        )
-        .routes(routes!(recordings::show, recordings::delete))
-        .routes(routes!(recordings::file))
-        .routes(routes!(fits::show, fits::delete))
-        .routes(routes!(exports::curves_csv))
-        .routes(routes!(exports::curves_mot))
-        .routes(routes!(profiles::show, profiles::update, profiles::delete))
-        .routes(routes!(simulate::simulate))
-        .routes(routes!(dynamics::dynamics))
-        .routes(routes!(accounts::sign_in))
-        .routes(routes!(accounts::sign_out))
-        .routes(routes!(accounts::me))
-        .routes(routes!(accounts::change_password))
-        .routes(routes!(accounts::setup))
-        .routes(routes!(accounts::list_users, accounts::create_user))
-        .routes(routes!(accounts::list_tokens, accounts::create_token))
-        .routes(routes!(accounts::revoke_token))
-        .routes(routes!(resources::audit::list));
+            idempotent(RECORDING_LIMIT, routes!(recordings::upload)),
+        ))
+        .routes(op(A::RecordingRead, routes!(recordings::show)))
+        .routes(op(A::RecordingDelete, routes!(recordings::delete)))
+        .routes(op(A::RecordingFile, routes!(recordings::file)))
+        .routes(op(A::FitRead, routes!(fits::show)))
+        .routes(op(A::FitDelete, routes!(fits::delete)))
+        .routes(op(A::FitExport, routes!(exports::curves_csv)))
+        .routes(op(A::FitExport, routes!(exports::curves_mot)))
+        .routes(op(A::ProfileRead, routes!(profiles::show)))
+        .routes(op(A::ProfileUpdate, routes!(profiles::update)))
+        .routes(op(A::ProfileDelete, routes!(profiles::delete)))
+        .routes(op(A::SimulationRun, routes!(simulate::simulate)))
+        .routes(op(A::SimulationDynamics, routes!(dynamics::dynamics)))
+        .routes(op(A::AuthSignIn, routes!(accounts::session::sign_in)))
+        .routes(op(A::AuthSignOut, routes!(accounts::session::sign_out)))
+        .routes(op(A::AuthMe, routes!(accounts::session::me)))
+        .routes(op(
+            A::AuthPassword,
+            routes!(accounts::session::change_password),
+        ))
+        .routes(op(A::AuthSetup, routes!(accounts::session::setup)))
+        .routes(op(A::UserList, routes!(accounts::admin::list_users)))
+        .routes(op(A::UserCreate, routes!(accounts::admin::create_user)))
+        .routes(op(A::TokenList, routes!(accounts::admin::list_tokens)))
+        .routes(op(A::TokenCreate, routes!(accounts::admin::create_token)))
+        .routes(op(A::TokenDelete, routes!(accounts::admin::revoke_token)))
+        .routes(op(A::AuditList, routes!(resources::audit::list)));
     OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
         .nest("/api/v1", api)
-        .routes(routes!(health::healthz))
-        .routes(routes!(health::readyz))
+        .routes(op(A::HealthLive, routes!(health::healthz)))
+        .routes(op(A::HealthReady, routes!(health::readyz)))
 }
+
+/// A handler (one `routes!`) declared as `action`: the gate's check of the action's access on
+/// the route (outside every other layer of it, so nothing runs for a request it refuses),
+/// and the same access in the document (`x-required-role`, or `security: []` when public).
+fn op(action: AuditAction, (schemas, mut paths, router): Routed) -> Routed {
+    for item in paths.paths.values_mut() {
+        for operation in [
+            &mut item.get,
+            &mut item.post,
+            &mut item.put,
+            &mut item.patch,
+            &mut item.delete,
+            &mut item.head,
+            &mut item.options,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            openapi::declare(operation, action.access());
+        }
+    }
+    let router = router.route_layer(from_fn(move |request, next| {
+        auth::check(action, request, next)
+    }));
+    (schemas, paths, router)
+}
+
+/// A handler that takes an `Idempotency-Key`, for bodies up to `limit`.
+fn idempotent(limit: usize, (schemas, paths, router): Routed) -> Routed {
+    let router = router
+        .route_layer(from_fn_with_state(
+            idempotency::BodyLimit(limit),
+            idempotency::guard,
+        ))
+        .route_layer(DefaultBodyLimit::max(limit));
+    (schemas, paths, router)
+}
+
+type Routed = utoipa_axum::router::UtoipaMethodRouter<AppState>;
 
 /// The service's router: `/api/v1/...`, `/healthz`, `/readyz`, the OpenAPI document at
 /// `/api/openapi.json` with Swagger UI at `/api/docs`, and the page at `/`.
 pub fn app(store: Store, config: &AppConfig) -> Router {
     let (router, doc) = routes().split_for_parts();
     router
-        .merge(SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)))
+        .merge(
+            // Public and unaudited: the gate and the audit trail pass them by.
+            Router::from(
+                SwaggerUi::new("/api/docs").url("/api/openapi.json", openapi::complete(doc)),
+            )
+            .route_layer(axum::middleware::map_response(
+                |mut response: axum::response::Response| async move {
+                    response.extensions_mut().insert(auth::PublicDocs);
+                    response
+                },
+            )),
+        )
         .fallback_service(ServeDir::new(&config.web_dir))
         .with_state(AppState {
             store: store.clone(),
@@ -204,15 +265,15 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 password_slots: Arc::new(Semaphore::new(cores())),
             },
         })
-        // Authentication and roles, before any route runs (so the idempotency guard and the
-        // handlers always see the request's Actor).
-        .layer(from_fn_with_state(store.clone(), auth::gate))
+        // Every route checks its own declaration (`op`); this gate asks credentials of what
+        // no operation answered under `/api/` (404, 405), so probing learns nothing.
+        .layer(from_fn(auth::gate))
         // One audit row for every /api/v1 request its handler did not record in its own
         // transaction. Outside the gate: it reads the gate's `Actor` or `Denied` from the
         // response's extensions, so denials are recorded too.
         .layer(from_fn_with_state(store.clone(), audit::record))
         .layer(DefaultBodyLimit::max(JSON_LIMIT))
-        // The idempotency guard's store.
+        // The store of the gate and of the idempotency guard.
         .layer(Extension(store))
         // A cap for every body, whatever reads it: refused from Content-Length before reading.
         .layer(RequestBodyLimitLayer::new(RECORDING_LIMIT))
@@ -246,4 +307,88 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
+}
+
+#[cfg(test)]
+mod tests {
+    use axum::body::Body;
+    use axum::http::{Method, header};
+    use tower::ServiceExt;
+
+    use super::*;
+    use crate::access::Role;
+
+    /// Every operation of the document, with what its declaration says it needs.
+    fn operations() -> Vec<(Method, String, Option<Role>)> {
+        let doc = serde_json::to_value(openapi::document()).unwrap();
+        let mut found = Vec::new();
+        for (path, item) in doc["paths"].as_object().unwrap() {
+            for (method, operation) in item.as_object().unwrap() {
+                let Ok(method) = method.to_uppercase().parse::<Method>() else {
+                    continue;
+                };
+                let role = operation.get("x-required-role").map(|r| {
+                    let role = r.as_str().unwrap().parse::<Role>().unwrap();
+                    assert!(operation.get("security").is_none(), "{method} {path}");
+                    role
+                });
+                // Undeclared, an operation would have neither (the document's default
+                // security, and no role).
+                assert!(
+                    role.is_some() || operation["security"] == serde_json::json!([]),
+                    "{method} {path} is routed without a declaration (`op`)"
+                );
+                found.push((method, path.clone(), role));
+            }
+        }
+        found
+    }
+
+    /// Each route enforces what its declaration says: without credentials a protected one
+    /// is 401 and a public one is not; with the role just below the declared one, 403.
+    #[tokio::test]
+    async fn every_route_enforces_its_declared_access() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(&dir.path().join("routes.db")).await.unwrap();
+        let clinic = crate::store::ClinicId::default_clinic();
+        let mut secrets = std::collections::HashMap::new();
+        for role in [Role::Viewer, Role::Clinician] {
+            let token = store.create_token(&clinic, role.as_str(), role, None).await;
+            secrets.insert(role, token.unwrap().secret);
+        }
+        let router = app(store.clone(), &AppConfig::default());
+        let operations = operations();
+        assert!(operations.len() > 40, "{}", operations.len());
+        for (method, path, role) in operations {
+            let uri = path.replace(['{', '}'], "");
+            let call = |secret: Option<&String>| {
+                let mut request = Request::builder()
+                    .method(method.clone())
+                    .uri(&uri)
+                    .header(header::CONTENT_TYPE, "application/json");
+                if let Some(secret) = secret {
+                    request = request.header(header::AUTHORIZATION, format!("Bearer {secret}"));
+                }
+                router
+                    .clone()
+                    .oneshot(request.body(Body::from("{}")).unwrap())
+            };
+            let anonymous = call(None).await.unwrap().status();
+            let below = match role {
+                None => {
+                    assert_ne!(anonymous, 401, "{method} {path} is public");
+                    continue;
+                }
+                Some(Role::Viewer) => None,
+                Some(Role::Clinician) => Some(Role::Viewer),
+                Some(Role::Admin) => Some(Role::Clinician),
+            };
+            assert_eq!(anonymous, 401, "{method} {path}");
+            if let Some(below) = below {
+                let refused = call(secrets.get(&below)).await.unwrap().status();
+                assert_eq!(refused, 403, "{method} {path} with a {below}");
+            }
+        }
+        store.close().await;
+    }
 }

@@ -14,16 +14,11 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use super::audit::{self, Caller};
+use super::audit::{self, AuditAction, Caller};
 
 use super::{ClinicId, Store, StoreError, new_id, unique_violation};
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::secret;
-
-/// The API paths the audit rows of sign-in, sign-out and setup name (their routes').
-const SIGN_IN: &str = "/api/v1/auth/sign-in";
-const SIGN_OUT: &str = "/api/v1/auth/sign-out";
-const SETUP: &str = "/api/v1/auth/setup";
 
 /// A token just made: its secret is shown once and never again.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -280,8 +275,11 @@ impl Store {
         let mut tx = self.write().await?;
         insert_user(&mut tx, &id, clinic, name, role, password_hash).await?;
         if let Some(caller) = caller {
-            let resource = audit::resource_path("users", &id);
-            audit::append(&mut tx, &caller.entry(clinic, "user.create", resource, 201)).await?;
+            audit::append(
+                &mut tx,
+                &caller.change(clinic, AuditAction::UserCreate, &id),
+            )
+            .await?;
         }
         tx.commit().await?;
         Ok(id)
@@ -394,10 +392,9 @@ impl Store {
         .execute(&mut *tx)
         .await?;
         if let (Some((caller, clinic)), true) = (caller, found) {
-            let resource = audit::resource_path("users", user_id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "auth.password", resource, 204),
+                &caller.change(clinic, AuditAction::AuthPassword, user_id),
             )
             .await?;
         }
@@ -449,10 +446,9 @@ impl Store {
         .execute(&mut *tx)
         .await?;
         if let Some(caller) = caller {
-            let resource = audit::resource_path("tokens", &token.id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "token.create", resource, 201),
+                &caller.change(clinic, AuditAction::TokenCreate, &token.id),
             )
             .await?;
         }
@@ -507,10 +503,9 @@ impl Store {
         .rows_affected()
             == 1;
         if let (Some(caller), Some(clinic), true) = (caller, clinic, found) {
-            let resource = audit::resource_path("tokens", id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "token.delete", resource, 204),
+                &caller.change(clinic, AuditAction::TokenDelete, id),
             )
             .await?;
         }
@@ -568,7 +563,7 @@ impl Store {
         let mut tx = self.write().await?;
         let session = insert_web_session(&mut tx, user_id, limits).await?;
         if let Some((caller, clinic)) = caller {
-            let entry = caller.entry(clinic, "auth.sign_in", SIGN_IN.to_string(), 200);
+            let entry = caller.change(clinic, AuditAction::AuthSignIn, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;
@@ -653,7 +648,7 @@ impl Store {
         .rows_affected()
             == 1;
         if let Some((caller, clinic)) = caller {
-            let entry = caller.entry(clinic, "auth.sign_out", SIGN_OUT.to_string(), 204);
+            let entry = caller.change(clinic, AuditAction::AuthSignOut, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;
@@ -774,7 +769,7 @@ impl Store {
             let mut caller = caller.clone();
             caller.actor = admin.principal.audit_name();
             caller.actor_name = Some(user.name.clone());
-            let entry = caller.entry(&clinic, "auth.setup", SETUP.to_string(), 200);
+            let entry = caller.change(&clinic, AuditAction::AuthSetup, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;

@@ -10,12 +10,18 @@
 //!   and only then answers each caller, so a read is answered only once its row is on disk,
 //!   and a burst of reads costs one commit (one fsync) per batch instead of one each;
 //! - [`Store::audit_log`]: a clinic's rows, oldest first, filtered and paged.
+//!
+//! An [`Entry`] is typed: its action an [`Action`] (an operation of `crate::audit`, or a
+//! request no operation answered), its [`Outcome`] decided by whoever answered. The store
+//! only writes what it is given: the operations' resources and statuses of success come from
+//! `crate::audit::AuditAction`, a request's from the HTTP layer.
 
 use serde::Serialize;
 use sqlx::{QueryBuilder, Sqlite, SqliteConnection};
 use tokio::sync::{mpsc, oneshot};
 
 use super::{ClinicId, Cursor, Page, Store, StoreError, page};
+pub use crate::audit::AuditAction;
 
 /// Who asks, and from where: what every audit row of a request repeats.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -45,23 +51,15 @@ const MAX_DETAIL: usize = 500;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
-    /// Answered with 2xx (or 3xx).
+    /// Done as asked.
     Ok,
-    /// 401 or 403: without valid credentials, or a role that may not.
+    /// Refused: without valid credentials, or a role that may not.
     Denied,
-    /// Any other status: the request was wrong (4xx) or the service failed (5xx).
+    /// Not done: the request was wrong or the service failed.
     Failed,
 }
 
 impl Outcome {
-    pub fn of_status(status: u16) -> Outcome {
-        match status {
-            401 | 403 => Outcome::Denied,
-            100..=399 => Outcome::Ok,
-            _ => Outcome::Failed,
-        }
-    }
-
     pub fn as_str(self) -> &'static str {
         match self {
             Outcome::Ok => "ok",
@@ -77,39 +75,79 @@ impl Outcome {
     }
 }
 
+/// What was done: an operation, or a request no operation answered (an unknown path, a
+/// method a path does not have), named by its method.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Action {
+    Operation(AuditAction),
+    /// `api.VERB`: the method in lower case (`other` for one the standard does not name).
+    NoOperation(String),
+}
+
+impl Action {
+    pub fn text(&self) -> std::borrow::Cow<'static, str> {
+        match self {
+            Action::Operation(action) => action.as_str().into(),
+            Action::NoOperation(verb) => format!("api.{verb}").into(),
+        }
+    }
+}
+
+impl From<AuditAction> for Action {
+    fn from(action: AuditAction) -> Action {
+        Action::Operation(action)
+    }
+}
+
 /// One row to append.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Entry {
     /// The clinic acted for; `None` when not known (no valid credentials).
     pub clinic: Option<ClinicId>,
     pub caller: Caller,
-    /// `KIND.VERB` (see the migration).
-    pub action: String,
-    /// The API path of what was accessed.
+    pub action: Action,
+    /// What was accessed, as the API names it.
     pub resource: String,
+    pub outcome: Outcome,
+    /// The answer's status, as the adapter that answered reports it.
     pub status: u16,
     /// Why access was denied, the user name a failed sign-in tried...
     pub detail: Option<String>,
 }
 
 impl Caller {
-    /// The row of a change this caller made to `resource` of `clinic`, answered with `status`.
-    pub fn entry(&self, clinic: &ClinicId, action: &str, resource: String, status: u16) -> Entry {
+    /// A row of `action` by this caller on `resource` of `clinic`.
+    pub fn entry(
+        &self,
+        clinic: &ClinicId,
+        action: impl Into<Action>,
+        resource: String,
+        outcome: Outcome,
+        status: u16,
+    ) -> Entry {
         Entry {
             clinic: Some(clinic.clone()),
             caller: self.clone(),
-            action: action.to_string(),
+            action: action.into(),
             resource,
+            outcome,
             status,
             detail: None,
         }
     }
-}
 
-/// The API path of a resource, as the audit trail names it (the same as the API's
-/// `Location`): `/api/v1/COLLECTION/ID`.
-pub fn resource_path(collection: &str, id: &str) -> String {
-    format!("/api/v1/{collection}/{id}")
+    /// The row of a change this caller made to the item `id` of `clinic`, written in the
+    /// change's transaction: its resource and status are the action's
+    /// ([`AuditAction::resource`], [`AuditAction::success_status`]).
+    pub fn change(&self, clinic: &ClinicId, action: AuditAction, id: &str) -> Entry {
+        self.entry(
+            clinic,
+            action,
+            action.resource(id),
+            Outcome::Ok,
+            action.success_status(),
+        )
+    }
 }
 
 /// Appends `entry` on `conn`, inside the transaction the caller holds.
@@ -121,9 +159,9 @@ pub(super) async fn append(conn: &mut SqliteConnection, entry: &Entry) -> Result
     .bind(entry.clinic.as_ref().map(|c| c.0.as_str()))
     .bind(&entry.caller.actor)
     .bind(entry.caller.actor_name.as_deref().map(|t| cut(t, MAX_NAME)))
-    .bind(&entry.action)
+    .bind(entry.action.text())
     .bind(cut(&entry.resource, MAX_RESOURCE))
-    .bind(Outcome::of_status(entry.status).as_str())
+    .bind(entry.outcome.as_str())
     .bind(i64::from(entry.status))
     .bind(
         entry
@@ -338,13 +376,7 @@ mod tests {
     }
 
     #[test]
-    fn outcomes_follow_the_status() {
-        assert_eq!(Outcome::of_status(200), Outcome::Ok);
-        assert_eq!(Outcome::of_status(204), Outcome::Ok);
-        assert_eq!(Outcome::of_status(401), Outcome::Denied);
-        assert_eq!(Outcome::of_status(403), Outcome::Denied);
-        assert_eq!(Outcome::of_status(404), Outcome::Failed);
-        assert_eq!(Outcome::of_status(503), Outcome::Failed);
+    fn outcomes_parse_from_their_names() {
         for o in [Outcome::Ok, Outcome::Denied, Outcome::Failed] {
             assert_eq!(Outcome::parse(o.as_str()), Some(o));
         }
@@ -372,12 +404,12 @@ mod tests {
                 tokio::spawn(async move {
                     // Every 50th breaks the table's rule for actions.
                     let action = if n % 50 == 7 {
-                        "Not An Action"
+                        Action::NoOperation("Not An Action".into())
                     } else {
-                        "patient.read"
+                        AuditAction::PatientRead.into()
                     };
-                    let entry =
-                        caller().entry(&clinic, action, format!("/api/v1/patients/{n}"), 200);
+                    let resource = format!("/api/v1/patients/{n}");
+                    let entry = caller().entry(&clinic, action, resource, Outcome::Ok, 200);
                     (n, store.append_audit(&entry).await)
                 })
             })
@@ -420,8 +452,9 @@ mod tests {
         let store = Store::open(&dir.path().join("exofit.db")).await.unwrap();
         let entry = caller().entry(
             &ClinicId::default_clinic(),
-            "patient.read",
-            resource_path("patients", "p1"),
+            AuditAction::PatientRead,
+            "/api/v1/patients/p1".into(),
+            Outcome::Ok,
             200,
         );
         store.append_audit(&entry).await.unwrap();

@@ -2,7 +2,7 @@
 //! JSON text written by the HTTP layer. A fit under a deleted recording, session or patient is
 //! gone too.
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, state,
 };
@@ -100,8 +100,11 @@ impl Store {
         .bind(result)
         .fetch_one(&mut *tx)
         .await?;
-        let resource = resource_path("fits", &fit.meta.id);
-        audit::append(&mut tx, &caller.entry(clinic, "fit.create", resource, 201)).await?;
+        audit::append(
+            &mut tx,
+            &caller.change(clinic, AuditAction::FitCreate, &fit.meta.id),
+        )
+        .await?;
         tx.commit().await?;
         Ok(NewFit::Created(fit))
     }
@@ -154,7 +157,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("fit.delete", "fits");
+        let audit = AuditAction::FitDelete;
         self.soft_delete(DELETE_FIT, STATE, clinic, id, version, caller, audit)
             .await
     }

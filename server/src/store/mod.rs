@@ -42,7 +42,7 @@ use sqlx::{Sqlite, Transaction};
 pub use accounts::{
     ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
 };
-pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
+pub use audit::{Action, AuditAction, AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
@@ -333,8 +333,7 @@ impl Store {
 
     /// Runs a soft delete (`delete_sql`: `?1` id, `?2` clinic, `?3` the expected version or
     /// NULL) and, when it matched no row, tells why with `state_sql` (see [`state`]).
-    /// A deletion done writes its audit row (`action` on `collection`/`id`, 204) in the same
-    /// transaction.
+    /// A deletion done writes its audit row (`action` on `id`) in the same transaction.
     #[allow(clippy::too_many_arguments)]
     async fn soft_delete(
         &self,
@@ -344,7 +343,7 @@ impl Store {
         id: &str,
         version: Option<i64>,
         caller: &Caller,
-        (action, collection): (&str, &str),
+        action: audit::AuditAction,
     ) -> Result<Change<()>, StoreError> {
         let mut tx = self.write().await?;
         let done = sqlx::query(delete_sql)
@@ -356,8 +355,7 @@ impl Store {
             .rows_affected()
             == 1;
         let change = if done {
-            let resource = audit::resource_path(collection, id);
-            audit::append(&mut tx, &caller.entry(clinic, action, resource, 204)).await?;
+            audit::append(&mut tx, &caller.change(clinic, action, id)).await?;
             Change::Done(())
         } else {
             state(&mut tx, state_sql, clinic, id).await?.into()

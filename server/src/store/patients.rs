@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, contains_pattern, new_id, page,
     state, unique_violation,
@@ -73,10 +73,9 @@ impl Store {
         .fetch_one(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
-        let resource = resource_path("patients", &patient.id);
         audit::append(
             &mut tx,
-            &caller.entry(clinic, "patient.create", resource, 201),
+            &caller.change(clinic, AuditAction::PatientCreate, &patient.id),
         )
         .await?;
         tx.commit().await?;
@@ -163,10 +162,9 @@ impl Store {
         .map_err(|e| unique_violation(e, "identifier"))?;
         let change = match updated {
             Some(p) => {
-                let resource = resource_path("patients", id);
                 audit::append(
                     &mut tx,
-                    &caller.entry(clinic, "patient.update", resource, 200),
+                    &caller.change(clinic, AuditAction::PatientUpdate, id),
                 )
                 .await?;
                 Change::Done(p)
@@ -187,7 +185,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("patient.delete", "patients");
+        let audit = AuditAction::PatientDelete;
         self.soft_delete(DELETE_PATIENT, STATE, clinic, id, version, caller, audit)
             .await
     }

@@ -3,7 +3,7 @@
 //! also a column, so that it is unique within the clinic among profiles not deleted. The
 //! built-in profile is not a row: the HTTP layer answers for it.
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state,
     unique_violation,
@@ -71,10 +71,9 @@ impl Store {
         .fetch_one(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "name"))?;
-        let resource = resource_path("profiles", &row.id);
         audit::append(
             &mut tx,
-            &caller.entry(clinic, "profile.create", resource, 201),
+            &caller.change(clinic, AuditAction::ProfileCreate, &row.id),
         )
         .await?;
         tx.commit().await?;
@@ -148,10 +147,9 @@ impl Store {
         .map_err(|e| unique_violation(e, "name"))?;
         let change = match updated {
             Some(p) => {
-                let resource = resource_path("profiles", id);
                 audit::append(
                     &mut tx,
-                    &caller.entry(clinic, "profile.update", resource, 200),
+                    &caller.change(clinic, AuditAction::ProfileUpdate, id),
                 )
                 .await?;
                 Change::Done(p)
@@ -172,7 +170,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("profile.delete", "profiles");
+        let audit = AuditAction::ProfileDelete;
         self.soft_delete(DELETE_PROFILE, STATE, clinic, id, version, caller, audit)
             .await
     }

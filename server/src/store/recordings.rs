@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, page, sessions,
     state,
@@ -140,10 +140,9 @@ impl Store {
         .await?;
         // The writer is the only connection that writes, and the session was present above.
         let meta = created.ok_or(sqlx::Error::RowNotFound)?;
-        let resource = resource_path("recordings", &meta.id);
         audit::append(
             &mut tx,
-            &caller.entry(clinic, "recording.upload", resource, 201),
+            &caller.change(clinic, AuditAction::RecordingUpload, &meta.id),
         )
         .await?;
         tx.commit().await?;
@@ -233,7 +232,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("recording.delete", "recordings");
+        let audit = AuditAction::RecordingDelete;
         self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version, caller, audit)
             .await
     }

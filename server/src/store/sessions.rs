@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, new_id, page, state};
 
 /// What a client sets on a session (validated by the HTTP layer before it gets here).
@@ -93,10 +93,9 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await?;
         if let Some(session) = &session {
-            let resource = resource_path("sessions", &session.id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "session.create", resource, 201),
+                &caller.change(clinic, AuditAction::SessionCreate, &session.id),
             )
             .await?;
         }
@@ -181,10 +180,9 @@ impl Store {
         .await?;
         let change = match updated {
             Some(s) => {
-                let resource = resource_path("sessions", id);
                 audit::append(
                     &mut tx,
-                    &caller.entry(clinic, "session.update", resource, 200),
+                    &caller.change(clinic, AuditAction::SessionUpdate, id),
                 )
                 .await?;
                 Change::Done(s)
@@ -204,7 +202,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("session.delete", "sessions");
+        let audit = AuditAction::SessionDelete;
         self.soft_delete(DELETE_SESSION, STATE, clinic, id, version, caller, audit)
             .await
     }

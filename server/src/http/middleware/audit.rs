@@ -27,23 +27,20 @@
 //!
 //! ## Actions
 //!
-//! `KIND.VERB` from the method and the path ([`action`]): `patient.list` / `patient.create`
-//! (`/patients`), `patient.read` / `patient.update` / `patient.delete` (`/patients/{id}`), the
-//! same for sessions, recordings, fits and profiles, and `recording.upload` (a POST of a
-//! session's recordings), `recording.file` (the original bytes), `fit.export` (a fit's
-//! curves), `simulation.run`, `simulation.dynamics` (`/dynamics`), `audit.list`,
-//! `auth.sign_in` and the other `auth.*`, `user.*`, `token.*`; a path no route has is
-//! `api.METHOD`.
+//! Each operation's action is the one its route declares (`crate::audit::AuditAction`, read from
+//! the answer's `auth::Declared`); a request no operation answered (an unknown path, a method
+//! the path does not have) is `api.METHOD`.
 
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, Method, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
-use crate::access::Actor;
+use crate::access::{Actor, ClinicId};
 use crate::http::extract::clinic::{actor_names, caller};
+use crate::http::middleware::auth::{Declared, Denied, PublicDocs};
 use crate::http::problem::{Kind, Problem};
-use crate::store::{Entry, Store};
+use crate::store::{Action, Entry, Outcome, Store};
 
 /// On an answer whose handler wrote its audit row in its own transaction: the middleware
 /// writes none.
@@ -56,23 +53,28 @@ pub fn audited(mut response: Response) -> Response {
     response
 }
 
-/// The prefix of the paths the trail records.
-const API_PREFIX: &str = "/api/v1/";
+/// In a failed sign-in's response extensions: the user name it tried (for the audit trail).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SignInName(pub String);
+
+/// The clinic of the user a failed sign-in named, when that user exists (in the answer's
+/// extensions, for the audit trail: the row is then that clinic's, so its admins see the
+/// attempts on their users; the answer itself does not change).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SignInClinic(pub ClinicId);
+
+/// The prefix of the paths the trail records (but the public docs under it).
+const API_PREFIX: &str = "/api/";
 
 /// The middleware: see the module comment.
 pub async fn record(State(store): State<Store>, request: Request, next: Next) -> Response {
     let path = request.uri().path();
-    // Everything the gate guards is recorded, not only the API's own paths: a credential
-    // tried on `/api/x` or `/api/v1` must leave its row too.
-    let guarded = !matches!(
-        crate::http::middleware::auth::access(request.method(), path),
-        crate::http::middleware::auth::Access::Public
-    );
-    if !path.starts_with(API_PREFIX) && !guarded {
+    // Everything under `/api/` is recorded, not only the operations: a credential tried on
+    // `/api/x` or `/api/v1` must leave its row too.
+    if !path.starts_with(API_PREFIX) {
         return next.run(request).await;
     }
     let method = request.method().clone();
-    let action = action(&method, path);
     let resource = request
         .uri()
         .path_and_query()
@@ -85,9 +87,14 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         .extensions()
         .get::<AuditedInTransaction>()
         .is_some()
+        || response.extensions().get::<PublicDocs>().is_some()
     {
         return response;
     }
+    let action = match response.extensions().get::<Declared>() {
+        Some(Declared(action)) => Action::Operation(*action),
+        None => no_operation(&method),
+    };
     let status = response.status().as_u16();
     let (denied_actor, detail) = what_the_gate_and_sign_in_said(response.extensions());
     let actor = response
@@ -103,7 +110,7 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         .or_else(|| {
             response
                 .extensions()
-                .get::<crate::http::resources::accounts::SignInClinic>()
+                .get::<SignInClinic>()
                 .map(|c| c.0.clone())
         });
     let mut who = anonymous;
@@ -113,13 +120,14 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         caller: who,
         action,
         resource,
+        outcome: outcome(status),
         status,
         detail,
     };
     match store.append_audit(&entry).await {
         Ok(()) => response,
         Err(error) => {
-            tracing::error!(%error, action = %entry.action, resource = %entry.resource,
+            tracing::error!(%error, action = %entry.action.text(), resource = %entry.resource,
                 "an access could not be recorded in the audit trail: answering 503 instead");
             Problem::new(
                 Kind::Unavailable,
@@ -138,117 +146,46 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
 fn what_the_gate_and_sign_in_said(
     extensions: &axum::http::Extensions,
 ) -> (Option<Actor>, Option<String>) {
-    let denied = extensions.get::<crate::http::middleware::auth::Denied>();
-    let tried = extensions.get::<crate::http::resources::accounts::SignInName>();
+    let denied = extensions.get::<Denied>();
+    let tried = extensions.get::<SignInName>();
     let detail = match (denied, tried) {
-        (Some(d), Some(crate::http::resources::accounts::SignInName(name))) => {
-            Some(format!("{}; user name {name:?}", d.reason))
-        }
+        (Some(d), Some(SignInName(name))) => Some(format!("{}; user name {name:?}", d.reason)),
         (Some(d), None) => Some(d.reason.to_string()),
-        (None, Some(crate::http::resources::accounts::SignInName(name))) => {
-            Some(format!("user name {name:?}"))
-        }
+        (None, Some(SignInName(name))) => Some(format!("user name {name:?}")),
         (None, None) => None,
     };
     (denied.and_then(|d| d.actor.clone()), detail)
 }
 
-/// The singular names of the API's collections, for [`action`].
-const KINDS: &[(&str, &str)] = &[
-    ("patients", "patient"),
-    ("sessions", "session"),
-    ("recordings", "recording"),
-    ("fits", "fit"),
-    ("profiles", "profile"),
-    ("users", "user"),
-    ("tokens", "token"),
-];
-
-/// The action of a request: `KIND.VERB` (see the module comment).
-pub fn action(method: &Method, path: &str) -> String {
-    let segments: Vec<&str> = path
-        .trim_start_matches(API_PREFIX)
-        .trim_end_matches('/')
-        .split('/')
-        .collect();
-    let kind = |collection: &str| {
-        KINDS
-            .iter()
-            .find(|(plural, _)| *plural == collection)
-            .map(|(_, singular)| *singular)
-    };
-    let reads = matches!(*method, Method::GET | Method::HEAD);
-    let verb = |on_item: bool| -> Option<&'static str> {
-        Some(match (method.clone(), on_item) {
-            (_, false) if reads => "list",
-            (Method::POST, false) => "create",
-            (_, true) if reads => "read",
-            (Method::PATCH | Method::PUT, true) => "update",
-            (Method::DELETE, true) => "delete",
-            _ => return None,
-        })
-    };
-    let named = match segments.as_slice() {
-        ["simulate"] => Some("simulation.run".to_string()),
-        ["dynamics"] => Some("simulation.dynamics".to_string()),
-        ["audit"] => reads.then(|| "audit.list".to_string()),
-        ["auth", operation] => operation_name(operation).map(|op| format!("auth.{op}")),
-        ["sessions", _, "recordings"] if *method == Method::POST => {
-            Some("recording.upload".to_string())
-        }
-        ["recordings", _, "file"] if reads => Some("recording.file".to_string()),
-        ["fits", _, "curves.csv" | "curves.mot"] if reads => Some("fit.export".to_string()),
-        [collection] => kind(collection)
-            .zip(verb(false))
-            .map(|(k, v)| format!("{k}.{v}")),
-        [collection, _] => kind(collection)
-            .zip(verb(true))
-            .map(|(k, v)| format!("{k}.{v}")),
-        // A collection under an item (a patient's sessions, a recording's fits).
-        [parent, _, collection] if kind(parent).is_some() && kind(collection).is_some() => {
-            kind(collection)
-                .zip(verb(false))
-                .map(|(k, v)| format!("{k}.{v}"))
-        }
-        // An operation on an item (a token's `revoke`...).
-        [collection, _, operation] => kind(collection)
-            .zip(operation_name(operation))
-            .map(|(k, op)| format!("{k}.{op}")),
-        _ => None,
-    };
-    named.unwrap_or_else(|| {
-        // The method as the request spelled it is the client's: only the standard ones are
-        // named (the table's CHECK takes lower-case letters only).
-        let standard = [
-            Method::GET,
-            Method::HEAD,
-            Method::POST,
-            Method::PUT,
-            Method::PATCH,
-            Method::DELETE,
-            Method::OPTIONS,
-            Method::TRACE,
-            Method::CONNECT,
-        ];
-        let verb = if standard.contains(method) {
-            method.as_str().to_ascii_lowercase()
-        } else {
-            "other".to_string()
-        };
-        format!("api.{verb}")
-    })
+/// How a status ended a request: 401 and 403 refused it, other 4xx and 5xx failed.
+fn outcome(status: u16) -> Outcome {
+    match status {
+        401 | 403 => Outcome::Denied,
+        100..=399 => Outcome::Ok,
+        _ => Outcome::Failed,
+    }
 }
 
-/// A path segment as an action's verb: lower-case letters with `-` or `_` (as `_`), at most
-/// 32; anything else is not an operation this service names.
-fn operation_name(segment: &str) -> Option<String> {
-    let ok = !segment.is_empty()
-        && segment.len() <= 32
-        && segment.starts_with(|c: char| c.is_ascii_lowercase())
-        && segment
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c == '-' || c == '_');
-    ok.then(|| segment.replace('-', "_"))
+/// The action of a request no operation answered: `api.METHOD`. The method as the request
+/// spelled it is the client's: only the standard ones are named (the table's CHECK takes
+/// lower-case letters only).
+fn no_operation(method: &Method) -> Action {
+    let standard = [
+        Method::GET,
+        Method::HEAD,
+        Method::POST,
+        Method::PUT,
+        Method::PATCH,
+        Method::DELETE,
+        Method::OPTIONS,
+        Method::TRACE,
+        Method::CONNECT,
+    ];
+    Action::NoOperation(if standard.contains(method) {
+        method.as_str().to_ascii_lowercase()
+    } else {
+        "other".to_string()
+    })
 }
 
 #[cfg(test)]
@@ -256,53 +193,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn actions_are_named_from_the_method_and_the_path() {
-        let cases = [
-            (Method::GET, "/api/v1/patients", "patient.list"),
-            (Method::POST, "/api/v1/patients", "patient.create"),
-            (Method::GET, "/api/v1/patients/p1", "patient.read"),
-            (Method::HEAD, "/api/v1/patients/p1", "patient.read"),
-            (Method::PATCH, "/api/v1/patients/p1", "patient.update"),
-            (Method::DELETE, "/api/v1/patients/p1", "patient.delete"),
-            (Method::GET, "/api/v1/patients/p1/sessions", "session.list"),
-            (
-                Method::POST,
-                "/api/v1/patients/p1/sessions",
-                "session.create",
-            ),
-            (Method::GET, "/api/v1/sessions/s1", "session.read"),
-            (
-                Method::GET,
-                "/api/v1/sessions/s1/recordings",
-                "recording.list",
-            ),
-            (
-                Method::POST,
-                "/api/v1/sessions/s1/recordings",
-                "recording.upload",
-            ),
-            (Method::GET, "/api/v1/recordings/r1", "recording.read"),
-            (Method::GET, "/api/v1/recordings/r1/file", "recording.file"),
-            (Method::GET, "/api/v1/recordings/r1/fits", "fit.list"),
-            (Method::POST, "/api/v1/recordings/r1/fits", "fit.create"),
-            (Method::DELETE, "/api/v1/fits/f1", "fit.delete"),
-            (Method::GET, "/api/v1/fits/f1/curves.csv", "fit.export"),
-            (Method::GET, "/api/v1/fits/f1/curves.mot", "fit.export"),
-            (Method::PATCH, "/api/v1/profiles/x", "profile.update"),
-            (Method::POST, "/api/v1/simulate", "simulation.run"),
-            (Method::POST, "/api/v1/dynamics", "simulation.dynamics"),
-            (Method::GET, "/api/v1/audit", "audit.list"),
-            (Method::POST, "/api/v1/auth/sign-in", "auth.sign_in"),
-            (Method::POST, "/api/v1/auth/sign-out", "auth.sign_out"),
-            (Method::POST, "/api/v1/tokens/t1/revoke", "token.revoke"),
-            (Method::GET, "/api/v1/users", "user.list"),
-            (Method::GET, "/api/v1/nonsense", "api.get"),
-            (Method::PUT, "/api/v1/patients", "api.put"),
-            (Method::GET, "/api/v1/fits/f1/Weird%20", "api.get"),
-            (Method::GET, "/api/v1/a/b/c/d", "api.get"),
-        ];
-        for (method, path, expected) in cases {
-            assert_eq!(action(&method, path), expected, "{method} {path}");
-        }
+    fn outcomes_follow_the_status() {
+        assert_eq!(outcome(200), Outcome::Ok);
+        assert_eq!(outcome(204), Outcome::Ok);
+        assert_eq!(outcome(401), Outcome::Denied);
+        assert_eq!(outcome(403), Outcome::Denied);
+        assert_eq!(outcome(404), Outcome::Failed);
+        assert_eq!(outcome(503), Outcome::Failed);
+    }
+
+    #[test]
+    fn a_request_no_operation_answered_is_named_by_its_method() {
+        assert_eq!(no_operation(&Method::GET).text(), "api.get");
+        assert_eq!(no_operation(&Method::PUT).text(), "api.put");
+        let odd = Method::from_bytes(b"1PURGE").unwrap();
+        assert_eq!(no_operation(&odd).text(), "api.other");
     }
 }

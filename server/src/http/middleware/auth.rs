@@ -1,7 +1,9 @@
 //! # The gate: who is asking, and may they
 //!
-//! [`gate`] is the middleware every request passes (a layer of [`crate::http::app`], inside the body
-//! limits, outside the routes). For a route that is not public ([`access`]) it:
+//! Every operation declares what it needs where it is routed (`crate::http::routes`, one
+//! [`crate::audit::AuditAction`] per handler, whose `access()` says public, viewer,
+//! clinician or admin); [`check`] is the layer that declaration puts on its route. For an
+//! operation that is not public it:
 //! 1. finds the credentials ([`credentials`]): an API token in `Authorization: Bearer ...`,
 //!    else the session cookie [`SESSION_COOKIE`] of a user signed in on the page;
 //! 2. turns them into an [`Actor`] (`Store::actor_for_token`, `Store::web_session`): a missing,
@@ -12,34 +14,27 @@
 //!    [`CSRF_COOKIE`] cookie's value back in [`CSRF_HEADER`], and its SHA-256 must be the
 //!    session's (403 `csrf`). A Bearer request needs none: a browser never adds that header
 //!    on its own, so another site cannot make one;
-//! 4. checks the route's role ([`access`]; 403 `forbidden` below it).
+//! 4. checks the declared role (403 `forbidden` below it).
 //!
 //! The actor goes into the request's extensions (handlers scope every query by its clinic,
-//! `crate::http::extract::clinic`) and, once the route has answered, into the response's, where the audit
-//! middleware (outside this one) reads it; a 401 or 403 of the gate carries [`Denied`] instead.
+//! `crate::http::extract::clinic`) and, once the route has answered, into the response's,
+//! where the audit middleware (outside) reads it; a 401 or 403 carries [`Denied`] instead.
+//! Every answer of an operation carries [`Declared`], so the audit trail names its action.
 //!
-//! ## Who needs what ([`access`], one rule per line, first match wins)
-//!
-//! | path                                                   | method    | needs           |
-//! |--------------------------------------------------------|-----------|-----------------|
-//! | not under `/api/` (the page, `/healthz`, `/readyz`)    | any       | public          |
-//! | `/api/openapi.json`, `/api/docs`, `/api/docs/...`      | any       | public          |
-//! | `/api/v1/auth/sign-in`, `/api/v1/auth/setup`           | any       | public          |
-//! | `/api/v1/auth/...` (sign-out, me, password)            | any       | any actor       |
-//! | `/api/v1/audit...`, `/api/v1/users...`, `/api/v1/tokens...` | any  | admin           |
-//! | anything else under `/api/`                            | GET, HEAD | viewer          |
-//! | anything else under `/api/`                            | others    | clinician       |
-//!
-//! Paths are matched as sent (percent-encoded, case-sensitive), as the router matches them: a
-//! path that would reach an API handler starts with `/api/`.
+//! A request under `/api/` that no operation answers (an unknown path: 404; a method the path
+//! does not have: 405) passes [`gate`] instead, which asks the same of it as a read (GET,
+//! HEAD: viewer) or a change (any other method: clinician), so that probing the API without
+//! credentials learns nothing: 401 first. The OpenAPI document and its docs under `/api/`
+//! are public ([`PublicDocs`]); the page, outside `/api/`, is public.
 
-use axum::extract::{OriginalUri, Request, State};
+use axum::extract::{OriginalUri, Request};
 use axum::http::{HeaderMap, HeaderValue, Method, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
 
-use crate::access::{Actor, Principal, Role};
+use crate::access::{Access, Actor, Principal, Role};
+use crate::audit::AuditAction;
 use crate::http::problem::{Kind, Problem};
 use crate::store::Store;
 
@@ -53,45 +48,16 @@ pub const CSRF_HEADER: &str = "X-CSRF-Token";
 /// The longest credential looked up (the service's are 47 characters); longer is malformed.
 const MAX_CREDENTIAL: usize = 512;
 
-/// What a route needs.
+/// In the extensions of every answer an operation gave or refused: which operation it was.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Access {
-    /// No credentials: health, the document and its docs, the page, sign-in and setup.
-    Public,
-    /// An actor with this role or a higher one.
-    Needs(Role),
-}
+pub struct Declared(pub AuditAction);
 
-/// Paths under these need an admin, whatever the method.
-const ADMIN_ONLY: [&str; 3] = ["/api/v1/audit", "/api/v1/users", "/api/v1/tokens"];
-/// The account routes any actor may use (sign-out, me, password).
-const AUTH: &str = "/api/v1/auth";
-/// Account routes for people not signed in yet.
-const AUTH_PUBLIC: [&str; 2] = ["/api/v1/auth/sign-in", "/api/v1/auth/setup"];
+/// In the extensions of the OpenAPI document's and Swagger UI's answers: public, unaudited.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PublicDocs;
 
-/// The table of the module comment. `path` is the request's (or the document's templated
-/// path: the rules look at prefixes only, never at ids).
-pub fn access(method: &Method, path: &str) -> Access {
-    let public = !path.starts_with("/api/")
-        || path == "/api/openapi.json"
-        || under(path, "/api/docs")
-        || AUTH_PUBLIC.iter().any(|p| under(path, p));
-    if public {
-        Access::Public
-    } else if ADMIN_ONLY.iter().any(|p| under(path, p)) {
-        Access::Needs(Role::Admin)
-    } else if under(path, AUTH) || method == Method::GET || method == Method::HEAD {
-        Access::Needs(Role::Viewer)
-    } else {
-        Access::Needs(Role::Clinician)
-    }
-}
-
-/// `path` is `prefix` or below it (`/api/v1/users/7`, not `/api/v1/users-old`).
-fn under(path: &str, prefix: &str) -> bool {
-    path.strip_prefix(prefix)
-        .is_some_and(|rest| rest.is_empty() || rest.starts_with('/'))
-}
+/// The prefix under which every route is an operation, the docs or refused.
+const API: &str = "/api/";
 
 /// Why the gate refused, for the audit trail: in the extensions of the gate's 401 and 403
 /// answers (the body never says which credential failure it was).
@@ -156,44 +122,106 @@ fn is_token(text: &str) -> bool {
             .all(|b| b.is_ascii_alphanumeric() || b"-._~+/".contains(&b))
 }
 
-/// The middleware: see the module comment.
-pub async fn gate(State(store): State<Store>, mut request: Request, next: Next) -> Response {
+/// The layer an operation's declaration puts on its route: see the module comment.
+pub async fn check(action: AuditAction, mut request: Request, next: Next) -> Response {
+    let mut response = match action.access() {
+        Access::Public => next.run(request).await,
+        Access::Needs(needed) => match admit(
+            request.extensions(),
+            request.method(),
+            request.headers(),
+            needed,
+        )
+        .await
+        {
+            Err(refused) => refused,
+            Ok(actor) => {
+                request.extensions_mut().insert(actor.clone());
+                let mut response = next.run(request).await;
+                if response.extensions().get::<Actor>().is_none() {
+                    response.extensions_mut().insert(actor);
+                }
+                response
+            }
+        },
+    };
+    response.extensions_mut().insert(Declared(action));
+    response
+}
+
+/// The middleware around everything: a request under `/api/` that no operation answered nor
+/// the docs is asked for credentials as a read or a change (see the module comment). What it
+/// would have answered (404, 405) changes nothing, so it is answered only once admitted.
+pub async fn gate(request: Request, next: Next) -> Response {
     // The path as the client sent it (a nested router sees it without its prefix).
     let path = request
         .extensions()
         .get::<OriginalUri>()
-        .map_or_else(|| request.uri().path(), |uri| uri.path())
-        .to_string();
-    let Access::Needs(needed) = access(request.method(), &path) else {
+        .map_or_else(|| request.uri().path(), |uri| uri.path());
+    if !path.starts_with(API) {
         return next.run(request).await;
+    }
+    let (method, headers) = (request.method().clone(), request.headers().clone());
+    let mut extensions = axum::http::Extensions::new();
+    if let Some(store) = request.extensions().get::<Store>() {
+        extensions.insert(store.clone());
+    }
+    let response = next.run(request).await;
+    let answered = response.extensions();
+    if answered.get::<Declared>().is_some() || answered.get::<PublicDocs>().is_some() {
+        return response;
+    }
+    let needed = if method == Method::GET || method == Method::HEAD {
+        Role::Viewer
+    } else {
+        Role::Clinician
     };
-    let (actor, csrf_sha256) = match credentials(request.headers()) {
-        Credentials::None => return unauthenticated("no credentials"),
-        Credentials::Malformed => return unauthenticated("malformed credentials"),
+    match admit(&extensions, &method, &headers, needed).await {
+        Err(refused) => refused,
+        Ok(actor) => {
+            let mut response = response;
+            response.extensions_mut().insert(actor);
+            response
+        }
+    }
+}
+
+/// Steps 1 to 4 of the module comment: the actor, or the answer refusing the request.
+async fn admit(
+    extensions: &axum::http::Extensions,
+    method: &Method,
+    headers: &HeaderMap,
+    needed: Role,
+) -> Result<Actor, Response> {
+    let Some(store) = extensions.get::<Store>() else {
+        return Err(Problem::internal("the gate has no store").into_response());
+    };
+    let (actor, csrf_sha256) = match credentials(headers) {
+        Credentials::None => return Err(unauthenticated("no credentials")),
+        Credentials::Malformed => return Err(unauthenticated("malformed credentials")),
         Credentials::Bearer(secret) => match store.actor_for_token(secret).await {
             Ok(Some(actor)) => (actor, None),
-            Ok(None) => return unauthenticated("unknown, revoked or expired token"),
-            Err(e) => return Problem::from(e).into_response(),
+            Ok(None) => return Err(unauthenticated("unknown, revoked or expired token")),
+            Err(e) => return Err(Problem::from(e).into_response()),
         },
         Credentials::Session(secret) => match store.web_session(secret).await {
             Ok(Some(session)) => (session.actor, Some(session.csrf_sha256)),
-            Ok(None) => return unauthenticated("unknown, ended or expired session"),
-            Err(e) => return Problem::from(e).into_response(),
+            Ok(None) => return Err(unauthenticated("unknown, ended or expired session")),
+            Err(e) => return Err(Problem::from(e).into_response()),
         },
     };
     if let Some(expected) = csrf_sha256
-        && !is_safe(request.method())
-        && !csrf_matches(request.headers(), &expected)
+        && !is_safe(method)
+        && !csrf_matches(headers, &expected)
     {
         let problem = Problem::new(
             Kind::Csrf,
             format!(
-                "a {} signed in with the session cookie must send the {CSRF_COOKIE} cookie's \
-                 value in the {CSRF_HEADER} header",
-                request.method()
+                "a {method} signed in with the session cookie must send the {CSRF_COOKIE} \
+                 cookie's value in the {CSRF_HEADER} header"
             ),
         );
-        return denied(problem, Some(actor), "csrf token missing or wrong");
+        return Err(denied(problem, Some(actor), "csrf token missing or wrong"));
     }
     if !actor.role.includes(needed) {
         let who = match actor.principal {
@@ -207,14 +235,9 @@ pub async fn gate(State(store): State<Store>, mut request: Request, next: Next) 
                 actor.role
             ),
         );
-        return denied(problem, Some(actor), "role too low");
+        return Err(denied(problem, Some(actor), "role too low"));
     }
-    request.extensions_mut().insert(actor.clone());
-    let mut response = next.run(request).await;
-    if response.extensions().get::<Actor>().is_none() {
-        response.extensions_mut().insert(actor);
-    }
-    response
+    Ok(actor)
 }
 
 /// Methods that change nothing (RFC 9110): no CSRF token needed.
@@ -260,47 +283,6 @@ fn denied(problem: Problem, actor: Option<Actor>, reason: &'static str) -> Respo
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_table_of_the_module_comment() {
-        let needs = |role| Access::Needs(role);
-        for (method, path, expected) in [
-            (Method::GET, "/", Access::Public),
-            (Method::GET, "/app.js", Access::Public),
-            (Method::GET, "/healthz", Access::Public),
-            (Method::GET, "/readyz", Access::Public),
-            (Method::GET, "/api", Access::Public),
-            (Method::GET, "/api/openapi.json", Access::Public),
-            (Method::GET, "/api/docs", Access::Public),
-            (Method::GET, "/api/docs/swagger-ui.css", Access::Public),
-            (Method::GET, "/api/docsx", needs(Role::Viewer)),
-            (Method::POST, "/api/v1/auth/sign-in", Access::Public),
-            (Method::POST, "/api/v1/auth/setup", Access::Public),
-            (Method::POST, "/api/v1/auth/sign-out", needs(Role::Viewer)),
-            (Method::GET, "/api/v1/auth/me", needs(Role::Viewer)),
-            (Method::POST, "/api/v1/auth/password", needs(Role::Viewer)),
-            (Method::GET, "/api/v1/audit", needs(Role::Admin)),
-            (Method::GET, "/api/v1/users/u1", needs(Role::Admin)),
-            (Method::POST, "/api/v1/tokens", needs(Role::Admin)),
-            (
-                Method::DELETE,
-                "/api/v1/tokens/{token_id}",
-                needs(Role::Admin),
-            ),
-            (Method::GET, "/api/v1/tokens-old", needs(Role::Viewer)),
-            (Method::GET, "/api/v1/patients", needs(Role::Viewer)),
-            (Method::HEAD, "/api/v1/patients/p1", needs(Role::Viewer)),
-            (Method::POST, "/api/v1/patients", needs(Role::Clinician)),
-            (Method::PATCH, "/api/v1/patients/p1", needs(Role::Clinician)),
-            (Method::DELETE, "/api/v1/fits/f1", needs(Role::Clinician)),
-            (Method::POST, "/api/v1/simulate", needs(Role::Clinician)),
-            (Method::POST, "/api/v1/dynamics", needs(Role::Clinician)),
-            (Method::OPTIONS, "/api/v1/patients", needs(Role::Clinician)),
-            (Method::GET, "/api/v1/nothing-here", needs(Role::Viewer)),
-        ] {
-            assert_eq!(access(&method, path), expected, "{method} {path}");
-        }
-    }
 
     fn headers(pairs: &[(&'static str, &'static str)]) -> HeaderMap {
         let mut map = HeaderMap::new();

@@ -41,7 +41,7 @@ const MAX_STORED_ANSWER: usize = 16 * 1024 * 1024;
 pub struct BodyLimit(pub usize);
 
 /// The middleware: see the module comment. The store comes from the request's extensions
-/// (`crate::http::app` puts it there), the clinic too (the default clinic until accounts exist).
+/// (`crate::http::app` puts it there), the clinic from the gate's actor.
 pub async fn guard(
     State(BodyLimit(limit)): State<BodyLimit>,
     request: Request,

@@ -1,0 +1,217 @@
+//! The document's modifiers: what [`super::complete`] applies to every operation (the
+//! answers of the idempotency guard, of compressed bodies, of the gate, and `x-request-id`,
+//! 500 and 503 everywhere), and [`declare`], which puts a route's declared access on it.
+
+use utoipa::Modify;
+use utoipa::openapi::header::HeaderBuilder;
+use utoipa::openapi::security::{
+    ApiKey, ApiKeyValue, HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
+};
+use utoipa::openapi::{ObjectBuilder, OpenApi as Document, RefOr, Type};
+
+use crate::access::Access;
+use crate::http::middleware::auth::{CSRF_COOKIE, CSRF_HEADER, SESSION_COOKIE};
+
+/// The answers an operation taking `Idempotency-Key` may get from the guard: 400 (a
+/// malformed key), 409 (the key's first request still runs), 413 (the body read to hash it),
+/// 422 (the key was used for another request).
+pub struct Idempotency;
+
+impl Modify for Idempotency {
+    fn modify(&self, doc: &mut Document) {
+        for item in doc.paths.paths.values_mut() {
+            let Some(operation) = item.post.as_mut() else {
+                continue;
+            };
+            let takes_key = operation.parameters.iter().flatten().any(|p| {
+                matches!(p, RefOr::T(p) if p.name == "Idempotency-Key"
+                    && p.parameter_in == utoipa::openapi::path::ParameterIn::Header)
+            });
+            if !takes_key {
+                continue;
+            }
+            for (status, name) in [
+                ("400", "BadRequest"),
+                ("409", "Conflict"),
+                ("413", "PayloadTooLarge"),
+                ("422", "Validation"),
+            ] {
+                operation
+                    .responses
+                    .responses
+                    .entry(status.to_string())
+                    .or_insert_with(|| RefOr::Ref(utoipa::openapi::Ref::from_response_name(name)));
+            }
+        }
+    }
+}
+
+/// 415 on every operation with a body: a body in a `Content-Encoding` other than `gzip`,
+/// `deflate` or `identity` is refused (gzip and deflate are decompressed, the body limits
+/// counting the decompressed bytes).
+pub struct CompressedBodies;
+
+impl Modify for CompressedBodies {
+    fn modify(&self, doc: &mut Document) {
+        for item in doc.paths.paths.values_mut() {
+            for operation in [&mut item.post, &mut item.patch, &mut item.put]
+                .into_iter()
+                .flatten()
+                .filter(|op| op.request_body.is_some())
+            {
+                operation
+                    .responses
+                    .responses
+                    .entry("415".to_string())
+                    .or_insert_with(|| {
+                        RefOr::Ref(utoipa::openapi::Ref::from_response_name(
+                            "UnsupportedMediaType",
+                        ))
+                    });
+            }
+        }
+    }
+}
+
+/// The names of the two security schemes.
+pub const BEARER_SCHEME: &str = "bearer";
+pub const SESSION_SCHEME: &str = "session";
+
+/// The extension naming the role an operation needs.
+const REQUIRED_ROLE: &str = "x-required-role";
+
+/// Puts a route's declared access on its operation: `x-required-role`, or `security: []` when
+/// public ([`Security`] adds the answers of the protected ones).
+pub fn declare(operation: &mut utoipa::openapi::path::Operation, access: Access) {
+    match access {
+        Access::Public => operation.security = Some(Vec::new()),
+        Access::Needs(role) => {
+            operation
+                .extensions
+                .get_or_insert_with(Default::default)
+                .insert(REQUIRED_ROLE.to_string(), role.as_str().into());
+        }
+    }
+}
+
+/// Authentication: the two schemes, either of them required everywhere, and on every
+/// operation its route declared protected ([`declare`]) the 401 and 403 answers.
+pub struct Security;
+
+impl Modify for Security {
+    fn modify(&self, doc: &mut Document) {
+        let components = doc.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            BEARER_SCHEME,
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .bearer_format("exo_ + 43 base64url characters")
+                    .description(Some(
+                        "An API token of the clinic (`exofit token create`, or an admin through \
+                         `/api/v1/tokens`): `Authorization: Bearer exo_...`. Its role is the \
+                         token's; it may expire and be revoked. No CSRF token is needed.",
+                    ))
+                    .build(),
+            ),
+        );
+        components.add_security_scheme(
+            SESSION_SCHEME,
+            SecurityScheme::ApiKey(ApiKey::Cookie(ApiKeyValue::with_description(
+                SESSION_COOKIE.to_string(),
+                format!(
+                    "The session of a user signed in on the page (`POST /api/v1/auth/sign-in`): \
+                     an HttpOnly, SameSite=Strict cookie, ended by signing out or after a time \
+                     without use. Every POST, PUT, PATCH and DELETE made with it must also send \
+                     the `{CSRF_COOKIE}` cookie's value (also the sign-in answer's `csrf_token`) \
+                     in the `{CSRF_HEADER}` header, or it answers 403 (`csrf`)."
+                ),
+            ))),
+        );
+        doc.security = Some(vec![
+            SecurityRequirement::new(BEARER_SCHEME, Vec::<String>::new()),
+            SecurityRequirement::new(SESSION_SCHEME, Vec::<String>::new()),
+        ]);
+        for item in doc.paths.paths.values_mut() {
+            for operation in [
+                &mut item.get,
+                &mut item.post,
+                &mut item.put,
+                &mut item.patch,
+                &mut item.delete,
+                &mut item.head,
+                &mut item.options,
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let protected = operation
+                    .extensions
+                    .as_ref()
+                    .is_some_and(|e| e.contains_key(REQUIRED_ROLE));
+                if !protected {
+                    continue;
+                }
+                for (status, name) in [("401", "Unauthenticated"), ("403", "Forbidden")] {
+                    operation
+                        .responses
+                        .responses
+                        .entry(status.to_string())
+                        .or_insert_with(|| {
+                            RefOr::Ref(utoipa::openapi::Ref::from_response_name(name))
+                        });
+                }
+            }
+        }
+    }
+}
+
+/// Adds `x-request-id` to every response and the 500 and 503 every operation can answer.
+pub struct EveryResponse;
+
+impl Modify for EveryResponse {
+    fn modify(&self, doc: &mut Document) {
+        let request_id = HeaderBuilder::new()
+            .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
+            .description(Some(
+                "The request's id: the client's own `x-request-id`, or one made for it; logged \
+                 with every line of the request",
+            ))
+            .build();
+        for item in doc.paths.paths.values_mut() {
+            for operation in [
+                &mut item.get,
+                &mut item.post,
+                &mut item.patch,
+                &mut item.put,
+                &mut item.delete,
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let responses = &mut operation.responses.responses;
+                for (status, name) in [("500", "Internal"), ("503", "Unavailable")] {
+                    responses.entry(status.to_string()).or_insert_with(|| {
+                        RefOr::Ref(utoipa::openapi::Ref::from_response_name(name))
+                    });
+                }
+                for response in responses.values_mut() {
+                    if let RefOr::T(response) = response {
+                        response
+                            .headers
+                            .insert("x-request-id".to_string(), RefOr::T(request_id.clone()));
+                    }
+                }
+            }
+        }
+        if let Some(components) = doc.components.as_mut() {
+            for response in components.responses.values_mut() {
+                if let RefOr::T(response) = response {
+                    response
+                        .headers
+                        .insert("x-request-id".to_string(), RefOr::T(request_id.clone()));
+                }
+            }
+        }
+    }
+}

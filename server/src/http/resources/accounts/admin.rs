@@ -1,0 +1,157 @@
+//! The admin API of the clinic's users and tokens (the routes declare them admin-only).
+
+use super::*;
+
+/// The clinic's users.
+#[utoipa::path(get, operation_id = "list_users", path = "/users", tag = "users",
+    responses((status = 200, description = "The clinic's users, oldest first", body = UserList)))]
+pub async fn list_users(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let actor = admin(&state, gate_actor, &headers).await?;
+    let items = state.store.users(&actor.clinic).await?;
+    Ok(Json(UserList { items }).into_response())
+}
+
+/// Adds a user to the clinic.
+#[utoipa::path(post, operation_id = "create_user", path = "/users", tag = "users",
+    request_body(content = NewUser, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created", body = UserRow),
+        (status = 400, response = BadRequest),
+        (status = 409, response = Conflict),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
+pub async fn create_user(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let actor = admin(&state, gate_actor, &headers).await?;
+    let mut fields = Fields::new(body, &["name", "role", "password"]);
+    let name = name_field(&mut fields, "name");
+    let role = role_field(&mut fields);
+    let password = new_password_field(&mut fields, "password");
+    fields.finish()?;
+    let (Some(name), Some(role), Some(password)) = (name, role, password) else {
+        unreachable!("finish refuses a body without every field")
+    };
+    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    let id = state
+        .store
+        .create_user_by(&actor.clinic, &name, role, &hash, Some(&who))
+        .await?;
+    let user = state
+        .store
+        .credentials_by_id(&id)
+        .await?
+        .ok_or_else(|| Problem::internal("a user just created is not found"))?
+        .user;
+    Ok(audited((StatusCode::CREATED, Json(user)).into_response()))
+}
+
+/// The clinic's API tokens (never their secrets).
+#[utoipa::path(get, operation_id = "list_tokens", path = "/tokens", tag = "tokens",
+    responses((status = 200, description = "The clinic's tokens, oldest first, revoked and \
+        expired ones included", body = TokenList)))]
+pub async fn list_tokens(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let actor = admin(&state, gate_actor, &headers).await?;
+    let items = state.store.tokens(Some(&actor.clinic)).await?;
+    Ok(Json(TokenList { items }).into_response())
+}
+
+/// Makes an API token of the clinic; its secret is in this answer only.
+#[utoipa::path(post, operation_id = "create_token", path = "/tokens", tag = "tokens",
+    request_body(content = NewTokenBody, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created: the secret is shown once", body = CreatedToken),
+        (status = 400, response = BadRequest),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
+pub async fn create_token(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let actor = admin(&state, gate_actor, &headers).await?;
+    let mut fields = Fields::new(body, &["name", "role", "expires_days"]);
+    let name = name_field(&mut fields, "name");
+    let role = role_field(&mut fields);
+    let expires_days = match fields.integer("expires_days") {
+        Patch::Set(days) if (1..=MAX_EXPIRES_DAYS).contains(&days) => u32::try_from(days).ok(),
+        Patch::Set(days) => {
+            fields.error(
+                "expires_days",
+                "out_of_range",
+                format!("{days} is outside 1-{MAX_EXPIRES_DAYS} days (leave it out for a token that never expires)"),
+            );
+            None
+        }
+        Patch::Null | Patch::Absent => None,
+    };
+    fields.finish()?;
+    let (Some(name), Some(role)) = (name, role) else {
+        unreachable!("finish refuses a body without name and role")
+    };
+    let new = state
+        .store
+        .create_token_by(&actor.clinic, &name, role, expires_days, Some(&who))
+        .await?;
+    let token = state
+        .store
+        .tokens(Some(&actor.clinic))
+        .await?
+        .into_iter()
+        .find(|t| t.id == new.id)
+        .ok_or_else(|| Problem::internal("a token just created is not found"))?;
+    Ok(audited(
+        (
+            StatusCode::CREATED,
+            Json(CreatedToken {
+                token,
+                secret: new.secret,
+            }),
+        )
+            .into_response(),
+    ))
+}
+
+/// Revokes an API token of the clinic (at once: its next request is 401).
+#[utoipa::path(delete, operation_id = "revoke_token", path = "/tokens/{token_id}", tag = "tokens",
+    params(("token_id" = String, Path, description = "The token's id (not its secret)")),
+    responses(
+        (status = 204, description = "Revoked (or already revoked)"),
+        (status = 404, response = NotFound),
+    ))]
+pub async fn revoke_token(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let actor = admin(&state, gate_actor, &headers).await?;
+    let revoked = state
+        .store
+        .revoke_token_by(Some(&actor.clinic), &id, Some(&who))
+        .await?;
+    if revoked {
+        Ok(audited(StatusCode::NO_CONTENT.into_response()))
+    } else {
+        Err(Problem::not_found("token"))
+    }
+}

@@ -1,0 +1,496 @@
+//! Accounts over HTTP: signing in and out, who am I, changing one's password, the first
+//! admin's setup (`session`), and the admin API for the clinic's users and tokens (`admin`);
+//! here what both share: the state, the bodies and answers, the caller, the fields' rules.
+//!
+//! - `POST /auth/sign-in` `{name, password}`: 200 with the user, role, clinic and CSRF token,
+//!   and two cookies: [`SESSION_COOKIE`] (HttpOnly) and [`CSRF_COOKIE`] (readable by the page,
+//!   which sends it back in [`crate::http::middleware::auth::CSRF_HEADER`]); both SameSite=Strict, Path=/, Secure when
+//!   `AppConfig::secure_cookies`. A wrong password and an unknown name are the same 401 in the
+//!   same time (an unknown name is verified against a dummy hash). Failures are rate-limited
+//!   (`crate::http::middleware::sign_in_limit`: 429 with `Retry-After`). The response's extensions carry the
+//!   signed-in [`Actor`], or on failure [`SignInName`], for the audit trail.
+//! - `POST /auth/sign-out`, `GET /auth/me`, `POST /auth/password` (ends the user's other
+//!   sessions) for any signed-in actor; `POST /auth/setup` redeems a one-time setup link
+//!   (`exofit serve` prints it while the database has no admin), creating the clinic's first
+//!   admin and signing them in.
+//! - `GET/POST /users`, `GET/POST /tokens`, `DELETE /tokens/{token_id}` for the clinic's
+//!   admins (a token's secret is in the creation's answer only).
+//!
+//! Password hashing (argon2id, `crate::accounts::password`) is slow CPU work and 19 MiB of
+//! memory: it runs on the blocking pool, at most one per core at a time
+//! ([`AccountsState::password_slots`]), so a burst of sign-ins queues instead of exhausting
+//! memory.
+//!
+//! The caller ([`caller`]) is the `Actor` the gate (`crate::http::middleware::auth`) put in
+//! the request's extensions, after checking the credentials, the CSRF token and the role the
+//! route declares. A handler reached without one answers 500: it never looks for credentials
+//! itself.
+
+pub mod admin;
+pub mod session;
+
+use std::net::{IpAddr, SocketAddr};
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::extract::{ConnectInfo, FromRequestParts, Path, State};
+use axum::http::request::Parts;
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{AppendHeaders, IntoResponse, Response};
+use axum::{Extension, Json};
+use serde::Serialize;
+use tokio::sync::Semaphore;
+
+use crate::access::{Actor, Principal, Role};
+use crate::accounts::{password, policy};
+use crate::http::AppState;
+use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::middleware::sign_in_limit::SignInLimiter;
+use crate::http::openapi::{
+    BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
+};
+use crate::http::problem::{FieldError, Kind, Problem, ProblemBody};
+use crate::store::{ClinicId, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession};
+
+use crate::http::middleware::audit::{SignInClinic, SignInName, audited};
+use crate::http::middleware::auth::{CSRF_COOKIE, SESSION_COOKIE};
+use crate::store::Caller as AuditCaller;
+
+/// The longest user or token name, in characters (the tables' CHECK).
+const MAX_NAME_CHARS: usize = 100;
+/// The longest password read, in characters (the policy's limit is checked after).
+const MAX_PASSWORD_CHARS: usize = 1024;
+/// The longest token expiry, days.
+const MAX_EXPIRES_DAYS: i64 = 3650;
+
+/// What the account handlers share (`AppState::accounts`).
+#[derive(Debug, Clone)]
+pub struct AccountsState {
+    /// The limits every new session gets.
+    pub limits: SessionLimits,
+    /// Cookies carry `Secure` (the service sits behind HTTPS).
+    pub secure_cookies: bool,
+    pub limiter: Arc<SignInLimiter>,
+    /// One permit per core: the password hashes that run at once.
+    pub password_slots: Arc<Semaphore>,
+}
+
+/// The client's address, when the server knows it (`ConnectInfo`; absent in process).
+pub struct ClientAddr(pub Option<IpAddr>);
+
+impl<S: Send + Sync> FromRequestParts<S> for ClientAddr {
+    type Rejection = std::convert::Infallible;
+
+    async fn from_request_parts(parts: &mut Parts, _: &S) -> Result<ClientAddr, Self::Rejection> {
+        Ok(ClientAddr(
+            parts
+                .extensions
+                .get::<ConnectInfo<SocketAddr>>()
+                .map(|c| c.0.ip()),
+        ))
+    }
+}
+
+/// A user or a clinic, by id and name.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+pub struct Named {
+    pub id: String,
+    pub name: String,
+}
+
+/// The answer of sign-in and setup.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+#[schema(example = json!({"user": {"id": "5f0c6c9e-2a43-4a8e-9b1e-0f6f3d1c2b7a", "name": "alice"},
+    "role": "clinician", "clinic": {"id": "00000000-0000-4000-8000-000000000001", "name": "Default clinic"},
+    "csrf_token": "q3I2mD0yXj0kq6mK3cQxkS8pJ0m1c2ZkYQ9o6hW4v1E"}))]
+pub struct SignedIn {
+    pub user: Named,
+    pub role: Role,
+    pub clinic: Named,
+    /// Send it in `X-CSRF-Token` with every POST, PUT, PATCH and DELETE (it is also the
+    /// `exofit_csrf` cookie's value).
+    pub csrf_token: String,
+}
+
+/// Who a credential is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum PrincipalKind {
+    /// A user signed in on the page.
+    User,
+    /// An API token.
+    Token,
+}
+
+/// The answer of `GET /auth/me`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+pub struct Me {
+    pub kind: PrincipalKind,
+    /// The user's or token's id.
+    pub id: String,
+    /// The user's or token's name.
+    pub name: String,
+    pub role: Role,
+    pub clinic: Named,
+}
+
+/// The clinic's users.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct UserList {
+    pub items: Vec<UserRow>,
+}
+
+/// The clinic's tokens, revoked and expired ones included.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct TokenList {
+    pub items: Vec<TokenRow>,
+}
+
+/// A new token: its secret is shown here only.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct CreatedToken {
+    pub token: TokenRow,
+    /// `Authorization: Bearer <secret>`. Not stored: it cannot be shown again.
+    #[schema(example = "exo_q3I2mD0yXj0kq6mK3cQxkS8pJ0m1c2ZkYQ9o6hW4v1E")]
+    pub secret: String,
+}
+
+/// The body of sign-in.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "alice", "password": "a long passphrase of mine"}))]
+pub struct SignIn {
+    /// The user name (any letter case).
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    name: String,
+    #[schema(
+        min_length = 1,
+        max_length = 1024,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    password: String,
+}
+
+/// The body of a password change.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PasswordChange {
+    #[schema(
+        min_length = 1,
+        max_length = 1024,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    current_password: String,
+    /// At least 12 characters, at most 256 bytes, not a common password.
+    #[schema(
+        min_length = 12,
+        max_length = 256,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    new_password: String,
+}
+
+/// The body of the first admin's setup.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Setup {
+    /// The `token` of the setup link `exofit serve` printed (`/setup.html#token=...`).
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    setup_token: String,
+    /// The admin's user name (unique in the whole service, any letter case).
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    name: String,
+    /// At least 12 characters, at most 256 bytes, not a common password.
+    #[schema(
+        min_length = 12,
+        max_length = 256,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    password: String,
+}
+
+/// The body of `POST /users`.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "bob", "role": "viewer", "password": "another long passphrase"}))]
+pub struct NewUser {
+    /// Unique in the whole service, any letter case.
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    name: String,
+    role: Role,
+    /// At least 12 characters, at most 256 bytes, not a common password.
+    #[schema(
+        min_length = 12,
+        max_length = 256,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    password: String,
+}
+
+/// The body of `POST /tokens`.
+#[allow(dead_code)]
+#[derive(utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"name": "gait-lab-import", "role": "clinician", "expires_days": 90}))]
+pub struct NewTokenBody {
+    #[schema(
+        min_length = 1,
+        max_length = 100,
+        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
+    )]
+    name: String,
+    role: Role,
+    /// Days until it expires; absent or `null`: never.
+    #[schema(minimum = 1, maximum = 3650)]
+    expires_days: Option<u32>,
+}
+
+/// Who is calling, and the session cookie's session when the call carries one of theirs.
+struct Caller {
+    actor: Actor,
+    session: Option<WebSession>,
+}
+
+fn unauthenticated(detail: &str) -> Problem {
+    Problem::new(Kind::Unauthenticated, detail)
+        .with_header(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"))
+}
+
+fn forbidden(detail: &str) -> Problem {
+    Problem::new(Kind::Forbidden, detail)
+}
+
+/// The caller of a route that needs one: the gate's `Actor` (the gate has checked the
+/// credentials and, for the session cookie, the CSRF token), with the session of the session
+/// cookie if it is the caller's.
+async fn caller(
+    state: &AppState,
+    gate_actor: Option<Extension<Actor>>,
+    headers: &HeaderMap,
+) -> Result<Caller, Problem> {
+    let Some(Extension(actor)) = gate_actor else {
+        return Err(Problem::internal(
+            "an account route was reached without the authentication layer's actor",
+        ));
+    };
+    // The session the gate signed the request in with, read by the gate's own parser.
+    let session = match crate::http::middleware::auth::credentials(headers) {
+        crate::http::middleware::auth::Credentials::Session(secret) => {
+            state.store.web_session(secret).await?
+        }
+        _ => None,
+    };
+    let session = session.filter(|s| s.actor.principal == actor.principal);
+    Ok(Caller { actor, session })
+}
+
+/// The caller of an admin route: the route's declaration (`AuditAction::access`) admitted
+/// admins only, so the role is not checked again here.
+async fn admin(
+    state: &AppState,
+    gate_actor: Option<Extension<Actor>>,
+    headers: &HeaderMap,
+) -> Result<Actor, Problem> {
+    Ok(caller(state, gate_actor, headers).await?.actor)
+}
+
+/// Runs `work` (password hashing) on the blocking pool, holding a password slot.
+async fn hashing<T: Send + 'static>(
+    state: &AccountsState,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, Problem> {
+    let _slot = state
+        .password_slots
+        .acquire()
+        .await
+        .map_err(Problem::internal)?;
+    tokio::task::spawn_blocking(work)
+        .await
+        .map_err(Problem::internal)
+}
+
+/// A `Set-Cookie` value: SameSite=Strict, Path=/, Secure if asked; `max_age` 0 clears it.
+fn set_cookie(name: &str, value: &str, http_only: bool, secure: bool, max_age: u64) -> HeaderValue {
+    let mut text = format!("{name}={value}; Path=/; SameSite=Strict; Max-Age={max_age}");
+    if http_only {
+        text.push_str("; HttpOnly");
+    }
+    if secure {
+        text.push_str("; Secure");
+    }
+    HeaderValue::from_str(&text).expect("secrets are base64url: header-safe")
+}
+
+/// The cookies of a new session.
+fn session_cookies(
+    state: &AccountsState,
+    session: &NewWebSession,
+) -> AppendHeaders<[(header::HeaderName, HeaderValue); 2]> {
+    let age = state.limits.absolute.as_secs();
+    AppendHeaders([
+        (
+            header::SET_COOKIE,
+            set_cookie(
+                SESSION_COOKIE,
+                &session.secret,
+                true,
+                state.secure_cookies,
+                age,
+            ),
+        ),
+        (
+            header::SET_COOKIE,
+            set_cookie(
+                CSRF_COOKIE,
+                &session.csrf_token,
+                false,
+                state.secure_cookies,
+                age,
+            ),
+        ),
+    ])
+}
+
+/// The clinic `id` by id and name.
+async fn clinic_named(state: &AppState, id: &ClinicId) -> Result<Named, Problem> {
+    let name = state
+        .store
+        .clinic(id)
+        .await?
+        .map(|c| c.name)
+        .unwrap_or_default();
+    Ok(Named {
+        id: id.0.clone(),
+        name,
+    })
+}
+
+/// The answer of a sign-in or a setup: the body, the cookies, the actor in the extensions.
+async fn signed_in(
+    state: &AppState,
+    user: &UserRow,
+    session: &NewWebSession,
+) -> Result<Response, Problem> {
+    let clinic = ClinicId(user.clinic_id.clone());
+    let body = SignedIn {
+        user: Named {
+            id: user.id.clone(),
+            name: user.name.clone(),
+        },
+        role: user.role,
+        clinic: clinic_named(state, &clinic).await?,
+        csrf_token: session.csrf_token.clone(),
+    };
+    let mut response = (session_cookies(&state.accounts, session), Json(body)).into_response();
+    response.extensions_mut().insert(Actor {
+        principal: Principal::User {
+            id: user.id.clone(),
+            name: user.name.clone(),
+        },
+        clinic,
+        role: user.role,
+    });
+    Ok(response)
+}
+
+/// A name field (user or token): 1 to 100 characters without control characters, trimmed.
+fn name_field(fields: &mut Fields, field: &str) -> Option<String> {
+    match fields.text(field, MAX_NAME_CHARS, false) {
+        Patch::Set(name) => Some(name.trim().to_string()),
+        Patch::Null | Patch::Absent => {
+            if !fields.has_error(field) {
+                fields.error(field, "required", "is required");
+            }
+            None
+        }
+    }
+}
+
+/// A password field as typed (not trimmed).
+fn password_field(fields: &mut Fields, field: &str) -> Option<String> {
+    match fields.text(field, MAX_PASSWORD_CHARS, true) {
+        Patch::Set(password) => Some(password),
+        Patch::Null | Patch::Absent => {
+            if !fields.has_error(field) {
+                fields.error(field, "required", "is required");
+            }
+            None
+        }
+    }
+}
+
+/// A new password field: read, then checked against the policy.
+fn new_password_field(fields: &mut Fields, field: &str) -> Option<String> {
+    let password = password_field(fields, field)?;
+    match policy::check(&password) {
+        Ok(()) => Some(password),
+        Err(refusal) => {
+            fields.error(field, refusal.code(), refusal.to_string());
+            None
+        }
+    }
+}
+
+fn role_field(fields: &mut Fields) -> Option<Role> {
+    match fields.text("role", 20, false) {
+        Patch::Set(text) => match text.parse::<Role>() {
+            Ok(role) => Some(role),
+            Err(message) => {
+                fields.error("role", "invalid", message);
+                None
+            }
+        },
+        _ => {
+            if !fields.has_error("role") {
+                fields.error(
+                    "role",
+                    "required",
+                    "is required: admin, clinician or viewer",
+                );
+            }
+            None
+        }
+    }
+}
+
+fn too_many(wait: std::time::Duration, name: &str) -> Response {
+    let seconds = wait.as_secs() + u64::from(wait.subsec_nanos() > 0);
+    let mut response = Problem::new(
+        Kind::TooManyRequests,
+        format!(
+            "too many failed sign-ins for this name or from this address: try again in {seconds} s"
+        ),
+    )
+    .with_header(header::RETRY_AFTER, HeaderValue::from(seconds.max(1)))
+    .into_response();
+    response
+        .extensions_mut()
+        .insert(SignInName(name.to_string()));
+    response
+        .extensions_mut()
+        .insert(crate::http::middleware::auth::Denied {
+            actor: None,
+            reason: "too many failed sign-ins",
+        });
+    response
+}

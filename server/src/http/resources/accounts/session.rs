@@ -1,0 +1,261 @@
+//! Signing in and out, who am I, changing one's password, the first admin's setup.
+
+use super::*;
+
+/// Signs in with a user name and password.
+#[utoipa::path(post, operation_id = "sign_in", path = "/auth/sign-in", tag = "auth",
+    request_body(content = SignIn, content_type = "application/json"),
+    responses(
+        (status = 200, description = "Signed in: the session cookie `exofit_session` (HttpOnly) \
+            and the CSRF cookie `exofit_csrf` are set", body = SignedIn, headers(
+            ("Set-Cookie" = String, description = "`exofit_session` and `exofit_csrf`: SameSite=Strict, Path=/, Secure behind HTTPS"))),
+        (status = 400, response = BadRequest),
+        (status = 401, description = "The user name or the password is wrong (one answer for both)",
+            body = ProblemBody, content_type = "application/problem+json", headers(
+            ("WWW-Authenticate" = String, description = "`Bearer`"))),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+        (status = 429, description = "Too many failed sign-ins for the name (5 in 15 minutes) or \
+            from the address (20): wait `Retry-After` seconds",
+            body = ProblemBody, content_type = "application/problem+json", headers(
+            ("Retry-After" = u64, description = "Seconds until sign-in is accepted again"))),
+    ))]
+pub async fn sign_in(
+    State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let mut fields = Fields::new(body, &["name", "password"]);
+    let name = name_field(&mut fields, "name");
+    let password = password_field(&mut fields, "password");
+    fields.finish()?;
+    let (Some(name), Some(password)) = (name, password) else {
+        unreachable!("finish refuses a body without both fields")
+    };
+    let limiter = &state.accounts.limiter;
+    if let Err(wait) = limiter.begin(&name, address, Instant::now()) {
+        return Ok(too_many(wait, &name));
+    }
+    let credentials = state.store.credentials(&name).await?;
+    let clinic_of_name = credentials
+        .as_ref()
+        .map(|c| ClinicId(c.user.clinic_id.clone()));
+    let hash = credentials.as_ref().map_or_else(
+        || password::dummy_hash().to_string(),
+        |c| c.password_hash.clone(),
+    );
+    let matches = hashing(&state.accounts, move || password::verify(&password, &hash)).await?;
+    let user = credentials
+        .filter(|c| matches && !c.user.disabled)
+        .map(|c| c.user);
+    let Some(user) = user else {
+        let mut response =
+            unauthenticated("the user name or the password is wrong").into_response();
+        response.extensions_mut().insert(SignInName(name));
+        if let Some(clinic) = clinic_of_name {
+            response.extensions_mut().insert(SignInClinic(clinic));
+        }
+        response
+            .extensions_mut()
+            .insert(crate::http::middleware::auth::Denied {
+                actor: None,
+                reason: "bad credentials",
+            });
+        return Ok(response);
+    };
+    limiter.succeeded(&name, address);
+    let actor = Actor {
+        principal: Principal::User {
+            id: user.id.clone(),
+            name: user.name.clone(),
+        },
+        clinic: ClinicId(user.clinic_id.clone()),
+        role: user.role,
+    };
+    let who = crate::http::extract::clinic::caller_from(Some(&actor), &headers, address);
+    let session = state
+        .store
+        .create_web_session_by(&user.id, state.accounts.limits, Some((&who, &actor.clinic)))
+        .await?;
+    Ok(audited(signed_in(&state, &user, &session).await?))
+}
+
+/// Signs out: ends the session of the session cookie and clears the cookies.
+#[utoipa::path(post, operation_id = "sign_out", path = "/auth/sign-out", tag = "auth",
+    responses(
+        (status = 204, description = "Signed out; the cookies are cleared", headers(
+            ("Set-Cookie" = String, description = "`exofit_session` and `exofit_csrf`, expired"))),
+    ))]
+pub async fn sign_out(
+    State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
+    gate_actor: Option<Extension<Actor>>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let caller = caller(&state, gate_actor, &headers).await?;
+    let Some(session) = &caller.session else {
+        // Nothing to end (a token, or a request signed in another way): the middleware's row
+        // records it.
+        return Ok(signed_out(&state));
+    };
+    let who = crate::http::extract::clinic::caller_from(Some(&caller.actor), &headers, address);
+    state
+        .store
+        .end_web_session_by(&session.id, Some((&who, &caller.actor.clinic)))
+        .await?;
+    Ok(audited(signed_out(&state)))
+}
+
+/// The answer of a sign-out: no content, both cookies cleared.
+fn signed_out(state: &AppState) -> Response {
+    let secure = state.accounts.secure_cookies;
+    (
+        StatusCode::NO_CONTENT,
+        AppendHeaders([
+            (
+                header::SET_COOKIE,
+                set_cookie(SESSION_COOKIE, "", true, secure, 0),
+            ),
+            (
+                header::SET_COOKIE,
+                set_cookie(CSRF_COOKIE, "", false, secure, 0),
+            ),
+        ]),
+    )
+        .into_response()
+}
+
+/// Who the credentials are: a user or a token, its role and clinic.
+#[utoipa::path(get, operation_id = "get_me", path = "/auth/me", tag = "auth",
+    responses((status = 200, description = "The caller", body = Me)))]
+pub async fn me(
+    State(state): State<AppState>,
+    gate_actor: Option<Extension<Actor>>,
+    headers: HeaderMap,
+) -> Result<Response, Problem> {
+    let actor = caller(&state, gate_actor, &headers).await?.actor;
+    let (kind, id, name) = match &actor.principal {
+        Principal::User { id, name } => (PrincipalKind::User, id, name),
+        Principal::Token { id, name } => (PrincipalKind::Token, id, name),
+    };
+    Ok(Json(Me {
+        kind,
+        id: id.clone(),
+        name: name.clone(),
+        role: actor.role,
+        clinic: clinic_named(&state, &actor.clinic).await?,
+    })
+    .into_response())
+}
+
+/// Changes the signed-in user's password; their other sessions end.
+#[utoipa::path(post, operation_id = "change_password", path = "/auth/password", tag = "auth",
+    request_body(content = PasswordChange, content_type = "application/json"),
+    responses(
+        (status = 204, description = "Changed; the user's other sessions have ended"),
+        (status = 400, response = BadRequest),
+        (status = 403, description = "An API token has no password",
+            body = ProblemBody, content_type = "application/problem+json"),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+        (status = 429, description = "Too many wrong passwords for this user: wait `Retry-After` seconds",
+            body = ProblemBody, content_type = "application/problem+json", headers(
+            ("Retry-After" = u64, description = "Seconds until it is accepted again"))),
+    ))]
+pub async fn change_password(
+    State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
+    gate_actor: Option<Extension<Actor>>,
+    who: AuditCaller,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let caller = caller(&state, gate_actor, &headers).await?;
+    let Principal::User { id, name } = &caller.actor.principal else {
+        return Err(forbidden("an API token has no password; sign in as a user"));
+    };
+    let mut fields = Fields::new(body, &["current_password", "new_password"]);
+    let current = password_field(&mut fields, "current_password");
+    let new = new_password_field(&mut fields, "new_password");
+    fields.finish()?;
+    let (Some(current), Some(new)) = (current, new) else {
+        unreachable!("finish refuses a body without both fields")
+    };
+    let limiter = &state.accounts.limiter;
+    if let Err(wait) = limiter.begin(name, address, Instant::now()) {
+        return Ok(too_many(wait, name));
+    }
+    let Some(credentials) = state.store.credentials_by_id(id).await? else {
+        return Err(unauthenticated("the user no longer exists"));
+    };
+    let hash = credentials.password_hash;
+    let new_hash = hashing(&state.accounts, move || {
+        password::verify(&current, &hash).then(|| password::hash(&new))
+    })
+    .await?;
+    let Some(new_hash) = new_hash else {
+        return Err(Problem::validation(vec![FieldError::new(
+            "current_password",
+            "wrong",
+            "is not the user's current password",
+        )]));
+    };
+    limiter.succeeded(name, address);
+    let keep = caller.session.as_ref().map(|s| s.id.as_str());
+    state
+        .store
+        .set_password_by(id, &new_hash, keep, Some((&who, &caller.actor.clinic)))
+        .await?;
+    Ok(audited(StatusCode::NO_CONTENT.into_response()))
+}
+
+/// Redeems the one-time setup link `exofit serve` printed: creates the clinic's first admin
+/// and signs them in.
+#[utoipa::path(post, operation_id = "set_up_admin", path = "/auth/setup", tag = "auth",
+    request_body(content = Setup, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The admin exists and is signed in (cookies as for sign-in)",
+            body = SignedIn, headers(
+            ("Set-Cookie" = String, description = "`exofit_session` and `exofit_csrf`"))),
+        (status = 400, response = BadRequest),
+        (status = 401, description = "The setup link is unknown, already used or expired",
+            body = ProblemBody, content_type = "application/problem+json", headers(
+            ("WWW-Authenticate" = String, description = "`Bearer`"))),
+        (status = 409, response = Conflict),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Validation),
+    ))]
+pub async fn setup(
+    State(state): State<AppState>,
+    ClientAddr(address): ClientAddr,
+    headers: HeaderMap,
+    JsonObject(body): JsonObject,
+) -> Result<Response, Problem> {
+    let mut fields = Fields::new(body, &["setup_token", "name", "password"]);
+    let token = password_field(&mut fields, "setup_token");
+    let name = name_field(&mut fields, "name");
+    let password = new_password_field(&mut fields, "password");
+    fields.finish()?;
+    let (Some(token), Some(name), Some(password)) = (token, name, password) else {
+        unreachable!("finish refuses a body without every field")
+    };
+    let invalid = || unauthenticated("the setup link is unknown, already used or expired");
+    if !state.store.setup_link_usable(&token).await? {
+        return Err(invalid());
+    }
+    let hash = hashing(&state.accounts, move || password::hash(&password)).await?;
+    // The store names the new admin as the row's actor.
+    let who = crate::http::extract::clinic::caller_from(None, &headers, address);
+    let redeemed = state
+        .store
+        .redeem_setup_link(&token, &name, &hash, state.accounts.limits, Some(&who))
+        .await?;
+    let Some((user, session)) = redeemed else {
+        return Err(invalid());
+    };
+    Ok(audited(signed_in(&state, &user, &session).await?))
+}
