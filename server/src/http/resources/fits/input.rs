@@ -1,0 +1,207 @@
+//! A fit's body read field by field ([`parse`]): the profile, the measurements and which
+//! of them wins ([`resolve_measurements`]), the options; the kinematics' errors under the
+//! body's names ([`fit_problem`]).
+
+use super::*;
+
+pub(super) fn parse(
+    mut body: Map<String, Value>,
+    max_time: Duration,
+) -> Result<(FitBody, Option<DeviceProfile>), Problem> {
+    // Read here rather than by `Fields`: a u64 and a JSON object.
+    let seed = body.remove("seed");
+    let profile = body.remove("profile");
+    let mut f = Fields::new(body, FIELDS);
+    let mut given = FitBody::default();
+    if let Patch::Set(side) = f.text("side", 10, false) {
+        match side.as_str() {
+            "auto" => given.side = Some(SideChoice::Auto),
+            "left" => given.side = Some(SideChoice::Left),
+            "right" => given.side = Some(SideChoice::Right),
+            "both" => given.side = Some(SideChoice::Both),
+            _ => f.error(
+                "side",
+                "invalid",
+                format!(
+                    "{} is not a side: left, right, both or auto",
+                    excerpt(&side)
+                ),
+            ),
+        }
+    }
+    let number = |f: &mut Fields, name: &str| match f.number(name) {
+        Patch::Set(v) => Some(v),
+        Patch::Null | Patch::Absent => None,
+    };
+    given.thigh_mm = number(&mut f, "thigh_mm");
+    given.shank_mm = number(&mut f, "shank_mm");
+    given.height_m = number(&mut f, "height_m");
+    given.mass_kg = number(&mut f, "mass_kg");
+    measurements::check(
+        &mut f,
+        given.height_m,
+        given.mass_kg,
+        given.thigh_mm,
+        given.shank_mm,
+    );
+    given.hip_weight = number(&mut f, "hip_weight");
+    given.knee_weight = number(&mut f, "knee_weight");
+    given.min_transmission_deg = number(&mut f, "min_transmission_deg");
+    given.min_margin_mm = number(&mut f, "min_margin_mm");
+    given.time_limit_s = number(&mut f, "time_limit_s");
+    if let Some(t) = given.time_limit_s {
+        let max = MAX_TIME_LIMIT_S.min(max_time.as_secs_f64());
+        if !(t > 0.0 && t <= max) {
+            f.error(
+                "time_limit_s",
+                "out_of_range",
+                format!(
+                    "{t} is not a time in seconds within 0..{max} (the service's request time \
+                     limit less the time to answer; longer fits are for the command line's \
+                     --time-limit-s)"
+                ),
+            );
+        }
+    }
+    match seed {
+        None | Some(Value::Null) => {}
+        Some(Value::Number(n)) if n.as_u64().is_some() => given.seed = n.as_u64(),
+        Some(_) => f.error(
+            "seed",
+            "wrong_type",
+            format!("expected a whole number from 0 to {}", u64::MAX),
+        ),
+    }
+    if let Patch::Set(id) = f.text("profile_id", 100, false) {
+        given.profile_id = Some(id);
+    }
+    let mut inline_profile = None;
+    match profile {
+        None | Some(Value::Null) => {}
+        Some(value @ Value::Object(_)) => {
+            match serde_json::from_value::<DeviceProfile>(value.clone()) {
+                Ok(p) => inline_profile = Some(p),
+                Err(e) => f.error("profile", "invalid", quoted(&e)),
+            }
+            given.profile = Some(value);
+        }
+        Some(_) => f.error(
+            "profile",
+            "wrong_type",
+            "expected a device profile: an object with name, base and adjustable",
+        ),
+    }
+    if given.profile_id.is_some() && given.profile.is_some() {
+        f.error(
+            "profile_id",
+            "conflict",
+            "give profile_id or an inline profile, not both",
+        );
+    }
+    f.finish()?;
+    Ok((given, inline_profile))
+}
+
+/// serde's message quotes the offending value: a long one or one that is not plain text is
+/// given as a short, escaped excerpt instead.
+pub(super) fn quoted(e: &serde_json::Error) -> String {
+    let message = e.to_string();
+    if message.chars().count() <= 200 && !message.chars().any(char::is_control) {
+        message
+    } else {
+        excerpt(&message)
+    }
+}
+
+/// Each measurement from the body, else the session, else the patient.
+pub(super) fn resolve_measurements(
+    given: &FitBody,
+    session: &SessionData,
+    patient: &PatientData,
+) -> (BodyMeasurements, MeasurementSources) {
+    let pick = |request: Option<f64>, session: Option<f64>, patient: Option<f64>| match (
+        request, session, patient,
+    ) {
+        (Some(v), _, _) => (Some(v), Some(MeasurementSource::Request)),
+        (None, Some(v), _) => (Some(v), Some(MeasurementSource::Session)),
+        (None, None, Some(v)) => (Some(v), Some(MeasurementSource::Patient)),
+        (None, None, None) => (None, None),
+    };
+    let height = pick(given.height_m, session.height_m, patient.height_m);
+    let mass = pick(given.mass_kg, session.mass_kg, patient.mass_kg);
+    let thigh = pick(given.thigh_mm, session.thigh_mm, patient.thigh_mm);
+    let shank = pick(given.shank_mm, session.shank_mm, patient.shank_mm);
+    (
+        BodyMeasurements {
+            height_m: height.0,
+            mass_kg: mass.0,
+            thigh_mm: thigh.0,
+            shank_mm: shank.0,
+        },
+        MeasurementSources {
+            height_m: height.1,
+            mass_kg: mass.1,
+            thigh_mm: thigh.1,
+            shank_mm: shank.1,
+        },
+    )
+}
+
+/// The body's name for a field the fit library names (its options are nested).
+pub(super) fn api_field(field: &str) -> &str {
+    match field {
+        "weights.hip" => "hip_weight",
+        "weights.knee" => "knee_weight",
+        other => other,
+    }
+}
+
+/// A 422 for a fit error: `errors[0]` carries its `code`, its `field` (as the body names it)
+/// and its other fields (`side`, `dimension`, `closest`...). Errors in what was asked
+/// (measurements, options, the profile) are `validation`; a fit that cannot be done for this
+/// recording and device is `fit-rejected`.
+pub fn fit_problem(e: &FitError) -> Problem {
+    let mut value = match serde_json::to_value(e) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
+    };
+    let code = match value.remove("code") {
+        Some(Value::String(code)) => code,
+        _ => "fit_error".to_string(),
+    };
+    value.remove("field");
+    let message = match value.remove("message") {
+        Some(Value::String(m)) => m,
+        _ => e.to_string(),
+    };
+    let message = match e {
+        FitError::Measurement { field, .. }
+            if field == "thigh_mm" && message.contains("required") =>
+        {
+            format!("{message}; neither the fit's body nor the session nor the patient has them")
+        }
+        _ => message,
+    };
+    let fields: Vec<&str> = match e.field() {
+        // Both weights zero: each weight is at fault.
+        "weights" => vec!["hip_weight", "knee_weight"],
+        field => vec![api_field(field)],
+    };
+    let errors: Vec<FieldError> = fields
+        .iter()
+        .map(|field| FieldError {
+            extra: value.clone(),
+            ..FieldError::new(*field, &code, message.clone())
+        })
+        .collect();
+    let kind = match e {
+        FitError::Measurement { .. } | FitError::Options { .. } | FitError::Profile { .. } => {
+            Kind::Validation
+        }
+        _ => Kind::FitRejected,
+    };
+    Problem {
+        errors,
+        ..Problem::new(kind, format!("{}: {message}", fields.join(", ")))
+    }
+}

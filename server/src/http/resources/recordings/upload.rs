@@ -1,0 +1,237 @@
+//! Reading an upload: the file (raw body or multipart), its name, its query parameters
+//! ([`UploadParams`]), and the import's analysis off the async runtime.
+
+use super::*;
+
+pub(super) fn analyse(
+    content: &[u8],
+    import: &ImportOptions,
+    analysis: &AnalysisOptions,
+) -> Result<String, Problem> {
+    let recording = gait::import(content, import).map_err(|e| rejected(e.to_string(), &e))?;
+    let analysis = gait::analyze(&recording, analysis).map_err(|e| rejected(e.to_string(), &e))?;
+    serde_json::to_string(&analysis).map_err(Problem::internal)
+}
+
+/// A 422 for the file: the error's own fields (`code`, `line`, `column`, `channel`...) in
+/// `errors[0]`, under `field: "file"`.
+pub(super) fn rejected(message: String, error: &impl Serialize) -> Problem {
+    let mut entry = FieldError::new("file", "rejected", message.clone());
+    if let Ok(Value::Object(fields)) = serde_json::to_value(error) {
+        for (key, value) in fields {
+            match (key.as_str(), value) {
+                ("code", Value::String(code)) => entry.code = code,
+                (_, value) => {
+                    entry.extra.insert(key, value);
+                }
+            }
+        }
+    }
+    Problem {
+        errors: vec![entry],
+        ..Problem::new(Kind::RecordingRejected, message)
+    }
+}
+
+/// The file's bytes and, for multipart, the part's file name.
+pub(super) async fn read_file(request: Request) -> Result<(Option<String>, Bytes), Problem> {
+    let multipart = request
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| {
+            v.trim_start()
+                .to_ascii_lowercase()
+                .starts_with("multipart/form-data")
+        });
+    let rejection = |status: StatusCode, text: String| Problem {
+        status: Some(status),
+        ..Problem::new(Kind::from_status(status), text)
+    };
+    if !multipart {
+        let bytes = Bytes::from_request(request, &())
+            .await
+            .map_err(|r| rejection(r.status(), r.body_text()))?;
+        return Ok((None, bytes));
+    }
+    let mut form = Multipart::from_request(request, &())
+        .await
+        .map_err(|r| rejection(r.status(), r.body_text()))?;
+    let mut file = None;
+    while let Some(part) = form
+        .next_field()
+        .await
+        .map_err(|e| rejection(e.status(), e.body_text()))?
+    {
+        if file.is_some() {
+            return Err(Problem::validation(vec![FieldError::new(
+                "file",
+                "several_parts",
+                "send one part: the recording",
+            )]));
+        }
+        let name = part.file_name().map(str::to_string);
+        let bytes = part
+            .bytes()
+            .await
+            .map_err(|e| rejection(e.status(), e.body_text()))?;
+        file = Some((name, bytes));
+    }
+    file.ok_or_else(|| {
+        Problem::validation(vec![FieldError::new(
+            "file",
+            "missing",
+            "the form has no part: send the recording as its one part",
+        )])
+    })
+}
+
+/// The name to store: the last path component. The whole name is at most 255 characters,
+/// without control characters, and its last component has a character other than dots and
+/// spaces (the document's pattern says the same).
+pub(super) fn file_name(given: Option<&str>) -> Result<String, Problem> {
+    let Some(given) = given else {
+        return Ok(DEFAULT_FILE_NAME.to_string());
+    };
+    let bad = |message: &str| bad_parameters(vec![FieldError::new("filename", "invalid", message)]);
+    if given.chars().any(char::is_control) {
+        return Err(bad("must not contain control characters"));
+    }
+    if given.chars().count() > MAX_FILE_NAME_CHARS {
+        return Err(bad("at most 255 characters"));
+    }
+    let last = given.rsplit(['/', '\\']).next().unwrap_or("").trim();
+    if !last.chars().any(|c| c != '.' && !c.is_whitespace()) {
+        return Err(bad("a file name, such as trial01.csv"));
+    }
+    Ok(last.to_string())
+}
+
+/// `attachment` with an ASCII fallback name and the exact name in RFC 8187 form.
+pub(super) fn content_disposition(name: &str) -> String {
+    let ascii: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_graphic() && c != '"' && c != '\\' || c == ' ' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let mut encoded = String::new();
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"!#$&+-.^_`|~".contains(&b) {
+            encoded.push(b as char);
+        } else {
+            encoded.push_str(&format!("%{b:02X}"));
+        }
+    }
+    format!("attachment; filename=\"{ascii}\"; filename*=UTF-8''{encoded}")
+}
+
+pub(super) fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The upload's query parameters.
+#[derive(Debug, Clone, Default)]
+pub(super) struct UploadParams {
+    pub(super) filename: Option<String>,
+    pub(super) format: Format,
+    pub(super) rate_hz: Option<f64>,
+    pub(super) units: Option<AngleUnits>,
+    pub(super) map: Vec<(String, Channel)>,
+    pub(super) events: Vec<HeelStrike>,
+    pub(super) knee_sign: KneeSign,
+}
+
+pub(super) const UPLOAD_PARAMETERS: &str =
+    "filename, format, rate_hz, units, map, events, knee_sign";
+
+impl UploadParams {
+    pub(super) fn parse(raw: Option<&str>) -> Result<UploadParams, Problem> {
+        let mut params = UploadParams::default();
+        let mut errors = Vec::new();
+        let mut seen: Vec<String> = Vec::new();
+        for (name, value) in pairs(raw) {
+            if name != "map" && seen.contains(&name) {
+                errors.push(FieldError::new(&name, "repeated", "given more than once"));
+                continue;
+            }
+            seen.push(name.clone());
+            let mut bad = |message: String| errors.push(FieldError::new(&name, "invalid", message));
+            match name.as_str() {
+                "filename" => params.filename = Some(value),
+                "format" => match value.to_ascii_lowercase().as_str() {
+                    "auto" => params.format = Format::Auto,
+                    "csv" => params.format = Format::Csv,
+                    "mot" => params.format = Format::Mot,
+                    "c3d" => params.format = Format::C3d,
+                    _ => bad("expected auto, csv, mot or c3d".into()),
+                },
+                "rate_hz" => match value.trim().parse::<f64>() {
+                    Ok(r) if r.is_finite() && r > 0.0 => params.rate_hz = Some(r),
+                    _ => bad(format!("{value:?} is not a positive finite rate in Hz")),
+                },
+                "units" => match value.to_ascii_lowercase().as_str() {
+                    "deg" | "degrees" => params.units = Some(AngleUnits::Degrees),
+                    "rad" | "radians" => params.units = Some(AngleUnits::Radians),
+                    _ => bad("expected deg or rad".into()),
+                },
+                "knee_sign" => match value.to_ascii_lowercase().replace('-', "_").as_str() {
+                    "auto" => params.knee_sign = KneeSign::Auto,
+                    "flexion_positive" => params.knee_sign = KneeSign::FlexionPositive,
+                    "flexion_negative" => params.knee_sign = KneeSign::FlexionNegative,
+                    _ => bad("expected auto, flexion_positive or flexion_negative".into()),
+                },
+                "map" => match parse_mapping(&value) {
+                    Ok(m) => params.map.push(m),
+                    Err(message) => bad(message),
+                },
+                "events" => {
+                    for item in value.split(',').filter(|s| !s.trim().is_empty()) {
+                        match parse_heel_strike(item) {
+                            Ok(h) => params.events.push(h),
+                            Err(message) => bad(message),
+                        }
+                    }
+                }
+                _ => errors.push(FieldError::new(
+                    &name,
+                    "unknown_parameter",
+                    format!("no such parameter; the parameters are {UPLOAD_PARAMETERS}"),
+                )),
+            }
+        }
+        if errors.is_empty() {
+            Ok(params)
+        } else {
+            Err(bad_parameters(errors))
+        }
+    }
+
+    pub(super) fn import_options(&self, file_name: &str) -> ImportOptions {
+        ImportOptions {
+            format: self.format,
+            file_name: Some(file_name.to_string()),
+            sample_rate_hz: self.rate_hz,
+            units: self.units,
+            mapping: self.map.clone(),
+            knee_sign: self.knee_sign,
+        }
+    }
+
+    /// The options as stored with the recording.
+    pub(super) fn to_json(&self, file_name: &str) -> Value {
+        json!({
+            "file_name": file_name,
+            "format": self.format,
+            "rate_hz": self.rate_hz,
+            "units": self.units,
+            "map": self.map.iter().map(|(column, channel)| json!({"column": column, "channel": channel.name()})).collect::<Vec<_>>(),
+            "events": self.events.iter().map(|h| json!({"side": h.side, "time_s": h.time_s})).collect::<Vec<_>>(),
+            "knee_sign": self.knee_sign,
+        })
+    }
+}
