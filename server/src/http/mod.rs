@@ -20,8 +20,9 @@
 //! limit, gzip and deflate bodies decompressed, body limits counting the decompressed bytes
 //! (JSON 1 MiB, recordings 64 MiB; 413 beyond, with or without Content-Length), the audit
 //! trail (`audit`: one row per request, outside the gate so it records denials too), the gate
-//! (`auth`: 401 and 403 before any route runs), then per route the idempotency guard. The
-//! page in `web/` is served at `/`.
+//! of what no operation answers (`auth::gate`), then per route its declaration's check
+//! (`auth::check`: 401 and 403 before anything else of the route runs) and the idempotency
+//! guard. The page in `web/` is served at `/`.
 
 pub mod extract;
 pub mod fit_pool;
