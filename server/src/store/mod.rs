@@ -47,7 +47,7 @@ use crate::clock::SharedClock;
 pub use accounts::{
     ClinicRow, Credentials, NewToken, NewWebSession, SessionLimits, TokenRow, UserRow, WebSession,
 };
-pub use audit::{AuditFilter, AuditRow, Caller, Entry, Outcome};
+pub use audit::{Action, AuditAction, AuditFilter, AuditRow, Caller, Entry, Outcome};
 pub use backup::{Backup, BackupError, backup_into};
 pub use fits::{Fit, FitContext, FitMeta, NewFit};
 pub use idempotency::{Claim, KEEP_SECONDS, StoredAnswer};
@@ -352,8 +352,7 @@ impl Store {
 
     /// Runs a soft delete (`delete_sql`: `?1` id, `?2` clinic, `?3` the expected version or
     /// NULL) and, when it matched no row, tells why with `state_sql` (see [`state`]).
-    /// A deletion done writes its audit row (`action` on `collection`/`id`, 204) in the same
-    /// transaction.
+    /// A deletion done writes its audit row (`action` on `id`) in the same transaction.
     #[allow(clippy::too_many_arguments)]
     async fn soft_delete(
         &self,
@@ -363,7 +362,7 @@ impl Store {
         id: &str,
         version: Option<i64>,
         caller: &Caller,
-        (action, collection): (&str, &str),
+        action: audit::AuditAction,
     ) -> Result<Change<()>, StoreError> {
         let mut tx = self.write().await?;
         let done = sqlx::query(delete_sql)
@@ -375,8 +374,7 @@ impl Store {
             .rows_affected()
             == 1;
         let change = if done {
-            let resource = audit::resource_path(collection, id);
-            audit::append(&mut tx, &caller.entry(clinic, action, resource, 204)).await?;
+            audit::append(&mut tx, &caller.change(clinic, action, id)).await?;
             Change::Done(())
         } else {
             state(&mut tx, state_sql, clinic, id).await?.into()
@@ -439,7 +437,7 @@ impl Store {
 }
 
 /// After a conditional update in `tx` of the row `id`: the row it returned gets its audit row
-/// (`action` on `collection`/`id`); none, and `state_sql` tells why (see [`state`]).
+/// (`action` on `id`); none, and `state_sql` tells why (see [`state`]).
 async fn changed<T>(
     tx: &mut WriteTx,
     updated: Option<T>,
@@ -447,12 +445,11 @@ async fn changed<T>(
     clinic: &ClinicId,
     id: &str,
     caller: &Caller,
-    (action, collection): (&str, &str),
+    action: audit::AuditAction,
 ) -> Result<Change<T>, StoreError> {
     match updated {
         Some(row) => {
-            let resource = audit::resource_path(collection, id);
-            audit::append(tx, &caller.entry(clinic, action, resource, 200)).await?;
+            audit::append(tx, &caller.change(clinic, action, id)).await?;
             Ok(Change::Done(row))
         }
         None => Ok(state(tx, state_sql, clinic, id).await?.into()),

@@ -20,11 +20,6 @@ use serde::Serialize;
 use super::StoreError;
 use crate::access::{Actor, Role};
 
-/// The API paths the audit rows of sign-in, sign-out and setup name (their routes').
-const SIGN_IN: &str = "/api/v1/auth/sign-in";
-const SIGN_OUT: &str = "/api/v1/auth/sign-out";
-const SETUP: &str = "/api/v1/auth/setup";
-
 /// A token just made: its secret is shown once and never again.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct NewToken {

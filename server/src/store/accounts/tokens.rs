@@ -1,7 +1,7 @@
 //! API tokens: made (the secret shown once), listed, revoked, and looked up by secret for
 //! the gate.
 
-use super::super::audit::{self, Caller};
+use super::super::audit::{self, AuditAction, Caller};
 use super::super::{ClinicId, Store, StoreError, new_id};
 use super::{NewToken, RawActor, RawToken, TokenRow, role};
 use crate::access::{Actor, Principal, Role};
@@ -52,10 +52,9 @@ impl Store {
         .execute(&mut *tx)
         .await?;
         if let Some(caller) = caller {
-            let resource = audit::resource_path("tokens", &token.id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "token.create", resource, 201),
+                &caller.change(clinic, AuditAction::TokenCreate, &token.id),
             )
             .await?;
         }
@@ -110,10 +109,9 @@ impl Store {
         .rows_affected()
             == 1;
         if let (Some(caller), Some(clinic), true) = (caller, clinic, found) {
-            let resource = audit::resource_path("tokens", id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "token.delete", resource, 204),
+                &caller.change(clinic, AuditAction::TokenDelete, id),
             )
             .await?;
         }

@@ -1,7 +1,7 @@
 //! Clinics and users: adding them, reading them, and a user's password (which ends their
 //! other sessions).
 
-use super::super::audit::{self, Caller};
+use super::super::audit::{self, AuditAction, Caller};
 use super::super::{ClinicId, Store, StoreError, new_id, unique_violation};
 use super::{ClinicRow, Credentials, RawUser, UserRow};
 use crate::access::Role;
@@ -72,8 +72,11 @@ impl Store {
         let mut tx = self.write().await?;
         insert_user(&mut tx, &id, clinic, name, role, password_hash).await?;
         if let Some(caller) = caller {
-            let resource = audit::resource_path("users", &id);
-            audit::append(&mut tx, &caller.entry(clinic, "user.create", resource, 201)).await?;
+            audit::append(
+                &mut tx,
+                &caller.change(clinic, AuditAction::UserCreate, &id),
+            )
+            .await?;
         }
         tx.commit().await?;
         Ok(id)
@@ -186,10 +189,9 @@ impl Store {
         .execute(&mut *tx)
         .await?;
         if let (Some((caller, clinic)), true) = (caller, found) {
-            let resource = audit::resource_path("users", user_id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "auth.password", resource, 204),
+                &caller.change(clinic, AuditAction::AuthPassword, user_id),
             )
             .await?;
         }

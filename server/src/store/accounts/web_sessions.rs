@@ -3,11 +3,9 @@
 //! expiry) and the checks against them read the store's clock (`crate::clock`), bound as
 //! `?, 'unixepoch'`, so that a test moves time instead of waiting for a session to expire.
 
-use super::super::audit::{self, Caller};
+use super::super::audit::{self, AuditAction, Caller};
 use super::super::{ClinicId, Store, StoreError, new_id};
-use super::{
-    NewWebSession, RawSession, SIGN_IN, SIGN_OUT, SessionLimits, WebSession, role, seconds,
-};
+use super::{NewWebSession, RawSession, SessionLimits, WebSession, role, seconds};
 use crate::access::{Actor, Principal};
 use crate::accounts::secret;
 
@@ -32,7 +30,7 @@ impl Store {
         let mut tx = self.write().await?;
         let session = insert_web_session(&mut tx, user_id, limits, self.now()).await?;
         if let Some((caller, clinic)) = caller {
-            let entry = caller.entry(clinic, "auth.sign_in", SIGN_IN.to_string(), 200);
+            let entry = caller.change(clinic, AuditAction::AuthSignIn, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;
@@ -121,7 +119,7 @@ impl Store {
         .rows_affected()
             == 1;
         if let Some((caller, clinic)) = caller {
-            let entry = caller.entry(clinic, "auth.sign_out", SIGN_OUT.to_string(), 204);
+            let entry = caller.change(clinic, AuditAction::AuthSignOut, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;

@@ -7,6 +7,8 @@
 //! `rate_hz`, `units`, repeated `map=COLUMN=CHANNEL`, `events` (`L:1.02,R:1.55,...`),
 //! `knee_sign`.
 
+mod upload;
+
 use axum::body::Bytes;
 use axum::extract::{FromRequest, Multipart, Path, RawQuery, Request, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
@@ -20,6 +22,7 @@ use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Value, json};
 use tokio::time::Instant;
+use upload::*;
 
 use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
@@ -418,218 +421,6 @@ pub async fn delete(
     )
     .await
     .map(audited)
-}
-
-/// A 422 for the file: the error's own fields (`code`, `line`, `column`, `channel`...) in
-/// `errors[0]`, under `field: "file"`.
-fn rejected(message: String, error: &impl Serialize) -> Problem {
-    let mut entry = FieldError::new("file", "rejected", message.clone());
-    if let Ok(Value::Object(fields)) = serde_json::to_value(error) {
-        for (key, value) in fields {
-            match (key.as_str(), value) {
-                ("code", Value::String(code)) => entry.code = code,
-                (_, value) => {
-                    entry.extra.insert(key, value);
-                }
-            }
-        }
-    }
-    Problem {
-        errors: vec![entry],
-        ..Problem::new(Kind::RecordingRejected, message)
-    }
-}
-
-/// The file's bytes and, for multipart, the part's file name.
-async fn read_file(request: Request) -> Result<(Option<String>, Bytes), Problem> {
-    let multipart = request
-        .headers()
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| {
-            v.trim_start()
-                .to_ascii_lowercase()
-                .starts_with("multipart/form-data")
-        });
-    let rejection = |status: StatusCode, text: String| Problem {
-        status: Some(status),
-        ..Problem::new(Kind::from_status(status), text)
-    };
-    if !multipart {
-        let bytes = Bytes::from_request(request, &())
-            .await
-            .map_err(|r| rejection(r.status(), r.body_text()))?;
-        return Ok((None, bytes));
-    }
-    let mut form = Multipart::from_request(request, &())
-        .await
-        .map_err(|r| rejection(r.status(), r.body_text()))?;
-    let mut file = None;
-    while let Some(part) = form
-        .next_field()
-        .await
-        .map_err(|e| rejection(e.status(), e.body_text()))?
-    {
-        if file.is_some() {
-            return Err(Problem::validation(vec![FieldError::new(
-                "file",
-                "several_parts",
-                "send one part: the recording",
-            )]));
-        }
-        let name = part.file_name().map(str::to_string);
-        let bytes = part
-            .bytes()
-            .await
-            .map_err(|e| rejection(e.status(), e.body_text()))?;
-        file = Some((name, bytes));
-    }
-    file.ok_or_else(|| {
-        Problem::validation(vec![FieldError::new(
-            "file",
-            "missing",
-            "the form has no part: send the recording as its one part",
-        )])
-    })
-}
-
-/// The name to store: the last path component. The whole name is at most 255 characters,
-/// without control characters, and its last component has a character other than dots and
-/// spaces (the document's pattern says the same).
-fn file_name(given: Option<&str>) -> Result<String, Problem> {
-    let Some(given) = given else {
-        return Ok(DEFAULT_FILE_NAME.to_string());
-    };
-    let bad = |message: &str| bad_parameters(vec![FieldError::new("filename", "invalid", message)]);
-    if given.chars().any(char::is_control) {
-        return Err(bad("must not contain control characters"));
-    }
-    if given.chars().count() > MAX_FILE_NAME_CHARS {
-        return Err(bad("at most 255 characters"));
-    }
-    let last = given.rsplit(['/', '\\']).next().unwrap_or("").trim();
-    if !last.chars().any(|c| c != '.' && !c.is_whitespace()) {
-        return Err(bad("a file name, such as trial01.csv"));
-    }
-    Ok(last.to_string())
-}
-
-/// `attachment` with an ASCII fallback name and the exact name in RFC 8187 form.
-fn content_disposition(name: &str) -> String {
-    let ascii: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_graphic() && c != '"' && c != '\\' || c == ' ' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    let mut encoded = String::new();
-    for b in name.bytes() {
-        if b.is_ascii_alphanumeric() || b"!#$&+-.^_`|~".contains(&b) {
-            encoded.push(b as char);
-        } else {
-            encoded.push_str(&format!("%{b:02X}"));
-        }
-    }
-    format!("attachment; filename=\"{ascii}\"; filename*=UTF-8''{encoded}")
-}
-
-/// The upload's query parameters.
-#[derive(Debug, Clone, Default)]
-struct UploadParams {
-    filename: Option<String>,
-    format: Format,
-    rate_hz: Option<f64>,
-    units: Option<AngleUnits>,
-    map: Vec<(String, Channel)>,
-    events: Vec<HeelStrike>,
-    knee_sign: KneeSign,
-}
-
-const UPLOAD_PARAMETERS: &str = "filename, format, rate_hz, units, map, events, knee_sign";
-
-impl UploadParams {
-    fn parse(raw: Option<&str>) -> Result<UploadParams, Problem> {
-        let mut params = UploadParams::default();
-        let mut errors = Vec::new();
-        let mut seen: Vec<String> = Vec::new();
-        for (name, value) in pairs(raw) {
-            if name != "map" && seen.contains(&name) {
-                errors.push(FieldError::new(&name, "repeated", "given more than once"));
-                continue;
-            }
-            seen.push(name.clone());
-            let mut bad = |message: String| errors.push(FieldError::new(&name, "invalid", message));
-            match name.as_str() {
-                "filename" => params.filename = Some(value),
-                "format" => match parse_format(&value) {
-                    Ok(format) => params.format = format,
-                    Err(message) => bad(message),
-                },
-                "rate_hz" => match value.trim().parse::<f64>() {
-                    Ok(r) if r.is_finite() && r > 0.0 => params.rate_hz = Some(r),
-                    _ => bad(format!("{value:?} is not a positive finite rate in Hz")),
-                },
-                "units" => match parse_units(&value) {
-                    Ok(units) => params.units = Some(units),
-                    Err(message) => bad(message),
-                },
-                "knee_sign" => match parse_knee_sign(&value) {
-                    Ok(sign) => params.knee_sign = sign,
-                    Err(message) => bad(message),
-                },
-                "map" => match parse_mapping(&value) {
-                    Ok(m) => params.map.push(m),
-                    Err(message) => bad(message),
-                },
-                "events" => {
-                    for item in value.split(',').filter(|s| !s.trim().is_empty()) {
-                        match parse_heel_strike(item) {
-                            Ok(h) => params.events.push(h),
-                            Err(message) => bad(message),
-                        }
-                    }
-                }
-                _ => errors.push(FieldError::new(
-                    &name,
-                    "unknown_parameter",
-                    format!("no such parameter; the parameters are {UPLOAD_PARAMETERS}"),
-                )),
-            }
-        }
-        if errors.is_empty() {
-            Ok(params)
-        } else {
-            Err(bad_parameters(errors))
-        }
-    }
-
-    fn import_options(&self, file_name: &str) -> ImportOptions {
-        ImportOptions {
-            format: self.format,
-            file_name: Some(file_name.to_string()),
-            sample_rate_hz: self.rate_hz,
-            units: self.units,
-            mapping: self.map.clone(),
-            knee_sign: self.knee_sign,
-        }
-    }
-
-    /// The options as stored with the recording.
-    fn to_json(&self, file_name: &str) -> Value {
-        json!({
-            "file_name": file_name,
-            "format": self.format,
-            "rate_hz": self.rate_hz,
-            "units": self.units,
-            "map": self.map.iter().map(|(column, channel)| json!({"column": column, "channel": channel.name()})).collect::<Vec<_>>(),
-            "events": self.events.iter().map(|h| json!({"side": h.side, "time_s": h.time_s})).collect::<Vec<_>>(),
-            "knee_sign": self.knee_sign,
-        })
-    }
 }
 
 #[cfg(test)]
