@@ -4,6 +4,7 @@
 //! what is here:
 //! - [`access`]: roles, principals and actors (who a request acts as);
 //! - [`accounts`]: password hashes and policy, random secrets (no HTTP, no SQL);
+//! - [`audit`]: the operations as the audit trail names them, and the access each needs;
 //! - [`clock`]: the clock the service reads, replaced by a hand-moved one in tests;
 //! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
@@ -19,6 +20,7 @@
 
 pub mod access;
 pub mod accounts;
+pub mod audit;
 pub mod clock;
 pub mod demo;
 pub mod http;

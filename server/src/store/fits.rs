@@ -5,7 +5,7 @@
 use kinematics::fit::{BodyMeasurements, DeviceProfile, RecordingFit};
 use kinematics::gait::GaitAnalysis;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::json::JsonText;
 use super::{Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, state};
 
@@ -131,8 +131,11 @@ impl Store {
         .bind(result.as_str())
         .fetch_one(&mut *tx)
         .await?;
-        let resource = resource_path("fits", &fit.meta.id);
-        audit::append(&mut tx, &caller.entry(clinic, "fit.create", resource, 201)).await?;
+        audit::append(
+            &mut tx,
+            &caller.change(clinic, AuditAction::FitCreate, &fit.meta.id),
+        )
+        .await?;
         tx.commit().await?;
         Ok(NewFit::Created(fit))
     }
@@ -244,7 +247,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("fit.delete", "fits");
+        let audit = AuditAction::FitDelete;
         self.soft_delete(DELETE_FIT, STATE, clinic, id, version, caller, audit)
             .await
     }

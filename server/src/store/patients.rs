@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, changed, contains_pattern, new_id,
     page, unique_violation,
@@ -73,10 +73,9 @@ impl Store {
         .fetch_one(&mut *tx)
         .await
         .map_err(|e| unique_violation(e, "identifier"))?;
-        let resource = resource_path("patients", &patient.id);
         audit::append(
             &mut tx,
-            &caller.entry(clinic, "patient.create", resource, 201),
+            &caller.change(clinic, AuditAction::PatientCreate, &patient.id),
         )
         .await?;
         tx.commit().await?;
@@ -167,7 +166,7 @@ impl Store {
             clinic,
             id,
             caller,
-            ("patient.update", "patients"),
+            AuditAction::PatientUpdate,
         )
         .await?;
         tx.commit().await?;
@@ -184,7 +183,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("patient.delete", "patients");
+        let audit = AuditAction::PatientDelete;
         self.soft_delete(DELETE_PATIENT, STATE, clinic, id, version, caller, audit)
             .await
     }

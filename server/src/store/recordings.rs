@@ -4,7 +4,7 @@
 use kinematics::gait::GaitAnalysis;
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::json::JsonText;
 use super::{
     Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, sessions, state,
@@ -141,10 +141,9 @@ impl Store {
         .await?;
         // The writer is the only connection that writes, and the session was present above.
         let meta = created.ok_or(sqlx::Error::RowNotFound)?;
-        let resource = resource_path("recordings", &meta.id);
         audit::append(
             &mut tx,
-            &caller.entry(clinic, "recording.upload", resource, 201),
+            &caller.change(clinic, AuditAction::RecordingUpload, &meta.id),
         )
         .await?;
         tx.commit().await?;
@@ -231,7 +230,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("recording.delete", "recordings");
+        let audit = AuditAction::RecordingDelete;
         self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version, caller, audit)
             .await
     }

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::audit::{self, Caller, resource_path};
+use super::audit::{self, AuditAction, Caller};
 use super::{Change, ClinicId, Cursor, Lookup, Page, Store, StoreError, changed, new_id};
 
 /// What a client sets on a session (validated by the HTTP layer before it gets here).
@@ -93,10 +93,9 @@ impl Store {
         .fetch_optional(&mut *tx)
         .await?;
         if let Some(session) = &session {
-            let resource = resource_path("sessions", &session.id);
             audit::append(
                 &mut tx,
-                &caller.entry(clinic, "session.create", resource, 201),
+                &caller.change(clinic, AuditAction::SessionCreate, &session.id),
             )
             .await?;
         }
@@ -184,7 +183,7 @@ impl Store {
             clinic,
             id,
             caller,
-            ("session.update", "sessions"),
+            AuditAction::SessionUpdate,
         )
         .await?;
         tx.commit().await?;
@@ -200,7 +199,7 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = ("session.delete", "sessions");
+        let audit = AuditAction::SessionDelete;
         self.soft_delete(DELETE_SESSION, STATE, clinic, id, version, caller, audit)
             .await
     }

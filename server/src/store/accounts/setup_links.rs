@@ -3,11 +3,11 @@
 
 use std::time::Duration;
 
-use super::super::audit::{self, Caller};
+use super::super::audit::{self, AuditAction, Caller};
 use super::super::{ClinicId, Store, StoreError, new_id};
 use super::users::insert_user;
 use super::web_sessions::insert_web_session;
-use super::{NewWebSession, RawUser, SETUP, SessionLimits, UserRow, seconds};
+use super::{NewWebSession, RawUser, SessionLimits, UserRow, seconds};
 use crate::access::{Actor, Principal, Role};
 use crate::accounts::secret;
 
@@ -126,7 +126,7 @@ impl Store {
             let mut caller = caller.clone();
             caller.actor = admin.principal.audit_name();
             caller.actor_name = Some(user.name.clone());
-            let entry = caller.entry(&clinic, "auth.setup", SETUP.to_string(), 200);
+            let entry = caller.change(&clinic, AuditAction::AuthSetup, "");
             audit::append(&mut tx, &entry).await?;
         }
         tx.commit().await?;
