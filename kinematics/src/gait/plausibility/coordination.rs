@@ -5,9 +5,11 @@
 //! together: their correlation is close to +1. This is the check that still works with one
 //! side recorded.
 //!
-//! Threshold: a correlation of the side's mean hip and knee cycles above [`TOGETHER`] (0.9)
+//! Threshold: a correlation of the side's mean hip and knee cycles above [`TOGETHER`] (0.98)
 //! refuses, `not_walking` (`hip_and_knee_together`). The walking corpus's highest is measured
-//! in `tests/plausibility_real_files.rs` (well below).
+//! in `tests/plausibility_real_files.rs` (well below); the gait the reference device imposes
+//! (its own hip and knee curves, a legitimate recording of a patient in it) reaches 0.97, so
+//! 0.9 refused it; squats and sit-to-stand reach 0.99 to 1.00.
 
 use crate::gait::normalise::CYCLE_POINTS;
 use crate::mechanism::Side;
@@ -15,7 +17,7 @@ use crate::mechanism::Side;
 use super::correlation;
 
 /// Hip-knee correlation over the mean cycle above which they move together (module notes).
-pub(crate) const TOGETHER: f64 = 0.9;
+pub(crate) const TOGETHER: f64 = 0.98;
 
 pub(super) fn check(
     side: Side,
