@@ -134,10 +134,16 @@ async fn the_stored_hash_is_the_files_sha256_and_options_are_kept() {
         json!({"column": "hip_flex_filt6Hz_deg", "channel": "hip_flexion_right"})
     );
     assert_eq!(created["analysis"]["cycle_source"]["right"], "given");
-    assert_eq!(
-        created["analysis"]["cycles"]["right"][0]["duration_s"],
-        0.986
+    // The given strikes (0 and 0.986 s) are not Winter's heel contacts (frames 28 and 97 of
+    // 69.9 Hz: 0.386 and 1.373 s): the cross-check against the knee moves both there and
+    // says so (issue 17); the options keep what was given.
+    let cycle = &created["analysis"]["cycles"]["right"][0];
+    assert!(
+        (cycle["start_s"].as_f64().unwrap() - 0.386).abs() < 0.01
+            && (cycle["duration_s"].as_f64().unwrap() - 0.987).abs() < 0.01,
+        "{cycle}"
     );
+    assert_eq!(cycle["flags"], json!(["start_moved", "end_moved"]));
 }
 
 #[tokio::test]

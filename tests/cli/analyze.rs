@@ -172,7 +172,18 @@ fn heel_strikes_that_do_not_apply_or_repeat_are_refused_with_their_number() {
 
 #[test]
 fn dropped_and_implausible_heel_strikes_are_warned_about() {
-    let path = left_only_csv("left_only_warnings.csv");
+    // A fused knee (it does not move): the given strikes cannot be checked against it, so the
+    // 0.2 s cycle is analysed and named (with a moving knee the cross-check drops 0.7 s).
+    let text = std::fs::read_to_string(left_only_csv("left_only_warnings_moving.csv")).unwrap();
+    let fused: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, line)| match (i, line.rsplit_once(',')) {
+            (0, _) | (_, None) => format!("{line}\n"),
+            (_, Some((rest, _))) => format!("{rest},5.000\n"),
+        })
+        .collect();
+    let path = scratch("left_only_warnings.csv", fused.as_bytes());
     let file = path.to_str().unwrap();
     let out = exofit(&["analyze", file, "--units", "deg", "--events", "0.5,0.7,R:3"]);
     assert!(out.status.success(), "{out:?}");

@@ -142,9 +142,7 @@ fn describe(side: Side, source: &str, change: &Change) -> String {
 
 /// The events reconciled with the knee's strikes (both sorted), and the changes made.
 fn reconcile(events: &[f64], knee: &[f64]) -> (Vec<f64>, Vec<Change>) {
-    // The knee is the reference only with two strides of it: from one, a stance-phase
-    // extension can pass for the swing's (Winter's single stride: 0.39 s off both events).
-    if knee.len() < 3 {
+    if knee.len() < 2 {
         return (events.to_vec(), Vec::new());
     }
     let strides: Vec<f64> = knee.windows(2).map(|w| w[1] - w[0]).collect();
@@ -184,13 +182,6 @@ fn reconcile(events: &[f64], knee: &[f64]) -> (Vec<f64>, Vec<Change>) {
         0.0
     };
     let matches = |t: f64, k: usize| (t - knee[k] - bias).abs() <= tol;
-    // When most events disagree with the knee, the knee's reading (not the list) is in doubt:
-    // nothing is changed on its word.
-    let judged_events = events.iter().filter(|&&e| judged(e)).count();
-    let agreeing = events.iter().filter(|&&e| matches(e, nearest(e))).count();
-    if 2 * agreeing < judged_events {
-        return (events.to_vec(), Vec::new());
-    }
     let mut changes = Vec::new();
     // Knee strikes an event holds as it stands.
     let mut held: Vec<bool> = vec![false; knee.len()];
