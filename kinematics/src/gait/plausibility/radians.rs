@@ -25,13 +25,6 @@ pub(crate) const KNEE_WALK_DEG: (f64, f64) = (35.0, 100.0);
 /// show the knee's rhythm.
 const TWO_STRIDES_S: f64 = 2.5;
 
-fn recording_seconds(recording: &Recording) -> f64 {
-    match (recording.times_s.first(), recording.times_s.last()) {
-        (Some(first), Some(last)) => last - first,
-        _ => 0.0,
-    }
-}
-
 /// The refusal when every still side moves like a walk in radians.
 pub(crate) fn radians_read_as_degrees(
     recording: &Recording,
@@ -43,7 +36,7 @@ pub(crate) fn radians_read_as_degrees(
         };
         // A clip shorter than two strides cannot show a rhythm either way; its ranges alone
         // then decide, and the refusal names the fix rather than calling it a standing trial.
-        let rhythm = recording_seconds(recording) < TWO_STRIDES_S
+        let rhythm = recording.duration_s() < TWO_STRIDES_S
             || recording.channel(s.side, Joint::Knee).is_some_and(|knee| {
                 let degrees: Vec<f64> = knee.iter().map(|v| v.to_degrees()).collect();
                 detect::heel_strikes(&recording.times_s, &degrees, recording.sample_rate_hz)
