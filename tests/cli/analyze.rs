@@ -171,32 +171,36 @@ fn heel_strikes_that_do_not_apply_or_repeat_are_refused_with_their_number() {
 }
 
 #[test]
-#[ignore = "issue 17 open: the plausibility stage refuses this synthetic 0.2 s cycle (fused knee: too still; moving knee: its strike dropped); the fixture needs a walking shape"]
 fn dropped_and_implausible_heel_strikes_are_warned_about() {
-    // A fused knee (it does not move): the given strikes cannot be checked against it, so the
-    // 0.2 s cycle is analysed and named (with a moving knee the cross-check drops 0.7 s).
-    let text = std::fs::read_to_string(left_only_csv("left_only_warnings_moving.csv")).unwrap();
-    let fused: String = text
-        .lines()
-        .enumerate()
-        .map(|(i, line)| match (i, line.rsplit_once(',')) {
-            (0, _) | (_, None) => format!("{line}\n"),
-            (_, Some((rest, _))) => format!("{rest},5.000\n"),
-        })
-        .collect();
-    let path = scratch("left_only_warnings.csv", fused.as_bytes());
+    // Left heel strikes every 1.1 s (the recording's cycle) with one 0.2 s after the first,
+    // where the knee shows no swing ending: it is left out and named, and so is the right
+    // strike of a recording that has no right side.
+    let path = left_only_csv("left_only_warnings.csv");
     let file = path.to_str().unwrap();
-    let out = exofit(&["analyze", file, "--units", "deg", "--events", "0.5,0.7,R:3"]);
+    let events = "0.5,0.7,1.6,2.7,3.8,R:3";
+    let out = exofit(&["analyze", file, "--units", "deg", "--events", events]);
     assert!(out.status.success(), "{out:?}");
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
-        text.contains("warning: given heel strikes left out: event 3 (right 3 s)"),
+        text.contains("warning: given heel strikes left out: event 6 (right 3 s)"),
         "{text}"
     );
     assert!(
-        text.contains("warning: left side: cycle 1 (0.500 to 0.700 s) lasts 0.200 s, outside"),
+        text.contains("warning: left side: the heel strike at 0.700 s (the given heel strikes)"),
         "{text}"
     );
+    assert!(
+        text.contains("left: 3 cycles from the given heel strikes"),
+        "{text}"
+    );
+    // Alone with the first, the out-of-place strike leaves no cycle: the refusal says where
+    // the caller's second strike went (a 0.2 s "cycle" is no stride to report).
+    let stderr = stderr_of(&["analyze", file, "--units", "deg", "--events", "0.5,0.7"]);
+    assert!(
+        stderr.contains("1 heel strikes give no usable cycle"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("the heel strike at 0.700 s"), "{stderr}");
 }
 
 #[test]

@@ -326,38 +326,54 @@ fn a_profile_with_a_coarser_step_gives_settings_on_its_holes() {
 }
 
 /// Five cycles of the reference device's own gait, the right leg half a cycle behind.
+/// A walk's knee over one cycle (`p` from 0 to 1 from heel strike): a loading-response flexion
+/// at 15 % and a swing flexion of `swing_deg` at 72 % (Perry and Burnfield's shape).
+fn walking_knee(p: f64, swing_deg: f64) -> f64 {
+    let bump = |centre: f64, width: f64| {
+        // Round the cycle: the swing's tail reaches the next heel strike.
+        let d = (p - centre + 0.5).rem_euclid(1.0) - 0.5;
+        (-(d / width).powi(2)).exp()
+    };
+    5.0 + 12.0 * bump(0.15, 0.06) + swing_deg * bump(0.72, 0.1)
+}
+
+/// Five cycles of 1.2 s of a synthetic walk on both legs, the right leg 0.47 of a cycle after
+/// the left with a smaller swing (45 degrees against 55: the legs told apart), and the heel
+/// strikes of each. (The device's own gait is no walk: its knee takes as long to bend as to
+/// straighten, so its largest flexion falls at 46 % of the cycle, in stance, and the gait
+/// plausibility stage refuses it.)
 fn two_sided_recording() -> (String, String) {
-    let g = Geometry::reference();
     let cycle_s = 1.2;
     let (rate, cycles) = (100.0, 5);
     let mut csv = String::from(
         "time_s,hip_flexion_left,knee_flexion_left,hip_flexion_right,knee_flexion_right\n",
     );
-    let phase = 0.7;
+    // 0.47, not 0.5: at exactly half a cycle a timing error between the legs would cancel the
+    // half turn between their cranks and go unnoticed.
+    let right_after = 0.47;
     for k in 0..(cycles as f64 * cycle_s * rate) as usize + 1 {
         let t = k as f64 / rate;
-        // Motor angle clockwise from `phase`; the right crank is the left's plus pi.
-        let motor = phase - TAU * t / cycle_s;
-        let l = g.pose(motor + Side::Left.crank_offset_rad()).unwrap();
-        let r = g.pose(motor + Side::Right.crank_offset_rad()).unwrap();
+        let left = (t / cycle_s).rem_euclid(1.0);
+        let right = (t / cycle_s - right_after).rem_euclid(1.0);
+        let hip = |p: f64| 10.0 + 20.0 * (TAU * p).cos();
         let _ = writeln!(
             csv,
             "{t:.3},{:.4},{:.4},{:.4},{:.4}",
-            l.hip_flexion_deg, l.knee_flexion_deg, r.hip_flexion_deg, r.knee_flexion_deg
+            hip(left),
+            walking_knee(left, 55.0),
+            hip(right),
+            walking_knee(right, 45.0)
         );
     }
     let mut events = Vec::new();
     for c in 0..cycles {
         events.push(format!("L:{:.3}", c as f64 * cycle_s));
-        // 0.47, not 0.5: at exactly half a cycle a timing error between the legs would cancel
-        // the half turn between their cranks and go unnoticed.
-        events.push(format!("R:{:.3}", (c as f64 + 0.47) * cycle_s));
+        events.push(format!("R:{:.3}", (c as f64 + right_after) * cycle_s));
     }
     (csv, events.join(","))
 }
 
 #[test]
-#[ignore = "issue 17 open: the device's own gait puts the knee's peak at 45 % of the given cycles and `no_swing` refuses it; no_swing on given events should warn, not refuse"]
 fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
     let (csv, events) = two_sided_recording();
     let file = scratch("two_sided.csv", csv.as_bytes());
@@ -379,11 +395,23 @@ fn both_legs_are_fitted_on_one_motor_with_each_leg_under_its_name() {
         for key in ONE_SIDE_KEYS {
             assert!(!leg(&v, side)[key].is_null(), "{side}.{key} missing");
         }
-        // The device's own gait with its own FH and HM: the fit matches it closely.
-        let rmse = &leg(&v, side)["rmse_deg"];
+    }
+    // Each leg is fitted to its own side: the target's knee range is that side's swing
+    // (55 and 45 degrees above the 5 degrees of the straight knee, less the bumps' overlap).
+    for (side, swing) in [("left", 55.0), ("right", 45.0)] {
+        let target = leg(&v, side)["target_cycle"]["knee_flexion_deg"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k.as_f64().unwrap())
+            .collect::<Vec<_>>();
+        let peak = target.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let expected = (0..=1000)
+            .map(|i| walking_knee(i as f64 / 1000.0, swing))
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(
-            rmse["hip"].as_f64().unwrap() < 0.5 && rmse["knee"].as_f64().unwrap() < 0.5,
-            "{side}: {rmse}"
+            (peak - expected).abs() < 1.0,
+            "{side}: {peak} vs {expected}"
         );
     }
     // The recorded timing is reported, and how it was found.

@@ -83,7 +83,10 @@ pub(super) fn analyse_side(
         &channels,
     ) {
         Ok(result) => result,
-        Err(reason) => return Ok(SideOutcome::Failed(format!("{side} side: {reason}"))),
+        Err(reason) => {
+            let reason = format!("{side} side: {reason}");
+            return Ok(SideOutcome::Failed(with_changes(reason, &checked)));
+        }
     };
     checked.flag(&mut result.cycles);
     let mean_range = |joint| {
@@ -108,10 +111,11 @@ pub(super) fn analyse_side(
         .map(|c| c.duration_s)
         .collect();
     let failure = included.is_empty().then(|| {
-        format!(
+        let reason = format!(
             "{side} side: {} heel strikes give no usable cycle",
             checked.strikes.len()
-        )
+        );
+        with_changes(reason, &checked)
     });
     if included.len() == 1 {
         warnings.push(Warning::new(
@@ -163,4 +167,19 @@ fn cycle_warnings(side: Side, source: CycleSource, result: &SideCycles) -> Vec<W
         ));
     }
     warnings
+}
+
+/// A side's failure with what the cross-check changed in its heel strikes: a refusal that
+/// counts fewer strikes than the caller gave must say where the others went.
+fn with_changes(reason: String, checked: &event_check::Checked) -> String {
+    let changes: Vec<&str> = checked
+        .warnings
+        .iter()
+        .map(|w| w.message.as_str())
+        .collect();
+    if changes.is_empty() {
+        reason
+    } else {
+        format!("{reason} ({})", changes.join("; "))
+    }
 }
