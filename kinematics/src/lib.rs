@@ -12,10 +12,13 @@
 //!   it is pure computation that the fit consumes and the CLI and the service both expose.
 //! - [`fit`]: the device setting and phase that bring the device's hip and knee curves closest
 //!   to a patient's cycle.
+//! - [`control`]: a caller's deadline and cancellation flag, which fits, imports and analyses
+//!   check.
 //! - [`excerpt`]: file or request text made short and safe to quote in an error message.
 //! - `schema` (feature `schema`): the OpenAPI schemas of the types above, derived with utoipa
 //!   (metadata only), for the service's document.
 
+pub mod control;
 pub mod dynamics;
 pub mod excerpt;
 pub mod fit;

@@ -11,7 +11,7 @@
 
 use std::cmp::Ordering;
 
-use super::control::StopReason;
+use crate::control::StopReason;
 use super::rng::SplitMix64;
 
 /// What the search minimises: first the constraint violation (0 when feasible), then the cost.

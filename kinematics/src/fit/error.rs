@@ -5,7 +5,7 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use super::control::StopReason;
+use crate::control::StopReason;
 use crate::mechanism::{Dimension, Dyad, GeometryError, Side, SweepError};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]

@@ -8,7 +8,6 @@
 //! - [`body`]: body measurements, validated, and the femur and tibia lengths they set.
 //! - [`profile`]: which dimensions the device adjusts, over what range, in what step; the
 //!   motor's limits.
-//! - [`control`]: [`FitControl`], the caller's deadline and cancellation flag.
 //! - `model`: residuals and constraint violations of a parameter vector (no search in it).
 //! - `de`: differential evolution, the global search; `rng`: its seeded generator.
 //! - `refine`: Levenberg-Marquardt with bound transforms, the local refinement.
@@ -24,7 +23,6 @@
 //! - [`error`]: [`FitError`], each tagged with its `code` and naming the field it is about.
 
 pub mod body;
-pub mod control;
 mod de;
 pub mod dynamics;
 pub mod error;
@@ -39,7 +37,7 @@ mod rng;
 mod solve;
 
 pub use body::{BodyMeasurements, SegmentLengths};
-pub use control::{FitControl, StopReason};
+pub use crate::control::{FitControl, StopReason};
 pub use dynamics::{
     DynamicsUnavailable, FitDynamics, LegDynamics, LimitExceeded, MotorDynamics, MotorLimit,
     MotorLimitsCheck,

@@ -17,7 +17,7 @@ use std::cell::{Cell, RefCell};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
-use super::control::{FitControl, StopReason};
+use crate::control::{FitControl, StopReason};
 use super::model::Model;
 use super::result::LocalTermination;
 

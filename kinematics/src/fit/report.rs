@@ -304,7 +304,7 @@ fn notes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fit::control::StopReason;
+    use crate::control::StopReason;
 
     fn segments() -> SegmentLengths {
         SegmentLengths {

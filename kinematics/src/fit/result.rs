@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::body::{BodyMeasurements, SegmentLengths};
-use super::control::StopReason;
+use crate::control::StopReason;
 use super::dynamics::{DynamicsUnavailable, FitDynamics, MotorLimitsCheck};
 use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 

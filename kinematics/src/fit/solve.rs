@@ -5,7 +5,7 @@
 use std::f64::consts::TAU;
 use std::time::Instant;
 
-use super::control::{FitControl, StopReason};
+use crate::control::{FitControl, StopReason};
 use super::de;
 use super::error::{ClosestSetting, DeviceStep};
 use super::model::{Leg, Limits, Model};

@@ -74,9 +74,11 @@ mod validate;
 mod walking;
 mod warning;
 
+use crate::control::{FitControl, StopReason};
+
 pub use analysis::{
     AnalysisOptions, BySide, ChannelSummary, CycleSource, DurationStats, GaitAnalysis, HeelStrike,
-    Symmetry, analyze,
+    Symmetry, analyze, analyze_until,
 };
 pub use channel::{Channel, Joint, UnknownChannel};
 pub use cycles::{Cycle, CycleFlag, Exclusion, ExclusionCode};
@@ -98,11 +100,37 @@ pub use warning::{Warning, WarningCode};
 
 /// Reads a recording from the bytes of a file in any supported format.
 pub fn import(bytes: &[u8], options: &ImportOptions) -> Result<Recording, ImportError> {
-    match resolve_format(bytes, options) {
-        Format::C3d => c3d::import(bytes, options),
-        Format::Mot => mot::import(&decode_text(bytes), options),
-        Format::Csv | Format::Auto => text::import(&decode_text(bytes), options),
+    match import_until(bytes, options, &FitControl::default()) {
+        Ok(read) => read,
+        Err(reason) => unreachable!("a default control never stops ({reason})"),
     }
+}
+
+/// [`import`], given up (the outer `Err`) when `control` says stop before the bytes are
+/// decoded or before they are parsed. Parsing is one stage, linear in the bytes: the largest
+/// recording the limits accept (2,000,000 rows, 80 MB) parses in under a second on a loaded
+/// 2-core machine (docs/gait.md, Performance), which bounds how late a stop takes effect.
+pub fn import_until(
+    bytes: &[u8],
+    options: &ImportOptions,
+    control: &FitControl,
+) -> Result<Result<Recording, ImportError>, StopReason> {
+    stop_if(control)?;
+    let format = resolve_format(bytes, options);
+    if format == Format::C3d {
+        return Ok(c3d::import(bytes, options));
+    }
+    let text = decode_text(bytes);
+    stop_if(control)?;
+    Ok(match format {
+        Format::Mot => mot::import(&text, options),
+        _ => text::import(&text, options),
+    })
+}
+
+/// `Err` with the reason when `control` says stop.
+pub(crate) fn stop_if(control: &FitControl) -> Result<(), StopReason> {
+    control.should_stop().map_or(Ok(()), Err)
 }
 
 /// The caller's format; else the content (the C3D signature, an OpenSim header), whatever

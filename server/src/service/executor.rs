@@ -8,11 +8,11 @@
 //!   with `Retry-After`); one without ([`Lane::waiting`]) makes the caller wait for a worker.
 //! - Every job gets a [`Control`]: its deadline (counted from when it starts running) and a
 //!   cancellation flag that a guard sets when the caller's future is dropped (the client went
-//!   away, or the request's time limit cut it), so a job that checks its control (a fit)
-//!   stops at its next check instead of holding a worker to the end. A job that does not
-//!   check it (an import and analysis) runs to its end on its blocking thread: a blocking
-//!   call cannot be interrupted from outside, so its worker is busy until then, and only its
-//!   result is dropped.
+//!   away, or the request's time limit cut it), so a job that checks its control stops at its
+//!   next check instead of holding a worker to the end: a fit within a generation, an
+//!   upload's import and analysis between their stages (`gait::import_until`). A blocking
+//!   call cannot be interrupted from outside: a job that never checked would hold its worker
+//!   to its end, and only its result would be dropped.
 //! - [`Lane::run_until`] also bounds the wait for a worker and the run by a deadline: past
 //!   it the caller gets [`ExecutorError::TimedOut`] at once (an upload's analysis under the
 //!   request's time limit).

@@ -8,16 +8,17 @@
 //!
 //! The deadline bounds the wait for a worker and the work: past it the upload answers
 //! [`UploadFailure::TimedOut`] and nothing is stored; a client that goes away drops the
-//! upload the same way. The import and analysis have no cooperative cancellation yet: a
-//! job already running goes on to its end on its blocking thread (holding its worker), and
-//! only its result is dropped.
+//! upload the same way. Either also stops the job on its blocking thread: the import and the
+//! analysis check the job's control between their stages (`gait::import_until`,
+//! `gait::analyze_until`), so a stopped upload frees its worker within one stage (parsing:
+//! under a second for the largest file the limits accept) instead of running to its end.
 
 use axum::body::Bytes;
 use kinematics::gait::{self, AnalysisError, AnalysisOptions, ImportError, ImportOptions};
 use sha2::{Digest, Sha256};
 use tokio::time::Instant;
 
-use super::executor::{Executor, ExecutorError};
+use super::executor::{Control, Executor, ExecutorError};
 use crate::store::json::JsonText;
 use crate::store::{Caller, ClinicId, Lookup, NewRecording, Recording, Store, StoreError, Upload};
 
@@ -89,8 +90,8 @@ pub async fn upload(
     // Hashing tens of MB is CPU work too: off the async runtime with the analysis.
     let (content, sha256, analysis) = executor
         .analyses
-        .run_until(deadline, move |_control| {
-            let analysis = analyse(&content, &import, &analysis);
+        .run_until(deadline, move |control| {
+            let analysis = analyse(&content, &import, &analysis, control);
             let sha256 = hex(&Sha256::digest(&content));
             (content, sha256, analysis)
         })
@@ -117,17 +118,57 @@ pub async fn upload(
     }
 }
 
-/// Imports and analyses; the analysis as JSON.
+/// Imports and analyses; the analysis as JSON. Stopped by `control`, it is
+/// [`UploadFailure::TimedOut`]: the deadline passed, or the client went away (and nobody
+/// reads the answer).
 fn analyse(
     content: &[u8],
     import: &ImportOptions,
     analysis: &AnalysisOptions,
+    control: &Control,
 ) -> Result<JsonText<gait::GaitAnalysis>, UploadFailure> {
-    let recording = gait::import(content, import).map_err(UploadFailure::Import)?;
-    let analysis = gait::analyze(&recording, analysis).map_err(UploadFailure::Analysis)?;
+    let stopped = |_| UploadFailure::TimedOut;
+    let recording = gait::import_until(content, import, control)
+        .map_err(stopped)?
+        .map_err(UploadFailure::Import)?;
+    let analysis = gait::analyze_until(&recording, analysis, control)
+        .map_err(stopped)?
+        .map_err(UploadFailure::Analysis)?;
     JsonText::of(&analysis).map_err(|e| UploadFailure::Internal(e.to_string()))
 }
 
 fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+
+    fn walk() -> Vec<u8> {
+        let mut csv = String::from("time,hip_flexion_left,knee_flexion_left\n");
+        for i in 0..1000 {
+            let t = i as f64 / 100.0;
+            let p = std::f64::consts::TAU * t / 1.1;
+            csv.push_str(&format!("{t},{},{}\n", 15.0 * p.cos(), 30.0 - 28.0 * p.sin()));
+        }
+        csv.into_bytes()
+    }
+
+    #[test]
+    fn a_job_whose_caller_stopped_waiting_gives_up_before_it_analyses() {
+        let cancelled = Control {
+            deadline: None,
+            cancel: Some(Arc::new(AtomicBool::new(true))),
+        };
+        let (import, analysis) = (ImportOptions::default(), AnalysisOptions::default());
+        let stopped = analyse(&walk(), &import, &analysis, &cancelled);
+        assert!(matches!(stopped, Err(UploadFailure::TimedOut)), "{stopped:?}");
+        // The same bytes with a control that does not stop are analysed (or refused as a
+        // recording): never taken for a stop.
+        let running = analyse(&walk(), &import, &analysis, &Control::default());
+        assert!(!matches!(running, Err(UploadFailure::TimedOut)), "{running:?}");
+    }
 }

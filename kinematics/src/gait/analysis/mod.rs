@@ -21,6 +21,8 @@ use std::collections::BTreeMap;
 
 use super::error::AnalysisError;
 use super::plausibility;
+use super::stop_if;
+use crate::control::{FitControl, StopReason};
 use super::recording::Recording;
 use super::validate;
 use super::walking::StillSide;
@@ -28,10 +30,50 @@ use super::warning::{Warning, WarningCode};
 use crate::mechanism::Side;
 use side::{SideOutcome, SideResult};
 
+/// The analysis of `recording`: its cycles, their totals and the plausibility stage's verdict.
 pub fn analyze(
     recording: &Recording,
     options: &AnalysisOptions,
 ) -> Result<GaitAnalysis, AnalysisError> {
+    match analyze_until(recording, options, &FitControl::default()) {
+        Ok(analysed) => analysed,
+        Err(reason) => unreachable!("a default control never stops ({reason})"),
+    }
+}
+
+/// [`analyze`], given up (the outer `Err`) when `control` says stop before a side, the totals
+/// or the plausibility stage: the service's deadline or a client that went away.
+pub fn analyze_until(
+    recording: &Recording,
+    options: &AnalysisOptions,
+    control: &FitControl,
+) -> Result<Result<GaitAnalysis, AnalysisError>, StopReason> {
+    match pipeline(recording, options, control) {
+        Ok(analysis) => Ok(Ok(analysis)),
+        Err(Halt::Refused(error)) => Ok(Err(error)),
+        Err(Halt::Stopped(reason)) => Err(reason),
+    }
+}
+
+/// Why the pipeline ended early: the recording was refused, or the caller said stop.
+enum Halt {
+    Refused(AnalysisError),
+    Stopped(StopReason),
+}
+
+impl From<AnalysisError> for Halt {
+    fn from(error: AnalysisError) -> Self {
+        Halt::Refused(error)
+    }
+}
+
+fn pipeline(
+    recording: &Recording,
+    options: &AnalysisOptions,
+    control: &FitControl,
+) -> Result<GaitAnalysis, Halt> {
+    let checkpoint = || stop_if(control).map_err(Halt::Stopped);
+    checkpoint()?;
     let sides_present: Vec<Side> = [Side::Left, Side::Right]
         .into_iter()
         .filter(|&s| recording.channels.keys().any(|c| c.side == s))
@@ -41,6 +83,7 @@ pub fn analyze(
     let mut analysis = empty_analysis(recording);
     let mut refused = Refused::default();
     for &side in &sides_present {
+        checkpoint()?;
         match side::analyse_side(recording, side, given.get(side), &mut warnings)? {
             SideOutcome::Analysed(result) => add_side(&mut analysis, side, *result, &mut refused),
             SideOutcome::Still(still) => refused.still(still),
@@ -52,10 +95,12 @@ pub fn analyze(
         .flat_map(|s| analysis.included_cycles(s).map(|c| c.duration_s))
         .collect();
     if durations.is_empty() {
-        return Err(refused.into_error(recording));
+        return Err(refused.into_error(recording).into());
     }
     warnings.extend(refused.into_warnings());
+    checkpoint()?;
     totals(&mut analysis, &durations);
+    checkpoint()?;
     warnings.extend(plausibility::judge(recording, &analysis)?);
     analysis.warnings = warnings;
     Ok(analysis)

@@ -294,3 +294,64 @@ mod properties {
         }
     }
 }
+
+mod stopping {
+    use super::*;
+    use crate::control::FitControl;
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicBool;
+    use std::time::Instant;
+
+    fn walk_csv() -> String {
+        let mut csv = String::from("time,hip_flexion_left,knee_flexion_left\n");
+        for i in 0..1200 {
+            let t = i as f64 / 100.0;
+            let p = t / 1.1;
+            csv.push_str(&format!("{t},{},{}\n", synthetic::hip(p), synthetic::knee(p)));
+        }
+        csv
+    }
+
+    #[test]
+    fn a_passed_deadline_or_a_set_flag_stops_the_import_and_the_analysis() {
+        let bytes = walk_csv().into_bytes();
+        let options = crate::gait::ImportOptions::default();
+        let recording = crate::gait::import(&bytes, &options).unwrap();
+        let passed = FitControl {
+            deadline: Some(Instant::now()),
+            cancel: None,
+        };
+        let cancelled = FitControl {
+            deadline: None,
+            cancel: Some(Arc::new(AtomicBool::new(true))),
+        };
+        for (control, reason) in [
+            (&passed, StopReason::TimeLimit),
+            (&cancelled, StopReason::Cancelled),
+        ] {
+            assert_eq!(
+                crate::gait::import_until(&bytes, &options, control).unwrap_err(),
+                reason
+            );
+            let analysed = analyze_until(&recording, &AnalysisOptions::default(), control);
+            assert_eq!(analysed.unwrap_err(), reason);
+        }
+    }
+
+    #[test]
+    fn a_control_that_does_not_stop_gives_what_the_plain_calls_give() {
+        let bytes = walk_csv().into_bytes();
+        let options = crate::gait::ImportOptions::default();
+        let control = FitControl::with_time_limit(std::time::Duration::from_secs(600));
+        let recording = crate::gait::import_until(&bytes, &options, &control)
+            .unwrap()
+            .unwrap();
+        assert_eq!(recording, crate::gait::import(&bytes, &options).unwrap());
+        let analysed = analyze_until(&recording, &AnalysisOptions::default(), &control)
+            .unwrap()
+            .unwrap();
+        let plain = analyze(&recording, &AnalysisOptions::default()).unwrap();
+        assert_eq!(analysed, plain);
+        assert!(analysed.cycle_duration_s.count >= 8, "{analysed:?}");
+    }
+}

@@ -1,8 +1,12 @@
-//! When a fit must stop before it has finished: a deadline and a cancellation flag, set by the
+//! When work must stop before it has finished: a deadline and a cancellation flag, set by the
 //! caller (the command line's `--time-limit-s`, the service's time limit or a client that went
-//! away). The search checks them every generation of the global search and at every residual
-//! and Jacobian evaluation of the refinement; stopped, it returns its best feasible setting so
-//! far, marked as stopped early, or [`super::FitError::Stopped`] when it had found none.
+//! away).
+//! - A fit checks them every generation of the global search and at every residual and
+//!   Jacobian evaluation of the refinement; stopped, it returns its best feasible setting so
+//!   far, marked as stopped early, or [`crate::fit::FitError::Stopped`] when it had found none.
+//! - An import and an analysis ([`crate::gait::import_until`], [`crate::gait::analyze_until`])
+//!   check them between their stages (decoding, parsing, each side, the plausibility stage) and
+//!   give up with the reason.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
