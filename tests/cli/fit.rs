@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
 
-use kinematics::mechanism::{Geometry, Point, Side};
+use kinematics::mechanism::{Geometry, Point};
 use serde_json::Value;
 
 use crate::support::{exofit, fixture, refused, scratch, succeeded};

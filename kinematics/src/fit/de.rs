@@ -11,8 +11,8 @@
 
 use std::cmp::Ordering;
 
-use crate::control::StopReason;
 use super::rng::SplitMix64;
+use crate::control::StopReason;
 
 /// What the search minimises: first the constraint violation (0 when feasible), then the cost.
 #[derive(Debug, Clone, Copy, PartialEq)]

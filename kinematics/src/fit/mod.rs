@@ -36,8 +36,8 @@ pub mod result;
 mod rng;
 mod solve;
 
-pub use body::{BodyMeasurements, SegmentLengths};
 pub use crate::control::{FitControl, StopReason};
+pub use body::{BodyMeasurements, SegmentLengths};
 pub use dynamics::{
     DynamicsUnavailable, FitDynamics, LegDynamics, LimitExceeded, MotorDynamics, MotorLimit,
     MotorLimitsCheck,

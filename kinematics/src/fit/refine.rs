@@ -17,9 +17,9 @@ use std::cell::{Cell, RefCell};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
-use crate::control::{FitControl, StopReason};
 use super::model::Model;
 use super::result::LocalTermination;
+use crate::control::{FitControl, StopReason};
 
 /// What a refinement found.
 #[derive(Debug, Clone)]

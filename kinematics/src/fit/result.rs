@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::body::{BodyMeasurements, SegmentLengths};
-use crate::control::StopReason;
 use super::dynamics::{DynamicsUnavailable, FitDynamics, MotorLimitsCheck};
+use crate::control::StopReason;
 use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 
 /// Hip and knee flexion over a normalised cycle (0..100 %), degrees.

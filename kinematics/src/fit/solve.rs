@@ -5,7 +5,6 @@
 use std::f64::consts::TAU;
 use std::time::Instant;
 
-use crate::control::{FitControl, StopReason};
 use super::de;
 use super::error::{ClosestSetting, DeviceStep};
 use super::model::{Leg, Limits, Model};
@@ -15,6 +14,7 @@ use super::report;
 use super::result::{AtBound, FitResult, OptimizerReport};
 use super::rng::SplitMix64;
 use super::{FitError, FitRequest};
+use crate::control::{FitControl, StopReason};
 use crate::mechanism::{CYCLE_POINTS, Dimension, Dyad, DyadCheck, DyadChecks, Sweep};
 
 /// Crank angles on which the chosen setting's constraints are checked before it is returned,

@@ -152,7 +152,11 @@ mod tests {
         for i in 0..1000 {
             let t = i as f64 / 100.0;
             let p = std::f64::consts::TAU * t / 1.1;
-            csv.push_str(&format!("{t},{},{}\n", 15.0 * p.cos(), 30.0 - 28.0 * p.sin()));
+            csv.push_str(&format!(
+                "{t},{},{}\n",
+                15.0 * p.cos(),
+                30.0 - 28.0 * p.sin()
+            ));
         }
         csv.into_bytes()
     }
@@ -165,10 +169,16 @@ mod tests {
         };
         let (import, analysis) = (ImportOptions::default(), AnalysisOptions::default());
         let stopped = analyse(&walk(), &import, &analysis, &cancelled);
-        assert!(matches!(stopped, Err(UploadFailure::TimedOut)), "{stopped:?}");
+        assert!(
+            matches!(stopped, Err(UploadFailure::TimedOut)),
+            "{stopped:?}"
+        );
         // The same bytes with a control that does not stop are analysed (or refused as a
         // recording): never taken for a stop.
         let running = analyse(&walk(), &import, &analysis, &Control::default());
-        assert!(!matches!(running, Err(UploadFailure::TimedOut)), "{running:?}");
+        assert!(
+            !matches!(running, Err(UploadFailure::TimedOut)),
+            "{running:?}"
+        );
     }
 }

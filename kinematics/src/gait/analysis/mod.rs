@@ -21,12 +21,12 @@ use std::collections::BTreeMap;
 
 use super::error::AnalysisError;
 use super::plausibility;
-use super::stop_if;
-use crate::control::{FitControl, StopReason};
 use super::recording::Recording;
+use super::stop_if;
 use super::validate;
 use super::walking::StillSide;
 use super::warning::{Warning, WarningCode};
+use crate::control::{FitControl, StopReason};
 use crate::mechanism::Side;
 use side::{SideOutcome, SideResult};
 

@@ -307,7 +307,11 @@ mod stopping {
         for i in 0..1200 {
             let t = i as f64 / 100.0;
             let p = t / 1.1;
-            csv.push_str(&format!("{t},{},{}\n", synthetic::hip(p), synthetic::knee(p)));
+            csv.push_str(&format!(
+                "{t},{},{}\n",
+                synthetic::hip(p),
+                synthetic::knee(p)
+            ));
         }
         csv
     }

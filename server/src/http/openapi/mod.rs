@@ -53,8 +53,11 @@ use utoipa::{Modify, OpenApi, ToResponse};
 
 use super::problem::{FieldError, ProblemBody};
 
+mod flatten;
 mod links;
 mod modifiers;
+
+use flatten::TaggedVariants;
 
 pub use links::{LINKS, Links};
 pub use modifiers::{
@@ -130,6 +133,8 @@ pub fn complete(mut doc: Document) -> Document {
     if let (Some(ours), Some(theirs)) = (doc.components.as_mut(), kinematics.components) {
         ours.schemas.extend(theirs.schemas);
     }
+    // After the kinematics schemas are in: they hold the tagged variants.
+    TaggedVariants.modify(&mut doc);
     doc
 }
 

@@ -188,6 +188,24 @@ pub enum UnitsParam {
 )]
 pub struct ColumnMapping(String);
 
+/// A file's bytes as they are, in the document: a binary string (utoipa writes a `Vec<u8>`
+/// as an array of integers, which no client sends or reads as a file).
+pub struct FileBytes;
+
+impl utoipa::PartialSchema for FileBytes {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        utoipa::openapi::ObjectBuilder::new()
+            .schema_type(utoipa::openapi::Type::String)
+            .format(Some(utoipa::openapi::SchemaFormat::KnownFormat(
+                utoipa::openapi::KnownFormat::Binary,
+            )))
+            .description(Some("A file's bytes, as they are"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for FileBytes {}
+
 /// The upload as multipart form data: one part, the file.
 #[allow(dead_code)]
 #[derive(utoipa::ToSchema)]
@@ -207,7 +225,7 @@ const RECORDING_ID: &str = "The recording's id (opaque)";
     request_body(
         description = "The file itself (any content type), or multipart form data with one file part",
         content(
-            (Vec<u8> = "application/octet-stream"),
+            (FileBytes = "application/octet-stream"),
             (UploadForm = "multipart/form-data"),
         ),
     ),
@@ -365,7 +383,7 @@ pub async fn show(
     params(("recording_id" = String, Path, description = RECORDING_ID)),
     responses(
         (status = 200, description = "The bytes as uploaded",
-            content((Vec<u8> = "application/octet-stream")),
+            content((FileBytes = "application/octet-stream")),
             headers(("Content-Disposition" = String,
                 description = "attachment, with the file name (RFC 8187 for non-ASCII)"))),
         (status = 404, response = NotFound),
