@@ -6,7 +6,8 @@
 //! - [`accounts`]: password hashes and policy, random secrets (no HTTP, no SQL);
 //! - [`audit`]: the operations as the audit trail names them, and the access each needs;
 //! - [`clock`]: the clock the service reads, replaced by a hand-moved one in tests;
-//! - [`serve`]: `exofit serve`: configuration, logs, the listener, graceful shutdown;
+//! - [`serve`]: `exofit serve`: configuration, logs, the database, the signals;
+//! - [`listen`]: the connection loop: header-read timeout, connection cap, graceful shutdown;
 //! - [`http`]: the router (routes, errors as problem+json, middleware), built without
 //!   binding so tests can run it;
 //! - [`service`]: the use cases (upload a recording, fit one) the handlers, the command line
@@ -24,6 +25,7 @@ pub mod audit;
 pub mod clock;
 pub mod demo;
 pub mod http;
+pub mod listen;
 pub mod recording_query;
 pub mod serve;
 pub mod service;

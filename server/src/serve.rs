@@ -138,12 +138,8 @@ pub async fn serve(
     let router = app(store.clone(), config);
     // The client's address reaches handlers (`ConnectInfo`): sign-in limits and the audit
     // trail record it. Requests run in process (`oneshot`: the demo data, tests) have none.
-    let served = axum::serve(
-        listener,
-        router.into_make_service_with_connect_info::<std::net::SocketAddr>(),
-    )
-    .with_graceful_shutdown(shutdown)
-    .await;
+    let served =
+        crate::listen::serve_connections(listener, router, config.connections, shutdown).await;
     store.close().await;
     tracing::info!("stopped; database closed");
     served

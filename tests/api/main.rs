@@ -5,6 +5,7 @@ mod accounts;
 mod audit;
 mod authorisation;
 mod binary;
+mod connections;
 mod dynamics;
 mod errors;
 mod exports;

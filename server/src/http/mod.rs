@@ -91,6 +91,8 @@ pub struct AppConfig {
     pub sign_in_limits: sign_in_limit::SignInLimits,
     /// The clock of the sign-in sessions' times (the system's; tests move one by hand).
     pub clock: SharedClock,
+    /// The connection loop's header-read timeout and connection cap (`crate::listen`).
+    pub connections: crate::listen::ConnectionLimits,
 }
 
 impl Default for AppConfig {
@@ -105,6 +107,7 @@ impl Default for AppConfig {
             secure_cookies: false,
             sign_in_limits: sign_in_limit::SignInLimits::default(),
             clock: crate::clock::system(),
+            connections: crate::listen::ConnectionLimits::default(),
         }
     }
 }
