@@ -17,6 +17,8 @@
 //! - [`dynamics`]: the fitted setting's dynamics at the patient's cadence (each leg and the
 //!   motor, over the gait cycle; unloaded leg) and the motor limits' check.
 //! - [`result`]: the answer ([`FitResult`], [`SideFit`]), serialisable as the API returns it.
+//! - [`verdict`]: whether a fitted leg is good enough ([`Verdict`]: a [`Grade`] per joint and
+//!   for the leg, from the RMSE and the share of the recorded range the device reaches).
 //! - [`from_gait`]: the targets of a fit taken from a [`crate::gait::GaitAnalysis`], and the
 //!   fit of a recording ([`fit_recording`], [`RecordingFit`]) that the CLI prints and the
 //!   service stores.
@@ -35,6 +37,7 @@ pub mod request;
 pub mod result;
 mod rng;
 mod solve;
+pub mod verdict;
 
 pub use crate::control::{FitControl, StopReason};
 pub use body::{BodyMeasurements, SegmentLengths};
@@ -51,3 +54,4 @@ pub use profile::{Adjustable, DeviceProfile, MotorLimits};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};
 pub use result::{FitResult, SideFit};
 pub use solve::{fit, fit_with};
+pub use verdict::{Grade, Verdict};

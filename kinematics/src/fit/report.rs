@@ -8,6 +8,7 @@ use super::body::SegmentLengths;
 use super::model::Leg;
 use super::profile::Adjustable;
 use super::result::{self, CycleCurves, OptimizerReport, Sensitivity, SideFit};
+use super::verdict::Verdict;
 use super::{FitError, LegTarget};
 use crate::mechanism::{Dimension, Geometry, Side, Sweep, SweepError};
 
@@ -77,6 +78,7 @@ pub(crate) fn leg_report(
         max_error_deg: figures.max_error,
         correlation: figures.correlation,
         range_of_motion_deg: figures.range_of_motion,
+        verdict: Some(Verdict::of(&figures.rmse, &figures.range_of_motion)),
         min_transmission_deg: turn.min_transmission_deg(),
         min_margin_mm: turn.min_margin_mm(),
         sensitivity,

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::body::{BodyMeasurements, SegmentLengths};
 use super::dynamics::{DynamicsUnavailable, FitDynamics, MotorLimitsCheck};
+use super::verdict::Verdict;
 use crate::control::StopReason;
 use crate::mechanism::{CYCLE_POINTS, Dimension, Geometry, Point, Side};
 
@@ -138,6 +139,10 @@ pub struct SideFit {
     /// Pearson correlation of predicted and target; `None` when either is flat.
     pub correlation: PerJoint<Option<f64>>,
     pub range_of_motion_deg: PerJoint<RangeOfMotion>,
+    /// Whether the fit is good enough: a grade per joint and for the leg. `None` only in fits
+    /// stored before verdicts existed.
+    #[serde(default)]
+    pub verdict: Option<Verdict>,
     pub min_transmission_deg: f64,
     pub min_margin_mm: f64,
     pub sensitivity: Vec<Sensitivity>,
