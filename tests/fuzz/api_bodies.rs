@@ -41,7 +41,7 @@ const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
 const FUZZ_FIT_TIME_LIMIT_S: f64 = 1.0;
 
 /// Every field name of every body (and their nested objects').
-const NAMES: &[&str] = json::with_dimensions![
+const NAMES: &[&str] = json::with_profile_and_dimensions![
     "identifier",
     "display_name",
     "birth_year",
@@ -53,13 +53,6 @@ const NAMES: &[&str] = json::with_dimensions![
     "notes",
     "date",
     "clinician",
-    "name",
-    "base",
-    "adjustable",
-    "dimension",
-    "min_mm",
-    "max_mm",
-    "step_mm",
     "side",
     "profile_id",
     "profile",

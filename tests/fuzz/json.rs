@@ -283,14 +283,17 @@ pub fn field<'a>(value: &'a Value, name: &str) -> Option<&'a Value> {
         .and_then(|m: &Map<String, Value>| m.get(name))
 }
 
-/// A field-name list for [`value`] and its kin: the names given, then the fourteen dimensions
-/// of the linkage (`AB` ... `Ey`), which every body with a geometry or a profile's `base` has.
-macro_rules! with_dimensions {
+/// A field-name list for [`value`] and its kin: the names given, then a device profile's own
+/// (`name` ... `step_mm`, its adjustable ranges' included) and the fourteen dimensions of the
+/// linkage (`AB` ... `Ey`): both fuzzed families of bodies carry a profile, and every body with
+/// a geometry or a profile's `base` has the dimensions.
+macro_rules! with_profile_and_dimensions {
     ($($name:literal),* $(,)?) => {
         &[
             $($name,)*
+            "name", "base", "adjustable", "dimension", "min_mm", "max_mm", "step_mm",
             "AB", "BC", "BD", "EC", "DG", "DI", "FG", "FH", "HI", "HM", "Ax", "Ay", "Ex", "Ey",
         ]
     };
 }
-pub(crate) use with_dimensions;
+pub(crate) use with_profile_and_dimensions;

@@ -16,14 +16,7 @@ use serde_json::{Value, json};
 use super::json;
 
 /// Every field name of the five types (and their nested ones).
-const NAMES: &[&str] = json::with_dimensions![
-    "name",
-    "base",
-    "adjustable",
-    "dimension",
-    "min_mm",
-    "max_mm",
-    "step_mm",
+const NAMES: &[&str] = json::with_profile_and_dimensions![
     "side",
     "body",
     "profile",
