@@ -4,29 +4,43 @@
 //! leg, the default profile), and `DEMO-002` (no body mass: its fit says the dynamics need one)
 //! with a Vicon Nexus Plug-in Gait trial (both legs, several strides, foot-off events) and a fit
 //! of both legs.
-//! The data goes in through the API itself (requests to the router, in process), so it is
-//! validated and analysed exactly as a clinic's would be. A database that already has
-//! patients is left alone.
+//! The data goes in through the service layer's use cases, the ones the API's handlers call, so
+//! it is analysed, fitted and audited exactly as a clinic's would be. A database that already
+//! has patients is left alone.
 //!
-//! The requests carry a clinician's API token of the first clinic, made for them and revoked
-//! once they are done (the service's gate wants credentials like any client's).
-//! [`demo_clinician`] adds the user `demo` (a clinician) with a random password.
+//! The audit trail names the demo data's writer: a clinician's API token of the first clinic,
+//! made for it and revoked once the data is in. [`demo_clinician`] adds the user `demo` (a
+//! clinician) with a random password.
 
-use axum::Router;
-use axum::body::Body;
-use axum::http::{Request, StatusCode, header};
-use serde_json::{Value, json};
-use tower::ServiceExt;
+use std::time::Duration;
+
+use axum::body::Bytes;
+use kinematics::fit::SideChoice;
+use kinematics::gait::{AnalysisOptions, ImportOptions};
 
 use crate::access::Role;
-use crate::store::{ClinicId, Store};
+use crate::recording_query::parse_mapping;
+use crate::service::executor::Executor;
+use crate::service::fits::{self, DEFAULT_PROFILE_ID, FitBody};
+use crate::service::recordings::{self, NewUpload};
+use crate::service::{patients, sessions, versioned};
+use crate::store::{Caller, ClinicId, Patient, PatientData, SessionData, Store};
+
+/// The name of the demo data's token, which the audit trail shows as its rows' actor.
+const TOKEN_NAME: &str = "demo data (revoked once added)";
+
+/// How long the analysis of one demo recording may take (a fraction of a second, measured).
+const ANALYSIS_TIME: Duration = Duration::from_secs(60);
 
 /// Winter, D. A. (2009), Biomechanics and Motor Control of Human Movement, Table A.1: a
 /// healthy adult's right leg (see tests/fixtures/recordings/winter2009/).
 const WINTER_CSV: &[u8] =
     include_bytes!("../../tests/fixtures/recordings/winter2009/sagittal_angles.csv");
-const WINTER_QUERY: &str = "filename=sagittal_angles.csv\
-    &map=hip_flex_filt6Hz_deg%3Dhip_flexion_right&map=knee_flex_filt6Hz_deg%3Dknee_flexion_right";
+/// Its columns of the right hip and knee.
+const WINTER_MAP: [&str; 2] = [
+    "hip_flex_filt6Hz_deg=hip_flexion_right",
+    "knee_flex_filt6Hz_deg=knee_flexion_right",
+];
 
 /// A Vicon Nexus Plug-in Gait walking trial (BTK's test data, BSD-style licence: see
 /// tests/fixtures/recordings/real/c3d/README.md): two left and three right strides with the
@@ -45,18 +59,19 @@ async fn demo_clinic(store: &Store) -> Result<ClinicId, String> {
 }
 
 /// Fills an empty database; returns whether it did.
-pub async fn fill_if_empty(router: &Router, store: &Store) -> Result<bool, String> {
+pub async fn fill_if_empty(store: &Store) -> Result<bool, String> {
     let clinic = demo_clinic(store).await?;
     let token = store
-        .create_token(
-            &clinic,
-            "demo data (revoked once added)",
-            Role::Clinician,
-            Some(1),
-        )
+        .create_token(&clinic, TOKEN_NAME, Role::Clinician, Some(1))
         .await
         .map_err(|e| e.to_string())?;
-    let filled = fill(router, &token.secret).await;
+    let caller = Caller {
+        actor: format!("token:{}", token.id),
+        actor_name: Some(TOKEN_NAME.to_string()),
+        request_id: None,
+        client: None,
+    };
+    let filled = fill(store, &clinic, &caller).await;
     store
         .revoke_token(Some(&clinic), &token.id)
         .await
@@ -90,154 +105,163 @@ pub async fn demo_clinician(store: &Store) -> Result<Option<String>, String> {
     Ok(Some(password))
 }
 
-async fn fill(router: &Router, token: &str) -> Result<bool, String> {
-    let patients = call(router, token, "GET", "/api/v1/patients?limit=1", None).await?;
-    if patients["items"]
-        .as_array()
-        .is_some_and(|items| !items.is_empty())
-    {
+async fn fill(store: &Store, clinic: &ClinicId, caller: &Caller) -> Result<bool, String> {
+    let any = patients::list(store, clinic, None, 1, None)
+        .await
+        .map_err(|e| e.to_string())?;
+    if !any.items.is_empty() {
         return Ok(false);
     }
+    let demo = Demo {
+        store,
+        clinic,
+        caller,
+        // Its own lanes: the demo data goes in before the server answers anyone.
+        executor: Executor::new(1, 0),
+    };
     // DEMO-001: the right leg (the one recorded) with the built-in profile; the thigh and
     // shank come from the patient.
-    add_example(
-        router,
-        token,
-        Example {
-            patient: json!({
-                "identifier": "DEMO-001",
-                "display_name": "Example patient (Winter 2009, healthy adult)",
-                "sex": "unknown",
-                "thigh_mm": 314,
-                "shank_mm": 417,
-                "mass_kg": 56.7,
-                "notes": "Demo data: the thigh and shank are Table A.1's marker distances; a body \
-                          mass of 56.7 kg is given so that the fit carries its dynamics."
-            }),
-            session: json!({
-                "date": "2009-01-01",
-                "clinician": "Demo",
-                "notes": "The recording is Winter (2009), Table A.1: one stride of the right leg."
-            }),
-            upload_query: WINTER_QUERY,
-            file: WINTER_CSV,
-            fit: json!({"side": "right", "profile_id": "default"}),
+    demo.add(Example {
+        patient: PatientData {
+            identifier: "DEMO-001".into(),
+            display_name: Some("Example patient (Winter 2009, healthy adult)".into()),
+            sex: Some("unknown".into()),
+            thigh_mm: Some(314.0),
+            shank_mm: Some(417.0),
+            mass_kg: Some(56.7),
+            notes: Some(
+                "Demo data: the thigh and shank are Table A.1's marker distances; a body \
+                 mass of 56.7 kg is given so that the fit carries its dynamics."
+                    .into(),
+            ),
+            ..PatientData::default()
         },
-    )
+        session: SessionData {
+            date: "2009-01-01".into(),
+            clinician: Some("Demo".into()),
+            notes: Some(
+                "The recording is Winter (2009), Table A.1: one stride of the right leg.".into(),
+            ),
+            ..SessionData::default()
+        },
+        file_name: "sagittal_angles.csv",
+        file: WINTER_CSV,
+        map: &WINTER_MAP,
+        side: SideChoice::Right,
+    })
     .await?;
     // DEMO-002: the Vicon trial, both legs fitted.
-    add_example(
-        router,
-        token,
-        Example {
-            patient: json!({
-                "identifier": "DEMO-002",
-                "display_name": "Example patient (Vicon Plug-in Gait trial, both legs)",
-                "sex": "unknown",
-                "height_m": 1.75,
-                "notes": "Demo data: the file states no body measurements; the height is assumed \
-                          and the thigh and shank are estimated from it. No body mass is given, so \
-                          the fit says its dynamics need one."
-            }),
-            session: json!({
-                "date": "2015-05-27",
-                "clinician": "Demo",
-                "notes": "BTK's Plug-in Gait sample PiG_Motion-FlatFoot-Full, cut to the angles."
-            }),
-            upload_query: "filename=vicon_nexus_flat_events.c3d",
-            file: VICON_C3D,
-            fit: json!({"side": "both", "profile_id": "default"}),
+    demo.add(Example {
+        patient: PatientData {
+            identifier: "DEMO-002".into(),
+            display_name: Some("Example patient (Vicon Plug-in Gait trial, both legs)".into()),
+            sex: Some("unknown".into()),
+            height_m: Some(1.75),
+            notes: Some(
+                "Demo data: the file states no body measurements; the height is assumed \
+                 and the thigh and shank are estimated from it. No body mass is given, so \
+                 the fit says its dynamics need one."
+                    .into(),
+            ),
+            ..PatientData::default()
         },
-    )
+        session: SessionData {
+            date: "2015-05-27".into(),
+            clinician: Some("Demo".into()),
+            notes: Some(
+                "BTK's Plug-in Gait sample PiG_Motion-FlatFoot-Full, cut to the angles.".into(),
+            ),
+            ..SessionData::default()
+        },
+        file_name: "vicon_nexus_flat_events.c3d",
+        file: VICON_C3D,
+        map: &[],
+        side: SideChoice::Both,
+    })
     .await?;
     Ok(true)
 }
 
-/// One example patient: its fields, a session, a recording's bytes with the upload's query,
-/// and the fit to make of it.
+/// One example patient: its data, a session, a recording's bytes with its file name and
+/// columns, and the legs to fit (with the built-in profile).
 struct Example {
-    patient: Value,
-    session: Value,
-    upload_query: &'static str,
+    patient: PatientData,
+    session: SessionData,
+    file_name: &'static str,
     file: &'static [u8],
-    fit: Value,
+    map: &'static [&'static str],
+    side: SideChoice,
 }
 
-/// Adds the patient, its session, the recording and the fit, each through the API.
-async fn add_example(router: &Router, token: &str, example: Example) -> Result<(), String> {
-    let patient = call(
-        router,
-        token,
-        "POST",
-        "/api/v1/patients",
-        Some(json_body(&example.patient)),
-    )
-    .await?;
-    let sessions = format!("/api/v1/patients/{}/sessions", id(&patient)?);
-    let session = call(
-        router,
-        token,
-        "POST",
-        &sessions,
-        Some(json_body(&example.session)),
-    )
-    .await?;
-    let upload = format!(
-        "/api/v1/sessions/{}/recordings?{}",
-        id(&session)?,
-        example.upload_query
-    );
-    let bytes = ("application/octet-stream", Body::from(example.file));
-    let recording = call(router, token, "POST", &upload, Some(bytes)).await?;
-    let fits = format!("/api/v1/recordings/{}/fits", id(&recording)?);
-    call(router, token, "POST", &fits, Some(json_body(&example.fit))).await?;
-    Ok(())
+/// Where the demo data goes, and who writes it.
+struct Demo<'a> {
+    store: &'a Store,
+    clinic: &'a ClinicId,
+    caller: &'a Caller,
+    executor: Executor,
 }
 
-fn json_body(value: &Value) -> (&'static str, Body) {
-    ("application/json", Body::from(value.to_string()))
-}
-
-fn id(resource: &Value) -> Result<&str, String> {
-    resource["id"]
-        .as_str()
-        .ok_or_else(|| format!("the demo data has no id: {resource}"))
-}
-
-/// One request to the router; a JSON answer, or what went wrong.
-async fn call(
-    router: &Router,
-    token: &str,
-    method: &str,
-    uri: &str,
-    body: Option<(&'static str, Body)>,
-) -> Result<Value, String> {
-    let mut request = Request::builder()
-        .method(method)
-        .uri(uri)
-        .header(header::AUTHORIZATION, format!("Bearer {token}"));
-    let body = match body {
-        Some((content_type, body)) => {
-            request = request.header(header::CONTENT_TYPE, content_type);
-            body
-        }
-        None => Body::empty(),
-    };
-    let request = request.body(body).map_err(|e| e.to_string())?;
-    let response = router
-        .clone()
-        .oneshot(request)
+impl Demo<'_> {
+    /// Adds the patient, its session, the recording and the fit, each by its use case.
+    async fn add(&self, example: Example) -> Result<(), String> {
+        let (store, clinic, caller) = (self.store, self.clinic, self.caller);
+        let failed = |what: &str, e: &dyn std::fmt::Debug| {
+            format!(
+                "cannot add the demo data: {what} {}: {e:?}",
+                example.patient.identifier
+            )
+        };
+        let patient: Patient = versioned::create(store, clinic, &example.patient, caller)
+            .await
+            .map_err(|e| failed("patient", &e))?;
+        let make = || Ok::<_, std::convert::Infallible>(example.session.clone());
+        let session = sessions::create(store, clinic, &patient.id, make, caller)
+            .await
+            .map_err(|e| failed("session", &e))?;
+        let mapping = example
+            .map
+            .iter()
+            .map(|m| parse_mapping(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let upload = NewUpload {
+            file_name: example.file_name.to_string(),
+            content: Bytes::from_static(example.file),
+            import: ImportOptions {
+                file_name: Some(example.file_name.to_string()),
+                mapping,
+                ..ImportOptions::default()
+            },
+            analysis: AnalysisOptions::default(),
+        };
+        let deadline = tokio::time::Instant::now() + ANALYSIS_TIME;
+        let recording = recordings::upload(
+            store,
+            &self.executor,
+            clinic,
+            &session.id,
+            upload,
+            deadline,
+            caller,
+        )
         .await
-        .map_err(|e| e.to_string())?;
-    let status = response.status();
-    let bytes = axum::body::to_bytes(response.into_body(), usize::MAX)
+        .map_err(|e| failed("recording", &e))?;
+        let fit = FitBody {
+            side: Some(example.side),
+            profile_id: Some(DEFAULT_PROFILE_ID.to_string()),
+            ..FitBody::default()
+        };
+        let recording_id = &recording.meta.id;
+        fits::create(
+            store,
+            &self.executor,
+            clinic,
+            recording_id,
+            fit,
+            None,
+            caller,
+        )
         .await
-        .map_err(|e| e.to_string())?;
-    let text = String::from_utf8_lossy(&bytes);
-    if status != StatusCode::OK && status != StatusCode::CREATED {
-        return Err(format!(
-            "cannot add the demo data: {method} {uri}: {status}: {text}"
-        ));
+        .map_err(|e| failed("fit", &e))?;
+        Ok(())
     }
-    serde_json::from_str(&text).map_err(|e| format!("{method} {uri}: {e}"))
 }

@@ -78,7 +78,7 @@ pub fn run(args: ServeArgs) -> Result<(), String> {
             ..AppConfig::default()
         };
         if args.demo {
-            if crate::demo::fill_if_empty(&app(store.clone(), &config), &store).await? {
+            if crate::demo::fill_if_empty(&store).await? {
                 tracing::info!(
                     "demo data added: patients DEMO-001 (the Winter recording, its fit) and DEMO-002 (a Vicon trial, both legs fitted)"
                 );

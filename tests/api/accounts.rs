@@ -516,13 +516,12 @@ async fn sign_in_leaves_the_actor_or_the_attempted_name_in_its_response() {
 async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_sign_in() {
     let dir = tempfile::tempdir().unwrap();
     let store = Store::open(&dir.path().join("exofit.db")).await.unwrap();
-    let router = exofit::http::app(store.clone(), &AppConfig::default());
-    assert!(exofit::demo::fill_if_empty(&router, &store).await.unwrap());
+    assert!(exofit::demo::fill_if_empty(&store).await.unwrap());
     let tokens = store.tokens(None).await.unwrap();
     assert_eq!(tokens.len(), 1);
     assert!(tokens[0].revoked_at.is_some(), "{tokens:?}");
     // A second start adds nothing, and revokes its token too.
-    assert!(!exofit::demo::fill_if_empty(&router, &store).await.unwrap());
+    assert!(!exofit::demo::fill_if_empty(&store).await.unwrap());
     assert!(
         store
             .tokens(None)

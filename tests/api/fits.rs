@@ -650,8 +650,7 @@ async fn the_demo_data_includes_a_fit_of_the_winter_recording() {
     let store = exofit::store::Store::open(&dir.path().join("exofit.db"))
         .await
         .unwrap();
-    let router = exofit::http::app(store.clone(), &AppConfig::default());
-    assert!(exofit::demo::fill_if_empty(&router, &store).await.unwrap());
+    assert!(exofit::demo::fill_if_empty(&store).await.unwrap());
     store.close().await;
     let app = spawn_app_in(dir, AppConfig::default()).await;
     let patients: Value = app.get_json("/api/v1/patients").await;

@@ -1,6 +1,7 @@
 //! What the handlers share: ETags and `If-Match`, the answers for a created, read or listed
-//! resource, the problems for a lookup or a conditional change that failed, and the two
-//! conditional changes every versioned resource makes the same way ([`patch`], [`delete`]).
+//! resource, the problems for a lookup, a conditional change or a use case that failed, the
+//! versions `If-Match` accepts ([`expected`]), and the conditional DELETE of the resources
+//! whose use cases are not yet the service's ([`delete`]).
 
 use axum::Json;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
@@ -9,6 +10,7 @@ use serde::Serialize;
 use serde_json::json;
 
 use super::problem::Problem;
+use crate::service::versioned::{Expected, Refusal};
 use crate::store::{Change, Lookup, Page, StoreError};
 
 /// The prefix of every resource path.
@@ -84,41 +86,62 @@ pub fn changed<T>(change: Change<T>, what: &str) -> Result<T, Problem> {
     }
 }
 
-/// How many times a PATCH without `If-Match` re-reads and retries when another change landed
-/// between its read and its write.
-const UNCONDITIONAL_ATTEMPTS: usize = 3;
+/// The versions `If-Match` accepts (RFC 9110, strong comparison), for the service: absent
+/// or `*`, any; else the versions its entity tags name (a tag that is no ETag of ours names
+/// none, so that a list of only such tags is 412).
+pub fn expected(headers: &HeaderMap) -> Expected {
+    let mut values = headers.get_all(header::IF_MATCH).iter().peekable();
+    if values.peek().is_none() {
+        return Expected::Any;
+    }
+    let tags: Vec<&str> = values
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .map(str::trim)
+        .collect();
+    if tags.contains(&"*") {
+        return Expected::Any;
+    }
+    Expected::OneOf(
+        tags.iter()
+            .filter_map(|tag| tag.strip_prefix('"')?.strip_suffix('"'))
+            .filter_map(|digits| {
+                digits
+                    .parse::<i64>()
+                    .ok()
+                    .filter(|v| v.to_string() == digits)
+            })
+            .collect(),
+    )
+}
 
-/// A PATCH of the resource `what`: reads it, checks `If-Match` against its `version`, makes the
-/// new data from it (`apply`), and writes that data only if the row is still at the version
-/// read. With `If-Match` a write that lost the race is 412; without, the client asked for no
-/// particular version, so the patch is applied again to the newer row (a few times). The
-/// changed row.
-///
-/// `read` and `write` are plain closures returning futures (not async closures, whose futures
-/// axum's handlers cannot prove `Send` today); they capture references to what they need.
-pub async fn patch<T, D, R, W>(
-    headers: &HeaderMap,
-    what: &str,
-    version: impl Fn(&T) -> i64,
-    read: impl Fn() -> R,
-    apply: impl Fn(T) -> Result<D, Problem>,
-    write: impl Fn(i64, D) -> W,
-) -> Result<T, Problem>
+/// A refusal of the service: 404, 410 or 412 for the resource, the change's own problem, or
+/// the store's.
+impl<E> From<Refusal<E>> for Problem
 where
-    R: Future<Output = Result<Lookup<T>, StoreError>>,
-    W: Future<Output = Result<Change<T>, StoreError>>,
+    Problem: From<E>,
 {
-    let conditional = headers.contains_key(header::IF_MATCH);
-    for _ in 0..UNCONDITIONAL_ATTEMPTS {
-        let current = found(read().await?, what)?;
-        let read_version = version(&current);
-        check_if_match(headers, read_version)?;
-        match write(read_version, apply(current)?).await? {
-            Change::Stale if !conditional => continue,
-            change => return changed(change, what),
+    fn from(refusal: Refusal<E>) -> Problem {
+        match refusal {
+            Refusal::Missing(what) => Problem::not_found(what),
+            Refusal::Gone(what) => Problem::gone(what),
+            Refusal::Stale => Problem::stale(),
+            Refusal::Invalid(e) => e.into(),
+            Refusal::Internal(message) => Problem::internal(message),
+            Refusal::Store(e) => e.into(),
         }
     }
-    Err(Problem::stale())
+}
+
+impl From<std::convert::Infallible> for Problem {
+    fn from(never: std::convert::Infallible) -> Problem {
+        match never {}
+    }
+}
+
+/// 204, for a resource deleted.
+pub fn deleted() -> Response {
+    StatusCode::NO_CONTENT.into_response()
 }
 
 /// A soft DELETE of the resource `what`: 404 or 410 unless it is there, 412 unless `If-Match`

@@ -20,7 +20,7 @@ use serde_json::Value;
 
 use super::executor::{Control, Executor, ExecutorError};
 use crate::store::json::JsonText;
-use crate::store::{Caller, ClinicId, Fit, Lookup, NewFit, Store, StoreError};
+use crate::store::{AuditAction, Caller, ClinicId, Fit, Lookup, Recording, Store, StoreError};
 
 /// A fit's time limit when none is asked for, in the API and on the command line: the fit of
 /// the default profile takes about 30 ms, a wide or every-dimension profile a few seconds
@@ -254,15 +254,20 @@ pub async fn create(
     };
     let request =
         serde_json::to_string(&stored).map_err(|e| FitFailure::Internal(e.to_string()))?;
-    match store
-        .create_fit(clinic, recording_id, &request, &result, caller)
-        .await?
-    {
-        NewFit::Created(fit) => Ok(fit),
+    let mut tx = store.begin().await?;
+    match tx.presence::<Recording>(clinic, recording_id).await? {
+        Lookup::Found(()) => {}
         // Deleted while the fit ran.
-        NewFit::RecordingGone => Err(FitFailure::RecordingGone),
-        NewFit::RecordingMissing => Err(FitFailure::RecordingMissing),
+        Lookup::Gone => return Err(FitFailure::RecordingGone),
+        Lookup::Missing => return Err(FitFailure::RecordingMissing),
     }
+    let fit = tx
+        .insert_fit(clinic, recording_id, &request, &result)
+        .await?;
+    tx.audit(&caller.change(clinic, AuditAction::FitCreate, &fit.meta.id))
+        .await?;
+    tx.commit().await?;
+    Ok(fit)
 }
 
 /// On an executor thread: parses the stored analysis, fits, and writes the result as JSON,

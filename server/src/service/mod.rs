@@ -7,6 +7,9 @@
 //!   the fit run on the executor with its time limit, stored with its request);
 //! - [`recordings`]: uploading a recording (hashed, imported and analysed on the executor
 //!   under the request's deadline, stored with its analysis);
+//! - [`patients`], [`sessions`], [`profiles`]: create, read, list, change and delete them,
+//!   under the rules [`versioned`] holds for every versioned resource (the version a change
+//!   expects, deleted and missing resources, the audit row in the change's transaction);
 //! - [`executor`]: the one executor for CPU work (fits, analyses, sweeps, password hashes),
 //!   with its deadlines and cancellation;
 //! - [`sweep`]: the defaults of a sweep of the linkage, shared by `exofit simulate`,
@@ -14,5 +17,9 @@
 
 pub mod executor;
 pub mod fits;
+pub mod patients;
+pub mod profiles;
 pub mod recordings;
+pub mod sessions;
 pub mod sweep;
+pub mod versioned;

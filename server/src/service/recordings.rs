@@ -14,12 +14,15 @@
 
 use axum::body::Bytes;
 use kinematics::gait::{self, AnalysisError, AnalysisOptions, ImportError, ImportOptions};
+use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 use tokio::time::Instant;
 
 use super::executor::{Executor, ExecutorError};
 use crate::store::json::JsonText;
-use crate::store::{Caller, ClinicId, Lookup, NewRecording, Recording, Store, StoreError, Upload};
+use crate::store::{
+    AuditAction, Caller, ClinicId, Lookup, NewRecording, Recording, Session, Store, StoreError,
+};
 
 /// An upload, read and checked by the adapter.
 #[derive(Debug, Clone)]
@@ -28,8 +31,6 @@ pub struct NewUpload {
     pub content: Bytes,
     pub import: ImportOptions,
     pub analysis: AnalysisOptions,
-    /// The options as stored with the recording (JSON text).
-    pub options: String,
 }
 
 /// Why an upload was not stored.
@@ -62,7 +63,7 @@ pub async fn check_session(
     clinic: &ClinicId,
     session_id: &str,
 ) -> Result<(), UploadFailure> {
-    match store.session(clinic, session_id).await? {
+    match store.find::<Session>(clinic, session_id).await? {
         Lookup::Found(_) => Ok(()),
         Lookup::Gone => Err(UploadFailure::SessionGone),
         Lookup::Missing => Err(UploadFailure::SessionMissing),
@@ -84,8 +85,8 @@ pub async fn upload(
         content,
         import,
         analysis,
-        options,
     } = upload;
+    let options = stored_options(&import, &analysis).to_string();
     // Hashing tens of MB is CPU work too: off the async runtime with the analysis.
     let (content, sha256, analysis) = executor
         .analyses
@@ -106,15 +107,51 @@ pub async fn upload(
         options,
         analysis: analysis?,
     };
-    match store
-        .create_recording(clinic, session_id, &new, caller)
+    let mut tx = store.begin().await?;
+    match tx.presence::<Session>(clinic, session_id).await? {
+        Lookup::Found(()) => {}
+        Lookup::Gone => return Err(UploadFailure::SessionGone),
+        Lookup::Missing => return Err(UploadFailure::SessionMissing),
+    }
+    if let Some(id) = tx
+        .recording_with_bytes(clinic, session_id, &new.sha256)
         .await?
     {
-        Upload::Created(recording) => Ok(recording),
-        Upload::Duplicate(id) => Err(UploadFailure::Duplicate(id)),
-        Upload::SessionGone => Err(UploadFailure::SessionGone),
-        Upload::SessionMissing => Err(UploadFailure::SessionMissing),
+        return Err(UploadFailure::Duplicate(id));
     }
+    // The session was present above, in this transaction.
+    let recording = tx
+        .insert_recording(clinic, session_id, &new)
+        .await?
+        .ok_or(UploadFailure::SessionGone)?;
+    let action = AuditAction::RecordingUpload;
+    tx.audit(&caller.change(clinic, action, &recording.meta.id))
+        .await?;
+    tx.commit().await?;
+    Ok(recording)
+}
+
+/// The options as stored with a recording: what its import and analysis were given.
+pub fn stored_options(import: &ImportOptions, analysis: &AnalysisOptions) -> Value {
+    let map: Vec<Value> = import
+        .mapping
+        .iter()
+        .map(|(column, channel)| json!({"column": column, "channel": channel.name()}))
+        .collect();
+    let events: Vec<Value> = analysis
+        .heel_strikes
+        .iter()
+        .map(|h| json!({"side": h.side, "time_s": h.time_s}))
+        .collect();
+    json!({
+        "file_name": import.file_name,
+        "format": import.format,
+        "rate_hz": import.sample_rate_hz,
+        "units": import.units,
+        "map": map,
+        "events": events,
+        "knee_sign": import.knee_sign,
+    })
 }
 
 /// Imports and analyses; the analysis as JSON.

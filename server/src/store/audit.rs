@@ -458,16 +458,15 @@ mod tests {
             200,
         );
         store.append_audit(&entry).await.unwrap();
-        let before = store
-            .audit_log(
-                &ClinicId::default_clinic(),
-                &AuditFilter::default(),
-                10,
-                None,
-            )
-            .await
-            .unwrap()
-            .items;
+        let (clinic, filter) = (ClinicId::default_clinic(), AuditFilter::default());
+        let rows = || async {
+            store
+                .audit_log(&clinic, &filter, 10, None)
+                .await
+                .unwrap()
+                .items
+        };
+        let before = rows().await;
         assert_eq!(before.len(), 1);
         let statements = [
             (
@@ -494,16 +493,7 @@ mod tests {
                 "{sql}: {message}"
             );
         }
-        let after = store
-            .audit_log(
-                &ClinicId::default_clinic(),
-                &AuditFilter::default(),
-                10,
-                None,
-            )
-            .await
-            .unwrap()
-            .items;
+        let after = rows().await;
         assert_eq!(after, before);
         assert_eq!(after[0].actor, "user:u1");
         assert_eq!(after[0].outcome, "ok");

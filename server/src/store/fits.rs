@@ -5,9 +5,11 @@
 use kinematics::fit::{BodyMeasurements, DeviceProfile, RecordingFit};
 use kinematics::gait::GaitAnalysis;
 
-use super::audit::{self, AuditAction, Caller};
+use super::audit::{AuditAction, Caller};
 use super::json::JsonText;
-use super::{Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, state};
+use super::page::child;
+use super::versioned::{fit_under, versioned};
+use super::{Change, ClinicId, Lookup, Store, StoreError, Tx, new_id, now};
 
 /// A stored fit without its result (for lists).
 #[derive(Debug, Clone, PartialEq, sqlx::FromRow)]
@@ -60,86 +62,47 @@ struct ContextRow {
     profile_gone: Option<bool>,
 }
 
-/// The outcome of storing a new fit.
-#[derive(Debug)]
-pub enum NewFit {
-    Created(Fit),
-    RecordingGone,
-    RecordingMissing,
+/// The columns of a [`FitMeta`], for `concat!` (sqlx takes only `'static` SQL text).
+macro_rules! meta_columns {
+    () => {
+        "rowid AS seq, id, recording_id, request, created_at, updated_at, version"
+    };
 }
 
-/// Whether a recording is there, and deleted or under something deleted.
-const RECORDING_STATE: &str = "SELECT r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
-     OR p.deleted_at IS NOT NULL \
-     FROM recordings r JOIN sessions s ON s.id = r.session_id \
-     JOIN patients p ON p.id = s.patient_id \
-     WHERE r.id = ? AND r.clinic_id = ?";
+child!(FitMeta, "fits", "recording_id", meta_columns!());
+versioned!(Fit, "fit", "fits", concat!(meta_columns!(), ", result"), under: fit_under!());
 
-/// Whether a fit is there, and deleted or under something deleted.
-const STATE: &str = "SELECT f.deleted_at IS NOT NULL OR r.deleted_at IS NOT NULL \
-     OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL \
-     FROM fits f JOIN recordings r ON r.id = f.recording_id \
-     JOIN sessions s ON s.id = r.session_id JOIN patients p ON p.id = s.patient_id \
-     WHERE f.id = ? AND f.clinic_id = ?";
-
-/// Marks the row `?1` of clinic `?2` deleted if it is visible and, when `?3` is given, at that
-/// version.
-const DELETE_FIT: &str = "UPDATE fits SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-    version = version + 1 \
-    WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
-    AND (?3 IS NULL OR version = ?3) \
-    AND recording_id IN (SELECT r.id FROM recordings r JOIN sessions s ON s.id = r.session_id \
-    JOIN patients p ON p.id = s.patient_id \
-    WHERE r.deleted_at IS NULL AND s.deleted_at IS NULL AND p.deleted_at IS NULL)";
-
-#[derive(sqlx::FromRow)]
-struct Row {
-    #[sqlx(flatten)]
-    fit: Fit,
-    gone: bool,
-}
-
-impl Store {
-    /// Stores a fit of a recording that is still there (checked in the same transaction),
-    /// with its audit row (`fit.create`) in that transaction too.
-    pub async fn create_fit(
-        &self,
+impl Tx {
+    /// Stores a fit of the recording `recording_id` (the caller checked it in this
+    /// transaction): the request as JSON text, and the result.
+    pub async fn insert_fit(
+        &mut self,
         clinic: &ClinicId,
         recording_id: &str,
         request: &str,
         result: &JsonText<RecordingFit>,
-        caller: &Caller,
-    ) -> Result<NewFit, StoreError> {
-        let mut tx = self.write().await?;
-        match state(&mut tx, RECORDING_STATE, clinic, recording_id).await? {
-            RowState::Missing => return Ok(NewFit::RecordingMissing),
-            RowState::Gone => return Ok(NewFit::RecordingGone),
-            RowState::Present => {}
-        }
-        let fit = sqlx::query_as::<_, Fit>(
+    ) -> Result<Fit, StoreError> {
+        Ok(sqlx::query_as::<_, Fit>(concat!(
             "INSERT INTO fits (id, clinic_id, recording_id, request, result, created_at, \
-             updated_at) \
-             VALUES (?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-             strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) \
-             RETURNING rowid AS seq, id, recording_id, request, created_at, updated_at, version, \
-             result",
-        )
+             updated_at) VALUES (?, ?, ?, ?, ?, ",
+            now!(),
+            ", ",
+            now!(),
+            ") RETURNING ",
+            meta_columns!(),
+            ", result"
+        ))
         .bind(new_id())
         .bind(&clinic.0)
         .bind(recording_id)
         .bind(request)
         .bind(result.as_str())
-        .fetch_one(&mut *tx)
-        .await?;
-        audit::append(
-            &mut tx,
-            &caller.change(clinic, AuditAction::FitCreate, &fit.meta.id),
-        )
-        .await?;
-        tx.commit().await?;
-        Ok(NewFit::Created(fit))
+        .fetch_one(self.conn())
+        .await?)
     }
+}
 
+impl Store {
     /// A fit's context in one read: the recording (with its session and patient, which decide
     /// whether it is gone) and, when `profile_id` names one, the clinic's stored profile.
     pub async fn fit_context(
@@ -202,41 +165,7 @@ impl Store {
     }
 
     pub async fn fit(&self, clinic: &ClinicId, id: &str) -> Result<Lookup<Fit>, StoreError> {
-        self.lookup(
-            "SELECT f.rowid AS seq, f.id, f.recording_id, f.request, f.created_at, f.updated_at, \
-             f.version, f.result, \
-             (f.deleted_at IS NOT NULL OR r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
-             OR p.deleted_at IS NOT NULL) AS gone \
-             FROM fits f JOIN recordings r ON r.id = f.recording_id \
-             JOIN sessions s ON s.id = r.session_id JOIN patients p ON p.id = s.patient_id \
-             WHERE f.id = ? AND f.clinic_id = ?",
-            clinic,
-            id,
-            |r: Row| (r.fit, r.gone),
-        )
-        .await
-    }
-
-    /// A recording's fits not deleted, oldest first (the caller checks the recording).
-    pub async fn fits(
-        &self,
-        clinic: &ClinicId,
-        recording_id: &str,
-        limit: u32,
-        after: Option<&Cursor>,
-    ) -> Result<Page<FitMeta>, StoreError> {
-        self.children(
-            "SELECT rowid AS seq, id, recording_id, request, created_at, updated_at, version \
-             FROM fits WHERE clinic_id = ?1 AND recording_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR rowid > ?3) \
-             ORDER BY rowid LIMIT ?4",
-            clinic,
-            recording_id,
-            limit,
-            after,
-            |r: &FitMeta| r.seq,
-        )
-        .await
+        self.find(clinic, id).await
     }
 
     /// Marks the fit deleted, with its audit row (`fit.delete`) in the same transaction.
@@ -247,8 +176,8 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = AuditAction::FitDelete;
-        self.soft_delete(DELETE_FIT, STATE, clinic, id, version, caller, audit)
+        let action = AuditAction::FitDelete;
+        self.delete_audited::<Fit>(clinic, id, version, caller, action)
             .await
     }
 }

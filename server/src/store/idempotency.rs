@@ -7,6 +7,7 @@
 
 use sqlx::SqliteConnection;
 
+use super::tx::Statement;
 use super::{ClinicId, Store, StoreError};
 
 /// How long a key's answer is kept: 24 hours.
@@ -110,21 +111,13 @@ impl Store {
         key: &str,
         answer: &StoredAnswer,
     ) -> Result<(), StoreError> {
-        let mut tx = self.write().await?;
-        sqlx::query(
-            "UPDATE idempotency_keys SET status = ?, headers = ?, body = ? \
-             WHERE clinic_id = ? AND route = ? AND key = ? AND status IS NULL",
-        )
-        .bind(i64::from(answer.status))
-        .bind(&answer.headers)
-        .bind(&answer.body)
-        .bind(&clinic.0)
-        .bind(route)
-        .bind(key)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(())
+        let sql = "UPDATE idempotency_keys SET status = ?4, headers = ?5, body = ?6 \
+                   WHERE clinic_id = ?1 AND route = ?2 AND key = ?3 AND status IS NULL";
+        let statement = claimed(sql, clinic, route, key)
+            .bind(i64::from(answer.status))
+            .bind(&answer.headers)
+            .bind(&answer.body);
+        self.write_one(statement).await
     }
 
     /// Forgets a claimed key whose request failed, so a retry runs it again.
@@ -134,19 +127,20 @@ impl Store {
         route: &str,
         key: &str,
     ) -> Result<(), StoreError> {
-        let mut tx = self.write().await?;
-        sqlx::query(
-            "DELETE FROM idempotency_keys \
-             WHERE clinic_id = ? AND route = ? AND key = ? AND status IS NULL",
-        )
-        .bind(&clinic.0)
-        .bind(route)
-        .bind(key)
-        .execute(&mut *tx)
-        .await?;
-        tx.commit().await?;
-        Ok(())
+        let sql = "DELETE FROM idempotency_keys \
+                   WHERE clinic_id = ?1 AND route = ?2 AND key = ?3 AND status IS NULL";
+        self.write_one(claimed(sql, clinic, route, key)).await
     }
+}
+
+/// `sql` on the claimed key `key` (`?1` the clinic, `?2` the route, `?3` the key).
+fn claimed<'q>(
+    sql: &'static str,
+    clinic: &'q ClinicId,
+    route: &'q str,
+    key: &'q str,
+) -> Statement<'q> {
+    sqlx::query(sql).bind(&clinic.0).bind(route).bind(key)
 }
 
 /// Deletes the pending claims a crash left (run when the store opens, before any request).

@@ -47,6 +47,28 @@ impl<T: DeserializeOwned> JsonText<T> {
     }
 }
 
+/// Bound as the text it is (for any database whose text columns take a `String`).
+impl<T, DB: sqlx::Database> sqlx::Type<DB> for JsonText<T>
+where
+    String: sqlx::Type<DB>,
+{
+    fn type_info() -> DB::TypeInfo {
+        <String as sqlx::Type<DB>>::type_info()
+    }
+}
+
+impl<'q, T, DB: sqlx::Database> sqlx::Encode<'q, DB> for JsonText<T>
+where
+    String: sqlx::Encode<'q, DB>,
+{
+    fn encode_by_ref(
+        &self,
+        buf: &mut DB::ArgumentBuffer,
+    ) -> Result<sqlx::encode::IsNull, sqlx::error::BoxDynError> {
+        self.text.encode_by_ref(buf)
+    }
+}
+
 /// What a column gives (`#[sqlx(try_from = "String")]` on a row's field).
 impl<T> From<String> for JsonText<T> {
     fn from(text: String) -> JsonText<T> {

@@ -4,13 +4,13 @@
 use kinematics::gait::GaitAnalysis;
 use serde::Serialize;
 
-use super::audit::{self, AuditAction, Caller};
+use super::audit::{AuditAction, Caller};
 use super::json::JsonText;
-use super::{
-    Change, ClinicId, Cursor, Lookup, Page, RowState, Store, StoreError, new_id, sessions, state,
-};
+use super::page::child;
+use super::versioned::{find_with, gone, recording_under, versioned};
+use super::{Change, ClinicId, Lookup, Store, StoreError, Tx, new_id, now};
 
-/// An upload, checked and analysed by the service layer.
+/// An upload, checked and analysed by the service layer, to store.
 #[derive(Debug, Clone)]
 pub struct NewRecording {
     pub file_name: String,
@@ -56,79 +56,59 @@ pub struct RecordingFile {
     pub content: Vec<u8>,
 }
 
-/// The outcome of an upload.
-#[derive(Debug)]
-pub enum Upload {
-    Created(Recording),
-    /// The session already has a recording with these bytes: its id.
-    Duplicate(String),
-    SessionGone,
-    SessionMissing,
+/// The columns of a [`RecordingMeta`], for `concat!` (sqlx takes only `'static` SQL text).
+macro_rules! meta_columns {
+    () => {
+        "rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, created_at, \
+         updated_at, version"
+    };
 }
 
-/// Marks the row `?1` of clinic `?2` deleted if it is visible and, when `?3` is given, at that
-/// version.
-const DELETE_RECORDING: &str = "UPDATE recordings SET deleted_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), \
-    version = version + 1 \
-    WHERE id = ?1 AND clinic_id = ?2 AND deleted_at IS NULL \
-    AND (?3 IS NULL OR version = ?3) \
-    AND session_id IN (SELECT s.id FROM sessions s JOIN patients p \
-    ON p.id = s.patient_id WHERE s.deleted_at IS NULL AND p.deleted_at IS NULL)";
+child!(RecordingMeta, "recordings", "session_id", meta_columns!());
+versioned!(Recording, "recording", "recordings", concat!(meta_columns!(), ", analysis"), under: recording_under!());
 
-/// Whether a recording is there, and deleted or under something deleted.
-const STATE: &str = "SELECT r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL \
-                     OR p.deleted_at IS NOT NULL \
-                     FROM recordings r JOIN sessions s ON s.id = r.session_id \
-                     JOIN patients p ON p.id = s.patient_id \
-                     WHERE r.id = ? AND r.clinic_id = ?";
-
-#[derive(sqlx::FromRow)]
-struct Row {
-    #[sqlx(flatten)]
-    recording: Recording,
-    gone: bool,
-}
-
-impl Store {
-    /// Stores an upload, with its audit row (`recording.upload`) in the same transaction.
-    pub async fn create_recording(
-        &self,
+impl Tx {
+    /// The id of the session's recording (not deleted) with these bytes, if it has one.
+    pub async fn recording_with_bytes(
+        &mut self,
         clinic: &ClinicId,
         session_id: &str,
-        new: &NewRecording,
-        caller: &Caller,
-    ) -> Result<Upload, StoreError> {
-        let mut tx = self.write().await?;
-        match state(&mut tx, sessions::STATE, clinic, session_id).await? {
-            RowState::Missing => return Ok(Upload::SessionMissing),
-            RowState::Gone => return Ok(Upload::SessionGone),
-            RowState::Present => {}
-        }
+        sha256: &str,
+    ) -> Result<Option<String>, StoreError> {
         let existing: Option<(String,)> = sqlx::query_as(
             "SELECT id FROM recordings WHERE session_id = ? AND clinic_id = ? AND sha256 = ? \
              AND deleted_at IS NULL",
         )
         .bind(session_id)
         .bind(&clinic.0)
-        .bind(&new.sha256)
-        .fetch_optional(&mut *tx)
+        .bind(sha256)
+        .fetch_optional(self.conn())
         .await?;
-        if let Some((id,)) = existing {
-            return Ok(Upload::Duplicate(id));
-        }
+        Ok(existing.map(|(id,)| id))
+    }
+
+    /// Stores an upload in the session `session_id`; `None` when the session (or its
+    /// patient) is not there or deleted.
+    pub async fn insert_recording(
+        &mut self,
+        clinic: &ClinicId,
+        session_id: &str,
+        new: &NewRecording,
+    ) -> Result<Option<Recording>, StoreError> {
         // The row returned without its analysis: reading 4 MB back that is in memory anyway
         // would cost as much as writing it.
-        let created = sqlx::query_as::<_, RecordingMeta>(
+        let created = sqlx::query_as::<_, RecordingMeta>(concat!(
             "INSERT INTO recordings (id, clinic_id, session_id, file_name, content, size_bytes, \
              sha256, options, analysis, created_at, updated_at) \
-             SELECT ?1, ?2, s.id, ?3, ?4, length(?4), ?5, ?6, ?7, \
-             strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
-             FROM sessions s JOIN patients p ON p.id = s.patient_id \
+             SELECT ?1, ?2, s.id, ?3, ?4, length(?4), ?5, ?6, ?7, ",
+            now!(),
+            ", ",
+            now!(),
+            " FROM sessions s JOIN patients p ON p.id = s.patient_id \
              WHERE s.id = ?8 AND s.clinic_id = ?2 AND s.deleted_at IS NULL \
-             AND p.deleted_at IS NULL \
-             RETURNING rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, \
-             created_at, updated_at, version",
-        )
+             AND p.deleted_at IS NULL RETURNING ",
+            meta_columns!()
+        ))
         .bind(new_id())
         .bind(&clinic.0)
         .bind(&new.file_name)
@@ -137,40 +117,22 @@ impl Store {
         .bind(&new.options)
         .bind(new.analysis.as_str())
         .bind(session_id)
-        .fetch_optional(&mut *tx)
+        .fetch_optional(self.conn())
         .await?;
-        // The writer is the only connection that writes, and the session was present above.
-        let meta = created.ok_or(sqlx::Error::RowNotFound)?;
-        audit::append(
-            &mut tx,
-            &caller.change(clinic, AuditAction::RecordingUpload, &meta.id),
-        )
-        .await?;
-        tx.commit().await?;
-        Ok(Upload::Created(Recording {
+        Ok(created.map(|meta| Recording {
             meta,
             analysis: new.analysis.clone(),
         }))
     }
+}
 
+impl Store {
     pub async fn recording(
         &self,
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<Recording>, StoreError> {
-        self.lookup(
-            "SELECT r.rowid AS seq, r.id, r.session_id, r.file_name, r.size_bytes, r.sha256, r.options, \
-             r.analysis, r.created_at, r.updated_at, r.version, \
-             (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
-             AS gone \
-             FROM recordings r JOIN sessions s ON s.id = r.session_id \
-             JOIN patients p ON p.id = s.patient_id \
-             WHERE r.id = ? AND r.clinic_id = ?",
-            clinic,
-            id,
-            |r: Row| (r.recording, r.gone),
-        )
-        .await
+        self.find(clinic, id).await
     }
 
     pub async fn recording_file(
@@ -178,45 +140,15 @@ impl Store {
         clinic: &ClinicId,
         id: &str,
     ) -> Result<Lookup<RecordingFile>, StoreError> {
-        #[derive(sqlx::FromRow)]
-        struct FileRow {
-            #[sqlx(flatten)]
-            file: RecordingFile,
-            gone: bool,
-        }
-        self.lookup(
-            "SELECT r.file_name, r.content, \
-             (r.deleted_at IS NOT NULL OR s.deleted_at IS NOT NULL OR p.deleted_at IS NOT NULL) \
-             AS gone \
-             FROM recordings r JOIN sessions s ON s.id = r.session_id \
-             JOIN patients p ON p.id = s.patient_id \
-             WHERE r.id = ? AND r.clinic_id = ?",
+        find_with(
+            self.reader(),
+            concat!(
+                "SELECT file_name, content, ",
+                gone!(recording_under!()),
+                " FROM recordings WHERE id = ?1 AND clinic_id = ?2"
+            ),
             clinic,
             id,
-            |r: FileRow| (r.file, r.gone),
-        )
-        .await
-    }
-
-    /// A session's recordings not deleted, oldest first (the caller checks the session).
-    pub async fn recordings(
-        &self,
-        clinic: &ClinicId,
-        session_id: &str,
-        limit: u32,
-        after: Option<&Cursor>,
-    ) -> Result<Page<RecordingMeta>, StoreError> {
-        self.children(
-            "SELECT rowid AS seq, id, session_id, file_name, size_bytes, sha256, options, created_at, \
-             updated_at, version \
-             FROM recordings WHERE clinic_id = ?1 AND session_id = ?2 AND deleted_at IS NULL \
-             AND (?3 IS NULL OR rowid > ?3) \
-             ORDER BY rowid LIMIT ?4",
-            clinic,
-            session_id,
-            limit,
-            after,
-            |r: &RecordingMeta| r.seq,
         )
         .await
     }
@@ -230,8 +162,8 @@ impl Store {
         version: Option<i64>,
         caller: &Caller,
     ) -> Result<Change<()>, StoreError> {
-        let audit = AuditAction::RecordingDelete;
-        self.soft_delete(DELETE_RECORDING, STATE, clinic, id, version, caller, audit)
+        let action = AuditAction::RecordingDelete;
+        self.delete_audited::<Recording>(clinic, id, version, caller, action)
             .await
     }
 }

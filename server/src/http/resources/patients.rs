@@ -17,7 +17,8 @@ use crate::http::openapi::{
     UnsupportedMediaType, Validation,
 };
 use crate::http::problem::Problem;
-use crate::http::respond::{API, created, entity, found, list};
+use crate::http::respond::{API, created, deleted, entity, expected, list};
+use crate::service::{patients, versioned};
 use crate::store::{Caller, Patient, PatientData};
 
 const FIELDS: &[&str] = &[
@@ -170,7 +171,7 @@ pub async fn create(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let data = apply(body, PatientData::default(), true)?;
-    let patient = state.store.create_patient(&clinic, &data, &caller).await?;
+    let patient: Patient = versioned::create(&state.store, &clinic, &data, &caller).await?;
     Ok(audited(created(
         &location(&patient.id),
         patient.version,
@@ -190,15 +191,8 @@ pub async fn list_all(
     RawQuery(query): RawQuery,
 ) -> Result<Response, Problem> {
     let params = ListParams::parse(query.as_deref(), true)?;
-    let page = state
-        .store
-        .patients(
-            &clinic,
-            params.q.as_deref(),
-            params.limit,
-            params.cursor.as_ref(),
-        )
-        .await?;
+    let (q, limit, after) = (params.q.as_deref(), params.limit, params.cursor.as_ref());
+    let page = patients::list(&state.store, &clinic, q, limit, after).await?;
     Ok(list(page, |p| p.clone()))
 }
 
@@ -216,7 +210,7 @@ pub async fn show(
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let patient = found(state.store.patient(&clinic, &id).await?, "patient")?;
+    let patient = versioned::get::<Patient>(&state.store, &clinic, &id).await?;
     Ok(entity(patient.version, &patient))
 }
 
@@ -244,20 +238,9 @@ pub async fn update(
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let patient = crate::http::respond::patch(
-        &headers,
-        "patient",
-        |patient: &Patient| patient.version,
-        || store.patient(clinic, id),
-        |current| apply(body.clone(), current.data, false),
-        |version, data| async move {
-            store
-                .update_patient(clinic, id, version, &data, caller)
-                .await
-        },
-    )
-    .await?;
+    let apply = |current: Patient| apply(body, current.data, false);
+    let expected = expected(&headers);
+    let patient = versioned::update(&state.store, &clinic, &id, &expected, apply, &caller).await?;
     Ok(audited(entity(patient.version, &patient)))
 }
 
@@ -277,19 +260,9 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    crate::http::respond::delete(
-        &headers,
-        "patient",
-        state.store.patient(&clinic, &id).await?,
-        |patient| patient.version,
-        |version| {
-            state
-                .store
-                .delete_patient(&clinic, &id, Some(version), &caller)
-        },
-    )
-    .await
-    .map(audited)
+    let expected = expected(&headers);
+    versioned::delete::<Patient>(&state.store, &clinic, &id, &expected, &caller).await?;
+    Ok(audited(deleted()))
 }
 
 /// Applies a create body (`creating`) or a merge patch to `data` and validates the result.

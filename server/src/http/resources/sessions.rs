@@ -19,8 +19,9 @@ use crate::http::openapi::{
     Validation,
 };
 use crate::http::problem::Problem;
-use crate::http::respond::{API, created, entity, found, list};
-use crate::store::{Caller, Session, SessionData};
+use crate::http::respond::{API, created, deleted, entity, expected, list};
+use crate::service::{sessions, versioned};
+use crate::store::{Caller, Patient, Session, SessionData};
 
 const FIELDS: &[&str] = &[
     "date",
@@ -136,21 +137,13 @@ pub async fn create(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     // 404 or 410 for the patient comes before the body's errors.
-    found(state.store.patient(&clinic, &patient_id).await?, "patient")?;
-    let data = apply(body, SessionData::default(), true)?;
-    match state
-        .store
-        .create_session(&clinic, &patient_id, &data, &caller)
-        .await?
-    {
-        Some(session) => Ok(audited(created(
-            &location(&session.id),
-            session.version,
-            &session,
-        ))),
-        // Deleted since the check above.
-        None => Err(Problem::gone("patient")),
-    }
+    let make = || apply(body, SessionData::default(), true);
+    let session = sessions::create(&state.store, &clinic, &patient_id, make, &caller).await?;
+    Ok(audited(created(
+        &location(&session.id),
+        session.version,
+        &session,
+    )))
 }
 
 /// Lists a patient's sessions, oldest first.
@@ -169,11 +162,10 @@ pub async fn list_all(
     RawQuery(query): RawQuery,
 ) -> Result<Response, Problem> {
     let params = ListParams::parse(query.as_deref(), false)?;
-    found(state.store.patient(&clinic, &patient_id).await?, "patient")?;
-    let page = state
-        .store
-        .sessions(&clinic, &patient_id, params.limit, params.cursor.as_ref())
-        .await?;
+    let (limit, after) = (params.limit, params.cursor.as_ref());
+    let page =
+        versioned::children::<Session, Patient>(&state.store, &clinic, &patient_id, limit, after)
+            .await?;
     Ok(list(page, |s| s.clone()))
 }
 
@@ -191,7 +183,7 @@ pub async fn show(
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let session = found(state.store.session(&clinic, &id).await?, "session")?;
+    let session = versioned::get::<Session>(&state.store, &clinic, &id).await?;
     Ok(entity(session.version, &session))
 }
 
@@ -218,20 +210,9 @@ pub async fn update(
     headers: HeaderMap,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
-    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let session = crate::http::respond::patch(
-        &headers,
-        "session",
-        |session: &Session| session.version,
-        || store.session(clinic, id),
-        |current| apply(body.clone(), current.data, false),
-        |version, data| async move {
-            store
-                .update_session(clinic, id, version, &data, caller)
-                .await
-        },
-    )
-    .await?;
+    let apply = |current: Session| apply(body, current.data, false);
+    let expected = expected(&headers);
+    let session = versioned::update(&state.store, &clinic, &id, &expected, apply, &caller).await?;
     Ok(audited(entity(session.version, &session)))
 }
 
@@ -251,19 +232,9 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
-    crate::http::respond::delete(
-        &headers,
-        "session",
-        state.store.session(&clinic, &id).await?,
-        |session| session.version,
-        |version| {
-            state
-                .store
-                .delete_session(&clinic, &id, Some(version), &caller)
-        },
-    )
-    .await
-    .map(audited)
+    let expected = expected(&headers);
+    versioned::delete::<Session>(&state.store, &clinic, &id, &expected, &caller).await?;
+    Ok(audited(deleted()))
 }
 
 fn apply(

@@ -39,8 +39,9 @@ use crate::http::respond::{API, created, entity, found, list};
 use crate::recording_query::parse_side_choice;
 use crate::service::fits::{self, FitFailure};
 pub use crate::service::fits::{FitBody, StoredFitRequest};
+use crate::service::versioned;
 use crate::store::json::JsonText;
-use crate::store::{Caller, FitMeta};
+use crate::store::{Caller, FitMeta, Recording};
 
 const FIELDS: &[&str] = &[
     "side",
@@ -184,14 +185,15 @@ pub async fn list_all(
     RawQuery(query): RawQuery,
 ) -> Result<Response, Problem> {
     let params = ListParams::parse(query.as_deref(), false)?;
-    found(
-        state.store.recording(&clinic, &recording_id).await?,
-        "recording",
-    )?;
-    let page = state
-        .store
-        .fits(&clinic, &recording_id, params.limit, params.cursor.as_ref())
-        .await?;
+    let (limit, after) = (params.limit, params.cursor.as_ref());
+    let page = versioned::children::<FitMeta, Recording>(
+        &state.store,
+        &clinic,
+        &recording_id,
+        limit,
+        after,
+    )
+    .await?;
     let items = page
         .items
         .iter()

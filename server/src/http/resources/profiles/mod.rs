@@ -35,7 +35,8 @@ use crate::http::openapi::{
 };
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::http::resources::simulate::{kinematics_error, read_geometry};
-use crate::http::respond::{API, created, entity, found};
+use crate::http::respond::{API, created, deleted, entity, expected};
+use crate::service::{profiles, versioned};
 use crate::store::{Caller, Cursor, ProfileRow};
 
 /// The built-in profile's id.
@@ -200,13 +201,9 @@ fn built_in() -> Profile {
     }
 }
 
-fn stored_profile(row: &ProfileRow) -> Result<DeviceProfile, Problem> {
-    serde_json::from_str(&row.profile).map_err(Problem::internal)
-}
-
 fn view(row: ProfileRow) -> Result<Profile, Problem> {
     Ok(Profile {
-        profile: stored_profile(&row)?,
+        profile: profiles::profile_of::<Problem>(&row)?,
         id: row.id,
         built_in: false,
         created_at: row.created_at,
@@ -236,11 +233,7 @@ pub async fn create(
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {
     let profile = read_profile(body)?;
-    let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
-    let row = state
-        .store
-        .create_profile(&clinic, &profile.name, &json, &caller)
-        .await?;
+    let row = profiles::create(&state.store, &clinic, &profile, &caller).await?;
     let at = location(&row.id);
     let version = row.version;
     Ok(audited(created(&at, version, view(row)?)))
@@ -265,17 +258,14 @@ pub async fn list_all(
     let mut items = Vec::new();
     let next = if first_page && params.limit == 1 {
         items.push(built_in());
-        let rest = state.store.profiles(&clinic, 1, None).await?;
+        let rest = profiles::list(&state.store, &clinic, 1, None).await?;
         (!rest.items.is_empty()).then_some(Cursor { seq: 0 })
     } else {
         if first_page {
             items.push(built_in());
         }
         let limit = params.limit - u32::from(first_page);
-        let page = state
-            .store
-            .profiles(&clinic, limit, params.cursor.as_ref())
-            .await?;
+        let page = profiles::list(&state.store, &clinic, limit, params.cursor.as_ref()).await?;
         for row in page.items {
             items.push(view(row)?);
         }
@@ -305,7 +295,7 @@ pub async fn show(
     if id == BUILT_IN_ID {
         return Ok(entity(BUILT_IN_VERSION, built_in()));
     }
-    let row = found(state.store.profile(&clinic, &id).await?, "profile")?;
+    let row = versioned::get::<ProfileRow>(&state.store, &clinic, &id).await?;
     Ok(entity(row.version, view(row)?))
 }
 
@@ -339,30 +329,16 @@ pub async fn update(
         return Err(read_only());
     }
     let JsonObject(patch) = body?;
-    let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
-    let row = crate::http::respond::patch(
-        &headers,
-        "profile",
-        |row: &ProfileRow| row.version,
-        || store.profile(clinic, id),
-        |current| {
-            let mut merged =
-                serde_json::to_value(stored_profile(&current)?).map_err(Problem::internal)?;
-            merge_patch(&mut merged, Value::Object(patch.clone()));
-            let Value::Object(merged) = merged else {
-                unreachable!("a merge patch that is an object leaves an object");
-            };
-            let profile = read_profile(merged)?;
-            let json = serde_json::to_string(&profile).map_err(Problem::internal)?;
-            Ok((profile.name, json))
-        },
-        |version, (name, json)| async move {
-            store
-                .update_profile(clinic, id, version, (&name, &json), caller)
-                .await
-        },
-    )
-    .await?;
+    let apply = |current: DeviceProfile| {
+        let mut merged = serde_json::to_value(current).map_err(Problem::internal)?;
+        merge_patch(&mut merged, Value::Object(patch));
+        let Value::Object(merged) = merged else {
+            unreachable!("a merge patch that is an object leaves an object");
+        };
+        read_profile(merged)
+    };
+    let expected = expected(&headers);
+    let row = profiles::update(&state.store, &clinic, &id, &expected, apply, &caller).await?;
     Ok(audited(entity(row.version, view(row)?)))
 }
 
@@ -387,19 +363,9 @@ pub async fn delete(
     if id == BUILT_IN_ID {
         return Err(read_only());
     }
-    crate::http::respond::delete(
-        &headers,
-        "profile",
-        state.store.profile(&clinic, &id).await?,
-        |profile| profile.version,
-        |version| {
-            state
-                .store
-                .delete_profile(&clinic, &id, Some(version), &caller)
-        },
-    )
-    .await
-    .map(audited)
+    let expected = expected(&headers);
+    versioned::delete::<ProfileRow>(&state.store, &clinic, &id, &expected, &caller).await?;
+    Ok(audited(deleted()))
 }
 
 /// 405 for a change of the built-in profile: its URI only reads.

@@ -19,8 +19,8 @@ use kinematics::gait::{
     AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions, KneeSign,
 };
 use serde::Serialize;
+use serde_json::Value;
 use serde_json::value::RawValue;
-use serde_json::{Value, json};
 use tokio::time::Instant;
 use upload::*;
 
@@ -39,8 +39,9 @@ use crate::recording_query::{
     parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
 };
 use crate::service::recordings::{self, NewUpload, UploadFailure};
+use crate::service::versioned;
 use crate::store::json::JsonText;
-use crate::store::{Caller, Recording, RecordingMeta};
+use crate::store::{Caller, Recording, RecordingMeta, Session};
 
 /// The file name used when neither the query nor the multipart part gives one.
 const DEFAULT_FILE_NAME: &str = "recording";
@@ -247,7 +248,6 @@ pub async fn upload(
     }
     let file_name = file_name(params.filename.as_deref().or(part_name.as_deref()))?;
     let upload = NewUpload {
-        options: params.to_json(&file_name).to_string(),
         import: params.import_options(&file_name),
         analysis: AnalysisOptions {
             heel_strikes: params.events.clone(),
@@ -320,11 +320,15 @@ pub async fn list_all(
     RawQuery(query): RawQuery,
 ) -> Result<Response, Problem> {
     let params = ListParams::parse(query.as_deref(), false)?;
-    found(state.store.session(&clinic, &session_id).await?, "session")?;
-    let page = state
-        .store
-        .recordings(&clinic, &session_id, params.limit, params.cursor.as_ref())
-        .await?;
+    let (limit, after) = (params.limit, params.cursor.as_ref());
+    let page = versioned::children::<RecordingMeta, Session>(
+        &state.store,
+        &clinic,
+        &session_id,
+        limit,
+        after,
+    )
+    .await?;
     let items: Vec<Value> = page
         .items
         .iter()
