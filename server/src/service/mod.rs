@@ -7,9 +7,11 @@
 //!   the fit run on the executor with its time limit, stored with its request);
 //! - [`recordings`]: uploading a recording (hashed, imported and analysed on the executor
 //!   under the request's deadline, stored with its analysis);
-//! - [`patients`], [`sessions`], [`profiles`]: create, read, list, change and delete them,
-//!   under the rules [`versioned`] holds for every versioned resource (the version a change
-//!   expects, deleted and missing resources, the audit row in the change's transaction);
+//! - [`versioned`]: reading, listing under a parent, creating, changing and deleting any
+//!   versioned resource, under one set of rules (the version a change expects, deleted and
+//!   missing resources, the audit row in the change's own transaction);
+//! - [`patients`], [`sessions`], [`profiles`]: what is each one's own (its audited actions,
+//!   the search of patients, a session added under its patient, profiles held typed);
 //! - [`executor`]: the one executor for CPU work (fits, analyses, sweeps, password hashes),
 //!   with its deadlines and cancellation;
 //! - [`sweep`]: the defaults of a sweep of the linkage, shared by `exofit simulate`,

@@ -29,6 +29,16 @@ pub enum Change<T> {
     Missing,
 }
 
+impl<T> Lookup<T> {
+    pub fn map<U>(self, f: impl FnOnce(T) -> U) -> Lookup<U> {
+        match self {
+            Lookup::Found(row) => Lookup::Found(f(row)),
+            Lookup::Gone => Lookup::Gone,
+            Lookup::Missing => Lookup::Missing,
+        }
+    }
+}
+
 /// After a conditional change matched no row: a row still present has another version.
 impl<T> From<Lookup<()>> for Change<T> {
     fn from(s: Lookup<()>) -> Change<T> {
@@ -51,7 +61,7 @@ pub trait Versioned: for<'r> FromRow<'r, SqliteRow> + Send + Unpin + 'static {
     /// The row's columns and `gone` (deleted, or under something deleted).
     #[doc(hidden)]
     const FIND: &'static str;
-    /// One boolean column: deleted, or under something deleted.
+    /// `gone` alone, to tell a row there from one deleted or missing without reading it.
     #[doc(hidden)]
     const STATE: &'static str;
     /// Marks the row deleted if it is visible and, when `?3` is given, at that version.
@@ -131,13 +141,8 @@ async fn state<'c, T: Versioned>(
     clinic: &ClinicId,
     id: &str,
 ) -> Result<Lookup<()>, StoreError> {
-    Ok(
-        match find_with::<Nothing, _>(conn, T::STATE, clinic, id).await? {
-            Lookup::Found(Nothing) => Lookup::Found(()),
-            Lookup::Gone => Lookup::Gone,
-            Lookup::Missing => Lookup::Missing,
-        },
-    )
+    let found = find_with::<Nothing, _>(conn, T::STATE, clinic, id).await?;
+    Ok(found.map(|Nothing| ()))
 }
 
 impl Store {
