@@ -36,8 +36,9 @@ use crate::http::openapi::{
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::http::resources::simulate::{kinematics_error, read_geometry};
 use crate::http::respond::{API, created, deleted, entity, expected};
-use crate::service::{profiles, versioned};
-use crate::store::{Caller, Cursor, ProfileRow};
+use crate::service::profiles::{self, Listed};
+use crate::service::versioned;
+use crate::store::{Caller, ProfileRow};
 
 /// The built-in profile's id.
 pub const BUILT_IN_ID: &str = crate::service::fits::DEFAULT_PROFILE_ID;
@@ -252,28 +253,18 @@ pub async fn list_all(
     RawQuery(query): RawQuery,
 ) -> Result<Response, Problem> {
     let params = ListParams::parse(query.as_deref(), false)?;
-    // The built-in profile is the first item, before every row: a cursor at sequence 0
-    // (rowids start at 1) is the place just after it.
-    let first_page = params.cursor.is_none();
-    let mut items = Vec::new();
-    let next = if first_page && params.limit == 1 {
-        items.push(built_in());
-        let rest = profiles::list(&state.store, &clinic, 1, None).await?;
-        (!rest.items.is_empty()).then_some(Cursor { seq: 0 })
-    } else {
-        if first_page {
-            items.push(built_in());
-        }
-        let limit = params.limit - u32::from(first_page);
-        let page = profiles::list(&state.store, &clinic, limit, params.cursor.as_ref()).await?;
-        for row in page.items {
-            items.push(view(row)?);
-        }
-        page.next
-    };
+    let page = profiles::list(&state.store, &clinic, params.limit, params.cursor.as_ref()).await?;
+    let items = page
+        .items
+        .into_iter()
+        .map(|listed| match listed {
+            Listed::BuiltIn => Ok(built_in()),
+            Listed::Stored(row) => view(row),
+        })
+        .collect::<Result<_, Problem>>()?;
     Ok(Json(ProfileList {
         items,
-        next_cursor: next.map(|c| c.encode()),
+        next_cursor: page.next.map(|c| c.encode()),
     })
     .into_response())
 }
@@ -292,11 +283,10 @@ pub async fn show(
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    if id == BUILT_IN_ID {
-        return Ok(entity(BUILT_IN_VERSION, built_in()));
+    match profiles::get(&state.store, &clinic, &id).await? {
+        Listed::BuiltIn => Ok(entity(BUILT_IN_VERSION, built_in())),
+        Listed::Stored(row) => Ok(entity(row.version, view(row)?)),
     }
-    let row = versioned::get::<ProfileRow>(&state.store, &clinic, &id).await?;
-    Ok(entity(row.version, view(row)?))
 }
 
 /// Changes a profile of the clinic's (JSON merge patch); the built-in one answers 405.
