@@ -7,6 +7,7 @@ use super::FitError;
 /// Plausible adult and child ranges; outside them a value is almost certainly in the wrong unit.
 pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);
 pub const SEGMENT_RANGE_MM: (f64, f64) = (150.0, 700.0);
+pub const MASS_RANGE_KG: (f64, f64) = (10.0, 300.0);
 
 /// Winter's segment ratios (MECHANISM.md): thigh and shank as fractions of height.
 pub const THIGH_PER_HEIGHT: f64 = 0.245;
@@ -36,19 +37,31 @@ pub struct SegmentLengths {
 }
 
 impl BodyMeasurements {
+    /// Every measurement given that is out of its range, each on its own (a measurement left
+    /// out is no error here: [`segments`](Self::segments) says which a fit needs). The one
+    /// check of the values, for the API's bodies and the command line's flags alike.
+    pub fn problems(&self) -> Vec<FitError> {
+        [
+            self.height_m.and_then(|h| check_height(h).err()),
+            self.mass_kg.and_then(|m| check_mass(m).err()),
+            self.thigh_mm
+                .and_then(|t| check_segment("thigh_mm", t).err()),
+            self.shank_mm
+                .and_then(|s| check_segment("shank_mm", s).err()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
+
     /// Validates the measurements and resolves the segment lengths, estimating a missing one
     /// from height.
     pub fn segments(&self) -> Result<SegmentLengths, FitError> {
         if let Some(h) = self.height_m {
             check_height(h)?;
         }
-        if let Some(m) = self.mass_kg
-            && !(m.is_finite() && (10.0..=300.0).contains(&m))
-        {
-            return Err(FitError::Measurement {
-                field: "mass_kg".into(),
-                message: format!("{m} kg is outside 10-300 kg"),
-            });
+        if let Some(m) = self.mass_kg {
+            check_mass(m)?;
         }
         if self.height_m.is_none() && self.thigh_mm.is_none() && self.shank_mm.is_none() {
             return Err(FitError::Measurement {
@@ -93,6 +106,42 @@ fn check_height(h: f64) -> Result<(), FitError> {
     })
 }
 
+fn check_mass(m: f64) -> Result<(), FitError> {
+    let (lo, hi) = MASS_RANGE_KG;
+    if m.is_finite() && (lo..=hi).contains(&m) {
+        return Ok(());
+    }
+    Err(FitError::Measurement {
+        field: "mass_kg".into(),
+        message: format!("{m} kg is outside {lo}-{hi} kg"),
+    })
+}
+
+/// A measured thigh or shank length, with a hint when it looks like metres or centimetres.
+fn check_segment(field: &str, v: f64) -> Result<(), FitError> {
+    let (lo, hi) = SEGMENT_RANGE_MM;
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        return Ok(());
+    }
+    let hint = if v.is_finite() && (0.15..=0.7).contains(&v) {
+        format!(
+            ": it looks like metres; lengths are in mm ({v} m = {} mm)",
+            v * 1000.0
+        )
+    } else if v.is_finite() && (15.0..=70.0).contains(&v) {
+        format!(
+            ": it looks like centimetres; lengths are in mm ({v} cm = {} mm)",
+            v * 10.0
+        )
+    } else {
+        String::new()
+    };
+    Err(FitError::Measurement {
+        field: field.into(),
+        message: format!("{v} mm is outside {lo}-{hi} mm{hint}"),
+    })
+}
+
 fn segment(
     field: &'static str,
     measured: Option<f64>,
@@ -101,29 +150,7 @@ fn segment(
 ) -> Result<(f64, bool), FitError> {
     let (lo, hi) = SEGMENT_RANGE_MM;
     match (measured, height_m) {
-        (Some(v), _) => {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok((v, false))
-            } else {
-                let hint = if v.is_finite() && (0.15..=0.7).contains(&v) {
-                    format!(
-                        ": it looks like metres; lengths are in mm ({v} m = {} mm)",
-                        v * 1000.0
-                    )
-                } else if v.is_finite() && (15.0..=70.0).contains(&v) {
-                    format!(
-                        ": it looks like centimetres; lengths are in mm ({v} cm = {} mm)",
-                        v * 10.0
-                    )
-                } else {
-                    String::new()
-                };
-                Err(FitError::Measurement {
-                    field: field.into(),
-                    message: format!("{v} mm is outside {lo}-{hi} mm{hint}"),
-                })
-            }
-        }
+        (Some(v), _) => check_segment(field, v).map(|()| (v, false)),
         (None, Some(h)) => {
             // An estimate is good to centimetres; 0.1 mm keeps it readable.
             let v = (per_height * h * 10_000.0).round() / 10.0;
@@ -193,5 +220,25 @@ mod tests {
             .segments()
             .unwrap_err();
         assert!(err.to_string().contains("thigh_mm"), "{err}");
+    }
+
+    #[test]
+    fn problems_names_every_bad_measurement_and_only_those() {
+        let all_bad = BodyMeasurements {
+            height_m: Some(172.0),
+            mass_kg: Some(0.0),
+            thigh_mm: Some(0.42),
+            shank_mm: Some(41.0),
+        };
+        let fields: Vec<String> = all_bad
+            .problems()
+            .iter()
+            .map(|e| e.field().to_string())
+            .collect();
+        assert_eq!(fields, ["height_m", "mass_kg", "thigh_mm", "shank_mm"]);
+        assert!(all_bad.problems()[3].to_string().contains("centimetres"));
+        assert!(body(None, None, None).problems().is_empty());
+        assert!(body(Some(1.7), Some(420.0), None).problems().is_empty());
+        assert_eq!(body(Some(1.7), Some(f64::NAN), None).problems().len(), 1);
     }
 }

@@ -38,7 +38,7 @@ pub mod result;
 mod rng;
 mod solve;
 
-pub use body::{BodyMeasurements, SegmentLengths};
+pub use body::{BodyMeasurements, HEIGHT_RANGE_M, MASS_RANGE_KG, SEGMENT_RANGE_MM, SegmentLengths};
 pub use control::{FitControl, StopReason};
 pub use dynamics::{
     DynamicsUnavailable, FitDynamics, LegDynamics, LimitExceeded, MotorDynamics, MotorLimit,

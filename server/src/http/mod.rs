@@ -339,14 +339,15 @@ mod tests {
     }
 
     /// Each route enforces what its declaration says: without credentials a protected one
-    /// is 401 and a public one is not; with the role just below the declared one, 403.
+    /// is 401 and a public one is not; with the declared role it runs (its handler's role
+    /// extractor agrees); with the role just below the declared one, 403.
     #[tokio::test]
     async fn every_route_enforces_its_declared_access() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(&dir.path().join("routes.db")).await.unwrap();
         let clinic = crate::store::ClinicId::default_clinic();
         let mut secrets = std::collections::HashMap::new();
-        for role in [Role::Viewer, Role::Clinician] {
+        for role in Role::ALL {
             let token = store.create_token(&clinic, role.as_str(), role, None).await;
             secrets.insert(role, token.unwrap().secret);
         }
@@ -378,6 +379,15 @@ mod tests {
                 Some(Role::Admin) => Some(Role::Clinician),
             };
             assert_eq!(anonymous, 401, "{method} {path}");
+            // With the declared role the handler runs: its role extractor agrees with the
+            // declaration (a handler written for another role answers 500). A 403 may be the
+            // handler's own (an API token has no password to change).
+            let admitted = call(secrets.get(&role.unwrap())).await.unwrap().status();
+            assert!(
+                admitted != 401 && admitted != 500,
+                "{method} {path} with a {}: {admitted}",
+                role.unwrap()
+            );
             if let Some(below) = below {
                 let refused = call(secrets.get(&below)).await.unwrap().status();
                 assert_eq!(refused, 403, "{method} {path} with a {below}");

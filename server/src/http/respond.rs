@@ -6,10 +6,9 @@ use axum::Json;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
-use serde_json::json;
 
 use super::problem::Problem;
-use crate::store::{Change, Lookup, Page, StoreError};
+use crate::store::{Change, Lookup, StoreError};
 
 /// The prefix of every resource path.
 pub const API: &str = "/api/v1";
@@ -55,15 +54,36 @@ pub fn created(location: &str, version: i64, body: impl Serialize) -> Response {
         .into_response()
 }
 
-/// 200 with `{"items": [...], "next_cursor": ...}`.
-pub fn list<T, U: Serialize>(page: Page<T>, view: impl Fn(&T) -> U) -> Response {
-    let items: Vec<U> = page.items.iter().map(view).collect();
-    Json(json!({
-        "items": items,
-        "next_cursor": page.next.map(|c| c.encode()),
-    }))
-    .into_response()
+/// Declares a list answer: `$name`, a page of `$item`s (`items`, `next_cursor`), the type a
+/// list handler answers with and the document's schema of it.
+macro_rules! page_type {
+    ($(#[$doc:meta])* $name:ident $(<$lt:lifetime>)?, $item:ty) => {
+        $(#[$doc])*
+        #[derive(serde::Serialize, utoipa::ToSchema)]
+        pub struct $name $(<$lt>)? {
+            pub items: Vec<$item>,
+            /// Pass as `cursor` for the next page; `null` on the last.
+            pub next_cursor: Option<String>,
+        }
+
+        impl $(<$lt>)? $name $(<$lt>)? {
+            /// The page of `items`, `next` the cursor after them.
+            pub fn new(items: Vec<$item>, next: Option<crate::store::Cursor>) -> Self {
+                $name {
+                    items,
+                    next_cursor: next.map(|c| c.encode()),
+                }
+            }
+        }
+
+        impl $(<$lt>)? axum::response::IntoResponse for $name $(<$lt>)? {
+            fn into_response(self) -> axum::response::Response {
+                axum::Json(self).into_response()
+            }
+        }
+    };
 }
+pub(crate) use page_type;
 
 /// The row, or 404 / 410 naming `what`.
 pub fn found<T>(lookup: Lookup<T>, what: &str) -> Result<T, Problem> {

@@ -114,6 +114,10 @@ impl Fields {
         self.errors.push(FieldError::new(field, code, message));
     }
 
+    pub fn push(&mut self, error: FieldError) {
+        self.errors.push(error);
+    }
+
     /// Whether `field` already has an error.
     pub fn has_error(&self, field: &str) -> bool {
         self.errors.iter().any(|e| e.field == field)

@@ -1,11 +1,18 @@
 //! # Reading a request: the extractors handlers take their input with
 //!
-//! - `body`: JSON object bodies, field by field (every bad field named, unknown ones refused);
+//! - `valid`: typed JSON bodies (`Valid<T>`): every bad field named, unknown ones refused;
+//! - `fields`: the field types of those bodies, each stating its constraint once;
+//! - `body`: JSON object bodies (content type, syntax), and the field-by-field reader of the
+//!   bodies that are not one type;
 //! - `query`: query strings (lists, searches, pages);
 //! - `measurements`: body measurements, by the model's rules;
-//! - `clinic`: the clinic a request acts for, and the audit caller (who, from where).
+//! - `clinic`: the clinic a request acts for, and the audit caller (who, from where);
+//! - `role`: the role a handler needs (`Viewer`, `Clinician`, `Admin`), as its route declares.
 
 pub mod body;
 pub mod clinic;
+pub mod fields;
 pub mod measurements;
 pub mod query;
+pub mod role;
+pub mod valid;

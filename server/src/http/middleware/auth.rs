@@ -124,6 +124,8 @@ fn is_token(text: &str) -> bool {
 
 /// The layer an operation's declaration puts on its route: see the module comment.
 pub async fn check(action: AuditAction, mut request: Request, next: Next) -> Response {
+    // For the handler's role extractor (`extract::role`), which checks it agrees.
+    request.extensions_mut().insert(Declared(action));
     let mut response = match action.access() {
         Access::Public => next.run(request).await,
         Access::Needs(needed) => match admit(

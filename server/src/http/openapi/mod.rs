@@ -58,7 +58,8 @@ mod modifiers;
 
 pub use links::{LINKS, Links};
 pub use modifiers::{
-    BEARER_SCHEME, CompressedBodies, EveryResponse, Idempotency, SESSION_SCHEME, Security, declare,
+    BEARER_SCHEME, CompressedBodies, EveryResponse, Idempotency, InlineFields, SESSION_SCHEME,
+    Security, declare,
 };
 
 /// Info, tags and the components no annotation names directly.
@@ -125,6 +126,7 @@ pub fn complete(mut doc: Document) -> Document {
     CompressedBodies.modify(&mut doc);
     Security.modify(&mut doc);
     Links.modify(&mut doc);
+    InlineFields.modify(&mut doc);
     doc.info.version = env!("CARGO_PKG_VERSION").to_string();
     let kinematics = kinematics::schema::KinematicsSchemas::openapi();
     if let (Some(ours), Some(theirs)) = (doc.components.as_mut(), kinematics.components) {

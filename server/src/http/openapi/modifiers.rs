@@ -215,3 +215,47 @@ impl Modify for EveryResponse {
         }
     }
 }
+
+/// The request bodies' field types (`extract::fields`) are inline wherever used: utoipa also
+/// registers each as a component (one instance's constraints under the bare name), which no
+/// schema refers to, and it wraps a described one as `allOf: [the field, {type: object,
+/// description}]`, which no string or number satisfies. This removes the components and
+/// puts the description on the field itself.
+pub struct InlineFields;
+
+/// The field types' names, as utoipa registers them.
+const INLINE_FIELD_TYPES: &[&str] = &["Line", "Text", "Whole", "Date", "Patch"];
+
+impl Modify for InlineFields {
+    fn modify(&self, doc: &mut Document) {
+        use utoipa::openapi::Schema;
+        let Some(components) = doc.components.as_mut() else {
+            return;
+        };
+        for name in INLINE_FIELD_TYPES {
+            components.schemas.remove(*name);
+        }
+        for schema in components.schemas.values_mut() {
+            let RefOr::T(Schema::Object(object)) = schema else {
+                continue;
+            };
+            for property in object.properties.values_mut() {
+                let RefOr::T(Schema::AllOf(all_of)) = property else {
+                    continue;
+                };
+                let [
+                    RefOr::T(Schema::Object(field)),
+                    RefOr::T(Schema::Object(note)),
+                ] = all_of.items.as_slice()
+                else {
+                    continue;
+                };
+                if note.properties.is_empty() && note.description.is_some() {
+                    let mut field = field.clone();
+                    field.description = note.description.clone();
+                    *property = RefOr::T(Schema::Object(field));
+                }
+            }
+        }
+    }
+}

@@ -9,6 +9,7 @@ use serde::Serialize;
 use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::{DEFAULT_LIMIT, bad_parameters, page_parameter, unique_pairs};
+use crate::http::extract::role::Admin;
 use crate::http::problem::{FieldError, Problem};
 use crate::store::{AuditFilter, AuditRow, Cursor, Outcome};
 
@@ -261,6 +262,7 @@ pub struct AuditList {
         (status = 400, response = crate::http::openapi::BadRequest),
     ))]
 pub async fn list(
+    _role: Admin,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     RawQuery(query): RawQuery,

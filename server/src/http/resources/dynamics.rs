@@ -12,6 +12,7 @@ use serde_json::{Map, Value};
 
 use crate::http::AppState;
 use crate::http::extract::body::{JsonObject, Patch};
+use crate::http::extract::role::Clinician;
 use crate::http::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
 use crate::http::problem::{FieldError, Problem};
 use crate::http::resources::simulate::{
@@ -60,6 +61,7 @@ pub struct DynamicsBody {
         (status = 422, response = Validation),
     ))]
 pub async fn dynamics(
+    _role: Clinician,
     State(state): State<AppState>,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {

@@ -22,6 +22,7 @@ use kinematics::mechanism::CYCLE_POINTS;
 
 use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
+use crate::http::extract::role::Viewer;
 use crate::http::openapi::{Gone, NotFound};
 use crate::http::problem::Problem;
 use crate::http::respond::{etag, found};
@@ -130,6 +131,7 @@ const FIT_ID: &str = "The fit's id (opaque)";
         (status = 410, response = Gone),
     ))]
 pub async fn curves_csv(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -158,6 +160,7 @@ pub async fn curves_csv(
         (status = 410, response = Gone),
     ))]
 pub async fn curves_mot(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,

@@ -2,49 +2,32 @@
 
 use axum::extract::{Path, RawQuery, State};
 use axum::http::HeaderMap;
-use axum::response::Response;
-use serde_json::{Map, Value};
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
 
 use crate::http::AppState;
-use crate::http::extract::body::{Fields, JsonObject, Patch};
 use crate::http::extract::clinic::Clinic;
-use crate::http::extract::measurements;
+use crate::http::extract::fields::{Line, Patch, Text, Whole, kept};
+use crate::http::extract::measurements::{HeightM, MassKg, ShankMm, ThighMm};
 use crate::http::extract::query::ListParams;
 use crate::http::extract::query::SearchQuery;
+use crate::http::extract::role::{Clinician, Viewer};
+use crate::http::extract::valid::{Rules, Valid};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType, Validation,
 };
 use crate::http::problem::Problem;
-use crate::http::respond::{API, created, entity, found, list};
+use crate::http::respond::{API, created, entity, found, page_type};
 use crate::store::{Caller, Patient, PatientData};
-
-const FIELDS: &[&str] = &[
-    "identifier",
-    "display_name",
-    "birth_year",
-    "sex",
-    "height_m",
-    "mass_kg",
-    "thigh_mm",
-    "shank_mm",
-    "notes",
-];
-
-const SEXES: &[&str] = &["female", "male", "other", "unknown"];
-
-/// The earliest and latest birth year accepted (the table's CHECK says the same).
-const BIRTH_YEARS: (i64, i64) = (1900, 2100);
 
 pub fn location(id: &str) -> String {
     format!("{API}/patients/{id}")
 }
 
-/// The body of `POST /patients`: the schema of what [`apply`] accepts (it reads the fields
-/// itself, to name every bad one; a unit test keeps the two lists equal).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+/// The body of `POST /patients`.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"identifier": "P-0042", "display_name": "Example patient",
     "birth_year": 2012, "sex": "female", "height_m": 1.52, "mass_kg": 41.0,
@@ -52,83 +35,110 @@ pub fn location(id: &str) -> String {
 pub struct NewPatient {
     /// A pseudonym or record number, unique within the clinic (stored without surrounding
     /// spaces).
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    identifier: String,
-    #[schema(
-        min_length = 1,
-        max_length = 200,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    display_name: Option<String>,
-    #[schema(minimum = 1900, maximum = 2100)]
-    birth_year: Option<i64>,
+    #[schema(inline)]
+    identifier: Line<100>,
+    #[schema(inline)]
+    display_name: Option<Line<200>>,
+    #[schema(inline)]
+    birth_year: Option<BirthYear>,
     sex: Option<Sex>,
-    /// Metres (a height of 172 is refused with a hint).
-    #[schema(minimum = 0.5, maximum = 2.5)]
-    height_m: Option<f64>,
-    #[schema(minimum = 10, maximum = 300)]
-    mass_kg: Option<f64>,
-    /// Hip to knee joint centre, mm.
-    #[schema(minimum = 150, maximum = 700)]
-    thigh_mm: Option<f64>,
-    /// Knee to ankle joint centre, mm.
-    #[schema(minimum = 150, maximum = 700)]
-    shank_mm: Option<f64>,
+    #[schema(inline)]
+    height_m: Option<HeightM>,
+    #[schema(inline)]
+    mass_kg: Option<MassKg>,
+    #[schema(inline)]
+    thigh_mm: Option<ThighMm>,
+    #[schema(inline)]
+    shank_mm: Option<ShankMm>,
     /// Free text; line breaks and tabs allowed.
-    #[schema(
-        min_length = 1,
-        max_length = 10000,
-        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
-    )]
-    notes: Option<String>,
+    #[schema(inline)]
+    notes: Option<Text<10_000>>,
+}
+
+/// The earliest and latest birth year accepted (the table's CHECK says the same).
+type BirthYear = Whole<1900, 2100>;
+
+impl Rules for NewPatient {}
+
+impl NewPatient {
+    fn data(self) -> PatientData {
+        PatientData {
+            identifier: self.identifier.0.trim().to_string(),
+            display_name: self.display_name.map(|t| t.0),
+            birth_year: self.birth_year.map(|y| y.0),
+            sex: self.sex.map(|s| s.as_str().to_string()),
+            height_m: self.height_m.map(|m| m.0),
+            mass_kg: self.mass_kg.map(|m| m.0),
+            thigh_mm: self.thigh_mm.map(|m| m.0),
+            shank_mm: self.shank_mm.map(|m| m.0),
+            notes: self.notes.map(|t| t.0),
+        }
+    }
 }
 
 /// The body of `PATCH /patients/{patient_id}`: a JSON merge patch (RFC 7396) of
 /// [`NewPatient`]'s fields: a field left out stays, `null` removes it (not `identifier`).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"height_m": 1.55, "notes": null}))]
 pub struct PatientPatch {
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$",
-        nullable = false
-    )]
-    identifier: Option<String>,
-    #[schema(
-        min_length = 1,
-        max_length = 200,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    display_name: Option<String>,
-    #[schema(minimum = 1900, maximum = 2100)]
-    birth_year: Option<i64>,
-    sex: Option<Sex>,
-    #[schema(minimum = 0.5, maximum = 2.5)]
-    height_m: Option<f64>,
-    #[schema(minimum = 10, maximum = 300)]
-    mass_kg: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    thigh_mm: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    shank_mm: Option<f64>,
-    #[schema(
-        min_length = 1,
-        max_length = 10000,
-        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
-    )]
-    notes: Option<String>,
+    #[serde(default, deserialize_with = "kept")]
+    #[schema(inline, nullable = false)]
+    identifier: Option<Line<100>>,
+    #[serde(default)]
+    #[schema(inline)]
+    display_name: Patch<Line<200>>,
+    #[serde(default)]
+    #[schema(inline)]
+    birth_year: Patch<BirthYear>,
+    #[serde(default)]
+    #[schema(schema_with = sex_patch)]
+    sex: Patch<Sex>,
+    #[serde(default)]
+    #[schema(inline)]
+    height_m: Patch<HeightM>,
+    #[serde(default)]
+    #[schema(inline)]
+    mass_kg: Patch<MassKg>,
+    #[serde(default)]
+    #[schema(inline)]
+    thigh_mm: Patch<ThighMm>,
+    #[serde(default)]
+    #[schema(inline)]
+    shank_mm: Patch<ShankMm>,
+    #[serde(default)]
+    #[schema(inline)]
+    notes: Patch<Text<10_000>>,
 }
 
-/// The values of `sex` (as [`SEXES`]).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+fn sex_patch() -> utoipa::openapi::RefOr<utoipa::openapi::Schema> {
+    crate::http::extract::fields::nullable(utoipa::openapi::Ref::from_schema_name("Sex").into())
+}
+
+impl Rules for PatientPatch {}
+
+impl PatientPatch {
+    /// The patient's data with the patch applied.
+    fn apply(self, mut data: PatientData) -> PatientData {
+        if let Some(identifier) = self.identifier {
+            data.identifier = identifier.0.trim().to_string();
+        }
+        self.display_name.map(|t| t.0).apply(&mut data.display_name);
+        self.birth_year.map(|y| y.0).apply(&mut data.birth_year);
+        self.sex
+            .map(|s| s.as_str().to_string())
+            .apply(&mut data.sex);
+        self.height_m.map(|m| m.0).apply(&mut data.height_m);
+        self.mass_kg.map(|m| m.0).apply(&mut data.mass_kg);
+        self.thigh_mm.map(|m| m.0).apply(&mut data.thigh_mm);
+        self.shank_mm.map(|m| m.0).apply(&mut data.shank_mm);
+        self.notes.map(|t| t.0).apply(&mut data.notes);
+        data
+    }
+}
+
+/// The values of `sex`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Sex {
     Female,
@@ -137,14 +147,23 @@ pub enum Sex {
     Unknown,
 }
 
-/// A page of patients.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct PatientList {
-    items: Vec<Patient>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
+impl Sex {
+    /// The name the store keeps (serde's).
+    fn as_str(self) -> &'static str {
+        match self {
+            Sex::Female => "female",
+            Sex::Male => "male",
+            Sex::Other => "other",
+            Sex::Unknown => "unknown",
+        }
+    }
 }
+
+page_type!(
+    /// A page of patients.
+    PatientList,
+    Patient
+);
 
 /// The patient id in the path.
 const PATIENT_ID: &str = "The patient's id (opaque)";
@@ -164,12 +183,13 @@ const PATIENT_ID: &str = "The patient's id (opaque)";
         (status = 422, response = Validation),
     ))]
 pub async fn create(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<NewPatient>,
 ) -> Result<Response, Problem> {
-    let data = apply(body, PatientData::default(), true)?;
+    let data = body.data();
     let patient = state.store.create_patient(&clinic, &data, &caller).await?;
     Ok(audited(created(
         &location(&patient.id),
@@ -185,6 +205,7 @@ pub async fn create(
         (status = 400, response = BadRequest),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     RawQuery(query): RawQuery,
@@ -199,7 +220,7 @@ pub async fn list_all(
             params.cursor.as_ref(),
         )
         .await?;
-    Ok(list(page, |p| p.clone()))
+    Ok(PatientList::new(page.items, page.next).into_response())
 }
 
 /// One patient.
@@ -212,6 +233,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -237,12 +259,13 @@ pub async fn show(
         (status = 422, response = Validation),
     ))]
 pub async fn update(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<PatientPatch>,
 ) -> Result<Response, Problem> {
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
     let patient = crate::http::respond::patch(
@@ -250,7 +273,7 @@ pub async fn update(
         "patient",
         |patient: &Patient| patient.version,
         || store.patient(clinic, id),
-        |current| apply(body.clone(), current.data, false),
+        |current| Ok(body.clone().apply(current.data)),
         |version, data| async move {
             store
                 .update_patient(clinic, id, version, &data, caller)
@@ -271,6 +294,7 @@ pub async fn update(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -290,75 +314,4 @@ pub async fn delete(
     )
     .await
     .map(audited)
-}
-
-/// Applies a create body (`creating`) or a merge patch to `data` and validates the result.
-fn apply(
-    body: Map<String, Value>,
-    mut data: PatientData,
-    creating: bool,
-) -> Result<PatientData, Problem> {
-    let mut f = Fields::new(body, FIELDS);
-    match f.text("identifier", 100, false) {
-        Patch::Set(v) => data.identifier = v.trim().to_string(),
-        Patch::Null => f.error("identifier", "required", "a patient needs an identifier"),
-        Patch::Absent if creating && !f.has_error("identifier") => f.error(
-            "identifier",
-            "required",
-            "a pseudonym or record number, unique within the clinic",
-        ),
-        Patch::Absent => {}
-    }
-    f.text("display_name", 200, false)
-        .apply(&mut data.display_name);
-    f.integer("birth_year").apply(&mut data.birth_year);
-    f.text("sex", 20, false).apply(&mut data.sex);
-    f.number("height_m").apply(&mut data.height_m);
-    f.number("mass_kg").apply(&mut data.mass_kg);
-    f.number("thigh_mm").apply(&mut data.thigh_mm);
-    f.number("shank_mm").apply(&mut data.shank_mm);
-    f.text("notes", 10_000, true).apply(&mut data.notes);
-    if let Some(year) = data.birth_year
-        && !(BIRTH_YEARS.0..=BIRTH_YEARS.1).contains(&year)
-    {
-        f.error(
-            "birth_year",
-            "out_of_range",
-            format!("{year} is outside {}-{}", BIRTH_YEARS.0, BIRTH_YEARS.1),
-        );
-    }
-    if let Some(sex) = &data.sex
-        && !SEXES.contains(&sex.as_str())
-    {
-        f.error(
-            "sex",
-            "invalid",
-            format!("expected one of {}", SEXES.join(", ")),
-        );
-    }
-    measurements::check(
-        &mut f,
-        data.height_m,
-        data.mass_kg,
-        data.thigh_mm,
-        data.shank_mm,
-    );
-    f.finish()?;
-    Ok(data)
-}
-
-#[cfg(test)]
-mod tests {
-    use utoipa::PartialSchema;
-
-    use super::*;
-    use crate::http::openapi::assert_properties;
-
-    #[test]
-    fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
-        assert_properties::<NewPatient>(FIELDS);
-        assert_properties::<PatientPatch>(FIELDS);
-        let sexes = serde_json::to_value(Sex::schema()).unwrap();
-        assert_eq!(sexes["enum"], serde_json::json!(SEXES));
-    }
 }

@@ -4,111 +4,123 @@
 
 use axum::extract::{Path, RawQuery, State};
 use axum::http::HeaderMap;
-use axum::response::Response;
-use serde_json::{Map, Value};
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
 
 use crate::http::AppState;
-use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::body::JsonObject;
 use crate::http::extract::clinic::Clinic;
-use crate::http::extract::measurements;
+use crate::http::extract::fields::{Date, Line, Patch, Text, kept};
+use crate::http::extract::measurements::{HeightM, MassKg, ShankMm, ThighMm};
 use crate::http::extract::query::ListParams;
 use crate::http::extract::query::PageQuery;
+use crate::http::extract::role::{Clinician, Viewer};
+use crate::http::extract::valid::{self, Rules, Valid};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed, UnsupportedMediaType,
     Validation,
 };
 use crate::http::problem::Problem;
-use crate::http::respond::{API, created, entity, found, list};
+use crate::http::respond::{API, created, entity, found, page_type};
 use crate::store::{Caller, Session, SessionData};
-
-const FIELDS: &[&str] = &[
-    "date",
-    "clinician",
-    "height_m",
-    "mass_kg",
-    "thigh_mm",
-    "shank_mm",
-    "notes",
-];
 
 pub fn location(id: &str) -> String {
     format!("{API}/sessions/{id}")
 }
 
-/// The body of `POST /patients/{patient_id}/sessions`: the schema of what [`apply`] accepts
-/// (a unit test keeps the field lists equal).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+/// The body of `POST /patients/{patient_id}/sessions`. The visit's measurements override the
+/// patient's for fits of its recordings (children grow).
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"date": "2026-03-14", "clinician": "Dr. Example",
     "height_m": 1.52, "thigh_mm": 370.0, "shank_mm": 360.0}))]
 pub struct NewSession {
     /// The visit's date, a calendar date from 1900 to 2100.
-    #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$")]
-    date: String,
-    #[schema(
-        min_length = 1,
-        max_length = 200,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    clinician: Option<String>,
-    /// This visit's height, metres: overrides the patient's for fits of its recordings.
-    #[schema(minimum = 0.5, maximum = 2.5)]
-    height_m: Option<f64>,
-    #[schema(minimum = 10, maximum = 300)]
-    mass_kg: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    thigh_mm: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    shank_mm: Option<f64>,
-    #[schema(
-        min_length = 1,
-        max_length = 10000,
-        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
-    )]
-    notes: Option<String>,
+    #[schema(inline)]
+    date: Date,
+    #[schema(inline)]
+    clinician: Option<Line<200>>,
+    #[schema(inline)]
+    height_m: Option<HeightM>,
+    #[schema(inline)]
+    mass_kg: Option<MassKg>,
+    #[schema(inline)]
+    thigh_mm: Option<ThighMm>,
+    #[schema(inline)]
+    shank_mm: Option<ShankMm>,
+    #[schema(inline)]
+    notes: Option<Text<10_000>>,
+}
+
+impl Rules for NewSession {}
+
+impl NewSession {
+    fn data(self) -> SessionData {
+        SessionData {
+            date: self.date.0,
+            clinician: self.clinician.map(|t| t.0),
+            height_m: self.height_m.map(|m| m.0),
+            mass_kg: self.mass_kg.map(|m| m.0),
+            thigh_mm: self.thigh_mm.map(|m| m.0),
+            shank_mm: self.shank_mm.map(|m| m.0),
+            notes: self.notes.map(|t| t.0),
+        }
+    }
 }
 
 /// The body of `PATCH /sessions/{session_id}`: a JSON merge patch (RFC 7396) of
 /// [`NewSession`]'s fields: left out stays, `null` removes (not `date`).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"clinician": "Dr. Other", "notes": null}))]
 pub struct SessionPatch {
-    #[schema(format = Date, pattern = r"^(19[0-9]{2}|20[0-9]{2}|2100)-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])$", nullable = false)]
-    date: Option<String>,
-    #[schema(
-        min_length = 1,
-        max_length = 200,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    clinician: Option<String>,
-    #[schema(minimum = 0.5, maximum = 2.5)]
-    height_m: Option<f64>,
-    #[schema(minimum = 10, maximum = 300)]
-    mass_kg: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    thigh_mm: Option<f64>,
-    #[schema(minimum = 150, maximum = 700)]
-    shank_mm: Option<f64>,
-    #[schema(
-        min_length = 1,
-        max_length = 10000,
-        pattern = r"^[^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*[^\s\u0000-\u001f\u007f-\u009f][^\u0000-\u0008\u000b\u000c\u000e-\u001f\u007f-\u009f]*$"
-    )]
-    notes: Option<String>,
+    #[serde(default, deserialize_with = "kept")]
+    #[schema(inline, nullable = false)]
+    date: Option<Date>,
+    #[serde(default)]
+    #[schema(inline)]
+    clinician: Patch<Line<200>>,
+    #[serde(default)]
+    #[schema(inline)]
+    height_m: Patch<HeightM>,
+    #[serde(default)]
+    #[schema(inline)]
+    mass_kg: Patch<MassKg>,
+    #[serde(default)]
+    #[schema(inline)]
+    thigh_mm: Patch<ThighMm>,
+    #[serde(default)]
+    #[schema(inline)]
+    shank_mm: Patch<ShankMm>,
+    #[serde(default)]
+    #[schema(inline)]
+    notes: Patch<Text<10_000>>,
 }
 
-/// A page of sessions.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct SessionList {
-    items: Vec<Session>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
+impl Rules for SessionPatch {}
+
+impl SessionPatch {
+    /// The session's data with the patch applied.
+    fn apply(self, mut data: SessionData) -> SessionData {
+        if let Some(date) = self.date {
+            data.date = date.0;
+        }
+        self.clinician.map(|t| t.0).apply(&mut data.clinician);
+        self.height_m.map(|m| m.0).apply(&mut data.height_m);
+        self.mass_kg.map(|m| m.0).apply(&mut data.mass_kg);
+        self.thigh_mm.map(|m| m.0).apply(&mut data.thigh_mm);
+        self.shank_mm.map(|m| m.0).apply(&mut data.shank_mm);
+        self.notes.map(|t| t.0).apply(&mut data.notes);
+        data
+    }
 }
+
+page_type!(
+    /// A page of sessions.
+    SessionList,
+    Session
+);
 
 const PATIENT_ID: &str = "The patient's id (opaque)";
 const SESSION_ID: &str = "The session's id (opaque)";
@@ -129,6 +141,7 @@ const SESSION_ID: &str = "The session's id (opaque)";
         (status = 422, response = Validation),
     ))]
 pub async fn create(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -137,7 +150,7 @@ pub async fn create(
 ) -> Result<Response, Problem> {
     // 404 or 410 for the patient comes before the body's errors.
     found(state.store.patient(&clinic, &patient_id).await?, "patient")?;
-    let data = apply(body, SessionData::default(), true)?;
+    let data = valid::read::<NewSession>(body)?.data();
     match state
         .store
         .create_session(&clinic, &patient_id, &data, &caller)
@@ -163,6 +176,7 @@ pub async fn create(
         (status = 410, response = Gone),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(patient_id): Path<String>,
@@ -174,7 +188,7 @@ pub async fn list_all(
         .store
         .sessions(&clinic, &patient_id, params.limit, params.cursor.as_ref())
         .await?;
-    Ok(list(page, |s| s.clone()))
+    Ok(SessionList::new(page.items, page.next).into_response())
 }
 
 /// One session.
@@ -187,6 +201,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -211,12 +226,13 @@ pub async fn show(
         (status = 422, response = Validation),
     ))]
 pub async fn update(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
     Path(id): Path<String>,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<SessionPatch>,
 ) -> Result<Response, Problem> {
     let (store, clinic, id, caller) = (&state.store, &clinic, &id, &caller);
     let session = crate::http::respond::patch(
@@ -224,7 +240,7 @@ pub async fn update(
         "session",
         |session: &Session| session.version,
         || store.session(clinic, id),
-        |current| apply(body.clone(), current.data, false),
+        |current| Ok(body.clone().apply(current.data)),
         |version, data| async move {
             store
                 .update_session(clinic, id, version, &data, caller)
@@ -245,6 +261,7 @@ pub async fn update(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -264,96 +281,4 @@ pub async fn delete(
     )
     .await
     .map(audited)
-}
-
-fn apply(
-    body: Map<String, Value>,
-    mut data: SessionData,
-    creating: bool,
-) -> Result<SessionData, Problem> {
-    let mut f = Fields::new(body, FIELDS);
-    match f.text("date", 10, false) {
-        Patch::Set(v) => match check_date(&v) {
-            Ok(()) => data.date = v,
-            Err(message) => f.error("date", "invalid", message),
-        },
-        Patch::Null => f.error("date", "required", "a session needs its date"),
-        Patch::Absent if creating && !f.has_error("date") => {
-            f.error("date", "required", "the visit's date, YYYY-MM-DD")
-        }
-        Patch::Absent => {}
-    }
-    f.text("clinician", 200, false).apply(&mut data.clinician);
-    f.number("height_m").apply(&mut data.height_m);
-    f.number("mass_kg").apply(&mut data.mass_kg);
-    f.number("thigh_mm").apply(&mut data.thigh_mm);
-    f.number("shank_mm").apply(&mut data.shank_mm);
-    f.text("notes", 10_000, true).apply(&mut data.notes);
-    measurements::check(
-        &mut f,
-        data.height_m,
-        data.mass_kg,
-        data.thigh_mm,
-        data.shank_mm,
-    );
-    f.finish()?;
-    Ok(data)
-}
-
-/// A calendar date `YYYY-MM-DD` from 1900 to 2100.
-fn check_date(text: &str) -> Result<(), String> {
-    let wrong = || format!("{text:?} is not a date YYYY-MM-DD");
-    let b = text.as_bytes();
-    if b.len() != 10 || b[4] != b'-' || b[7] != b'-' {
-        return Err(wrong());
-    }
-    let number = |range: std::ops::Range<usize>| -> Result<u32, String> {
-        let part = &text[range];
-        if part.bytes().all(|c| c.is_ascii_digit()) {
-            part.parse().map_err(|_| wrong())
-        } else {
-            Err(wrong())
-        }
-    };
-    let (year, month, day) = (number(0..4)?, number(5..7)?, number(8..10)?);
-    if !(1900..=2100).contains(&year) {
-        return Err(format!("{text:?}: the year must be from 1900 to 2100"));
-    }
-    let leap = year % 4 == 0 && (year % 100 != 0 || year % 400 == 0);
-    let days = match month {
-        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
-        4 | 6 | 9 | 11 => 30,
-        2 if leap => 29,
-        2 => 28,
-        _ => return Err(format!("{text:?}: there is no month {month}")),
-    };
-    if day == 0 || day > days {
-        return Err(format!("{text:?}: that month has no day {day}"));
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::http::openapi::assert_properties;
-
-    #[test]
-    fn the_documented_bodies_have_exactly_the_fields_apply_reads() {
-        assert_properties::<NewSession>(FIELDS);
-        assert_properties::<SessionPatch>(FIELDS);
-    }
-
-    #[test]
-    fn dates_are_calendar_dates() {
-        assert!(check_date("2024-02-29").is_ok());
-        assert!(check_date("2000-02-29").is_ok());
-        assert!(check_date("1900-02-29").is_err());
-        assert!(check_date("2023-02-29").is_err());
-        assert!(check_date("2024-04-31").is_err());
-        assert!(check_date("2024-13-01").is_err());
-        assert!(check_date("2024-1-01").is_err());
-        assert!(check_date("+024-01-01").is_err());
-        assert!(check_date("1899-12-31").is_err());
-    }
 }

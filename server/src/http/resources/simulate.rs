@@ -16,6 +16,7 @@ use serde_json::{Map, Value};
 
 use crate::http::AppState;
 use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::role::Clinician;
 use crate::http::openapi::{BadRequest, PayloadTooLarge, UnsupportedMediaType, Validation};
 use crate::http::problem::{FieldError, Problem};
 use crate::service::sweep;
@@ -86,6 +87,7 @@ pub struct SimulateBody {
         (status = 422, response = Validation),
     ))]
 pub async fn simulate(
+    _role: Clinician,
     State(state): State<AppState>,
     JsonObject(body): JsonObject,
 ) -> Result<Response, Problem> {

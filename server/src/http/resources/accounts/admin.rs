@@ -6,6 +6,7 @@ use super::*;
 #[utoipa::path(get, operation_id = "list_users", path = "/users", tag = "users",
     responses((status = 200, description = "The clinic's users, oldest first", body = UserList)))]
 pub async fn list_users(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
@@ -27,6 +28,7 @@ pub async fn list_users(
         (status = 422, response = Validation),
     ))]
 pub async fn create_user(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
@@ -61,6 +63,7 @@ pub async fn create_user(
     responses((status = 200, description = "The clinic's tokens, oldest first, revoked and \
         expired ones included", body = TokenList)))]
 pub async fn list_tokens(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
@@ -81,6 +84,7 @@ pub async fn list_tokens(
         (status = 422, response = Validation),
     ))]
 pub async fn create_token(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
@@ -138,6 +142,7 @@ pub async fn create_token(
         (status = 404, response = NotFound),
     ))]
 pub async fn revoke_token(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,

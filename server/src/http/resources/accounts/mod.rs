@@ -43,6 +43,7 @@ use crate::access::{Actor, Principal, Role};
 use crate::accounts::{password, policy};
 use crate::http::AppState;
 use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::role::{Admin, Viewer};
 use crate::http::middleware::sign_in_limit::SignInLimiter;
 use crate::http::openapi::{
     BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,

@@ -89,6 +89,7 @@ pub async fn sign_in(
             ("Set-Cookie" = String, description = "`exofit_session` and `exofit_csrf`, expired"))),
     ))]
 pub async fn sign_out(
+    _role: Viewer,
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
     gate_actor: Option<Extension<Actor>>,
@@ -131,6 +132,7 @@ fn signed_out(state: &AppState) -> Response {
 #[utoipa::path(get, operation_id = "get_me", path = "/auth/me", tag = "auth",
     responses((status = 200, description = "The caller", body = Me)))]
 pub async fn me(
+    _role: Viewer,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
@@ -166,6 +168,7 @@ pub async fn me(
             ("Retry-After" = u64, description = "Seconds until it is accepted again"))),
     ))]
 pub async fn change_password(
+    _role: Viewer,
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
     gate_actor: Option<Extension<Actor>>,

@@ -28,13 +28,14 @@ pub(super) fn parse(
     given.shank_mm = number(&mut f, "shank_mm");
     given.height_m = number(&mut f, "height_m");
     given.mass_kg = number(&mut f, "mass_kg");
-    measurements::check(
-        &mut f,
-        given.height_m,
-        given.mass_kg,
-        given.thigh_mm,
-        given.shank_mm,
-    );
+    for error in measurements::errors(&BodyMeasurements {
+        height_m: given.height_m,
+        mass_kg: given.mass_kg,
+        thigh_mm: given.thigh_mm,
+        shank_mm: given.shank_mm,
+    }) {
+        f.push(error);
+    }
     given.hip_weight = number(&mut f, "hip_weight");
     given.knee_weight = number(&mut f, "knee_weight");
     given.min_transmission_deg = number(&mut f, "min_transmission_deg");

@@ -17,9 +17,9 @@ use std::time::Duration;
 
 use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, header};
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 use kinematics::excerpt::excerpt;
-use kinematics::fit::{DeviceProfile, FitError, RecordingFit};
+use kinematics::fit::{BodyMeasurements, DeviceProfile, FitError, RecordingFit};
 use serde::Serialize;
 use serde_json::value::RawValue;
 use serde_json::{Map, Value};
@@ -29,13 +29,14 @@ use crate::http::extract::body::{Fields, JsonObject, Patch};
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::measurements;
 use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::extract::role::{Clinician, Viewer};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, FitBusy, FitRejected, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     UnsupportedMediaType,
 };
 use crate::http::problem::{FieldError, Kind, Problem};
-use crate::http::respond::{API, created, entity, found, list};
+use crate::http::respond::{API, created, entity, found, page_type};
 use crate::recording_query::parse_side_choice;
 use crate::service::fits::{self, FitFailure};
 pub use crate::service::fits::{FitBody, StoredFitRequest};
@@ -104,14 +105,11 @@ fn view(meta: &FitMeta, result: Option<&JsonText<RecordingFit>>) -> Result<FitVi
     })
 }
 
-/// A page of a recording's fits (each without its `result`: read one fit for it).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct FitList {
-    items: Vec<FitView>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
-}
+page_type!(
+    /// A page of a recording's fits (each without its `result`: read one fit for it).
+    FitList,
+    FitView
+);
 
 const RECORDING_ID: &str = "The recording's id (opaque)";
 const FIT_ID: &str = "The fit's id (opaque)";
@@ -133,6 +131,7 @@ const FIT_ID: &str = "The fit's id (opaque)";
         (status = 503, response = FitBusy),
     ))]
 pub async fn create(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -178,6 +177,7 @@ pub async fn create(
         (status = 410, response = Gone),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(recording_id): Path<String>,
@@ -195,15 +195,9 @@ pub async fn list_all(
     let items = page
         .items
         .iter()
-        .map(|m| view(m, None).and_then(|v| serde_json::to_value(v).map_err(Problem::internal)))
+        .map(|m| view(m, None))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(list(
-        crate::store::Page {
-            items,
-            next: page.next,
-        },
-        Value::clone,
-    ))
+    Ok(FitList::new(items, page.next).into_response())
 }
 
 /// One fit: its request and its result.
@@ -216,6 +210,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -237,6 +232,7 @@ pub async fn show(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,

@@ -28,6 +28,7 @@ use crate::http::AppState;
 use crate::http::extract::body::{Fields, JsonObject, Patch};
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::extract::role::{Clinician, Viewer};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
@@ -230,6 +231,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
         (status = 422, response = Validation),
     ))]
 pub async fn create(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -254,6 +256,7 @@ pub async fn create(
         (status = 400, response = BadRequest),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     RawQuery(query): RawQuery,
@@ -298,6 +301,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -327,6 +331,7 @@ pub async fn show(
         (status = 422, response = Validation),
     ))]
 pub async fn update(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -378,6 +383,7 @@ pub async fn update(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,

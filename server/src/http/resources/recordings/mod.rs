@@ -28,13 +28,14 @@ use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::PageQuery;
 use crate::http::extract::query::{ListParams, bad_parameters, pairs};
+use crate::http::extract::role::{Clinician, Viewer};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     RecordingRejected,
 };
 use crate::http::problem::{FieldError, Kind, Problem};
-use crate::http::respond::{API, created, entity, found, list};
+use crate::http::respond::{API, created, entity, found, page_type};
 use crate::recording_query::{
     parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
 };
@@ -53,7 +54,7 @@ pub fn location(id: &str) -> String {
 /// A recording as the API shows it: the stored JSON (options, analysis) as it was written.
 #[derive(Serialize, utoipa::ToSchema)]
 #[schema(as = Recording)]
-struct View<'a> {
+pub struct View<'a> {
     id: &'a str,
     session_id: &'a str,
     /// The name it was uploaded with (its last path component).
@@ -122,14 +123,11 @@ pub struct StoredEvent {
     time_s: f64,
 }
 
-/// A page of recordings (without their analyses).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct RecordingList {
-    items: Vec<View<'static>>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
-}
+page_type!(
+    /// A page of recordings (without their analyses).
+    RecordingList<'a>,
+    View<'a>
+);
 
 /// The upload's query parameters, for the document (what [`UploadParams::parse`] reads). The
 /// patterns are what the parser accepts, or a little less (`events` times have at most 6
@@ -314,6 +312,7 @@ fn failure_problem(e: UploadFailure, time_limit: Duration) -> Problem {
         (status = 410, response = Gone),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(session_id): Path<String>,
@@ -325,18 +324,12 @@ pub async fn list_all(
         .store
         .recordings(&clinic, &session_id, params.limit, params.cursor.as_ref())
         .await?;
-    let items: Vec<Value> = page
+    let items = page
         .items
         .iter()
-        .map(|m| view(m, None).and_then(|v| serde_json::to_value(v).map_err(Problem::internal)))
-        .collect::<Result<_, _>>()?;
-    Ok(list(
-        crate::store::Page {
-            items,
-            next: page.next,
-        },
-        Value::clone,
-    ))
+        .map(|m| view(m, None))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(RecordingList::new(items, page.next).into_response())
 }
 
 /// One recording: its metadata, options and analysis.
@@ -349,6 +342,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -372,6 +366,7 @@ pub async fn show(
         (status = 410, response = Gone),
     ))]
 pub async fn file(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -402,6 +397,7 @@ pub async fn file(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
