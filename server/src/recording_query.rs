@@ -1,64 +1,16 @@
-//! The options as text, shared by the command line (`--format`, `--units`, `--knee-sign`,
-//! `--map`, `--events`, `--side`) and the service (the upload's `format=`, `units=`,
-//! `knee_sign=`, `map=`, `events=`; a fit's `side`): one parser per option, so both accept the
-//! same spellings and say the same when they refuse one.
+//! The options as text that are not one value of an enum, shared by the command line
+//! (`--map`, `--events`) and the upload (`map=`, `events=`): one parser per option, so both
+//! accept the same spellings and say the same when they refuse one. The enums (format, units,
+//! knee sign, side, which sides) are read by their own `FromStr`, in the kinematics crate,
+//! for both.
 
-use kinematics::excerpt::excerpt;
-use kinematics::fit::SideChoice;
-use kinematics::gait::{AngleUnits, Channel, Format, HeelStrike, KneeSign};
+use kinematics::gait::{Channel, HeelStrike};
 use kinematics::mechanism::Side;
 
-/// `auto`, `csv`, `mot` or `c3d` (any letter case).
-pub fn parse_format(s: &str) -> Result<Format, String> {
-    match s.to_ascii_lowercase().as_str() {
-        "auto" => Ok(Format::Auto),
-        "csv" => Ok(Format::Csv),
-        "mot" => Ok(Format::Mot),
-        "c3d" => Ok(Format::C3d),
-        _ => Err("expected auto, csv, mot or c3d".into()),
-    }
-}
-
-/// `deg` (`degrees`) or `rad` (`radians`), any letter case.
-pub fn parse_units(s: &str) -> Result<AngleUnits, String> {
-    match s.to_ascii_lowercase().as_str() {
-        "deg" | "degrees" => Ok(AngleUnits::Degrees),
-        "rad" | "radians" => Ok(AngleUnits::Radians),
-        _ => Err("expected deg or rad".into()),
-    }
-}
-
-/// `auto`, `flexion_positive` or `flexion_negative` (`-` for `_` too, any letter case).
-pub fn parse_knee_sign(s: &str) -> Result<KneeSign, String> {
-    match s.to_ascii_lowercase().replace('-', "_").as_str() {
-        "auto" => Ok(KneeSign::Auto),
-        "flexion_positive" => Ok(KneeSign::FlexionPositive),
-        "flexion_negative" => Ok(KneeSign::FlexionNegative),
-        _ => Err("expected auto, flexion_positive or flexion_negative".into()),
-    }
-}
-
-/// A leg of the linkage: `left` or `right`.
+/// A leg, by `Side`'s own `FromStr` (kept for the callers that want the message as text).
 pub fn parse_side(s: &str) -> Result<Side, String> {
-    match s {
-        "left" => Ok(Side::Left),
-        "right" => Ok(Side::Right),
-        _ => Err(format!("{} is not a side: left or right", excerpt(s))),
-    }
-}
-
-/// Which legs to fit: `left`, `right`, `both` or `auto`.
-pub fn parse_side_choice(s: &str) -> Result<SideChoice, String> {
-    match s {
-        "auto" => Ok(SideChoice::Auto),
-        "left" => Ok(SideChoice::Left),
-        "right" => Ok(SideChoice::Right),
-        "both" => Ok(SideChoice::Both),
-        _ => Err(format!(
-            "{} is not a side: left, right, both or auto",
-            excerpt(s)
-        )),
-    }
+    s.parse()
+        .map_err(|e: kinematics::mechanism::UnknownSide| e.to_string())
 }
 
 /// `COLUMN=CHANNEL`: a column name, number or C3D label, and a channel name.
@@ -99,31 +51,33 @@ pub fn parse_heel_strike(s: &str) -> Result<HeelStrike, String> {
 
 #[cfg(test)]
 mod tests {
+    use kinematics::fit::SideChoice;
+    use kinematics::gait::{AngleUnits, Format, KneeSign};
+
     use super::*;
 
+    /// What the upload and the command line read, through the enums' one `FromStr`.
     #[test]
     fn every_spelling_the_api_took_the_command_line_takes_too() {
-        assert_eq!(parse_units("degrees"), Ok(AngleUnits::Degrees));
-        assert_eq!(parse_units("RAD"), Ok(AngleUnits::Radians));
+        assert_eq!("degrees".parse(), Ok(AngleUnits::Degrees));
+        assert_eq!("RAD".parse(), Ok(AngleUnits::Radians));
+        assert_eq!("flexion_positive".parse(), Ok(KneeSign::FlexionPositive));
+        assert_eq!("flexion-negative".parse(), Ok(KneeSign::FlexionNegative));
+        assert_eq!("C3D".parse(), Ok(Format::C3d));
+        assert_eq!("both".parse(), Ok(SideChoice::Both));
+        assert_eq!("right".parse(), Ok(Side::Right));
+        assert!("grad".parse::<AngleUnits>().is_err());
+        assert!("sideways".parse::<KneeSign>().is_err());
+        assert!("xlsx".parse::<Format>().is_err());
+        assert!("both".parse::<Side>().is_err());
+        assert!("up".parse::<SideChoice>().is_err());
         assert_eq!(
-            parse_knee_sign("flexion_positive"),
-            Ok(KneeSign::FlexionPositive)
+            parse_heel_strike("L:1.02"),
+            Ok(HeelStrike {
+                side: Some(Side::Left),
+                time_s: 1.02
+            })
         );
-        assert_eq!(
-            parse_knee_sign("flexion-negative"),
-            Ok(KneeSign::FlexionNegative)
-        );
-        assert_eq!(parse_format("C3D"), Ok(Format::C3d));
-        assert_eq!(parse_side_choice("both"), Ok(SideChoice::Both));
-        assert_eq!(parse_side("right"), Ok(Side::Right));
-        for bad in [
-            parse_units("grad").err(),
-            parse_knee_sign("sideways").err(),
-            parse_format("xlsx").err(),
-            parse_side("both").err(),
-            parse_side_choice("up").err(),
-        ] {
-            assert!(bad.is_some_and(|m| m.contains("expected") || m.contains("not a side")));
-        }
+        assert!(parse_mapping("knee=knee_flexion_right").is_ok());
     }
 }

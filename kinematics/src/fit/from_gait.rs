@@ -25,6 +25,31 @@ pub enum SideChoice {
     Both,
 }
 
+/// A value that is not one of [`SideChoice`]'s names.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{value} is not a side: left, right, both or auto")]
+pub struct UnknownSideChoice {
+    /// The value, as an escaped excerpt.
+    pub value: String,
+}
+
+impl std::str::FromStr for SideChoice {
+    type Err = UnknownSideChoice;
+
+    /// `auto`, `left`, `right` or `both`, as serde writes them.
+    fn from_str(s: &str) -> Result<SideChoice, UnknownSideChoice> {
+        match s {
+            "auto" => Ok(SideChoice::Auto),
+            "left" => Ok(SideChoice::Left),
+            "right" => Ok(SideChoice::Right),
+            "both" => Ok(SideChoice::Both),
+            _ => Err(UnknownSideChoice {
+                value: crate::excerpt::excerpt(s),
+            }),
+        }
+    }
+}
+
 /// The targets and cadence a fit needs, taken from an analysis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(utoipa::ToSchema))]

@@ -47,7 +47,7 @@ pub use dynamics::{
 pub use error::FitError;
 pub use from_gait::{
     GaitTargets, LegTiming, RecordingFit, RecordingFitRequest, SideChoice, TimingSource,
-    fit_recording, leg_timing, targets_from_analysis,
+    UnknownSideChoice, fit_recording, leg_timing, targets_from_analysis,
 };
 pub use profile::{Adjustable, DeviceProfile, MotorLimits};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};

@@ -26,7 +26,7 @@ pub use dyad::Dyad;
 pub use geometry::{Dimension, Geometry, GeometryError};
 pub use point::Point;
 pub use pose::{DyadCheck, DyadChecks, Joints, Motion, Pose, PoseError};
-pub use side::Side;
+pub use side::{Side, UnknownSide};
 pub use sweep::{
     AssemblyError, CYCLE_POINTS, CrankRange, DyadFailure, MAX_SWEEP_SAMPLES, Sample, Sweep,
     SweepError,

@@ -32,3 +32,45 @@ impl fmt::Display for Side {
         })
     }
 }
+
+/// A value that is neither leg's name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{value} is not a side: left or right")]
+pub struct UnknownSide {
+    pub value: String,
+}
+
+impl std::str::FromStr for Side {
+    type Err = UnknownSide;
+
+    /// `left` or `right`, as serde writes them (the command line's `--side` and the API's
+    /// `side` alike).
+    fn from_str(s: &str) -> Result<Side, UnknownSide> {
+        match s {
+            "left" => Ok(Side::Left),
+            "right" => Ok(Side::Right),
+            _ => Err(UnknownSide {
+                value: crate::excerpt::excerpt(s),
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod spelling_tests {
+    use super::*;
+
+    #[test]
+    fn a_side_reads_back_what_it_writes_and_nothing_else() {
+        for side in [Side::Left, Side::Right] {
+            assert_eq!(side.to_string().parse(), Ok(side));
+        }
+        assert!(
+            "both"
+                .parse::<Side>()
+                .unwrap_err()
+                .to_string()
+                .contains("not a side")
+        );
+    }
+}

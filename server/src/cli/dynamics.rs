@@ -5,7 +5,6 @@
 
 use std::io::Write;
 
-use exofit::recording_query::parse_side;
 use exofit::service::sweep;
 use kinematics::dynamics::{CrankAngles, Dynamics, DynamicsLoad, Joint, UNLOADED_LEG_NOTE};
 use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Side};
@@ -36,7 +35,7 @@ pub struct Args {
     crank_speed: f64,
     /// Which leg: the right crank is half a turn from the left (the other leg is on the same
     /// motor, with the same setting).
-    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME, value_parser = parse_side)]
+    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME)]
     side: Side,
     /// json: every sample (power, drive torques, joint forces) and the summary of the turn;
     /// csv: one row per sample, after a `#` line saying the leg is unloaded.

@@ -15,7 +15,6 @@ use kinematics::fit::{
 use kinematics::mechanism::Dimension;
 use serde_json::Value;
 
-use exofit::recording_query::parse_side_choice;
 use exofit::service::fits::{self, DEFAULT_TIME_LIMIT_S, FitBody};
 
 use super::CliError;
@@ -40,7 +39,7 @@ pub struct Args {
     mass_kg: Option<f64>,
     /// Which legs to fit: left, right, both, or auto (the default: the left when it is
     /// recorded, else the right), as a fit's `side` in the API.
-    #[arg(long, value_name = "SIDE", value_parser = parse_side_choice)]
+    #[arg(long, value_name = "SIDE")]
     side: Option<SideChoice>,
     /// A device profile (JSON): `name`, `base` (every dimension, mm) and `adjustable`
     /// (`[{"dimension": "FG", "min_mm": 60, "max_mm": 200, "step_mm": 5}, ...]`); missing fields
@@ -103,6 +102,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         thigh_mm: args.thigh_mm,
         shank_mm: args.shank_mm,
     };
+    // Every bad measurement at once, by the rule the API's bodies use.
+    let problems = body.problems();
+    if !problems.is_empty() {
+        let messages: Vec<String> = problems.iter().map(cli_message).collect();
+        return Err(CliError::input(messages.join("; ")));
+    }
     let request = fits::request(&given, body, profile);
     let fit = fit::fit_recording(&analysis, &request, &control)
         .map_err(|e| CliError::input(cli_message(&e)))?;

@@ -1,5 +1,5 @@
 //! The arguments `simulate` and `dynamics` share: the geometry (`--set NAME=VALUE` over the
-//! reference design). Their `--side` is read by `recording_query::parse_side`, as the API's.
+//! reference design). Their `--side` is read by `Side`'s `FromStr`, as the API's.
 
 use kinematics::mechanism::{Dimension, Geometry};
 

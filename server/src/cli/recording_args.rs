@@ -9,9 +9,7 @@ use kinematics::gait::{
     KneeSign, Recording,
 };
 
-use exofit::recording_query::{
-    parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
-};
+use exofit::recording_query::{parse_heel_strike, parse_mapping};
 
 use super::CliError;
 
@@ -23,7 +21,7 @@ pub struct RecordingArgs {
     pub file: PathBuf,
     /// The file's format; auto decides from the content (C3D signature, OpenSim header), then
     /// the extension. [possible values: auto, csv, mot, c3d]
-    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_format)]
+    #[arg(long, value_name = "FORMAT", default_value = "auto")]
     pub format: Format,
     /// Sample rate in Hz, for files without a time column.
     #[arg(long, value_name = "HZ")]
@@ -31,15 +29,16 @@ pub struct RecordingArgs {
     /// Angle units of the file. They override what the file's header states (OpenSim
     /// inDegrees, a Units: line, C3D ANGLE_UNITS), with a warning; a unit in a column's own
     /// name that says otherwise is refused. Unstated units are taken as degrees, with a warning.
-    /// [possible values: deg (degrees), rad (radians)]
-    #[arg(long, value_name = "UNITS", value_parser = parse_units)]
+    /// [possible values: deg (degrees), rad (radians), as the upload's `units=`]
+    #[arg(long, value_name = "UNITS")]
     pub units: Option<AngleUnits>,
     /// How the file writes knee flexion. auto: OpenSim knee coordinates are read off the data
     /// (gait2354/gait2392 write flexion negative, Rajagopal/OpenCap positive) with a warning
     /// saying which; other files as written. flexion-positive: every knee channel as written;
     /// flexion-negative: every knee channel (mapped ones too) negated (`_` for `-` too, as the
-    /// upload's `knee_sign=`). [possible values: auto, flexion-positive, flexion-negative]
-    #[arg(long, value_name = "SIGN", default_value = "auto", value_parser = parse_knee_sign)]
+    /// upload's `knee_sign=`: flexion_positive). [possible values: auto, flexion-positive,
+    /// flexion-negative]
+    #[arg(long, value_name = "SIGN", default_value = "auto")]
     pub knee_sign: KneeSign,
     /// Map a column (by name or 1-based number, or a C3D point label) to a channel:
     /// hip_flexion_left, hip_flexion_right, knee_flexion_left, knee_flexion_right,
@@ -84,5 +83,52 @@ impl RecordingArgs {
         let analysis = gait::analyze(&recording, &self.analysis_options())
             .map_err(|e| CliError::input(format!("{name}: {e}")))?;
         Ok((recording, analysis))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Command {
+        #[command(flatten)]
+        recording: RecordingArgs,
+    }
+
+    fn parse(args: &[&str]) -> Result<RecordingArgs, clap::Error> {
+        let argv = std::iter::once("exofit").chain(args.iter().copied());
+        Command::try_parse_from(argv).map(|c| c.recording)
+    }
+
+    /// The upload's spellings (`units=degrees`, `knee_sign=flexion_positive`) are the flags'
+    /// too, and the flags' (`deg`, `flexion-negative`) the upload's: one `FromStr` reads both.
+    #[test]
+    fn the_flags_take_the_uploads_spellings() {
+        let args = parse(&[
+            "--units",
+            "degrees",
+            "--knee-sign",
+            "flexion_positive",
+            "--format",
+            "C3D",
+            "trial.c3d",
+        ])
+        .unwrap();
+        assert_eq!(args.units, Some(AngleUnits::Degrees));
+        assert_eq!(args.knee_sign, KneeSign::FlexionPositive);
+        assert_eq!(args.format, Format::C3d);
+        let args = parse(&["--units", "rad", "--knee-sign", "flexion-negative", "t.csv"]).unwrap();
+        assert_eq!(args.units, Some(AngleUnits::Radians));
+        assert_eq!(args.knee_sign, KneeSign::FlexionNegative);
+        let refused = parse(&["--units", "grad", "t.csv"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            refused.contains("deg (degrees) or rad (radians)"),
+            "{refused}"
+        );
     }
 }

@@ -3,7 +3,6 @@
 
 use std::io::Write;
 
-use exofit::recording_query::parse_side;
 use exofit::service::sweep;
 use kinematics::mechanism::{MAX_SWEEP_SAMPLES, Side, Sweep};
 
@@ -22,7 +21,7 @@ pub struct Args {
     #[arg(long, default_value_t = sweep::CRANK_SPEED, allow_negative_numbers = true)]
     crank_speed: f64,
     /// Which leg: the right crank is half a turn from the left.
-    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME, value_parser = parse_side)]
+    #[arg(long, value_name = "SIDE", default_value = sweep::SIDE_NAME)]
     side: Side,
     /// json: the geometry and every sample with its joints and dyads; csv: one row of scalars
     /// per sample.

@@ -11,6 +11,7 @@ use utoipa::openapi::schema::{ObjectBuilder, SchemaFormat, SchemaType, Type};
 use utoipa::openapi::{KnownFormat, RefOr, Schema};
 use utoipa::{PartialSchema, ToSchema};
 
+use crate::accounts::policy;
 use crate::http::extract::valid::fault;
 
 /// Text with something besides spaces in it and no control characters (a `pattern` for the
@@ -88,6 +89,67 @@ text_type!(
     true,
     TEXT_PATTERN
 );
+
+/// An account's name (a user's, a token's): the one rule of `accounts::names` (trimmed, 1 to
+/// `MAX` characters, no control characters), stored trimmed.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(transparent)]
+pub struct Name<const MAX: usize>(pub String);
+
+impl<'de, const MAX: usize> Deserialize<'de> for Name<MAX> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match crate::accounts::names::check(&s, MAX) {
+            Ok(name) => Ok(Name(name.to_string())),
+            Err(refusal) => Err(fault(refusal.code(), refusal)),
+        }
+    }
+}
+
+impl<const MAX: usize> ComposeSchema for Name<MAX> {
+    fn compose(_: Vec<RefOr<Schema>>) -> RefOr<Schema> {
+        text_schema(MAX, LINE_PATTERN).into()
+    }
+}
+
+impl<const MAX: usize> ToSchema for Name<MAX> {}
+
+/// The longest password read, in characters (a new one's limit is the policy's, in bytes).
+pub const MAX_PASSWORD_CHARS: usize = 1024;
+
+/// A password as typed (not trimmed): 1 to [`MAX_PASSWORD_CHARS`] characters, not blank, no
+/// control characters but line breaks and tabs.
+pub type Password = Text<MAX_PASSWORD_CHARS>;
+
+/// A new password: a [`Password`] that `accounts::policy` accepts (its length and the common
+/// passwords it refuses); the schema states its lengths.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NewPassword(pub String);
+
+impl<'de> Deserialize<'de> for NewPassword {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let Text(password) = Password::deserialize(d)?;
+        match policy::check(&password) {
+            Ok(()) => Ok(NewPassword(password)),
+            Err(refusal) => Err(fault(refusal.code(), refusal)),
+        }
+    }
+}
+
+impl ComposeSchema for NewPassword {
+    fn compose(_: Vec<RefOr<Schema>>) -> RefOr<Schema> {
+        text_schema(policy::MAX_BYTES, TEXT_PATTERN)
+            .min_length(Some(policy::MIN_CHARS))
+            .description(Some(format!(
+                "At least {} characters, at most {} bytes, not a common password.",
+                policy::MIN_CHARS,
+                policy::MAX_BYTES
+            )))
+            .into()
+    }
+}
+
+impl ToSchema for NewPassword {}
 
 /// A whole number from `MIN` to `MAX`. JSON has one number type: `2012.0` is the whole
 /// number 2012 (as JSON Schema's `integer` says), within the range where floats hold whole

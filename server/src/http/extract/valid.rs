@@ -49,6 +49,7 @@ where
     T: DeserializeOwned + utoipa::ToSchema + Rules,
 {
     let mut errors = Vec::new();
+    let mut declared: &'static [&'static str];
     for (field, description) in required::<T>() {
         if map.get(&field).is_none_or(Value::is_null) {
             let message = match description {
@@ -62,11 +63,13 @@ where
         let mut pass = Pass {
             errors: &mut errors,
             stopped_at: None,
+            declared: &[],
         };
         let result = T::deserialize(Body {
             map: map.clone(),
             pass: &mut pass,
         });
+        declared = pass.declared;
         if let Some(field) = pass.stopped_at.take() {
             // Its error is noted: read the others without it.
             map.remove(&field);
@@ -86,7 +89,14 @@ where
         }
         break;
     }
-    // One error per field: the first found (a field's own, before a rule about it).
+    // Unknown fields first, then the others in the type's order (as a reader taking the
+    // fields one by one names them); one error per field: the first found.
+    let place = |e: &FieldError| match declared.iter().position(|f| *f == e.field) {
+        _ if e.code == "unknown_field" => 0,
+        Some(k) => k + 1,
+        None => declared.len() + 1,
+    };
+    errors.sort_by_key(place);
     let mut seen = Vec::new();
     errors.retain(|e| {
         let first = !seen.contains(&e.field);
@@ -170,6 +180,8 @@ fn error_of(field: &str, e: &serde_json::Error) -> FieldError {
 struct Pass<'a> {
     errors: &'a mut Vec<FieldError>,
     stopped_at: Option<String>,
+    /// The type's fields, in their order.
+    declared: &'static [&'static str],
 }
 
 /// A body as a deserializer of one struct.
@@ -192,6 +204,7 @@ impl<'de> de::Deserializer<'de> for Body<'_, '_> {
         visitor: V,
     ) -> Result<V::Value, Self::Error> {
         let mut map = self.map;
+        self.pass.declared = fields;
         if !fields.is_empty() {
             let unknown: Vec<String> = map
                 .keys()

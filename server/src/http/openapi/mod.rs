@@ -24,10 +24,11 @@
 //!      `IfMatch` (from here) on PATCH and DELETE; `IdempotencyKey` (from here) on a POST that
 //!      creates, which also goes under `middleware::idempotency::guard` in [`super::routes`]
 //!      ([`Idempotency`] adds the answers the guard can give).
-//!    - `request_body(content = NewThing, content_type = "application/json")`: a schema of
-//!      exactly what the handler accepts (a doc-only struct deriving `ToSchema` with
-//!      `#[serde(deny_unknown_fields)]`, its lengths, ranges and patterns the handler's own
-//!      rules, and a unit test that its fields are the handler's list); merge patches with
+//!    - `request_body(content = NewThing, content_type = "application/json")`: the type the
+//!      handler takes as `Valid<NewThing>` (`extract::valid`), deriving `Deserialize` and
+//!      `ToSchema` with `#[serde(deny_unknown_fields)]`, its fields of the types in
+//!      `extract::fields` (`#[schema(inline)]`), which state each length, range and pattern
+//!      once for the check and the document; merge patches with `Patch<T>` fields and
 //!      `content_type = "application/merge-patch+json"`.
 //!    - `responses`: the success with its `body` and `headers` (`ETag`, `Location`), then
 //!      EVERY error the handler can answer, as `(status = 404, response = NotFound)` with the
@@ -35,6 +36,7 @@
 //!      out 500 and 503 ([`EveryResponse`] adds them), and 401 and 403 ([`Security`] adds
 //!      them, and `security: []` on a public operation, from the route's declaration).
 //! 2. Add the operation to `crate::audit::AuditAction` (its action and the access it needs),
+//!    take that role in the handler (`extract::role`: `_role: Viewer`, a 500 if they differ),
 //!    and in [`super::routes`], `.routes(op(A::ThingRead, routes!(things::show)))`: one
 //!    handler per `routes!`, each declared (a route left undeclared has neither
 //!    `x-required-role` nor `security: []`, which a test refuses); a POST that creates goes

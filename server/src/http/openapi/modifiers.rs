@@ -224,7 +224,19 @@ impl Modify for EveryResponse {
 pub struct InlineFields;
 
 /// The field types' names, as utoipa registers them.
-const INLINE_FIELD_TYPES: &[&str] = &["Line", "Text", "Whole", "Date", "Patch"];
+const INLINE_FIELD_TYPES: &[&str] = &[
+    "Line",
+    "Text",
+    "Name",
+    "NewPassword",
+    "Whole",
+    "Date",
+    "Patch",
+    "HeightM",
+    "MassKg",
+    "ThighMm",
+    "ShankMm",
+];
 
 impl Modify for InlineFields {
     fn modify(&self, doc: &mut Document) {

@@ -1,16 +1,15 @@
 //! `GET /api/v1/audit`: a clinic's audit trail for its admins, filtered and paged (the rows
 //! are written by `middleware::audit` and the store's changes).
 
-use axum::Json;
 use axum::extract::{RawQuery, State};
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
 
 use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::{DEFAULT_LIMIT, bad_parameters, page_parameter, unique_pairs};
 use crate::http::extract::role::Admin;
 use crate::http::problem::{FieldError, Problem};
+use crate::http::respond::page_type;
 use crate::store::{AuditFilter, AuditRow, Cursor, Outcome};
 
 /// The query parameters of `GET /api/v1/audit`, for the document (what [`AuditParams::parse`]
@@ -245,14 +244,11 @@ fn civil_from_days(days: i64) -> (i64, i64, i64) {
     (yoe + era * 400 + i64::from(month <= 2), month, day)
 }
 
-/// A page of audit rows.
-#[allow(dead_code)]
-#[derive(Serialize, utoipa::ToSchema)]
-pub struct AuditList {
-    items: Vec<AuditRow>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
-}
+page_type!(
+    /// A page of audit rows.
+    AuditList,
+    AuditRow
+);
 
 /// Lists the clinic's audit trail, oldest first, filtered (admins only).
 #[utoipa::path(get, operation_id = "list_audit", path = "/audit", tag = "audit",
@@ -277,11 +273,7 @@ pub async fn list(
             params.cursor.as_ref(),
         )
         .await?;
-    Ok(Json(AuditList {
-        next_cursor: page.next.map(|c| c.encode()),
-        items: page.items,
-    })
-    .into_response())
+    Ok(AuditList::new(page.items, page.next).into_response())
 }
 
 #[cfg(test)]

@@ -4,27 +4,25 @@
 use axum::Json;
 use axum::extract::State;
 use axum::response::{IntoResponse, Response};
-use serde_json::json;
+use serde::Serialize;
 
 use crate::http::AppState;
 use crate::http::problem::{Kind, Problem};
 
 /// `/healthz`'s answer.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 #[schema(example = json!({"status": "ok"}))]
 pub struct Health {
     /// Always `ok`.
-    status: String,
+    status: &'static str,
 }
 
 /// `/readyz`'s answer.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 #[schema(example = json!({"status": "ready", "sqlite_version": "3.50.4"}))]
 pub struct Ready {
     /// Always `ready`.
-    status: String,
+    status: &'static str,
     sqlite_version: String,
 }
 
@@ -32,7 +30,7 @@ pub struct Ready {
 #[utoipa::path(get, operation_id = "healthz", path = "/healthz", tag = "health",
     responses((status = 200, description = "Up", body = Health)))]
 pub async fn healthz() -> Response {
-    Json(json!({"status": "ok"})).into_response()
+    Json(Health { status: "ok" }).into_response()
 }
 
 /// The database answers and every migration is applied (503 with the reason otherwise).
@@ -44,8 +42,9 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Response, Problem> 
         .ready()
         .await
         .map_err(|reason| Problem::new(Kind::Unavailable, reason))?;
-    Ok(
-        Json(json!({"status": "ready", "sqlite_version": state.store.sqlite_version()}))
-            .into_response(),
-    )
+    Ok(Json(Ready {
+        status: "ready",
+        sqlite_version: state.store.sqlite_version().to_string(),
+    })
+    .into_response())
 }

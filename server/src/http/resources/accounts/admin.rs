@@ -33,17 +33,10 @@ pub async fn create_user(
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<NewUser>,
 ) -> Result<Response, Problem> {
     let actor = admin(&state, gate_actor, &headers).await?;
-    let mut fields = Fields::new(body, &["name", "role", "password"]);
-    let name = name_field(&mut fields, "name");
-    let role = role_field(&mut fields);
-    let password = new_password_field(&mut fields, "password");
-    fields.finish()?;
-    let (Some(name), Some(role), Some(password)) = (name, role, password) else {
-        unreachable!("finish refuses a body without every field")
-    };
+    let (Name(name), role, NewPassword(password)) = (body.name, body.role, body.password);
     let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     let id = state
         .store
@@ -89,28 +82,14 @@ pub async fn create_token(
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<NewTokenBody>,
 ) -> Result<Response, Problem> {
     let actor = admin(&state, gate_actor, &headers).await?;
-    let mut fields = Fields::new(body, &["name", "role", "expires_days"]);
-    let name = name_field(&mut fields, "name");
-    let role = role_field(&mut fields);
-    let expires_days = match fields.integer("expires_days") {
-        Patch::Set(days) if (1..=MAX_EXPIRES_DAYS).contains(&days) => u32::try_from(days).ok(),
-        Patch::Set(days) => {
-            fields.error(
-                "expires_days",
-                "out_of_range",
-                format!("{days} is outside 1-{MAX_EXPIRES_DAYS} days (leave it out for a token that never expires)"),
-            );
-            None
-        }
-        Patch::Null | Patch::Absent => None,
-    };
-    fields.finish()?;
-    let (Some(name), Some(role)) = (name, role) else {
-        unreachable!("finish refuses a body without name and role")
-    };
+    let (Name(name), role) = (body.name, body.role);
+    let expires_days = body
+        .expires_days
+        .map(|Whole(days)| u32::try_from(days).map_err(Problem::internal))
+        .transpose()?;
     let new = state
         .store
         .create_token_by(&actor.clinic, &name, role, expires_days, Some(&who))

@@ -37,13 +37,14 @@ use axum::http::request::Parts;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{AppendHeaders, IntoResponse, Response};
 use axum::{Extension, Json};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::access::{Actor, Principal, Role};
-use crate::accounts::{password, policy};
+use crate::accounts::password;
 use crate::http::AppState;
-use crate::http::extract::body::{Fields, JsonObject, Patch};
+use crate::http::extract::fields::{Name, NewPassword, Password, Whole};
 use crate::http::extract::role::{Admin, Viewer};
+use crate::http::extract::valid::{Rules, Valid};
 use crate::http::middleware::sign_in_limit::SignInLimiter;
 use crate::http::openapi::{
     BadRequest, Conflict, NotFound, PayloadTooLarge, UnsupportedMediaType, Validation,
@@ -56,10 +57,8 @@ use crate::http::middleware::audit::{SignInClinic, SignInName, audited};
 use crate::http::middleware::auth::{CSRF_COOKIE, SESSION_COOKIE};
 use crate::store::Caller as AuditCaller;
 
-/// The longest user or token name, in characters (the tables' CHECK).
-const MAX_NAME_CHARS: usize = 100;
-/// The longest password read, in characters (the policy's limit is checked after).
-const MAX_PASSWORD_CHARS: usize = 1024;
+use crate::accounts::names::MAX_NAME_CHARS;
+
 /// The longest token expiry, days.
 const MAX_EXPIRES_DAYS: i64 = 3650;
 
@@ -153,115 +152,80 @@ pub struct CreatedToken {
     pub secret: String,
 }
 
+/// A user's or a token's name in a body.
+type AccountName = Name<MAX_NAME_CHARS>;
+
 /// The body of sign-in.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"name": "alice", "password": "a long passphrase of mine"}))]
 pub struct SignIn {
     /// The user name (any letter case).
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    name: String,
-    #[schema(
-        min_length = 1,
-        max_length = 1024,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    password: String,
+    #[schema(inline)]
+    name: AccountName,
+    #[schema(inline)]
+    password: Password,
 }
+
+impl Rules for SignIn {}
 
 /// The body of a password change.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PasswordChange {
-    #[schema(
-        min_length = 1,
-        max_length = 1024,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    current_password: String,
-    /// At least 12 characters, at most 256 bytes, not a common password.
-    #[schema(
-        min_length = 12,
-        max_length = 256,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    new_password: String,
+    #[schema(inline)]
+    current_password: Password,
+    #[schema(inline)]
+    new_password: NewPassword,
 }
 
+impl Rules for PasswordChange {}
+
 /// The body of the first admin's setup.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Setup {
     /// The `token` of the setup link `exofit serve` printed (`/setup.html#token=...`).
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    setup_token: String,
+    #[schema(inline)]
+    setup_token: Password,
     /// The admin's user name (unique in the whole service, any letter case).
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    name: String,
-    /// At least 12 characters, at most 256 bytes, not a common password.
-    #[schema(
-        min_length = 12,
-        max_length = 256,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    password: String,
+    #[schema(inline)]
+    name: AccountName,
+    #[schema(inline)]
+    password: NewPassword,
 }
 
+impl Rules for Setup {}
+
 /// The body of `POST /users`.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"name": "bob", "role": "viewer", "password": "another long passphrase"}))]
 pub struct NewUser {
     /// Unique in the whole service, any letter case.
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    name: String,
+    #[schema(inline)]
+    name: AccountName,
     role: Role,
-    /// At least 12 characters, at most 256 bytes, not a common password.
-    #[schema(
-        min_length = 12,
-        max_length = 256,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    password: String,
+    #[schema(inline)]
+    password: NewPassword,
 }
 
+impl Rules for NewUser {}
+
 /// The body of `POST /tokens`.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"name": "gait-lab-import", "role": "clinician", "expires_days": 90}))]
 pub struct NewTokenBody {
-    #[schema(
-        min_length = 1,
-        max_length = 100,
-        pattern = r"^[^\u0000-\u001f\u007f-\u009f]*$"
-    )]
-    name: String,
+    #[schema(inline)]
+    name: AccountName,
     role: Role,
     /// Days until it expires; absent or `null`: never.
-    #[schema(minimum = 1, maximum = 3650)]
-    expires_days: Option<u32>,
+    #[schema(inline)]
+    expires_days: Option<Whole<1, { MAX_EXPIRES_DAYS }>>,
 }
+
+impl Rules for NewTokenBody {}
 
 /// Who is calling, and the session cookie's session when the call carries one of theirs.
 struct Caller {
@@ -406,66 +370,6 @@ async fn signed_in(
         role: user.role,
     });
     Ok(response)
-}
-
-/// A name field (user or token): 1 to 100 characters without control characters, trimmed.
-fn name_field(fields: &mut Fields, field: &str) -> Option<String> {
-    match fields.text(field, MAX_NAME_CHARS, false) {
-        Patch::Set(name) => Some(name.trim().to_string()),
-        Patch::Null | Patch::Absent => {
-            if !fields.has_error(field) {
-                fields.error(field, "required", "is required");
-            }
-            None
-        }
-    }
-}
-
-/// A password field as typed (not trimmed).
-fn password_field(fields: &mut Fields, field: &str) -> Option<String> {
-    match fields.text(field, MAX_PASSWORD_CHARS, true) {
-        Patch::Set(password) => Some(password),
-        Patch::Null | Patch::Absent => {
-            if !fields.has_error(field) {
-                fields.error(field, "required", "is required");
-            }
-            None
-        }
-    }
-}
-
-/// A new password field: read, then checked against the policy.
-fn new_password_field(fields: &mut Fields, field: &str) -> Option<String> {
-    let password = password_field(fields, field)?;
-    match policy::check(&password) {
-        Ok(()) => Some(password),
-        Err(refusal) => {
-            fields.error(field, refusal.code(), refusal.to_string());
-            None
-        }
-    }
-}
-
-fn role_field(fields: &mut Fields) -> Option<Role> {
-    match fields.text("role", 20, false) {
-        Patch::Set(text) => match text.parse::<Role>() {
-            Ok(role) => Some(role),
-            Err(message) => {
-                fields.error("role", "invalid", message);
-                None
-            }
-        },
-        _ => {
-            if !fields.has_error("role") {
-                fields.error(
-                    "role",
-                    "required",
-                    "is required: admin, clinician or viewer",
-                );
-            }
-            None
-        }
-    }
 }
 
 fn too_many(wait: std::time::Duration, name: &str) -> Response {

@@ -1,6 +1,8 @@
 //! Signing in and out, who am I, changing one's password, the first admin's setup.
 
 use super::*;
+use crate::http::extract::body::JsonObject;
+use crate::http::extract::fields::Text;
 
 /// Signs in with a user name and password.
 #[utoipa::path(post, operation_id = "sign_in", path = "/auth/sign-in", tag = "auth",
@@ -25,15 +27,9 @@ pub async fn sign_in(
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<SignIn>,
 ) -> Result<Response, Problem> {
-    let mut fields = Fields::new(body, &["name", "password"]);
-    let name = name_field(&mut fields, "name");
-    let password = password_field(&mut fields, "password");
-    fields.finish()?;
-    let (Some(name), Some(password)) = (name, password) else {
-        unreachable!("finish refuses a body without both fields")
-    };
+    let (Name(name), Text(password)) = (body.name, body.password);
     let limiter = &state.accounts.limiter;
     if let Err(wait) = limiter.begin(&name, address, Instant::now()) {
         return Ok(too_many(wait, &name));
@@ -180,13 +176,9 @@ pub async fn change_password(
     let Principal::User { id, name } = &caller.actor.principal else {
         return Err(forbidden("an API token has no password; sign in as a user"));
     };
-    let mut fields = Fields::new(body, &["current_password", "new_password"]);
-    let current = password_field(&mut fields, "current_password");
-    let new = new_password_field(&mut fields, "new_password");
-    fields.finish()?;
-    let (Some(current), Some(new)) = (current, new) else {
-        unreachable!("finish refuses a body without both fields")
-    };
+    // Checked after the caller: a token's change is refused whatever its fields.
+    let body: PasswordChange = crate::http::extract::valid::read(body)?;
+    let (Text(current), NewPassword(new)) = (body.current_password, body.new_password);
     let limiter = &state.accounts.limiter;
     if let Err(wait) = limiter.begin(name, address, Instant::now()) {
         return Ok(too_many(wait, name));
@@ -236,16 +228,10 @@ pub async fn setup(
     State(state): State<AppState>,
     ClientAddr(address): ClientAddr,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<Setup>,
 ) -> Result<Response, Problem> {
-    let mut fields = Fields::new(body, &["setup_token", "name", "password"]);
-    let token = password_field(&mut fields, "setup_token");
-    let name = name_field(&mut fields, "name");
-    let password = new_password_field(&mut fields, "password");
-    fields.finish()?;
-    let (Some(token), Some(name), Some(password)) = (token, name, password) else {
-        unreachable!("finish refuses a body without every field")
-    };
+    let (Text(token), Name(name), NewPassword(password)) =
+        (body.setup_token, body.name, body.password);
     let invalid = || unauthenticated("the setup link is unknown, already used or expired");
     if !state.store.setup_link_usable(&token).await? {
         return Err(invalid());

@@ -15,9 +15,9 @@ pub(super) fn parse(
     let mut f = Fields::new(body, FIELDS);
     let mut given = FitBody::default();
     if let Patch::Set(side) = f.text("side", 10, false) {
-        match parse_side_choice(&side) {
+        match side.parse() {
             Ok(side) => given.side = Some(side),
-            Err(message) => f.error("side", "invalid", message),
+            Err(e) => f.error("side", "invalid", format!("{e}")),
         }
     }
     let number = |f: &mut Fields, name: &str| match f.number(name) {

@@ -37,7 +37,6 @@ use crate::http::openapi::{
 };
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::http::respond::{API, created, entity, found, page_type};
-use crate::recording_query::parse_side_choice;
 use crate::service::fits::{self, FitFailure};
 pub use crate::service::fits::{FitBody, StoredFitRequest};
 use crate::store::json::JsonText;

@@ -16,7 +16,8 @@ use axum::response::{IntoResponse, Response};
 use std::time::Duration;
 
 use kinematics::gait::{
-    AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions, KneeSign,
+    AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions,
+    KneeSign, UnknownSpelling,
 };
 use serde::Serialize;
 use serde_json::value::RawValue;
@@ -36,9 +37,7 @@ use crate::http::openapi::{
 };
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::http::respond::{API, created, entity, found, page_type};
-use crate::recording_query::{
-    parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
-};
+use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::service::recordings::{self, NewUpload, UploadFailure};
 use crate::store::json::JsonText;
 use crate::store::{Caller, Recording, RecordingMeta};

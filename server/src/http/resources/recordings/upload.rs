@@ -120,6 +120,11 @@ pub(super) fn content_disposition(name: &str) -> String {
     format!("attachment; filename=\"{ascii}\"; filename*=UTF-8''{encoded}")
 }
 
+/// A refused spelling, as a parameter's message.
+fn spelling(e: &UnknownSpelling) -> String {
+    format!("expected {}", e.expected)
+}
+
 /// The upload's query parameters.
 #[derive(Debug, Clone, Default)]
 pub(super) struct UploadParams {
@@ -149,21 +154,21 @@ impl UploadParams {
             let mut bad = |message: String| errors.push(FieldError::new(&name, "invalid", message));
             match name.as_str() {
                 "filename" => params.filename = Some(value),
-                "format" => match parse_format(&value) {
+                "format" => match value.parse() {
                     Ok(format) => params.format = format,
-                    Err(message) => bad(message),
+                    Err(e) => bad(spelling(&e)),
                 },
                 "rate_hz" => match value.trim().parse::<f64>() {
                     Ok(r) if r.is_finite() && r > 0.0 => params.rate_hz = Some(r),
                     _ => bad(format!("{value:?} is not a positive finite rate in Hz")),
                 },
-                "units" => match parse_units(&value) {
+                "units" => match value.parse() {
                     Ok(units) => params.units = Some(units),
-                    Err(message) => bad(message),
+                    Err(e) => bad(spelling(&e)),
                 },
-                "knee_sign" => match parse_knee_sign(&value) {
+                "knee_sign" => match value.parse() {
                     Ok(sign) => params.knee_sign = sign,
-                    Err(message) => bad(message),
+                    Err(e) => bad(spelling(&e)),
                 },
                 "map" => match parse_mapping(&value) {
                     Ok(m) => params.map.push(m),
