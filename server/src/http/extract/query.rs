@@ -1,6 +1,13 @@
 //! Query strings: read as name-value pairs (a name may repeat, as `map=` does), every name
 //! checked against the route's list, so a misspelt parameter is refused rather than ignored.
 
+use serde::{Deserialize, Deserializer};
+use utoipa::__dev::ComposeSchema;
+use utoipa::ToSchema;
+use utoipa::openapi::schema::{ObjectBuilder, SchemaFormat, SchemaType, Type};
+use utoipa::openapi::{KnownFormat, RefOr, Schema};
+
+use crate::http::extract::valid::{self, Rules, fault};
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::store::Cursor;
 
@@ -32,34 +39,160 @@ pub fn bad_parameters(errors: Vec<FieldError>) -> Problem {
 /// 10^18; the document's pattern says the same, so every cursor it allows decodes).
 const MAX_CURSOR_CHARS: usize = 36;
 
-/// `limit` and `cursor`, for the document (what [`ListParams::parse`] reads).
-#[allow(dead_code)]
-#[derive(utoipa::IntoParams)]
+/// `limit` and `cursor`: the query of a list, as read and as documented.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
+#[serde(deny_unknown_fields)]
 pub struct PageQuery {
     /// How many items at most (1 to 100; 50 when left out).
-    #[param(minimum = 1, maximum = 100, example = 20)]
-    limit: Option<u32>,
+    #[param(inline, example = 20)]
+    limit: Option<Limit>,
     /// The `next_cursor` of the previous page, as it was given.
-    #[param(pattern = "^(3[0-9]){1,18}$")]
-    cursor: Option<String>,
+    #[param(inline)]
+    cursor: Option<PageCursor>,
 }
 
-/// `q`, `limit` and `cursor`, for the document.
-#[allow(dead_code)]
-#[derive(utoipa::IntoParams)]
+impl Rules for PageQuery {}
+
+/// `q`, `limit` and `cursor`: the query of a list that searches.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
+#[serde(deny_unknown_fields)]
 pub struct SearchQuery {
     /// Searches identifiers and display names (case-insensitive, anywhere in the text);
     /// blank is no search.
-    #[param(max_length = 100, example = "P-00")]
-    q: Option<String>,
+    #[param(inline, example = "P-00")]
+    q: Option<Search>,
     /// How many items at most (1 to 100; 50 when left out).
-    #[param(minimum = 1, maximum = 100, example = 20)]
-    limit: Option<u32>,
+    #[param(inline, example = 20)]
+    limit: Option<Limit>,
     /// The `next_cursor` of the previous page, as it was given.
-    #[param(pattern = "^(3[0-9]){1,18}$")]
-    cursor: Option<String>,
+    #[param(inline)]
+    cursor: Option<PageCursor>,
+}
+
+impl Rules for SearchQuery {}
+
+/// `limit=`: 1 to [`MAX_LIMIT`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limit(pub u32);
+
+impl<'de> Deserialize<'de> for Limit {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match String::deserialize(d)?.parse::<u32>() {
+            Ok(n) if (1..=MAX_LIMIT).contains(&n) => Ok(Limit(n)),
+            _ => Err(fault(
+                "out_of_range",
+                format!("expected a whole number from 1 to {MAX_LIMIT}"),
+            )),
+        }
+    }
+}
+
+impl ComposeSchema for Limit {
+    fn compose(_: Vec<RefOr<Schema>>) -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::Integer))
+            .format(Some(SchemaFormat::KnownFormat(KnownFormat::Int32)))
+            .minimum(Some(1.0))
+            .maximum(Some(f64::from(MAX_LIMIT)))
+            .into()
+    }
+}
+
+impl ToSchema for Limit {}
+
+/// `cursor=`: a `next_cursor` this service gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PageCursor(pub Cursor);
+
+impl<'de> Deserialize<'de> for PageCursor {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        Some(text.as_str())
+            .filter(|v| v.len() <= MAX_CURSOR_CHARS)
+            .and_then(Cursor::decode)
+            .map(PageCursor)
+            .ok_or_else(|| {
+                fault(
+                    "invalid",
+                    "not a cursor this service gave (use next_cursor as it is)",
+                )
+            })
+    }
+}
+
+impl ComposeSchema for PageCursor {
+    fn compose(_: Vec<RefOr<Schema>>) -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::String))
+            .pattern(Some(format!("^(3[0-9]){{1,{}}}$", MAX_CURSOR_CHARS / 2)))
+            .into()
+    }
+}
+
+impl ToSchema for PageCursor {}
+
+/// `q=`: at most [`MAX_SEARCH_CHARS`] characters as sent, then trimmed; blank is no search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Search(pub Option<String>);
+
+/// The longest search, in characters.
+const MAX_SEARCH_CHARS: usize = 100;
+
+impl<'de> Deserialize<'de> for Search {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        if text.chars().count() > MAX_SEARCH_CHARS {
+            return Err(fault(
+                "too_long",
+                format!("at most {MAX_SEARCH_CHARS} characters"),
+            ));
+        }
+        let q = text.trim();
+        Ok(Search((!q.is_empty()).then(|| q.to_string())))
+    }
+}
+
+impl ComposeSchema for Search {
+    fn compose(_: Vec<RefOr<Schema>>) -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::String))
+            .max_length(Some(MAX_SEARCH_CHARS))
+            .into()
+    }
+}
+
+impl ToSchema for Search {}
+
+/// A query string read as `T` (its fields' own types checking each value): every bad
+/// parameter named in one 400, a repeated one or one `T` does not have refused.
+pub fn read<T>(raw: Option<&str>) -> Result<T, Problem>
+where
+    T: serde::de::DeserializeOwned + Rules,
+{
+    let mut errors = Vec::new();
+    let map: serde_json::Map<String, serde_json::Value> = unique_pairs(raw, &mut errors)
+        .into_iter()
+        .map(|(name, value)| (name, serde_json::Value::String(value)))
+        .collect();
+    let read = valid::read_fields::<T>(map, Vec::new());
+    let mut found = match read {
+        Ok(value) if errors.is_empty() => return Ok(value),
+        Ok(_) => Vec::new(),
+        Err(problem) => problem.errors,
+    };
+    for e in &mut found {
+        if e.code == "unknown_field" {
+            e.code = "unknown_parameter".to_string();
+            e.message = e.message.replace(
+                "no such field; the fields are",
+                "no such parameter; the parameters are",
+            );
+        }
+    }
+    errors.extend(found);
+    Err(bad_parameters(errors))
 }
 
 /// The query's pairs with each name once: a name given again is an error in `errors` and its
@@ -88,25 +221,24 @@ pub fn page_parameter(
     errors: &mut Vec<FieldError>,
 ) -> bool {
     match name {
-        "limit" => match value.parse::<u32>() {
-            Ok(n) if (1..=MAX_LIMIT).contains(&n) => *limit = n,
-            _ => errors.push(FieldError::new(
-                "limit",
-                "out_of_range",
-                format!("expected a whole number from 1 to {MAX_LIMIT}"),
-            )),
-        },
-        "cursor" => match Some(value)
-            .filter(|v| v.len() <= MAX_CURSOR_CHARS)
-            .and_then(Cursor::decode)
-        {
-            Some(c) => *cursor = Some(c),
-            None => errors.push(FieldError::new(
-                "cursor",
-                "invalid",
-                "not a cursor this service gave (use next_cursor as it is)",
-            )),
-        },
+        // Read by the list query's own field types.
+        "limit" | "cursor" => {
+            let one = serde_json::Map::from_iter([(
+                name.to_string(),
+                serde_json::Value::String(value.to_string()),
+            )]);
+            match valid::read_fields::<PageQuery>(one, Vec::new()) {
+                Ok(query) => {
+                    if let Some(Limit(n)) = query.limit {
+                        *limit = n;
+                    }
+                    if let Some(PageCursor(c)) = query.cursor {
+                        *cursor = Some(c);
+                    }
+                }
+                Err(problem) => errors.extend(problem.errors),
+            }
+        }
         _ => return false,
     }
     true
@@ -121,52 +253,20 @@ pub struct ListParams {
 }
 
 impl ListParams {
+    /// Reads a list's query: [`SearchQuery`] when `searchable`, else [`PageQuery`].
     pub fn parse(raw: Option<&str>, searchable: bool) -> Result<ListParams, Problem> {
-        let mut params = ListParams {
-            limit: DEFAULT_LIMIT,
-            cursor: None,
-            q: None,
-        };
-        let mut errors = Vec::new();
-        for (name, value) in unique_pairs(raw, &mut errors) {
-            if page_parameter(
-                &name,
-                &value,
-                &mut params.limit,
-                &mut params.cursor,
-                &mut errors,
-            ) {
-                continue;
-            }
-            match name.as_str() {
-                "q" if searchable => {
-                    // The length as sent (the document's maxLength), then trimmed.
-                    let q = value.trim();
-                    if value.chars().count() > 100 {
-                        errors.push(FieldError::new("q", "too_long", "at most 100 characters"));
-                    } else if !q.is_empty() {
-                        params.q = Some(q.to_string());
-                    }
-                }
-                _ => {
-                    let known = if searchable {
-                        "q, limit, cursor"
-                    } else {
-                        "limit, cursor"
-                    };
-                    errors.push(FieldError::new(
-                        &name,
-                        "unknown_parameter",
-                        format!("no such parameter; the parameters are {known}"),
-                    ));
-                }
-            }
-        }
-        if errors.is_empty() {
-            Ok(params)
+        let (q, limit, cursor) = if searchable {
+            let query: SearchQuery = read(raw)?;
+            (query.q.and_then(|q| q.0), query.limit, query.cursor)
         } else {
-            Err(bad_parameters(errors))
-        }
+            let query: PageQuery = read(raw)?;
+            (None, query.limit, query.cursor)
+        };
+        Ok(ListParams {
+            limit: limit.map_or(DEFAULT_LIMIT, |l| l.0),
+            cursor: cursor.map(|c| c.0),
+            q,
+        })
     }
 }
 

@@ -44,13 +44,25 @@ where
 }
 
 /// Reads `map` as a `T`; every bad field is named (see the module's comment).
-pub fn read<T>(mut map: Map<String, Value>) -> Result<T, Problem>
+pub fn read<T>(map: Map<String, Value>) -> Result<T, Problem>
 where
     T: DeserializeOwned + utoipa::ToSchema + Rules,
 {
+    read_fields(map, required::<T>())
+}
+
+/// [`read`], for a type without a schema (query parameters), `required` its fields that must
+/// be given (with their descriptions).
+pub fn read_fields<T>(
+    mut map: Map<String, Value>,
+    required: Vec<(String, Option<String>)>,
+) -> Result<T, Problem>
+where
+    T: DeserializeOwned + Rules,
+{
     let mut errors = Vec::new();
     let mut declared: &'static [&'static str];
-    for (field, description) in required::<T>() {
+    for (field, description) in required {
         if map.get(&field).is_none_or(Value::is_null) {
             let message = match description {
                 Some(d) => format!("required: {d}"),

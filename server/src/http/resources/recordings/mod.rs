@@ -20,8 +20,8 @@ use kinematics::gait::{
     KneeSign, UnknownSpelling,
 };
 use serde::Serialize;
+use serde_json::Value;
 use serde_json::value::RawValue;
-use serde_json::{Value, json};
 use tokio::time::Instant;
 use upload::*;
 
@@ -94,8 +94,7 @@ fn view<'a>(
 }
 
 /// The options stored with a recording (the upload's query parameters, read).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct RecordingOptions {
     file_name: String,
     format: Format,
@@ -107,16 +106,14 @@ pub struct RecordingOptions {
 }
 
 /// `map=COLUMN=CHANNEL`, stored.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct StoredMapping {
     column: String,
     channel: Channel,
 }
 
 /// A heel strike given in `events`, stored.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct StoredEvent {
     side: Option<kinematics::mechanism::Side>,
     time_s: f64,
@@ -244,7 +241,10 @@ pub async fn upload(
     }
     let file_name = file_name(params.filename.as_deref().or(part_name.as_deref()))?;
     let upload = NewUpload {
-        options: params.to_json(&file_name).to_string(),
+        // Through a `Value`, whose keys are sorted, as the stored options have always been.
+        options: serde_json::to_value(params.stored(&file_name))
+            .map_err(Problem::internal)?
+            .to_string(),
         import: params.import_options(&file_name),
         analysis: AnalysisOptions {
             heel_strikes: params.events.clone(),

@@ -208,15 +208,25 @@ impl UploadParams {
     }
 
     /// The options as stored with the recording.
-    pub(super) fn to_json(&self, file_name: &str) -> Value {
-        json!({
-            "file_name": file_name,
-            "format": self.format,
-            "rate_hz": self.rate_hz,
-            "units": self.units,
-            "map": self.map.iter().map(|(column, channel)| json!({"column": column, "channel": channel.name()})).collect::<Vec<_>>(),
-            "events": self.events.iter().map(|h| json!({"side": h.side, "time_s": h.time_s})).collect::<Vec<_>>(),
-            "knee_sign": self.knee_sign,
-        })
+    pub(super) fn stored(&self, file_name: &str) -> RecordingOptions {
+        RecordingOptions {
+            file_name: file_name.to_string(),
+            format: self.format,
+            rate_hz: self.rate_hz,
+            units: self.units,
+            map: (self.map.iter())
+                .map(|(column, channel)| StoredMapping {
+                    column: column.clone(),
+                    channel: *channel,
+                })
+                .collect(),
+            events: (self.events.iter())
+                .map(|h| StoredEvent {
+                    side: h.side,
+                    time_s: h.time_s,
+                })
+                .collect(),
+            knee_sign: self.knee_sign,
+        }
     }
 }
