@@ -275,6 +275,55 @@ fn the_summary_says_what_to_set_and_how_close_it_comes() {
 }
 
 #[test]
+fn the_verdict_comes_first_and_follows_the_figures_it_grades() {
+    let v = only_leg(&json(&patient_fit(&["--json"])));
+    let verdict = &v["verdict"];
+    let f = |v: &Value| v.as_f64().unwrap();
+    // Graded here from the leg's own figures with docs/fit.md's table, not the library's code.
+    let grade = |rmse: f64, share: f64| {
+        let by_rmse = if rmse <= 5.0 {
+            0
+        } else if rmse <= 10.0 {
+            1
+        } else {
+            2
+        };
+        let by_range = if (0.8..=1.25).contains(&share) {
+            0
+        } else if (0.5..=2.0).contains(&share) {
+            1
+        } else {
+            2
+        };
+        ["good", "fair", "poor"][by_rmse.max(by_range)]
+    };
+    let mut worst = "good";
+    for joint in ["hip", "knee"] {
+        let rmse = f(&v["rmse_deg"][joint]);
+        let rom = &v["range_of_motion_deg"][joint];
+        let share = f(&rom["predicted"]) / f(&rom["target"]);
+        assert_eq!(f(&verdict[joint]["rmse_deg"]), rmse);
+        assert!((f(&verdict[joint]["range_share"]) - share).abs() < 1e-12);
+        let expected = grade(rmse, share);
+        assert_eq!(verdict[joint]["grade"], expected, "{joint}: {verdict}");
+        if ["good", "fair", "poor"].iter().position(|g| *g == expected)
+            > ["good", "fair", "poor"].iter().position(|g| *g == worst)
+        {
+            worst = expected;
+        }
+    }
+    assert_eq!(verdict["overall"]["grade"], worst);
+    assert_eq!(verdict["thresholds"]["good_rmse_deg"], 5.0);
+    // The summary leads with it, before what to set.
+    let out = patient_fit(&[]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let said = text
+        .find(&format!("right leg: {worst} fit. Hip: "))
+        .expect(&text);
+    assert!(said < text.find("set the device to").unwrap(), "{text}");
+}
+
+#[test]
 fn a_height_in_centimetres_is_refused_naming_the_field() {
     let out = winter_fit(&["--height-m", "180", "--thigh-mm", "314"]);
     let stderr = refused(&out);

@@ -40,7 +40,7 @@ mod solve;
 pub mod verdict;
 
 pub use crate::control::{FitControl, StopReason};
-pub use body::{BodyMeasurements, SegmentLengths};
+pub use body::{BodyMeasurements, HEIGHT_RANGE_M, MASS_RANGE_KG, SEGMENT_RANGE_MM, SegmentLengths};
 pub use dynamics::{
     DynamicsUnavailable, FitDynamics, LegDynamics, LimitExceeded, MotorDynamics, MotorLimit,
     MotorLimitsCheck,
@@ -48,7 +48,7 @@ pub use dynamics::{
 pub use error::FitError;
 pub use from_gait::{
     GaitTargets, LegTiming, RecordingFit, RecordingFitRequest, SideChoice, TimingSource,
-    fit_recording, leg_timing, targets_from_analysis,
+    UnknownSideChoice, fit_recording, leg_timing, targets_from_analysis,
 };
 pub use profile::{Adjustable, DeviceProfile, MotorLimits};
 pub use request::{FitOptions, FitRequest, JointWeights, LegTarget};

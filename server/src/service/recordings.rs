@@ -14,8 +14,13 @@
 //! under a second for the largest file the limits accept) instead of running to its end.
 
 use axum::body::Bytes;
-use kinematics::gait::{self, AnalysisError, AnalysisOptions, ImportError, ImportOptions};
-use serde_json::{Value, json};
+use kinematics::gait::{
+    self, AnalysisError, AnalysisOptions, AngleUnits, Channel, Format, ImportError, ImportOptions,
+    KneeSign,
+};
+use kinematics::mechanism::Side;
+use serde::Serialize;
+use serde_json::Value;
 use sha2::{Digest, Sha256};
 use tokio::time::Instant;
 
@@ -132,27 +137,56 @@ pub async fn upload(
     Ok(recording)
 }
 
-/// The options as stored with a recording: what its import and analysis were given.
+/// The options stored with a recording: what its import and analysis were given (the upload's
+/// query parameters, read).
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct RecordingOptions {
+    file_name: Option<String>,
+    format: Format,
+    rate_hz: Option<f64>,
+    units: Option<AngleUnits>,
+    map: Vec<StoredMapping>,
+    events: Vec<StoredEvent>,
+    knee_sign: KneeSign,
+}
+
+/// `map=COLUMN=CHANNEL`, stored.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct StoredMapping {
+    column: String,
+    channel: Channel,
+}
+
+/// A heel strike given in `events`, stored.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct StoredEvent {
+    side: Option<Side>,
+    time_s: f64,
+}
+
+/// The options as stored with a recording, as JSON (through a `Value`, whose keys are sorted,
+/// as the stored options have always been).
 pub fn stored_options(import: &ImportOptions, analysis: &AnalysisOptions) -> Value {
-    let map: Vec<Value> = import
-        .mapping
-        .iter()
-        .map(|(column, channel)| json!({"column": column, "channel": channel.name()}))
-        .collect();
-    let events: Vec<Value> = analysis
-        .heel_strikes
-        .iter()
-        .map(|h| json!({"side": h.side, "time_s": h.time_s}))
-        .collect();
-    json!({
-        "file_name": import.file_name,
-        "format": import.format,
-        "rate_hz": import.sample_rate_hz,
-        "units": import.units,
-        "map": map,
-        "events": events,
-        "knee_sign": import.knee_sign,
-    })
+    let options = RecordingOptions {
+        file_name: import.file_name.clone(),
+        format: import.format,
+        rate_hz: import.sample_rate_hz,
+        units: import.units,
+        map: (import.mapping.iter())
+            .map(|(column, channel)| StoredMapping {
+                column: column.clone(),
+                channel: *channel,
+            })
+            .collect(),
+        events: (analysis.heel_strikes.iter())
+            .map(|h| StoredEvent {
+                side: h.side,
+                time_s: h.time_s,
+            })
+            .collect(),
+        knee_sign: import.knee_sign,
+    };
+    serde_json::to_value(options).expect("plain data serialises")
 }
 
 /// Imports and analyses; the analysis as JSON. Stopped by `control`, it is

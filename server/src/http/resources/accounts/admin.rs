@@ -6,6 +6,7 @@ use super::*;
 #[utoipa::path(get, operation_id = "list_users", path = "/users", tag = "users",
     responses((status = 200, description = "The clinic's users, oldest first", body = UserList)))]
 pub async fn list_users(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
@@ -27,21 +28,15 @@ pub async fn list_users(
         (status = 422, response = Validation),
     ))]
 pub async fn create_user(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<NewUser>,
 ) -> Result<Response, Problem> {
     let actor = admin(&state, gate_actor, &headers).await?;
-    let mut fields = Fields::new(body, &["name", "role", "password"]);
-    let name = name_field(&mut fields, "name");
-    let role = role_field(&mut fields);
-    let password = new_password_field(&mut fields, "password");
-    fields.finish()?;
-    let (Some(name), Some(role), Some(password)) = (name, role, password) else {
-        unreachable!("finish refuses a body without every field")
-    };
+    let (Name(name), role, NewPassword(password)) = (body.name, body.role, body.password);
     let hash = hashing(&state.executor, move || password::hash(&password)).await?;
     let id = state
         .store
@@ -61,6 +56,7 @@ pub async fn create_user(
     responses((status = 200, description = "The clinic's tokens, oldest first, revoked and \
         expired ones included", body = TokenList)))]
 pub async fn list_tokens(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     headers: HeaderMap,
@@ -81,32 +77,19 @@ pub async fn list_tokens(
         (status = 422, response = Validation),
     ))]
 pub async fn create_token(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,
     headers: HeaderMap,
-    JsonObject(body): JsonObject,
+    Valid(body): Valid<NewTokenBody>,
 ) -> Result<Response, Problem> {
     let actor = admin(&state, gate_actor, &headers).await?;
-    let mut fields = Fields::new(body, &["name", "role", "expires_days"]);
-    let name = name_field(&mut fields, "name");
-    let role = role_field(&mut fields);
-    let expires_days = match fields.integer("expires_days") {
-        Patch::Set(days) if (1..=MAX_EXPIRES_DAYS).contains(&days) => u32::try_from(days).ok(),
-        Patch::Set(days) => {
-            fields.error(
-                "expires_days",
-                "out_of_range",
-                format!("{days} is outside 1-{MAX_EXPIRES_DAYS} days (leave it out for a token that never expires)"),
-            );
-            None
-        }
-        Patch::Null | Patch::Absent => None,
-    };
-    fields.finish()?;
-    let (Some(name), Some(role)) = (name, role) else {
-        unreachable!("finish refuses a body without name and role")
-    };
+    let (Name(name), role) = (body.name, body.role);
+    let expires_days = body
+        .expires_days
+        .map(|Whole(days)| u32::try_from(days).map_err(Problem::internal))
+        .transpose()?;
     let new = state
         .store
         .create_token_by(&actor.clinic, &name, role, expires_days, Some(&who))
@@ -138,6 +121,7 @@ pub async fn create_token(
         (status = 404, response = NotFound),
     ))]
 pub async fn revoke_token(
+    _role: Admin,
     State(state): State<AppState>,
     gate_actor: Option<Extension<Actor>>,
     who: AuditCaller,

@@ -28,6 +28,7 @@ use crate::http::AppState;
 use crate::http::extract::body::{Fields, JsonObject, Patch};
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::{ListParams, PageQuery};
+use crate::http::extract::role::{Clinician, Viewer};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, MethodNotAllowed, NotFound, PayloadTooLarge,
@@ -228,6 +229,7 @@ fn view(row: ProfileRow) -> Result<Profile, Problem> {
         (status = 422, response = Validation),
     ))]
 pub async fn create(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -248,6 +250,7 @@ pub async fn create(
         (status = 400, response = BadRequest),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     RawQuery(query): RawQuery,
@@ -279,6 +282,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -307,6 +311,7 @@ pub async fn show(
         (status = 422, response = Validation),
     ))]
 pub async fn update(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
@@ -344,6 +349,7 @@ pub async fn update(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,

@@ -16,7 +16,8 @@ use axum::response::{IntoResponse, Response};
 use std::time::Duration;
 
 use kinematics::gait::{
-    AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions, KneeSign,
+    AnalysisOptions, AngleUnits, Channel, Format, GaitAnalysis, HeelStrike, ImportOptions,
+    KneeSign, UnknownSpelling,
 };
 use serde::Serialize;
 use serde_json::Value;
@@ -28,16 +29,15 @@ use crate::http::AppState;
 use crate::http::extract::clinic::Clinic;
 use crate::http::extract::query::PageQuery;
 use crate::http::extract::query::{ListParams, bad_parameters, pairs};
+use crate::http::extract::role::{Clinician, Viewer};
 use crate::http::middleware::audit::audited;
 use crate::http::openapi::{
     BadRequest, Conflict, Gone, IfMatch, NotFound, PayloadTooLarge, PreconditionFailed,
     RecordingRejected,
 };
 use crate::http::problem::{FieldError, Kind, Problem};
-use crate::http::respond::{API, created, entity, found, list};
-use crate::recording_query::{
-    parse_format, parse_heel_strike, parse_knee_sign, parse_mapping, parse_units,
-};
+use crate::http::respond::{API, created, entity, found, page_type};
+use crate::recording_query::{parse_heel_strike, parse_mapping};
 use crate::service::recordings::{self, NewUpload, UploadFailure};
 use crate::service::versioned;
 use crate::store::json::JsonText;
@@ -54,7 +54,7 @@ pub fn location(id: &str) -> String {
 /// A recording as the API shows it: the stored JSON (options, analysis) as it was written.
 #[derive(Serialize, utoipa::ToSchema)]
 #[schema(as = Recording)]
-struct View<'a> {
+pub struct View<'a> {
     id: &'a str,
     session_id: &'a str,
     /// The name it was uploaded with (its last path component).
@@ -63,7 +63,7 @@ struct View<'a> {
     /// Lower-case hex SHA-256 of the bytes.
     sha256: &'a str,
     /// The options it was imported and analysed with.
-    #[schema(value_type = RecordingOptions)]
+    #[schema(value_type = recordings::RecordingOptions)]
     options: &'a RawValue,
     /// Exactly what `exofit analyze --json` prints for the same file and options; left out
     /// of lists.
@@ -94,43 +94,11 @@ fn view<'a>(
     })
 }
 
-/// The options stored with a recording (the upload's query parameters, read).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct RecordingOptions {
-    file_name: String,
-    format: Format,
-    rate_hz: Option<f64>,
-    units: Option<AngleUnits>,
-    map: Vec<StoredMapping>,
-    events: Vec<StoredEvent>,
-    knee_sign: KneeSign,
-}
-
-/// `map=COLUMN=CHANNEL`, stored.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct StoredMapping {
-    column: String,
-    channel: Channel,
-}
-
-/// A heel strike given in `events`, stored.
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct StoredEvent {
-    side: Option<kinematics::mechanism::Side>,
-    time_s: f64,
-}
-
-/// A page of recordings (without their analyses).
-#[allow(dead_code)]
-#[derive(utoipa::ToSchema)]
-pub struct RecordingList {
-    items: Vec<View<'static>>,
-    /// Pass as `cursor` for the next page; `null` on the last.
-    next_cursor: Option<String>,
-}
+page_type!(
+    /// A page of recordings (without their analyses).
+    RecordingList<'a>,
+    View<'a>
+);
 
 /// The upload's query parameters, for the document (what [`UploadParams::parse`] reads). The
 /// patterns are what the parser accepts, or a little less (`events` times have at most 6
@@ -332,6 +300,7 @@ fn failure_problem(e: UploadFailure, time_limit: Duration) -> Problem {
         (status = 410, response = Gone),
     ))]
 pub async fn list_all(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(session_id): Path<String>,
@@ -347,18 +316,12 @@ pub async fn list_all(
         after,
     )
     .await?;
-    let items: Vec<Value> = page
+    let items = page
         .items
         .iter()
-        .map(|m| view(m, None).and_then(|v| serde_json::to_value(v).map_err(Problem::internal)))
-        .collect::<Result<_, _>>()?;
-    Ok(list(
-        crate::store::Page {
-            items,
-            next: page.next,
-        },
-        Value::clone,
-    ))
+        .map(|m| view(m, None))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(RecordingList::new(items, page.next).into_response())
 }
 
 /// One recording: its metadata, options and analysis.
@@ -371,6 +334,7 @@ pub async fn list_all(
         (status = 410, response = Gone),
     ))]
 pub async fn show(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -394,6 +358,7 @@ pub async fn show(
         (status = 410, response = Gone),
     ))]
 pub async fn file(
+    _role: Viewer,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     Path(id): Path<String>,
@@ -424,6 +389,7 @@ pub async fn file(
         (status = 412, response = PreconditionFailed),
     ))]
 pub async fn delete(
+    _role: Clinician,
     State(state): State<AppState>,
     Clinic(clinic): Clinic,
     caller: Caller,
