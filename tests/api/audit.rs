@@ -223,7 +223,14 @@ async fn every_access_writes_one_row_with_its_action_resource_outcome_and_reques
             row("patient.create", &patient, "ok", 201, "r01"),
             row("patient.create", "/api/v1/patients", "failed", 409, "r02"),
             row("patient.read", &patient, "ok", 200, "r03"),
-            row("patient.list", search, "ok", 200, "r04"),
+            // Query values are never stored (issue 19): the names only.
+            row(
+                "patient.list",
+                "/api/v1/patients?q=~&limit=~",
+                "ok",
+                200,
+                "r04"
+            ),
             row("patient.update", &patient, "failed", 415, "r05"),
             row("patient.update", &patient, "ok", 200, "r06"),
             row("patient.read", missing, "failed", 404, "r07"),

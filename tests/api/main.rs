@@ -11,6 +11,7 @@ mod errors;
 mod exports;
 mod fit_dynamics;
 mod fits;
+mod hardening;
 mod health;
 mod idempotency;
 mod limits;

@@ -284,7 +284,10 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
             config.request_timeout,
         ))
         .layer(axum::middleware::map_response(problem::ensure_problem))
-        .layer(from_fn(security_headers::add))
+        .layer(from_fn_with_state(
+            security_headers::BehindHttps(config.secure_cookies),
+            security_headers::add,
+        ))
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
         .layer(
             TraceLayer::new_for_http()
@@ -297,13 +300,16 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                     tracing::info_span!(
                         "request",
                         method = %request.method(),
-                        uri = %request.uri(),
+                        uri = %middleware::request_line::written_down(request.uri()),
                         request_id = %id,
                     )
                 })
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
         )
         .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
+        // Outermost: a client's request id that is too long or odd is dropped before the id
+        // layer, which then makes one.
+        .layer(from_fn(middleware::request_line::client_request_id))
 }
 
 #[cfg(test)]

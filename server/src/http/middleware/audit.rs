@@ -75,10 +75,8 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         return next.run(request).await;
     }
     let method = request.method().clone();
-    let resource = request
-        .uri()
-        .path_and_query()
-        .map_or_else(|| path.to_string(), |pq| pq.as_str().to_string());
+    // Query values are patient data or credentials: never stored (`request_line`).
+    let resource = super::request_line::written_down(request.uri());
     // The request id and the client's address, read before the request is handed on.
     let anonymous = caller(None, request.extensions(), request.headers());
 

@@ -11,8 +11,11 @@
 //!   `Cross-Origin-Opener-Policy: same-origin`.
 //! - `Cache-Control: no-store` on everything under `/api/v1`: patient data is not kept by
 //!   browsers or proxies.
+//! - `Strict-Transport-Security` ([`HSTS`]) when the service sits behind HTTPS
+//!   (`serve --behind-https`): browsers then never try it over plain HTTP again. Without
+//!   HTTPS it is left out, as RFC 6797 asks (browsers ignore it over HTTP anyway).
 
-use axum::extract::Request;
+use axum::extract::{Request, State};
 use axum::http::{HeaderName, HeaderValue, header};
 use axum::middleware::Next;
 use axum::response::Response;
@@ -25,8 +28,16 @@ pub const POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self
 const CROSS_ORIGIN_OPENER_POLICY: HeaderName =
     HeaderName::from_static("cross-origin-opener-policy");
 
+/// HSTS behind HTTPS: a year (the preload lists' minimum), this host only (a clinic's other
+/// hosts are not ours to promise).
+pub const HSTS: &str = "max-age=31536000";
+
+/// Whether the service is reached over HTTPS (`serve --behind-https`).
+#[derive(Debug, Clone, Copy)]
+pub struct BehindHttps(pub bool);
+
 /// The middleware: see the module comment.
-pub async fn add(request: Request, next: Next) -> Response {
+pub async fn add(State(https): State<BehindHttps>, request: Request, next: Next) -> Response {
     let patient_data = request.uri().path().starts_with("/api/v1");
     let mut response = next.run(request).await;
     let headers = response.headers_mut();
@@ -41,6 +52,12 @@ pub async fn add(request: Request, next: Next) -> Response {
     }
     if patient_data {
         headers.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    }
+    if https.0 {
+        headers.insert(
+            header::STRICT_TRANSPORT_SECURITY,
+            HeaderValue::from_static(HSTS),
+        );
     }
     response
 }

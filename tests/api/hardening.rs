@@ -1,0 +1,176 @@
+//! The second security round (issue 19): nothing of a query string in the log or the audit
+//! trail (items 1 and 2), HSTS behind HTTPS (item 7), client request ids kept only when short
+//! and plain (item 8).
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+
+use exofit::http::AppConfig;
+use serde_json::Value;
+
+use crate::support::{client_with, spawn_app, spawn_app_with};
+
+/// What the patient search and a token in a URL must never leave behind.
+const SECRETS: [&str; 2] = ["Smith", "s3cr3t-token-in-the-url"];
+
+#[tokio::test]
+async fn query_values_reach_neither_the_audit_trail_nor_its_answer() {
+    let app = spawn_app().await;
+    let search = app.get("/api/v1/patients?q=Smith&limit=5").await;
+    assert_eq!(search.status(), 200);
+    let refused = client_with(None)
+        .get(app.url("/api/v1/patients?access_token=s3cr3t-token-in-the-url"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(refused.status(), 401);
+    // Every row of the table, the anonymous attempt's (no clinic) included.
+    let db = crate::support::raw_database(&app).await;
+    let rows: Vec<(String, String)> =
+        sqlx::query_as("SELECT resource, COALESCE(detail, '') FROM audit_log ORDER BY seq")
+            .fetch_all(&db)
+            .await
+            .unwrap();
+    let resources: Vec<&str> = rows.iter().map(|(r, _)| r.as_str()).collect();
+    assert!(
+        resources.contains(&"/api/v1/patients?q=~&limit=~"),
+        "{resources:?}"
+    );
+    // The anonymous attempt is recorded too, with the parameter's name only.
+    assert!(
+        resources.contains(&"/api/v1/patients?access_token=~"),
+        "{resources:?}"
+    );
+    let text = format!("{rows:?}");
+    for secret in SECRETS {
+        assert!(!text.contains(secret), "{secret} stored: {text}");
+    }
+    // The clinic's own listing shows the search the same way.
+    let listed = app.get_json("/api/v1/audit?limit=100").await.to_string();
+    assert!(!listed.contains("Smith"), "{listed}");
+}
+
+#[tokio::test]
+async fn the_server_log_has_the_path_and_never_a_query_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("exofit.db");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .args(["serve", "--bind", "127.0.0.1:0"])
+        .env("EXOFIT_DB", &db)
+        .env("EXOFIT_WEB", crate::support::repository().join("web"))
+        .env("RUST_LOG", "info")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The address is on stdout (the setup link); the log on stderr.
+    let mut out = BufReader::new(child.stdout.take().unwrap()).lines();
+    let address = loop {
+        let line = out.next().expect("serve prints its address").unwrap();
+        if let Some(rest) = line.split(" at http://").nth(1) {
+            break rest.split('/').next().unwrap().to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in out {});
+    let (lines, log) = std::sync::mpsc::channel();
+    let err = BufReader::new(child.stderr.take().unwrap());
+    std::thread::spawn(move || {
+        for line in err.lines().map_while(Result::ok) {
+            let _ = lines.send(line);
+        }
+    });
+    let base = format!("http://{address}");
+    for path in [
+        "/api/v1/patients?q=Smith",
+        "/api/v1/patients?access_token=s3cr3t-token-in-the-url",
+        "/healthz?done=1",
+    ] {
+        client_with(None)
+            .get(format!("{base}{path}"))
+            .send()
+            .await
+            .unwrap();
+    }
+    // Read the log up to the last request's line.
+    let mut seen = Vec::new();
+    while !seen.iter().any(|l: &String| l.contains("/healthz?done=~")) {
+        let line = log
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .unwrap_or_else(|_| panic!("no log line for the last request: {seen:#?}"));
+        seen.push(line);
+    }
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    let text = seen.join("\n");
+    assert!(text.contains("/api/v1/patients?q=~"), "{text}");
+    for secret in SECRETS {
+        assert!(!text.contains(secret), "{secret} logged: {text}");
+    }
+}
+
+#[tokio::test]
+async fn behind_https_every_answer_says_to_stay_on_https() {
+    let plain = spawn_app().await;
+    let answer = plain.get("/healthz").await;
+    assert!(answer.headers().get("strict-transport-security").is_none());
+    let https = spawn_app_with(AppConfig {
+        secure_cookies: true,
+        ..AppConfig::default()
+    })
+    .await;
+    for path in [
+        "/healthz",
+        "/api/v1/patients",
+        "/index.html",
+        "/no-such-page",
+    ] {
+        let answer = https.get(path).await;
+        assert_eq!(
+            answer.headers()["strict-transport-security"],
+            "max-age=31536000",
+            "{path}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn a_long_or_odd_request_id_is_replaced_and_a_plain_one_kept() {
+    let app = spawn_app().await;
+    let id_of = |answer: &reqwest::Response| {
+        answer.headers()["x-request-id"]
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let kept = app
+        .client
+        .get(app.url("/api/v1/patients"))
+        .header("x-request-id", "clinic-app.42_a")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(id_of(&kept), "clinic-app.42_a");
+    let long = "x".repeat(8000);
+    for given in [long.as_str(), "has space", "x;y"] {
+        let answer = app
+            .client
+            .get(app.url("/api/v1/patients"))
+            .header("x-request-id", given)
+            .send()
+            .await
+            .unwrap();
+        let id = id_of(&answer);
+        assert_ne!(id, given);
+        // A UUID made for it.
+        assert_eq!(id.len(), 36, "{id}");
+        assert_eq!(id.matches('-').count(), 4, "{id}");
+    }
+    let rows: Value = app.get_json("/api/v1/audit?limit=100").await;
+    for row in rows["items"].as_array().unwrap() {
+        let id = row["request_id"].as_str().unwrap_or("");
+        assert!(id.len() <= 64, "{id}");
+    }
+}
