@@ -174,3 +174,50 @@ async fn a_long_or_odd_request_id_is_replaced_and_a_plain_one_kept() {
         assert!(id.len() <= 64, "{id}");
     }
 }
+
+#[tokio::test]
+async fn a_double_slash_is_no_redirect_and_links_out_of_the_web_folder_are_not_followed() {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let outside = tempfile::tempdir().unwrap();
+    std::fs::write(outside.path().join("secret.txt"), "not for the web").unwrap();
+    let web = tempfile::tempdir().unwrap();
+    std::fs::write(
+        web.path().join("index.html"),
+        "<!doctype html><title>x</title>",
+    )
+    .unwrap();
+    std::fs::create_dir(web.path().join("js")).unwrap();
+    std::fs::write(web.path().join("js/app.js"), "// app").unwrap();
+    std::os::unix::fs::symlink(
+        outside.path().join("secret.txt"),
+        web.path().join("leak.txt"),
+    )
+    .unwrap();
+    let app = spawn_app_with(AppConfig {
+        web_dir: web.path().to_path_buf(),
+        ..AppConfig::default()
+    })
+    .await;
+    // Raw, so that no client library tidies the path.
+    let raw = |path: &'static str| async move {
+        let mut stream = tokio::net::TcpStream::connect(app.address).await.unwrap();
+        let request = format!("GET {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\n\r\n");
+        stream.write_all(request.as_bytes()).await.unwrap();
+        let mut answer = Vec::new();
+        stream.read_to_end(&mut answer).await.unwrap();
+        String::from_utf8_lossy(&answer).to_string()
+    };
+    for path in ["//js", "//evil.example/"] {
+        let answer = raw(path).await;
+        assert!(answer.starts_with("HTTP/1.1 404"), "{path}: {answer}");
+        assert!(!answer.to_lowercase().contains("location:"), "{answer}");
+    }
+    let leak = raw("/leak.txt").await;
+    assert!(leak.starts_with("HTTP/1.1 404"), "{leak}");
+    assert!(!leak.contains("not for the web"), "{leak}");
+    // The folder's own files are served as before, a folder redirected to its slash form.
+    assert!(raw("/js/app.js").await.starts_with("HTTP/1.1 200"));
+    let folder = raw("/js").await;
+    assert!(folder.starts_with("HTTP/1.1 307"), "{folder}");
+    assert!(folder.to_lowercase().contains("location: /js/"), "{folder}");
+}

@@ -29,6 +29,7 @@ pub mod openapi;
 pub mod problem;
 pub mod resources;
 mod respond;
+mod web;
 
 use middleware::{audit, auth, idempotency, security_headers, sign_in_limit};
 use resources::{
@@ -46,7 +47,6 @@ use axum::{Extension, Router};
 use tower_http::decompression::RequestDecompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
-use tower_http::services::ServeDir;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa::OpenApi;
@@ -244,7 +244,7 @@ pub fn app(store: Store, config: &AppConfig) -> Router {
                 },
             )),
         )
-        .fallback_service(ServeDir::new(&config.web_dir))
+        .fallback_service(web::files(config.web_dir.clone()))
         .with_state(AppState {
             store: store.clone(),
             executor: Executor::new(config.fit_workers, config.fit_queue),
