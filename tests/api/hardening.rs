@@ -221,3 +221,43 @@ async fn a_double_slash_is_no_redirect_and_links_out_of_the_web_folder_are_not_f
     assert!(folder.starts_with("HTTP/1.1 307"), "{folder}");
     assert!(folder.to_lowercase().contains("location: /js/"), "{folder}");
 }
+
+#[tokio::test]
+async fn a_key_given_twice_is_refused_naming_it_on_every_body() {
+    let app = spawn_app().await;
+    for (path, body, key) in [
+        (
+            "/api/v1/tokens",
+            r#"{"name": "sync", "role": "viewer", "role": "admin"}"#,
+            "role",
+        ),
+        (
+            "/api/v1/patients",
+            r#"{"identifier": "P-1", "identifier": "P-2"}"#,
+            "identifier",
+        ),
+        (
+            "/api/v1/simulate",
+            r#"{"samples": 12, "geometry": {"FG": 90, "FG": 120}}"#,
+            "geometry.FG",
+        ),
+    ] {
+        let answer = app
+            .client
+            .post(app.url(path))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(answer.status(), 400, "{path}");
+        let problem: Value = answer.json().await.unwrap();
+        assert_eq!(problem["errors"][0]["field"], key, "{problem}");
+        assert_eq!(problem["errors"][0]["code"], "duplicate_key", "{problem}");
+    }
+    // Nothing was made: no admin token, no patient.
+    let tokens = app.get_json("/api/v1/tokens").await;
+    assert!(!tokens.to_string().contains("\"sync\""), "{tokens}");
+    let patients = app.get_json("/api/v1/patients").await;
+    assert_eq!(patients["items"], serde_json::json!([]));
+}

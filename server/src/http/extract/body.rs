@@ -8,6 +8,7 @@ use axum::extract::{FromRequest, Request};
 use axum::http::header;
 use serde_json::{Map, Value, json};
 
+use super::unique_keys::Unreadable;
 use crate::http::problem::{FieldError, Kind, Problem};
 
 /// A JSON object body (`application/json`, `application/merge-patch+json`, or any
@@ -48,14 +49,27 @@ impl<S: Send + Sync> FromRequest<S> for JsonObject {
             status: Some(r.status()),
             ..Problem::new(Kind::from_status(r.status()), r.body_text())
         })?;
-        match serde_json::from_slice::<Value>(&bytes) {
+        match super::unique_keys::from_slice(&bytes) {
             Ok(Value::Object(map)) => Ok(JsonObject(map)),
             Ok(_) => Err(Problem::validation(vec![FieldError::new(
                 "body",
                 "wrong_type",
                 "expected a JSON object",
             )])),
-            Err(e) => {
+            Err(Unreadable::DuplicateKey { path, error }) => {
+                let mut duplicate = FieldError::new(&path, "duplicate_key", error.to_string());
+                duplicate.extra.insert("line".into(), json!(error.line()));
+                duplicate
+                    .extra
+                    .insert("column".into(), json!(error.column()));
+                let mut p = Problem::new(
+                    Kind::BadRequest,
+                    format!("the body gives the key `{path}` twice: give each once"),
+                );
+                p.errors.push(duplicate);
+                Err(p)
+            }
+            Err(Unreadable::Syntax(e)) => {
                 let mut error = FieldError::new("body", "malformed_json", e.to_string());
                 error.extra.insert("line".into(), json!(e.line()));
                 error.extra.insert("column".into(), json!(e.column()));

@@ -2,8 +2,8 @@
 //!
 //! - `valid`: typed JSON bodies (`Valid<T>`): every bad field named, unknown ones refused;
 //! - `fields`: the field types of those bodies, each stating its constraint once;
-//! - `body`: JSON object bodies (content type, syntax), and the field-by-field reader of the
-//!   bodies that are not one type;
+//! - `body`: JSON object bodies (content type, syntax, each key once: `unique_keys`), and the
+//!   field-by-field reader of the bodies that are not one type;
 //! - `query`: query strings (lists, searches, pages);
 //! - `measurements`: body measurements, by the model's rules;
 //! - `clinic`: the clinic a request acts for, and the audit caller (who, from where);
@@ -15,4 +15,5 @@ pub mod fields;
 pub mod measurements;
 pub mod query;
 pub mod role;
+mod unique_keys;
 pub mod valid;
