@@ -494,7 +494,7 @@ async fn sign_in_leaves_the_actor_or_the_attempted_name_in_its_response() {
     assert_eq!(failed.status(), 401);
     assert_eq!(
         failed.extensions().get::<SignInName>(),
-        Some(&SignInName("Alice".into()))
+        Some(&SignInName(Some("Alice".into())))
     );
     assert!(failed.extensions().get::<Actor>().is_none());
     let signed_in = router.oneshot(attempt(ALICE_PASSWORD)).await.unwrap();

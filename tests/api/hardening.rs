@@ -261,3 +261,46 @@ async fn a_key_given_twice_is_refused_naming_it_on_every_body() {
     let patients = app.get_json("/api/v1/patients").await;
     assert_eq!(patients["items"], serde_json::json!([]));
 }
+
+#[tokio::test]
+async fn a_failed_sign_in_keeps_the_name_only_when_it_is_a_users() {
+    let app = spawn_app().await;
+    app.signed_in("erin", exofit::access::Role::Viewer).await;
+    let typed_into_the_name_field = "correct horse battery staple";
+    for name in ["erin", typed_into_the_name_field] {
+        let answer = client_with(None)
+            .post(app.url("/api/v1/auth/sign-in"))
+            .json(&serde_json::json!({"name": name, "password": "not the password at all"}))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(answer.status(), 401);
+    }
+    let db = crate::support::raw_database(&app).await;
+    let details: Vec<(Option<String>,)> = sqlx::query_as(
+        "SELECT detail FROM audit_log WHERE action = 'auth.sign_in' AND outcome = 'denied' \
+         ORDER BY seq",
+    )
+    .fetch_all(&db)
+    .await
+    .unwrap();
+    let details: Vec<String> = details
+        .into_iter()
+        .map(|(d,)| d.unwrap_or_default())
+        .collect();
+    assert_eq!(details.len(), 2, "{details:?}");
+    assert!(details[0].contains("user name \"erin\""), "{details:?}");
+    assert!(
+        details[1].contains("a user name no user has"),
+        "{details:?}"
+    );
+    let everything: Vec<(String,)> =
+        sqlx::query_as("SELECT COALESCE(detail, '') || resource FROM audit_log")
+            .fetch_all(&db)
+            .await
+            .unwrap();
+    assert!(
+        !format!("{everything:?}").contains("horse"),
+        "{everything:?}"
+    );
+}

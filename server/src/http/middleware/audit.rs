@@ -53,9 +53,11 @@ pub fn audited(mut response: Response) -> Response {
     response
 }
 
-/// In a failed sign-in's response extensions: the user name it tried (for the audit trail).
+/// In a failed sign-in's response extensions, for the audit trail: the user name it tried
+/// when that is an existing user's, else `None`. A name no user has is often a password typed
+/// into the wrong field: the append-only trail never keeps it (issue 19, item 9).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SignInName(pub String);
+pub struct SignInName(pub Option<String>);
 
 /// The clinic of the user a failed sign-in named, when that user exists (in the answer's
 /// extensions, for the audit trail: the row is then that clinic's, so its admins see the
@@ -146,11 +148,14 @@ fn what_the_gate_and_sign_in_said(
 ) -> (Option<Actor>, Option<String>) {
     let denied = extensions.get::<Denied>();
     let tried = extensions.get::<SignInName>();
+    let tried = tried.map(|SignInName(name)| match name {
+        Some(name) => format!("user name {name:?}"),
+        None => "a user name no user has".to_string(),
+    });
     let detail = match (denied, tried) {
-        (Some(d), Some(SignInName(name))) => Some(format!("{}; user name {name:?}", d.reason)),
+        (Some(d), Some(tried)) => Some(format!("{}; {tried}", d.reason)),
         (Some(d), None) => Some(d.reason.to_string()),
-        (None, Some(SignInName(name))) => Some(format!("user name {name:?}")),
-        (None, None) => None,
+        (None, tried) => tried,
     };
     (denied.and_then(|d| d.actor.clone()), detail)
 }

@@ -372,7 +372,7 @@ async fn signed_in(
     Ok(response)
 }
 
-fn too_many(wait: std::time::Duration, name: &str) -> Response {
+fn too_many(wait: std::time::Duration, known_name: Option<String>) -> Response {
     let seconds = wait.as_secs() + u64::from(wait.subsec_nanos() > 0);
     let mut response = Problem::new(
         Kind::TooManyRequests,
@@ -382,9 +382,7 @@ fn too_many(wait: std::time::Duration, name: &str) -> Response {
     )
     .with_header(header::RETRY_AFTER, HeaderValue::from(seconds.max(1)))
     .into_response();
-    response
-        .extensions_mut()
-        .insert(SignInName(name.to_string()));
+    response.extensions_mut().insert(SignInName(known_name));
     response
         .extensions_mut()
         .insert(crate::http::middleware::auth::Denied {

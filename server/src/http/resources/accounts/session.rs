@@ -31,10 +31,13 @@ pub async fn sign_in(
 ) -> Result<Response, Problem> {
     let (Name(name), Text(password)) = (body.name, body.password);
     let limiter = &state.accounts.limiter;
-    if let Err(wait) = limiter.begin(&name, address, Instant::now()) {
-        return Ok(too_many(wait, &name));
-    }
+    // Looked up first (a cheap read; the hash is the costly part), so that even a refusal for
+    // too many attempts records the name only when it is a user's.
     let credentials = state.store.credentials(&name).await?;
+    let known_name = credentials.as_ref().map(|_| name.clone());
+    if let Err(wait) = limiter.begin(&name, address, Instant::now()) {
+        return Ok(too_many(wait, known_name));
+    }
     let clinic_of_name = credentials
         .as_ref()
         .map(|c| ClinicId(c.user.clinic_id.clone()));
@@ -49,7 +52,7 @@ pub async fn sign_in(
     let Some(user) = user else {
         let mut response =
             unauthenticated("the user name or the password is wrong").into_response();
-        response.extensions_mut().insert(SignInName(name));
+        response.extensions_mut().insert(SignInName(known_name));
         if let Some(clinic) = clinic_of_name {
             response.extensions_mut().insert(SignInClinic(clinic));
         }
@@ -181,7 +184,8 @@ pub async fn change_password(
     let (Text(current), NewPassword(new)) = (body.current_password, body.new_password);
     let limiter = &state.accounts.limiter;
     if let Err(wait) = limiter.begin(name, address, Instant::now()) {
-        return Ok(too_many(wait, name));
+        // A signed-in user's own name: a user's.
+        return Ok(too_many(wait, Some(name.clone())));
     }
     let Some(credentials) = state.store.credentials_by_id(id).await? else {
         return Err(unauthenticated("the user no longer exists"));
