@@ -304,3 +304,43 @@ async fn a_failed_sign_in_keeps_the_name_only_when_it_is_a_users() {
         "{everything:?}"
     );
 }
+
+#[tokio::test]
+async fn an_idempotency_key_is_its_callers_own_and_a_replay_is_audited_as_one() {
+    use exofit::access::Role;
+    let app = spawn_app().await;
+    let (first, second) = (
+        client_with(Some(&app.new_token(Role::Clinician).await)),
+        client_with(Some(&app.new_token(Role::Clinician).await)),
+    );
+    let create = |client: &reqwest::Client, identifier: &str| {
+        client
+            .post(app.url("/api/v1/patients"))
+            .header("idempotency-key", "the-same-key")
+            .json(&serde_json::json!({"identifier": identifier}))
+            .send()
+    };
+    let made = create(&first, "P-100").await.unwrap();
+    assert_eq!(made.status(), 201);
+    let replayed = create(&first, "P-100").await.unwrap();
+    assert_eq!(replayed.status(), 201);
+    assert_eq!(replayed.headers()["idempotent-replayed"], "true");
+    // Another caller with the same key and body: its own request, run (the identifier is
+    // taken: 409), never the first caller's answer.
+    let other = create(&second, "P-100").await.unwrap();
+    assert!(other.headers().get("idempotent-replayed").is_none());
+    assert_eq!(other.status(), 409);
+    let db = crate::support::raw_database(&app).await;
+    let rows: Vec<(i64, String)> = sqlx::query_as(
+        "SELECT status, COALESCE(detail, '') FROM audit_log WHERE action = 'patient.create' \
+         ORDER BY seq",
+    )
+    .fetch_all(&db)
+    .await
+    .unwrap();
+    assert_eq!(rows.len(), 3, "{rows:?}");
+    assert_eq!(rows[0], (201, String::new()));
+    assert_eq!(rows[1].0, 201);
+    assert!(rows[1].1.starts_with("a replay"), "{rows:?}");
+    assert_eq!(rows[2], (409, String::new()));
+}

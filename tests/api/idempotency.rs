@@ -187,7 +187,19 @@ async fn a_key_whose_first_request_still_runs_is_409_with_retry_after() {
         .await
         .unwrap();
     let clinic = ClinicId::default_clinic();
-    let route = "POST /api/v1/patients";
+    // Keys are the caller's own (issue 19): the claim of the test's own token.
+    let tokens = app.get_json("/api/v1/tokens").await;
+    let token_id = tokens["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == "api tests")
+        .unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let route = format!("POST /api/v1/patients as token:{token_id}");
+    let route = route.as_str();
     let claim = store
         .claim_idempotency_key(&clinic, route, KEY, &[0; 32])
         .await
@@ -231,8 +243,11 @@ async fn answers_survive_a_restart_and_unfinished_claims_do_not() {
         .await
         .unwrap();
     store.close().await;
+    // The same client after the restart (the harness makes a new token for a new server).
+    let token = app.token.clone();
     let dir = app.stop().await;
-    let app = spawn_app_in(dir, AppConfig::default()).await;
+    let mut app = spawn_app_in(dir, AppConfig::default()).await;
+    app.client = crate::support::client_with(Some(&token));
     let retry = post_with_key(&app, "/api/v1/patients", KEY, &body).await;
     assert_eq!(retry.headers().get("idempotent-replayed").unwrap(), "true");
     assert_eq!(answer(retry).await, first);

@@ -39,6 +39,7 @@ use axum::response::{IntoResponse, Response};
 use crate::access::{Actor, ClinicId};
 use crate::http::extract::clinic::{actor_names, caller};
 use crate::http::middleware::auth::{Declared, Denied, PublicDocs};
+use crate::http::middleware::idempotency::Replayed;
 use crate::http::problem::{Kind, Problem};
 use crate::store::{Action, Entry, Outcome, Store};
 
@@ -96,7 +97,12 @@ pub async fn record(State(store): State<Store>, request: Request, next: Next) ->
         None => no_operation(&method),
     };
     let status = response.status().as_u16();
-    let (denied_actor, detail) = what_the_gate_and_sign_in_said(response.extensions());
+    let (denied_actor, mut detail) = what_the_gate_and_sign_in_said(response.extensions());
+    if response.extensions().get::<Replayed>().is_some() {
+        detail = Some(
+            "a replay: the first answer to this Idempotency-Key sent again, nothing done".into(),
+        );
+    }
     let actor = response
         .extensions()
         .get::<Actor>()

@@ -3,10 +3,14 @@
 //! answer it lost without creating twice.
 //!
 //! - A POST with the header has its body read (within the route's own limit, [`BodyLimit`])
-//!   and hashed with its query string (SHA-256); the key is claimed for the clinic and the
-//!   route (`POST` and the path) in the store, then the handler runs.
+//!   and hashed with its query string (SHA-256); the key is claimed for the clinic, the route
+//!   and the caller in the store, then the handler runs. A key is its caller's own (a user or
+//!   a token, issue 19): another clinician of the clinic sending the same key and body gets no
+//!   one else's answer (the stored route is `POST /api/v1/patients as user:ID`, so the table's
+//!   key and its migration stay as they were).
 //! - A retry with the same key, route and request gets the first answer again (status, body,
-//!   `Location`, `ETag`...), with `Idempotent-Replayed: true`, and nothing runs; the same key
+//!   `Location`, `ETag`...), with `Idempotent-Replayed: true`, and nothing runs (its audit
+//!   row says it was a replay, [`Replayed`]); the same key
 //!   with another request answers 422 naming the header; while the first is still running,
 //!   a retry answers 409 with `Retry-After: 1` (it does not wait: a client's retry loop already
 //!   waits, and a held connection per retry would be a way to pile up work).
@@ -25,10 +29,15 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
 
+use crate::access::Actor;
 use crate::http::problem::{FieldError, Kind, Problem};
 use crate::store::{Claim, ClinicId, Store, StoredAnswer};
 
 pub const HEADER: HeaderName = HeaderName::from_static("idempotency-key");
+
+/// On a replayed answer, for the audit trail: nothing ran, the first answer was sent again.
+#[derive(Debug, Clone, Copy)]
+pub struct Replayed;
 /// Set on a replayed answer.
 pub const REPLAYED: HeaderName = HeaderName::from_static("idempotent-replayed");
 pub const MAX_KEY_BYTES: usize = 255;
@@ -66,12 +75,17 @@ async fn run(limit: usize, request: Request, next: Next) -> Result<Response, Pro
         .cloned()
         .ok_or_else(|| Problem::internal("the idempotency guard has no store"))?;
     let clinic = crate::http::extract::clinic::of_request(request.extensions())?;
+    let caller = request
+        .extensions()
+        .get::<Actor>()
+        .map(|actor| actor.principal.audit_name())
+        .ok_or_else(|| Problem::internal("the idempotency guard has no actor"))?;
     // The whole path: inside `nest` the request's own URI has lost `/api/v1`.
     let path = request
         .extensions()
         .get::<OriginalUri>()
         .map_or_else(|| request.uri().path(), |uri| uri.path());
-    let route = format!("POST {path}");
+    let route = format!("POST {path} as {caller}");
     let (parts, body) = request.into_parts();
     let bytes = axum::body::to_bytes(body, limit)
         .await
@@ -252,6 +266,7 @@ fn replay(answer: StoredAnswer) -> Result<Response, Problem> {
     response
         .headers_mut()
         .insert(REPLAYED, HeaderValue::from_static("true"));
+    response.extensions_mut().insert(Replayed);
     Ok(response)
 }
 
