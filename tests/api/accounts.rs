@@ -552,18 +552,11 @@ async fn the_demo_adds_its_data_with_a_token_it_revokes_and_a_clinician_who_can_
 #[tokio::test]
 async fn serve_prints_a_working_setup_link_and_the_demo_password() {
     use std::io::{BufRead, BufReader};
-    use std::process::{Command, Stdio};
+    use std::process::Command;
 
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(["serve", "--demo", "--bind", "127.0.0.1:0"])
-        .env("EXOFIT_DB", dir.path().join("exofit.db"))
-        .env("EXOFIT_WEB", crate::support::repository().join("web"))
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let args = ["--demo", "--bind", "127.0.0.1:0"];
+    let mut child = crate::support::serve_process(dir.path(), &args, "warn");
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let mut demo_password = None;
     let link = loop {

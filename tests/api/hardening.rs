@@ -3,7 +3,7 @@
 //! and plain (item 8).
 
 use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 use exofit::http::AppConfig;
 use serde_json::Value;
@@ -53,16 +53,7 @@ async fn query_values_reach_neither_the_audit_trail_nor_its_answer() {
 #[tokio::test]
 async fn the_server_log_has_the_path_and_never_a_query_value() {
     let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("exofit.db");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_exofit"))
-        .args(["serve", "--bind", "127.0.0.1:0"])
-        .env("EXOFIT_DB", &db)
-        .env("EXOFIT_WEB", crate::support::repository().join("web"))
-        .env("RUST_LOG", "info")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = crate::support::serve_process(dir.path(), &["--bind", "127.0.0.1:0"], "info");
     // The address is on stdout (the setup link); the log on stderr.
     let mut out = BufReader::new(child.stdout.take().unwrap()).lines();
     let address = loop {
@@ -146,22 +137,12 @@ async fn a_long_or_odd_request_id_is_replaced_and_a_plain_one_kept() {
             .to_string()
     };
     let kept = app
-        .client
-        .get(app.url("/api/v1/patients"))
-        .header("x-request-id", "clinic-app.42_a")
-        .send()
-        .await
-        .unwrap();
+        .get_with_request_id("/api/v1/patients", "clinic-app.42_a")
+        .await;
     assert_eq!(id_of(&kept), "clinic-app.42_a");
     let long = "x".repeat(8000);
     for given in [long.as_str(), "has space", "x;y"] {
-        let answer = app
-            .client
-            .get(app.url("/api/v1/patients"))
-            .header("x-request-id", given)
-            .send()
-            .await
-            .unwrap();
+        let answer = app.get_with_request_id("/api/v1/patients", given).await;
         let id = id_of(&answer);
         assert_ne!(id, given);
         // A UUID made for it.

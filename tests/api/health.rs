@@ -27,12 +27,8 @@ async fn every_response_carries_a_request_id_and_a_given_one_is_returned() {
     assert_ne!(other.headers()["x-request-id"], id.as_str());
     // Errors too.
     let given = app
-        .client
-        .get(app.url("/api/v1/nowhere"))
-        .header("x-request-id", "trace-me-42")
-        .send()
-        .await
-        .unwrap();
+        .get_with_request_id("/api/v1/nowhere", "trace-me-42")
+        .await;
     assert_eq!(given.status(), 404);
     assert_eq!(given.headers()["x-request-id"], "trace-me-42");
 }

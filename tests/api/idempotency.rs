@@ -188,17 +188,7 @@ async fn a_key_whose_first_request_still_runs_is_409_with_retry_after() {
         .unwrap();
     let clinic = ClinicId::default_clinic();
     // Keys are the caller's own (issue 19): the claim of the test's own token.
-    let tokens = app.get_json("/api/v1/tokens").await;
-    let token_id = tokens["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|t| t["name"] == "api tests")
-        .unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    let route = format!("POST /api/v1/patients as token:{token_id}");
+    let route = format!("POST /api/v1/patients as token:{}", app.token_id);
     let route = route.as_str();
     let claim = store
         .claim_idempotency_key(&clinic, route, KEY, &[0; 32])

@@ -30,6 +30,8 @@ pub struct TestApp {
     pub clinic: ClinicId,
     /// The default client's API token: an admin of [`TestApp::clinic`].
     pub token: String,
+    /// That token's id (the audit trail's `token:ID`).
+    pub token_id: String,
     stop: Option<oneshot::Sender<()>>,
     task: Option<JoinHandle<std::io::Result<()>>>,
 }
@@ -50,11 +52,11 @@ pub async fn spawn_app_in(dir: tempfile::TempDir, mut config: AppConfig) -> Test
         .await
         .expect("the store opens");
     let clinic = ClinicId::default_clinic();
-    let token = store
+    let made = store
         .create_token(&clinic, "api tests", Role::Admin, None)
         .await
-        .expect("the test token is made")
-        .secret;
+        .expect("the test token is made");
+    let (token, token_id) = (made.secret, made.id);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let address = listener.local_addr().unwrap();
     if config.web_dir == AppConfig::default().web_dir {
@@ -75,6 +77,7 @@ pub async fn spawn_app_in(dir: tempfile::TempDir, mut config: AppConfig) -> Test
         store,
         clinic,
         token,
+        token_id,
         stop: Some(stop),
         task: Some(task),
     }
@@ -96,6 +99,12 @@ impl TestApp {
 
     pub async fn get(&self, path: &str) -> Response {
         self.client.get(self.url(path)).send().await.unwrap()
+    }
+
+    /// `GET path` with the client's own `x-request-id`.
+    pub async fn get_with_request_id(&self, path: &str, id: &str) -> Response {
+        let request = self.client.get(self.url(path)).header("x-request-id", id);
+        request.send().await.unwrap()
     }
 
     /// The JSON body of `GET path`, whatever its status (the test asserts what it needs).
@@ -556,5 +565,22 @@ pub async fn raw_database(app: &TestApp) -> sqlx::SqlitePool {
         .max_connections(1)
         .connect_with(options)
         .await
+        .unwrap()
+}
+
+/// The real `exofit serve` as a process, with `args` after `serve`, over `exofit.db` in `dir`
+/// and the repository's page, its log at `rust_log`; stdout (what it prints: the setup link)
+/// and stderr (the log) piped.
+pub fn serve_process(dir: &Path, args: &[&str], rust_log: &str) -> std::process::Child {
+    use std::process::{Command, Stdio};
+    Command::new(env!("CARGO_BIN_EXE_exofit"))
+        .arg("serve")
+        .args(args)
+        .env("EXOFIT_DB", dir.join("exofit.db"))
+        .env("EXOFIT_WEB", repository().join("web"))
+        .env("RUST_LOG", rust_log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
         .unwrap()
 }
