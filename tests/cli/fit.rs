@@ -279,7 +279,9 @@ fn the_verdict_comes_first_and_follows_the_figures_it_grades() {
     let v = only_leg(&json(&patient_fit(&["--json"])));
     let verdict = &v["verdict"];
     let f = |v: &Value| v.as_f64().unwrap();
-    // Graded here from the leg's own figures with docs/fit.md's table, not the library's code.
+    // Graded here from the leg's own figures with docs/fit.md's table, not the library's code:
+    // 0 good, 1 fair, 2 poor.
+    const GRADES: [&str; 3] = ["good", "fair", "poor"];
     let grade = |rmse: f64, share: f64| {
         let by_rmse = if rmse <= 5.0 {
             0
@@ -295,9 +297,9 @@ fn the_verdict_comes_first_and_follows_the_figures_it_grades() {
         } else {
             2
         };
-        ["good", "fair", "poor"][by_rmse.max(by_range)]
+        by_rmse.max(by_range)
     };
-    let mut worst = "good";
+    let mut worst = 0;
     for joint in ["hip", "knee"] {
         let rmse = f(&v["rmse_deg"][joint]);
         let rom = &v["range_of_motion_deg"][joint];
@@ -305,13 +307,13 @@ fn the_verdict_comes_first_and_follows_the_figures_it_grades() {
         assert_eq!(f(&verdict[joint]["rmse_deg"]), rmse);
         assert!((f(&verdict[joint]["range_share"]) - share).abs() < 1e-12);
         let expected = grade(rmse, share);
-        assert_eq!(verdict[joint]["grade"], expected, "{joint}: {verdict}");
-        if ["good", "fair", "poor"].iter().position(|g| *g == expected)
-            > ["good", "fair", "poor"].iter().position(|g| *g == worst)
-        {
-            worst = expected;
-        }
+        assert_eq!(
+            verdict[joint]["grade"], GRADES[expected],
+            "{joint}: {verdict}"
+        );
+        worst = worst.max(expected);
     }
+    let worst = GRADES[worst];
     assert_eq!(verdict["overall"]["grade"], worst);
     assert_eq!(verdict["thresholds"]["good_rmse_deg"], 5.0);
     // The summary leads with it, before what to set.

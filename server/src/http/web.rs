@@ -29,10 +29,12 @@ pub fn files(
 + Send
 + 'static {
     let serve_dir = ServeDir::new(&dir);
+    // Resolved once, not per request: the folder's own real path.
+    let root = dir.canonicalize().ok();
     tower::service_fn(move |request: Request| {
-        let (serve_dir, dir) = (serve_dir.clone(), dir.clone());
+        let (serve_dir, dir, root) = (serve_dir.clone(), dir.clone(), root.clone());
         async move {
-            if !may_serve(&dir, request.uri().path()) {
+            if !may_serve(&dir, root.as_deref(), request.uri().path()) {
                 return Ok(StatusCode::NOT_FOUND.into_response());
             }
             let answer = serve_dir.oneshot(request).await;
@@ -45,8 +47,10 @@ pub fn files(
 }
 
 /// Whether `path` may be handed to `ServeDir`: not `//...`, and not a file that resolves
-/// outside `dir`. A path that names nothing is handed on (it is `ServeDir`'s 404).
-fn may_serve(dir: &Path, path: &str) -> bool {
+/// outside `dir` (whose real path is `root`; `None` when the folder is missing, and then
+/// `ServeDir` has nothing to serve). A path that names nothing is handed on (it is
+/// `ServeDir`'s 404).
+fn may_serve(dir: &Path, root: Option<&Path>, path: &str) -> bool {
     if path.starts_with("//") {
         return false;
     }
@@ -54,7 +58,7 @@ fn may_serve(dir: &Path, path: &str) -> bool {
         // Not UTF-8: ServeDir refuses it as well.
         return true;
     };
-    let Ok(root) = dir.canonicalize() else {
+    let Some(root) = root else {
         return true;
     };
     let mut file = dir.join(decoded.trim_start_matches('/'));
@@ -62,7 +66,7 @@ fn may_serve(dir: &Path, path: &str) -> bool {
         file.push("index.html");
     }
     match file.canonicalize() {
-        Ok(real) => real.starts_with(&root),
+        Ok(real) => real.starts_with(root),
         Err(_) => true,
     }
 }
@@ -84,15 +88,16 @@ mod tests {
         )
         .unwrap();
         std::os::unix::fs::symlink(outside.path(), web.path().join("elsewhere")).unwrap();
-        let dir = web.path();
-        assert!(may_serve(dir, "/index.html"));
-        assert!(may_serve(dir, "/"));
-        assert!(may_serve(dir, "/js"));
-        assert!(may_serve(dir, "/no-such-file"));
-        assert!(!may_serve(dir, "//js"));
-        assert!(!may_serve(dir, "//evil.example/x"));
-        assert!(!may_serve(dir, "/leak.txt"));
-        assert!(!may_serve(dir, "/elsewhere/secret.txt"));
-        assert!(!may_serve(dir, "/%6Ceak.txt"));
+        let (dir, root) = (web.path(), web.path().canonicalize().unwrap());
+        let allowed = |path| may_serve(dir, Some(&root), path);
+        assert!(allowed("/index.html"));
+        assert!(allowed("/"));
+        assert!(allowed("/js"));
+        assert!(allowed("/no-such-file"));
+        assert!(!allowed("//js"));
+        assert!(!allowed("//evil.example/x"));
+        assert!(!allowed("/leak.txt"));
+        assert!(!allowed("/elsewhere/secret.txt"));
+        assert!(!allowed("/%6Ceak.txt"));
     }
 }
